@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(warpslice VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Exact image synthesis of deformed tissue: ultrasound B-mode, CT and MR slices")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(WARPSLICE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(WARPSLICE_BUILD_APPS "Build the warpslice command-line app" ON)
+option(WARPSLICE_WITH_TETGEN "Build warpslice::tetgen (links TetGen, AGPL-3+)" ON)
+option(WARPSLICE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(WarpsliceWarnings)
+include(WarpsliceDependencies)
+include(GNUInstallDirs)
+
+if(WARPSLICE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(elements)
+add_subdirectory(core)
+add_subdirectory(models)
+add_subdirectory(modalities)
+if(WARPSLICE_WITH_TETGEN)
+  add_subdirectory(core/tetgen)
+endif()
+if(WARPSLICE_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+# Umbrella target: link warpslice::warpslice to get every library that does not pull in AGPL code.
+add_library(warpslice INTERFACE)
+add_library(warpslice::warpslice ALIAS warpslice)
+target_link_libraries(warpslice INTERFACE warpslice_core warpslice_models warpslice_modalities)
+set_target_properties(warpslice PROPERTIES EXPORT_NAME warpslice)
+
+include(WarpsliceInstall)
+
+if(WARPSLICE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

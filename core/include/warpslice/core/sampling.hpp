@@ -1,0 +1,101 @@
+#pragma once
+// Nearest and trilinear samplers over a voxel grid, addressed by continuous voxel index.
+// A continuous index outside [0, n-1] on any axis (or NaN) samples the background value.
+#include <cstdint>
+#include <type_traits>
+#include <variant>
+
+#include "warpslice/core/volume.hpp"
+
+namespace warpslice {
+
+enum class Interpolation { Nearest, Linear };
+
+/// "nearest" or "linear".
+const char* interpolation_name(Interpolation interpolation);
+
+namespace detail {
+
+struct GridAxes {
+  std::int64_t n[3];
+  std::int64_t stride[3];
+  double last[3];  // n - 1 as double: the largest valid continuous index
+  explicit GridAxes(const Index3& size) {
+    std::int64_t s = 1;
+    for (int a = 0; a < 3; ++a) {
+      n[a] = size[a];
+      stride[a] = s;
+      s *= size[a];
+      last[a] = static_cast<double>(size[a] - 1);
+    }
+  }
+  bool inside(double x, double y, double z) const {
+    return x >= 0.0 && x <= last[0] && y >= 0.0 && y <= last[1] && z >= 0.0 && z <= last[2];
+  }
+};
+
+}  // namespace detail
+
+template <class Voxel>
+struct NearestSampler {
+  const Voxel* data;
+  detail::GridAxes axes;
+  float background;
+
+  float operator()(double x, double y, double z) const {
+    if (!axes.inside(x, y, z)) return background;
+    // Halves round up; indices are non-negative here, so truncation after +0.5 is floor(x + 0.5).
+    const auto i = static_cast<std::int64_t>(x + 0.5);
+    const auto j = static_cast<std::int64_t>(y + 0.5);
+    const auto k = static_cast<std::int64_t>(z + 0.5);
+    return static_cast<float>(data[i + j * axes.stride[1] + k * axes.stride[2]]);
+  }
+};
+
+template <class Voxel>
+struct TrilinearSampler {
+  const Voxel* data;
+  detail::GridAxes axes;
+  float background;
+
+  float operator()(double x, double y, double z) const {
+    if (!axes.inside(x, y, z)) return background;
+    std::int64_t base[3];
+    double frac[3];
+    std::int64_t step[3];
+    const double c[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+      auto i = static_cast<std::int64_t>(c[a]);  // c >= 0, so truncation is floor
+      if (i >= axes.n[a] - 1) i = axes.n[a] > 1 ? axes.n[a] - 2 : 0;
+      base[a] = i;
+      frac[a] = c[a] - static_cast<double>(i);
+      step[a] = axes.n[a] > 1 ? axes.stride[a] : 0;
+    }
+    const Voxel* p = data + base[0] + base[1] * axes.stride[1] + base[2] * axes.stride[2];
+    const double c00 = p[0] + frac[0] * (double(p[step[0]]) - double(p[0]));
+    const double c10 = p[step[1]] + frac[0] * (double(p[step[1] + step[0]]) - double(p[step[1]]));
+    const double c01 = p[step[2]] + frac[0] * (double(p[step[2] + step[0]]) - double(p[step[2]]));
+    const double c11 = p[step[2] + step[1]] +
+                       frac[0] * (double(p[step[2] + step[1] + step[0]]) - double(p[step[2] + step[1]]));
+    const double c0 = c00 + frac[1] * (c10 - c00);
+    const double c1 = c01 + frac[1] * (c11 - c01);
+    return static_cast<float>(c0 + frac[2] * (c1 - c0));
+  }
+};
+
+/// Calls f(sampler) with the concrete sampler for the volume's voxel type and the interpolation:
+/// the per-pixel loop inside f is compiled once per combination, with no virtual call.
+template <class F>
+decltype(auto) with_sampler(const Volume& volume, Interpolation interpolation, float background, F&& f) {
+  const detail::GridAxes axes(volume.geometry().size);
+  return std::visit(
+      [&](const auto& buffer) -> decltype(auto) {
+        using Voxel = typename std::decay_t<decltype(buffer)>::value_type;
+        if (interpolation == Interpolation::Nearest)
+          return f(NearestSampler<Voxel>{buffer.data(), axes, background});
+        return f(TrilinearSampler<Voxel>{buffer.data(), axes, background});
+      },
+      volume.voxels());
+}
+
+}  // namespace warpslice

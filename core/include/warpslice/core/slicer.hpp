@@ -1,0 +1,120 @@
+#pragma once
+// The deformed-volume slicer: for every pixel of an image plane in the deformed space, the element
+// that contains it, the rest position it maps back to, and the reference intensity there.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "warpslice/core/image_plane.hpp"
+#include "warpslice/core/mesh.hpp"
+#include "warpslice/core/sampling.hpp"
+#include "warpslice/core/volume.hpp"
+
+namespace warpslice {
+
+/// The convex cross-section of one cut element with the plane, in pixel coordinates (i, j), and
+/// the element's affine map from pixel coordinates to the continuous voxel index of the
+/// reference volume: index(i, j) = index_at_origin + i * index_per_i + j * index_per_j.
+struct CrossSection {
+  static constexpr int kMaxVertices = 6;
+  std::int32_t element = -1;
+  int num_vertices = 0;
+  std::array<Vec2, kMaxVertices> vertices;
+  Vec3 index_at_origin;
+  Vec3 index_per_i;
+  Vec3 index_per_j;
+};
+
+/// Pixels [begin, end) of row `row` belong to cross-section `section`.
+struct PixelSpan {
+  std::int32_t row;
+  std::int32_t begin;
+  std::int32_t end;
+  std::int32_t section;
+};
+
+struct SliceOptions {
+  Interpolation interpolation = Interpolation::Linear;
+  float background = 0.0f;   ///< intensity outside the mesh or outside the volume
+  bool element_ids = false;  ///< fill SliceImage::element_ids
+  bool rest_points = false;  ///< fill SliceImage::rest_points
+  int threads = 0;           ///< 0: all hardware threads; the image is identical for any count
+};
+
+/// Images are row-major: pixel (i, j) is entry j * width + i.
+struct SliceImage {
+  ImagePlane plane;
+  std::vector<float> intensity;
+  std::vector<std::int32_t> element_ids;  ///< -1 outside the mesh; empty unless asked for
+  std::vector<double> rest_points;        ///< 3 per pixel, rest position in mm, NaN outside; empty unless asked for
+};
+
+struct SliceStats {
+  std::int64_t cut_elements = 0;       ///< elements with a cross-section of the plane
+  std::int64_t visited_elements = 0;   ///< elements the walk touched (cut ones and neighbours on the plane)
+  std::int64_t inverted_elements = 0;  ///< cut elements whose deformed volume is not positive
+  std::int64_t pixels_inside = 0;      ///< pixels given an element
+  std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
+};
+
+class Slicer {
+ public:
+  /// Keeps references to mesh and volume, which must outlive the slicer. Precomputes each rest
+  /// node's continuous voxel index (O(nodes), once).
+  Slicer(const Mesh& mesh, const Volume& volume);
+
+  /// Finds the cut elements and their cross-sections for `plane` and deformed node positions
+  /// (one per mesh node). Work is proportional to the cut elements plus the boundary faces; only
+  /// nodes of visited elements are read. Throws InputError if a read node is not finite.
+  void cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes);
+
+  /// Cross-sections found by the last cut().
+  std::span<const CrossSection> cross_sections() const { return m_sections; }
+  /// Every covered pixel span of the last cut(), row by row (for inspection and tests).
+  std::vector<PixelSpan> pixel_spans() const;
+
+  /// cut() then fill `image` (resized to the plane). Returns the frame's statistics.
+  SliceStats slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                   SliceImage& image);
+
+  /// Statistics of the last cut() (pixels_inside is filled by slice()).
+  const SliceStats& stats() const { return m_stats; }
+
+ private:
+  struct NodeOnPlane {
+    double distance;  // signed distance to the plane along its normal (mm)
+    Vec2 pixel;       // projection in pixel coordinates
+  };
+  const NodeOnPlane& node(std::int32_t n);
+  bool touches_plane(std::int32_t element);
+  void add_cross_section(std::int32_t element);
+  void bin_rows();
+  template <class Visit>
+  void for_each_span_in_row(std::int64_t row, Visit&& visit) const;
+
+  const Mesh& m_mesh;
+  const Volume& m_volume;
+  std::vector<Vec3> m_rest_index;  // continuous voxel index of each rest node
+
+  // Per-frame state, kept between frames so that no frame allocates once warmed up.
+  ImagePlane m_plane;
+  std::span<const Vec3> m_deformed;
+  std::uint32_t m_frame = 0;
+  std::vector<std::uint32_t> m_node_frame;
+  std::vector<NodeOnPlane> m_node_on_plane;
+  std::vector<std::uint32_t> m_element_frame;
+  std::vector<std::int32_t> m_stack;
+  std::vector<CrossSection> m_sections;
+  std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
+  std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
+  std::vector<std::int64_t> m_row_cursor;
+  std::int32_t m_bad_node = -1;
+  SliceStats m_stats;
+};
+
+/// The floor every slicer is measured against: a plain affine reslice of the undeformed volume on
+/// the same plane (identity deformation, no mesh).
+void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOptions& options, SliceImage& image);
+
+}  // namespace warpslice

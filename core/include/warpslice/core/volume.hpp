@@ -1,0 +1,59 @@
+#pragma once
+// A reference volume I0: a regular voxel grid in a physical frame (mm).
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "warpslice/core/types.hpp"
+
+namespace warpslice {
+
+enum class VoxelType { UInt8, Int16, UInt16, Float32 };
+
+/// Name of a voxel type as users write it ("uint8", "int16", "uint16", "float32").
+const char* voxel_type_name(VoxelType type);
+
+/// Voxels of one of the supported types, x fastest, then y, then z.
+using VoxelBuffer = std::variant<std::vector<std::uint8_t>, std::vector<std::int16_t>,
+                                 std::vector<std::uint16_t>, std::vector<float>>;
+
+/// Geometry of a voxel grid: world = origin + direction * diag(spacing) * index, with the centre
+/// of voxel (0,0,0) at the origin. direction holds unit axis vectors as columns.
+struct VolumeGeometry {
+  Index3 size{0, 0, 0};
+  Vec3 spacing{1, 1, 1};
+  Vec3 origin{0, 0, 0};
+  Mat3 direction = Mat3::Identity();
+
+  /// Throws InputError (naming `source`) unless sizes are positive, spacing positive and finite,
+  /// and direction invertible.
+  void validate(const std::string& source) const;
+  Mat3 world_from_index_linear() const { return direction * spacing.asDiagonal(); }
+  Mat3 index_from_world_linear() const { return world_from_index_linear().inverse(); }
+  Vec3 world_from_index(const Vec3& index) const { return origin + world_from_index_linear() * index; }
+  Vec3 index_from_world(const Vec3& world) const { return index_from_world_linear() * (world - origin); }
+  std::int64_t num_voxels() const { return size[0] * size[1] * size[2]; }
+};
+
+class Volume {
+ public:
+  Volume() = default;
+  /// Takes ownership of voxels; throws InputError if their count does not match geometry.size.
+  Volume(VolumeGeometry geometry, VoxelBuffer voxels, const std::string& source = "volume");
+
+  const VolumeGeometry& geometry() const { return m_geometry; }
+  const VoxelBuffer& voxels() const { return m_voxels; }
+  VoxelType type() const { return static_cast<VoxelType>(m_voxels.index()); }
+
+  /// Voxel value as float; index must be inside the grid.
+  float value(std::int64_t i, std::int64_t j, std::int64_t k) const;
+  /// Smallest and largest voxel value.
+  std::pair<float, float> value_range() const;
+
+ private:
+  VolumeGeometry m_geometry;
+  VoxelBuffer m_voxels;
+};
+
+}  // namespace warpslice

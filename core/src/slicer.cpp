@@ -1,0 +1,398 @@
+#include "warpslice/core/slicer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "warpslice/core/cross_section_marker.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/parallel.hpp"
+#include "warpslice/elements/tet4.hpp"
+
+namespace warpslice {
+namespace {
+
+using Marker = CrossSectionMarker<Tet4>;
+
+// Rows of the image a frame hands to one thread at a time.
+constexpr std::int64_t kRowChunk = 4;
+
+// Column or row bound ceil(x), clamped to [lo, hi] first so that far-away geometry cannot overflow.
+std::int64_t clamped_ceil(double x, std::int64_t lo, std::int64_t hi) {
+  if (!(x > static_cast<double>(lo))) return lo;  // also catches NaN
+  if (!(x < static_cast<double>(hi))) return hi;
+  return static_cast<std::int64_t>(std::ceil(x));
+}
+
+// Affine map pixel -> continuous voxel index through three vertices of the polygon: the triple of
+// largest area, so that slivers cut near a corner stay well conditioned.
+void fit_index_map(CrossSection& s, const std::array<Vec3, CrossSection::kMaxVertices>& index) {
+  const int n = s.num_vertices;
+  double best_area = 0.0;
+  int best[3] = {0, 0, 0};
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      for (int c = b + 1; c < n; ++c) {
+        const Vec2 e1 = s.vertices[b] - s.vertices[a];
+        const Vec2 e2 = s.vertices[c] - s.vertices[a];
+        const double area = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+        if (area > best_area) {
+          best_area = area;
+          best[0] = a, best[1] = b, best[2] = c;
+        }
+      }
+  const Vec2 x0 = s.vertices[best[0]];
+  const Vec3 q0 = index[best[0]];
+  if (best_area > 0.0) {
+    Eigen::Matrix2d pixel_edges;
+    pixel_edges << s.vertices[best[1]] - x0, s.vertices[best[2]] - x0;
+    Eigen::Matrix<double, 3, 2> index_edges;
+    index_edges << index[best[1]] - q0, index[best[2]] - q0;
+    const Eigen::Matrix<double, 3, 2> gradient = index_edges * pixel_edges.inverse();
+    s.index_per_i = gradient.col(0);
+    s.index_per_j = gradient.col(1);
+  } else {
+    // A zero-area section covers no pixel centre except by a tie on its own outline; map along
+    // its longest extent so such a pixel still gets its exact rest position.
+    int far = 0;
+    for (int k = 1; k < n; ++k)
+      if ((s.vertices[k] - x0).squaredNorm() > (s.vertices[far] - x0).squaredNorm()) far = k;
+    const Vec2 d = s.vertices[far] - x0;
+    const double d2 = d.squaredNorm();
+    const Vec3 dq = index[far] - q0;
+    s.index_per_i = d2 > 0 ? Vec3(dq * (d.x() / d2)) : Vec3::Zero();
+    s.index_per_j = d2 > 0 ? Vec3(dq * (d.y() / d2)) : Vec3::Zero();
+  }
+  s.index_at_origin = q0 - x0.x() * s.index_per_i - x0.y() * s.index_per_j;
+}
+
+// Spans [begin, end) of row y covered by the polygon under the non-zero winding rule. Every edge
+// is evaluated from its lower and its upper end whatever the polygon's direction, so two sections
+// sharing an edge compute bit-identical crossings and a pixel centre on it goes to exactly one.
+// Edges cover rows lower.y <= y < upper.y; a pixel at exactly a crossing lies right of it.
+template <class Emit>
+void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit) {
+  struct Crossing {
+    double x;
+    int winding;
+  };
+  std::array<Crossing, CrossSection::kMaxVertices> crossings;
+  int count = 0;
+  for (int k = 0; k < s.num_vertices; ++k) {
+    const Vec2& p = s.vertices[k];
+    const Vec2& q = s.vertices[(k + 1) % s.num_vertices];
+    if (p.y() == q.y()) continue;
+    const bool upward = p.y() < q.y();
+    const Vec2& lower = upward ? p : q;
+    const Vec2& upper = upward ? q : p;
+    if (y < lower.y() || y >= upper.y()) continue;
+    const double x = lower.x() + (y - lower.y()) * (upper.x() - lower.x()) / (upper.y() - lower.y());
+    crossings[count++] = {x, upward ? 1 : -1};
+  }
+  for (int k = 1; k < count; ++k)  // insertion sort: at most six crossings
+    for (int l = k; l > 0 && crossings[l].x < crossings[l - 1].x; --l) std::swap(crossings[l], crossings[l - 1]);
+  int winding = 0;
+  for (int k = 0; k + 1 < count; ++k) {
+    winding += crossings[k].winding;
+    if (winding == 0) continue;
+    const std::int64_t begin = clamped_ceil(crossings[k].x, 0, width);
+    const std::int64_t end = clamped_ceil(crossings[k + 1].x, 0, width);
+    if (begin < end) emit(begin, end);
+  }
+}
+
+}  // namespace
+
+Slicer::Slicer(const Mesh& mesh, const Volume& volume)
+    : m_mesh(mesh),
+      m_volume(volume),
+      m_node_frame(mesh.num_nodes(), 0),
+      m_node_on_plane(mesh.num_nodes()),
+      m_element_frame(mesh.num_elements(), 0) {
+  const VolumeGeometry& g = volume.geometry();
+  const Mat3 index_from_world = g.index_from_world_linear();
+  m_rest_index.reserve(mesh.num_nodes());
+  for (const Vec3& x : mesh.rest_nodes()) m_rest_index.push_back(index_from_world * (x - g.origin));
+}
+
+const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
+  NodeOnPlane& cached = m_node_on_plane[n];
+  if (m_node_frame[n] == m_frame) return cached;
+  m_node_frame[n] = m_frame;
+  const Vec3& x = m_deformed[n];
+  if (!x.allFinite()) {
+    if (m_bad_node < 0) m_bad_node = n;
+    cached = {std::numeric_limits<double>::quiet_NaN(), Vec2::Zero()};
+    return cached;
+  }
+  const Vec3 r = x - m_plane.origin;
+  cached.distance = r.dot(m_plane.normal());
+  cached.pixel = {r.dot(m_plane.u) / m_plane.spacing[0], r.dot(m_plane.v) / m_plane.spacing[1]};
+  return cached;
+}
+
+bool Slicer::touches_plane(std::int32_t element) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (std::int32_t n : m_mesh.tets()[element]) {
+    const double d = node(n).distance;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  return lo <= 0.0 && hi >= 0.0;
+}
+
+void Slicer::add_cross_section(std::int32_t element) {
+  const Mesh::Tet& tet = m_mesh.tets()[element];
+  unsigned above = 0;
+  for (int k = 0; k < Tet4::kNumCorners; ++k)
+    if (node(tet[k]).distance >= 0.0) above |= 1u << k;
+
+  CrossSection s;
+  s.element = element;
+  std::array<Vec3, CrossSection::kMaxVertices> index;
+  const auto& cycle = Marker::cycle(above);
+  if (cycle.size > 0) {
+    for (int c = 0; c < cycle.size; ++c) {
+      const auto& corners = Tet4::kEdges[cycle.edges[c]];
+      // Canonical direction (lower node id first) makes shared edges bit-identical; a node
+      // exactly on the plane is the vertex itself.
+      const std::int32_t a = std::min(tet[corners[0]], tet[corners[1]]);
+      const std::int32_t b = std::max(tet[corners[0]], tet[corners[1]]);
+      const NodeOnPlane& na = node(a);
+      const NodeOnPlane& nb = node(b);
+      if (na.distance == 0.0) {
+        s.vertices[c] = na.pixel, index[c] = m_rest_index[a];
+      } else if (nb.distance == 0.0) {
+        s.vertices[c] = nb.pixel, index[c] = m_rest_index[b];
+      } else {
+        const double t = na.distance / (na.distance - nb.distance);
+        s.vertices[c] = na.pixel + t * (nb.pixel - na.pixel);
+        index[c] = m_rest_index[a] + t * (m_rest_index[b] - m_rest_index[a]);
+      }
+    }
+    s.num_vertices = cycle.size;
+  } else {
+    // Touching from above only: the element images the plane where one of its boundary faces
+    // lies in it (no element below would otherwise cover that face).
+    for (int f = 0; f < Tet4::kNumFaces && s.num_vertices == 0; ++f) {
+      if (m_mesh.face_neighbor(element, f) >= 0) continue;
+      const auto& face = Tet4::kFaces[f];
+      if (node(tet[face[0]]).distance != 0.0 || node(tet[face[1]]).distance != 0.0 ||
+          node(tet[face[2]]).distance != 0.0)
+        continue;
+      for (int c = 0; c < 3; ++c) {
+        s.vertices[c] = node(tet[face[c]]).pixel;
+        index[c] = m_rest_index[tet[face[c]]];
+      }
+      s.num_vertices = 3;
+    }
+    if (s.num_vertices == 0) return;
+  }
+  fit_index_map(s, index);
+  m_sections.push_back(s);
+
+  const double six_volume = Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]],
+                                                    m_deformed[tet[3]]);
+  if (!(six_volume > 0.0)) {
+    if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(element);
+    ++m_stats.inverted_elements;
+  }
+}
+
+void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) {
+  plane.validate("image plane");
+  if (deformed_nodes.size() != m_mesh.num_nodes())
+    throw InputError(fmt::format("deformed nodes: expected {} positions (one per mesh node) but got {}",
+                                 m_mesh.num_nodes(), deformed_nodes.size()));
+  m_plane = plane;
+  m_deformed = deformed_nodes;
+  if (++m_frame == 0) {  // stamp wrapped: forget every stamp once in 2^32 frames
+    std::fill(m_node_frame.begin(), m_node_frame.end(), 0);
+    std::fill(m_element_frame.begin(), m_element_frame.end(), 0);
+    m_frame = 1;
+  }
+  m_sections.clear();
+  m_stats = {};
+  m_bad_node = -1;
+
+  // Every connected piece of the section has part of its outline on the mesh boundary, so the
+  // boundary faces that touch the plane seed every piece; face neighbours that touch the plane
+  // reach the rest (through nodes and edges on the plane too, since those touch as well).
+  m_stack.clear();
+  for (const BoundaryFace& bf : m_mesh.boundary_faces()) {
+    if (m_element_frame[bf.element] == m_frame) continue;
+    const Mesh::Tet& tet = m_mesh.tets()[bf.element];
+    const auto& face = Tet4::kFaces[bf.face];
+    const double d0 = node(tet[face[0]]).distance;
+    const double d1 = node(tet[face[1]]).distance;
+    const double d2 = node(tet[face[2]]).distance;
+    if (std::min({d0, d1, d2}) <= 0.0 && std::max({d0, d1, d2}) >= 0.0) {
+      m_element_frame[bf.element] = m_frame;
+      m_stack.push_back(bf.element);
+    }
+  }
+  while (!m_stack.empty()) {
+    const std::int32_t e = m_stack.back();
+    m_stack.pop_back();
+    ++m_stats.visited_elements;
+    add_cross_section(e);
+    for (int f = 0; f < Tet4::kNumFaces; ++f) {
+      const std::int32_t next = m_mesh.face_neighbor(e, f);
+      if (next < 0 || m_element_frame[next] == m_frame) continue;
+      if (!touches_plane(next)) continue;
+      m_element_frame[next] = m_frame;
+      m_stack.push_back(next);
+    }
+  }
+  if (m_bad_node >= 0) {
+    const Vec3& x = m_deformed[m_bad_node];
+    throw InputError(fmt::format("deformed node {} is not finite ({}, {}, {}): check the displacement field",
+                                 m_bad_node, x.x(), x.y(), x.z()));
+  }
+  m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
+  bin_rows();
+}
+
+void Slicer::bin_rows() {
+  const std::int64_t height = m_plane.size[1];
+  const std::int64_t width = m_plane.size[0];
+  m_row_start.assign(height + 1, 0);
+  auto row_range = [&](const CrossSection& s) -> std::pair<std::int64_t, std::int64_t> {
+    double ylo = s.vertices[0].y(), yhi = ylo, xlo = s.vertices[0].x(), xhi = xlo;
+    for (int k = 1; k < s.num_vertices; ++k) {
+      ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
+      xlo = std::min(xlo, s.vertices[k].x()), xhi = std::max(xhi, s.vertices[k].x());
+    }
+    if (!(xhi > 0.0) || !(xlo <= static_cast<double>(width - 1))) return {0, 0};
+    return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
+  };
+  for (const CrossSection& s : m_sections) {
+    const auto [r0, r1] = row_range(s);
+    for (std::int64_t r = r0; r < r1; ++r) ++m_row_start[r + 1];
+  }
+  for (std::int64_t r = 0; r < height; ++r) m_row_start[r + 1] += m_row_start[r];
+  m_row_sections.resize(m_row_start[height]);
+  m_row_cursor.assign(m_row_start.begin(), m_row_start.end() - 1);
+  for (std::size_t k = 0; k < m_sections.size(); ++k) {
+    const auto [r0, r1] = row_range(m_sections[k]);
+    for (std::int64_t r = r0; r < r1; ++r) m_row_sections[m_row_cursor[r]++] = static_cast<std::int32_t>(k);
+  }
+}
+
+template <class Visit>
+void Slicer::for_each_span_in_row(std::int64_t row, Visit&& visit) const {
+  for (std::int64_t k = m_row_start[row]; k < m_row_start[row + 1]; ++k) {
+    const std::int32_t section = m_row_sections[k];
+    row_spans(m_sections[section], static_cast<double>(row), m_plane.size[0],
+              [&](std::int64_t begin, std::int64_t end) { visit(section, begin, end); });
+  }
+}
+
+std::vector<PixelSpan> Slicer::pixel_spans() const {
+  std::vector<PixelSpan> spans;
+  for (std::int64_t row = 0; row < m_plane.size[1]; ++row)
+    for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
+      spans.push_back({static_cast<std::int32_t>(row), static_cast<std::int32_t>(begin),
+                       static_cast<std::int32_t>(end), section});
+    });
+  return spans;
+}
+
+namespace {
+
+void prepare_image(const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
+  const auto n = static_cast<std::size_t>(plane.num_pixels());
+  image.plane = plane;
+  image.intensity.resize(n);
+  image.element_ids.resize(options.element_ids ? n : 0);
+  image.rest_points.resize(options.rest_points ? 3 * n : 0);
+}
+
+// Resets one row to "outside": background, no element, no rest position.
+void clear_row(const SliceOptions& options, std::int64_t width, std::int64_t row, SliceImage& image) {
+  const auto first = static_cast<std::size_t>(row * width);
+  std::fill_n(image.intensity.begin() + first, width, options.background);
+  if (options.element_ids) std::fill_n(image.element_ids.begin() + first, width, -1);
+  if (options.rest_points)
+    std::fill_n(image.rest_points.begin() + 3 * first, 3 * width, std::numeric_limits<double>::quiet_NaN());
+}
+
+}  // namespace
+
+SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                         SliceImage& image) {
+  cut(plane, deformed_nodes);
+  prepare_image(plane, options, image);
+  const std::int64_t width = plane.size[0];
+  const std::int64_t height = plane.size[1];
+  const VolumeGeometry& geometry = m_volume.geometry();
+  const Mat3 world_from_index = geometry.world_from_index_linear();
+  std::vector<std::int64_t> inside_per_chunk((height + kRowChunk - 1) / kRowChunk, 0);
+
+  with_sampler(m_volume, options.interpolation, options.background, [&](const auto sampler) {
+    parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+      std::int64_t inside = 0;
+      for (std::int64_t row = row_begin; row < row_end; ++row) {
+        clear_row(options, width, row, image);
+        float* intensity = image.intensity.data() + row * width;
+        for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
+          const CrossSection& s = m_sections[section];
+          const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
+          const Vec3 step = s.index_per_i;
+          for (std::int64_t i = begin; i < end; ++i) {
+            const double di = static_cast<double>(i);
+            intensity[i] = sampler(row_index.x() + di * step.x(), row_index.y() + di * step.y(),
+                                   row_index.z() + di * step.z());
+          }
+          inside += end - begin;
+          if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
+          if (options.rest_points) {
+            double* rest = image.rest_points.data() + 3 * (row * width);
+            for (std::int64_t i = begin; i < end; ++i) {
+              const Vec3 q = row_index + static_cast<double>(i) * step;
+              Eigen::Map<Vec3>(rest + 3 * i) = geometry.origin + world_from_index * q;
+            }
+          }
+        });
+      }
+      inside_per_chunk[row_begin / kRowChunk] = inside;
+    });
+  });
+  for (std::int64_t n : inside_per_chunk) m_stats.pixels_inside += n;
+  return m_stats;
+}
+
+void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
+  plane.validate("image plane");
+  prepare_image(plane, options, image);
+  const VolumeGeometry& g = volume.geometry();
+  const Mat3 index_from_world = g.index_from_world_linear();
+  const Vec3 at_origin = index_from_world * (plane.origin - g.origin);
+  const Vec3 per_i = index_from_world * (plane.spacing[0] * plane.u);
+  const Vec3 per_j = index_from_world * (plane.spacing[1] * plane.v);
+  const std::int64_t width = plane.size[0];
+  with_sampler(volume, options.interpolation, options.background, [&](const auto sampler) {
+    parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+      for (std::int64_t row = row_begin; row < row_end; ++row) {
+        float* intensity = image.intensity.data() + row * width;
+        const Vec3 row_index = at_origin + static_cast<double>(row) * per_j;
+        for (std::int64_t i = 0; i < width; ++i) {
+          const double di = static_cast<double>(i);
+          intensity[i] = sampler(row_index.x() + di * per_i.x(), row_index.y() + di * per_i.y(),
+                                 row_index.z() + di * per_i.z());
+        }
+        if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width, width, -1);
+        if (options.rest_points) {
+          double* rest = image.rest_points.data() + 3 * (row * width);
+          for (std::int64_t i = 0; i < width; ++i)
+            Eigen::Map<Vec3>(rest + 3 * i) = plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
+        }
+      }
+    });
+  });
+}
+
+}  // namespace warpslice

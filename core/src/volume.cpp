@@ -1,0 +1,64 @@
+#include "warpslice/core/volume.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
+
+namespace warpslice {
+
+const char* voxel_type_name(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float32";
+  }
+  return "unknown";
+}
+
+void VolumeGeometry::validate(const std::string& source) const {
+  for (int a = 0; a < 3; ++a) {
+    if (size[a] <= 0)
+      throw InputError(fmt::format("{}: size must be positive on every axis, got {} x {} x {}", source, size[0],
+                                   size[1], size[2]));
+    if (!(spacing[a] > 0.0) || !std::isfinite(spacing[a]))
+      throw InputError(fmt::format("{}: spacing must be positive and finite, got ({}, {}, {})", source, spacing[0],
+                                   spacing[1], spacing[2]));
+  }
+  if (size[0] > (std::int64_t{1} << 40) / size[1] / size[2])
+    throw InputError(fmt::format("{}: {} x {} x {} voxels is too large", source, size[0], size[1], size[2]));
+  if (!origin.allFinite() || !direction.allFinite())
+    throw InputError(fmt::format("{}: origin and direction must be finite", source));
+  const double det = direction.determinant();
+  if (!(std::abs(det) > 1e-6))
+    throw InputError(fmt::format("{}: direction matrix is singular (determinant {})", source, det));
+}
+
+Volume::Volume(VolumeGeometry geometry, VoxelBuffer voxels, const std::string& source)
+    : m_geometry(std::move(geometry)), m_voxels(std::move(voxels)) {
+  m_geometry.validate(source);
+  const std::size_t count = std::visit([](const auto& v) { return v.size(); }, m_voxels);
+  if (count != static_cast<std::size_t>(m_geometry.num_voxels()))
+    throw InputError(fmt::format("{}: expected {} voxels ({} x {} x {}) but got {}", source, m_geometry.num_voxels(),
+                                 m_geometry.size[0], m_geometry.size[1], m_geometry.size[2], count));
+}
+
+float Volume::value(std::int64_t i, std::int64_t j, std::int64_t k) const {
+  const std::size_t at = static_cast<std::size_t>(i + m_geometry.size[0] * (j + m_geometry.size[1] * k));
+  return std::visit([at](const auto& v) { return static_cast<float>(v[at]); }, m_voxels);
+}
+
+std::pair<float, float> Volume::value_range() const {
+  return std::visit(
+      [](const auto& v) -> std::pair<float, float> {
+        if (v.empty()) return {0.0f, 0.0f};
+        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+        return {static_cast<float>(*lo), static_cast<float>(*hi)};
+      },
+      m_voxels);
+}
+
+}  // namespace warpslice

@@ -1,0 +1,34 @@
+#pragma once
+// Tetrahedral meshing of a piecewise linear complex with TetGen (AGPL-3+; this target only).
+#include <cstdint>
+#include <vector>
+
+#include "warpslice/core/mesh.hpp"
+
+namespace warpslice {
+
+/// Closed surfaces bounding the domain, as planar polygonal facets over shared points.
+struct PiecewiseLinearComplex {
+  struct Facet {
+    /// Polygons lying in one plane; extra polygons inside the first embed segments in the facet.
+    std::vector<std::vector<std::int32_t>> polygons;
+  };
+  struct Region {
+    Vec3 seed;          ///< a point strictly inside the region
+    std::int32_t label; ///< becomes the elements' label (material id)
+  };
+  std::vector<Vec3> points;
+  std::vector<Facet> facets;
+  std::vector<Region> regions;
+};
+
+struct TetgenOptions {
+  double max_radius_edge_ratio = 1.6;  ///< quality bound (TetGen switch q)
+  double max_volume = 0.0;             ///< largest element volume in mm^3, 0 for none (switch a)
+};
+
+/// Throws InputError for invalid input (checked before TetGen sees it) and if TetGen fails.
+/// TetGen runs in a child process, so a crash inside it cannot take the caller down.
+Mesh tetrahedralize(const PiecewiseLinearComplex& plc, const TetgenOptions& options);
+
+}  // namespace warpslice

@@ -1,0 +1,57 @@
+#pragma once
+// Linear tetrahedron: node order, edge and face tables (VTK_TETRA order), shape functions.
+#include <array>
+#include <Eigen/Dense>
+
+namespace warpslice {
+
+struct Tet4 {
+  static constexpr int kNumNodes = 4;
+  static constexpr int kNumCorners = 4;
+  static constexpr int kNumEdges = 6;
+  static constexpr int kNumFaces = 4;
+  static constexpr int kNodesPerFace = 3;
+  static constexpr int kVtkCellType = 10;
+
+  /// Edges as corner pairs, in VTK's edge order.
+  static constexpr std::array<std::array<int, 2>, kNumEdges> kEdges{{{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}}};
+
+  /// Face f is opposite corner f; corners ordered so the normal points outwards for a positively
+  /// oriented tet (det[x1-x0, x2-x0, x3-x0] > 0).
+  static constexpr std::array<std::array<int, kNodesPerFace>, kNumFaces> kFaces{
+      {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}}};
+
+  /// Face f as the three edges (indices into kEdges) that bound it.
+  static constexpr std::array<std::array<int, 3>, kNumFaces> kFaceEdges{
+      {{1, 5, 4}, {3, 5, 2}, {0, 4, 3}, {2, 1, 0}}};
+
+  /// Shape functions at reference coordinates xi (the barycentric coordinates of corners 1..3).
+  static Eigen::Vector4d shape_functions(const Eigen::Vector3d& xi) {
+    return {1.0 - xi.x() - xi.y() - xi.z(), xi.x(), xi.y(), xi.z()};
+  }
+
+  /// dN_k/dxi_d as a 4 by 3 matrix (constant over the element).
+  static Eigen::Matrix<double, 4, 3> shape_gradients() {
+    Eigen::Matrix<double, 4, 3> g;
+    g << -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+    return g;
+  }
+
+  /// Six times the signed volume of the tet (x0, x1, x2, x3).
+  static double six_signed_volume(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                                  const Eigen::Vector3d& x2, const Eigen::Vector3d& x3) {
+    return (x1 - x0).cross(x2 - x0).dot(x3 - x0);
+  }
+
+  /// Barycentric coordinates (l0..l3) of p; they sum to one. Returns NaN for a flat tet.
+  static Eigen::Vector4d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& x0,
+                                     const Eigen::Vector3d& x1, const Eigen::Vector3d& x2,
+                                     const Eigen::Vector3d& x3) {
+    Eigen::Matrix3d d;
+    d << x1 - x0, x2 - x0, x3 - x0;
+    const Eigen::Vector3d xi = d.inverse() * (p - x0);
+    return shape_functions(xi);
+  }
+};
+
+}  // namespace warpslice

@@ -1,0 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(warpslice_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE warpslice GTest::gtest GTest::gtest_main fmt::fmt)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  warpslice_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "WARPSLICE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp)
+warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
+                   core/slicer_affine_test.cpp)
+warpslice_add_test(models_test models/analytic_field_test.cpp)
+warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp)

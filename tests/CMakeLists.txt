@@ -16,3 +16,7 @@ warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer
                    core/slicer_affine_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp)
 warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp)
+warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp
+                   io/image_file_test.cpp)
+target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_link_libraries(io_test PRIVATE ZLIB::ZLIB)

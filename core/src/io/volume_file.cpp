@@ -1,0 +1,19 @@
+#include "warpslice/core/io/volume_file.hpp"
+
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/io/metaimage.hpp"
+#include "warpslice/core/io/nifti.hpp"
+
+namespace warpslice {
+
+Volume read_volume(const std::filesystem::path& path) {
+  const std::string ext = file_extension(path);
+  if (ext == ".mha" || ext == ".mhd") return read_metaimage(path);
+  if (ext == ".nii" || ext == ".nii.gz" || ext == ".hdr" || ext == ".hdr.gz") return read_nifti(path);
+  throw InputError(fmt::format("{}: unknown volume format \"{}\"; use .mha, .mhd, .nii or .nii.gz", path.string(), ext));
+}
+
+}  // namespace warpslice

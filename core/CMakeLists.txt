@@ -15,6 +15,7 @@ add_library(warpslice_core SHARED
   src/io/zlib_codec.cpp
   src/mesh.cpp
   src/parallel.cpp
+  src/sampling.cpp
   src/slicer.cpp
   src/volume.cpp
 )

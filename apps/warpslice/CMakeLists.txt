@@ -1,1 +1,11 @@
+# The demo scene (phantom, reference volume, probe indentation) is shared by the CLI and its tests.
+add_library(warpslice_demo_scene STATIC demo_scene.cpp)
+target_include_directories(warpslice_demo_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(warpslice_demo_scene PUBLIC warpslice warpslice_tetgen PRIVATE fmt::fmt)
+warpslice_set_warnings(warpslice_demo_scene)
 
+add_executable(warpslice_cli main.cpp slice_command.cpp demo_command.cpp bench_command.cpp terminal.cpp)
+set_target_properties(warpslice_cli PROPERTIES OUTPUT_NAME warpslice)
+target_link_libraries(warpslice_cli PRIVATE warpslice_demo_scene CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+warpslice_set_warnings(warpslice_cli)
+install(TARGETS warpslice_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -63,7 +63,8 @@ Volume make_speckle_volume(const SpeckleVolumeOptions& options) {
     if (!(options.psf_sigma[a] > 0.0))
       throw InputError(fmt::format("speckle volume: PSF sigma must be positive, got ({}, {}, {})",
                                    options.psf_sigma[0], options.psf_sigma[1], options.psf_sigma[2]));
-  if (!(options.dynamic_range_db > 0.0)) throw InputError("speckle volume: dynamic range must be positive");
+  if (!(options.dynamic_range_db > 0.0) || !(options.median_grey > 0.0 && options.median_grey < 1.0))
+    throw InputError("speckle volume: the dynamic range must be positive and median_grey inside (0, 1)");
   auto report = [&](double f) {
     if (options.progress) options.progress(f);
   };
@@ -92,15 +93,17 @@ Volume make_speckle_volume(const SpeckleVolumeOptions& options) {
     report(0.25 + 0.2 * (a + 1));
   }
 
-  // Envelope and log compression against a robust reference level (the 99th percentile).
+  // Envelope and log compression. The median envelope (robust to the echogenicity mix) is
+  // placed at `median_grey` of the display range, as a scanner's gain control would.
   std::vector<float> envelope(field.size());
   for (std::size_t n = 0; n < field.size(); ++n) envelope[n] = std::abs(field[n]);
   field = {};
   std::vector<float> sample;
   const std::size_t step = std::max<std::size_t>(1, envelope.size() / 200000);
   for (std::size_t n = 0; n < envelope.size(); n += step) sample.push_back(envelope[n]);
-  std::nth_element(sample.begin(), sample.begin() + sample.size() * 99 / 100, sample.end());
-  const double reference = std::max(1e-30, double(sample[sample.size() * 99 / 100]));
+  std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
+  const double median = std::max(1e-30, double(sample[sample.size() / 2]));
+  const double reference = median * std::pow(10.0, (1.0 - options.median_grey) * options.dynamic_range_db / 20.0);
   std::vector<std::uint8_t> voxels(envelope.size());
   for (std::size_t n = 0; n < envelope.size(); ++n) {
     const double db = 20.0 * std::log10(std::max(1e-30, double(envelope[n])) / reference);

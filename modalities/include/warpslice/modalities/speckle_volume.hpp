@@ -16,6 +16,7 @@ struct SpeckleVolumeOptions {
   /// Standard deviation of the point-spread function along each voxel axis (mm).
   Vec3 psf_sigma{0.35, 0.8, 0.2};
   double dynamic_range_db = 50.0;  ///< envelope range mapped onto 0..255
+  double median_grey = 0.45;       ///< where the median envelope lands in 0..1 of that range
   std::uint64_t seed = 20090101;
   /// Called with a fraction in [0, 1] as the work advances (the library itself never prints).
   std::function<void(double)> progress;

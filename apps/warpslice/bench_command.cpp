@@ -1,0 +1,185 @@
+// warpslice bench: slicer time against the floor (a plain affine reslice of the undeformed
+// volume on the same plane), against pixel count, cut-element count and uncut mesh size.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demo_scene.hpp"
+#include "terminal.hpp"
+#include "warpslice/core/parallel.hpp"
+#include "warpslice/core/slicer.hpp"
+
+namespace warpslice::cli {
+namespace {
+
+using nlohmann::json;
+
+template <class F>
+double median_ms(int frames, F&& f) {
+  for (int w = 0; w < 3; ++w) f();
+  std::vector<double> ms;
+  for (int k = 0; k < frames; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
+std::vector<Vec3> indented(const Mesh& mesh, const IndentationParameters& probe) {
+  return IndentationField(probe).deformed_nodes(mesh);
+}
+
+// The phantom plus a structured block of `cubes`^3 x 6 tets far to the side: many more elements,
+// none of them cut by the probe's plane.
+Mesh with_far_block(const Mesh& phantom, int cubes) {
+  std::vector<Vec3> nodes(phantom.rest_nodes().begin(), phantom.rest_nodes().end());
+  std::vector<Mesh::Tet> tets(phantom.tets().begin(), phantom.tets().end());
+  const auto base = static_cast<std::int32_t>(nodes.size());
+  const int n = cubes + 1;
+  const double h = 60.0 / cubes;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) nodes.emplace_back(200.0 + h * i, h * j, h * k);
+  auto id = [&](int i, int j, int k) { return base + i + n * (j + n * k); };
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k < cubes; ++k)
+    for (int j = 0; j < cubes; ++j)
+      for (int i = 0; i < cubes; ++i)
+        for (const auto& p : perms) {
+          int c[3] = {i, j, k};
+          Mesh::Tet t;
+          t[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[p[s]];
+            t[s + 1] = id(c[0], c[1], c[2]);
+          }
+          tets.push_back(t);
+        }
+  return Mesh(std::move(nodes), std::move(tets), "benchmark mesh");
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) {
+  const int frames = args.quick ? 5 : args.frames;
+  const int all = resolve_thread_count(0);
+  const demo::PhantomGeometry geometry;
+  const IndentationParameters probe = demo::probe_indentation(geometry, 30.0, 5.0);
+  const ImagePlane plane = demo::probe_image_plane(probe);
+  notice("bench: building the demo scene");
+  const Mesh mesh = demo::phantom_mesh(geometry);
+  const Volume volume = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);
+  const std::vector<Vec3> deformed = indented(mesh, probe);
+  json report;
+  report["scene"] = {{"nodes", mesh.num_nodes()}, {"tets", mesh.num_elements()},
+                     {"image", {plane.size[0], plane.size[1]}}, {"probe_tilt_deg", 30}, {"indentation_mm", 5},
+                     {"volume_voxels", volume.geometry().num_voxels()}, {"threads_all", all}, {"frames", frames}};
+
+  Slicer slicer(mesh, volume);
+  SliceImage image;
+  // 1. Slicer against the floor, per interpolation and thread count.
+  {
+    Progress progress("bench: slicer against the affine-reslice floor");
+    int done = 0;
+    for (const auto interp : {Interpolation::Nearest, Interpolation::Linear})
+      for (const int threads : {1, all}) {
+        SliceOptions o;
+        o.interpolation = interp;
+        o.threads = threads;
+        const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
+        const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
+        report["frame"].push_back({{"interpolation", interpolation_name(interp)}, {"threads", threads},
+                                   {"cut_elements", slicer.stats().cut_elements}, {"slicer_ms", slicer_ms},
+                                   {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
+        progress.update(++done / 4.0);
+      }
+  }
+  // 2. Time against pixel count at a fixed physical span.
+  SliceOptions linear;
+  linear.threads = 1;
+  {
+    Progress progress("bench: time against pixel count");
+    const double fractions[] = {0.1, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0};
+    int done = 0;
+    for (const double f : fractions) {
+      ImagePlane p = plane;
+      const double s = std::sqrt(f);
+      p.size = {std::max<std::int64_t>(1, std::llround(220 * s)), std::max<std::int64_t>(1, std::llround(410 * s))};
+      p.spacing = {plane.spacing[0] * double(plane.size[0] - 1) / double(p.size[0] - 1),
+                   plane.spacing[1] * double(plane.size[1] - 1) / double(p.size[1] - 1)};
+      const double slicer_ms = median_ms(frames, [&] { slicer.slice(p, deformed, linear, image); });
+      const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, p, linear, image); });
+      report["pixels"].push_back({{"fraction", f}, {"pixels", p.num_pixels()}, {"slicer_ms", slicer_ms},
+                                  {"floor_ms", floor_ms}, {"ns_per_pixel", 1e6 * slicer_ms / double(p.num_pixels())}});
+      progress.update(++done / double(std::size(fractions)));
+    }
+  }
+  // 3. Time against cut-element count at fixed pixels: the same scene meshed ever finer.
+  {
+    Progress progress("bench: time against cut-element count (remeshing)");
+    const double volumes[] = {1500.0, 400.0, 100.0, 25.0};
+    int done = 0;
+    for (const double v : (args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>(std::begin(volumes), std::end(volumes)))) {
+      const Mesh fine = demo::phantom_mesh(geometry, v);
+      const std::vector<Vec3> x = indented(fine, probe);
+      Slicer s(fine, volume);
+      const double slicer_ms = median_ms(frames, [&] { s.slice(plane, x, linear, image); });
+      const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, linear, image); });
+      report["cut_elements"].push_back({{"tets", fine.num_elements()}, {"cut_elements", s.stats().cut_elements},
+                                        {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms}});
+      progress.update(++done / (args.quick ? 2.0 : 4.0));
+    }
+  }
+  // 4. Elements the plane does not cut must cost nothing per frame.
+  {
+    Progress progress("bench: time against uncut mesh size");
+    const int cubes = args.quick ? 12 : 33;
+    const Mesh big = with_far_block(mesh, cubes);
+    const std::vector<Vec3> x = indented(big, probe);
+    Slicer s(big, volume);
+    const double base_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, linear, image); });
+    progress.update(0.5);
+    const double big_ms = median_ms(frames, [&] { s.slice(plane, x, linear, image); });
+    report["uncut_elements"] = {{"small_tets", mesh.num_elements()}, {"large_tets", big.num_elements()},
+                                {"small_boundary_faces", mesh.boundary_faces().size()},
+                                {"large_boundary_faces", big.boundary_faces().size()},
+                                {"cut_elements", s.stats().cut_elements}, {"small_ms", base_ms}, {"large_ms", big_ms},
+                                {"growth", big_ms / base_ms}};
+  }
+
+  if (args.json) {
+    fmt::print("{}\n", report.dump(2));
+    return 0;
+  }
+  const json& sc = report["scene"];
+  fmt::print("scene: {} nodes, {} tets; image {} x {}; probe tilt 30 deg, 5 mm indentation; {} frames per median; "
+             "{} threads = all\n\n",
+             sc["nodes"].get<int>(), sc["tets"].get<int>(), plane.size[0], plane.size[1], frames, all);
+  fmt::print("| interpolation | threads | cut elements | slicer ms | floor ms | slicer / floor |\n|---|---|---|---|---|---|\n");
+  for (const json& r : report["frame"])
+    fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.2f} |\n", r["interpolation"].get<std::string>(), r["threads"].get<int>(),
+               r["cut_elements"].get<int>(), r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["ratio"].get<double>());
+  fmt::print("\n| pixels (fraction) | slicer ms | floor ms | ns per pixel |\n|---|---|---|---|\n");
+  for (const json& r : report["pixels"])
+    fmt::print("| {} ({:.0f} %) | {:.3f} | {:.3f} | {:.1f} |\n", r["pixels"].get<std::int64_t>(), 100 * r["fraction"].get<double>(),
+               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["ns_per_pixel"].get<double>());
+  fmt::print("\n| mesh tets | cut elements | slicer ms | floor ms |\n|---|---|---|---|\n");
+  for (const json& r : report["cut_elements"])
+    fmt::print("| {} | {} | {:.3f} | {:.3f} |\n", r["tets"].get<int>(), r["cut_elements"].get<int>(),
+               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>());
+  const json& u = report["uncut_elements"];
+  fmt::print("\n| mesh | tets | boundary faces | slicer ms |\n|---|---|---|---|\n| phantom | {} | {} | {:.3f} |\n"
+             "| phantom + far block | {} | {} | {:.3f} |\n\ngrowth: {:.3f}x\n",
+             u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
+             u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
+             u["growth"].get<double>());
+  return 0;
+}
+
+}  // namespace warpslice::cli

@@ -1,0 +1,37 @@
+#pragma once
+// The warpslice subcommands. Each returns the process exit code and throws on error; main()
+// turns an exception into one line on stderr and a non-zero exit.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "warpslice/core/sampling.hpp"
+
+namespace warpslice::cli {
+
+struct SliceArgs {
+  std::filesystem::path mesh, volume, plane, out;
+  std::optional<std::filesystem::path> element_ids, rest_points;
+  std::string displacement_array = "displacement";
+  Interpolation interpolation = Interpolation::Linear;
+  int repeat = 1;
+  int threads = 0;
+  float background = 0.0f;
+};
+int run_slice(const SliceArgs& args);
+
+struct DemoArgs {
+  std::filesystem::path out = "demo_out";
+  bool coarse = false;  ///< 0.5 mm reference volume instead of 0.25 mm (for quick checks)
+  int threads = 0;
+};
+int run_demo(const DemoArgs& args);
+
+struct BenchArgs {
+  bool json = false;
+  int frames = 40;
+  bool quick = false;  ///< fewer frames and a coarser volume, to check that the bench runs
+};
+int run_bench(const BenchArgs& args);
+
+}  // namespace warpslice::cli

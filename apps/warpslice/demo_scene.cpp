@@ -1,0 +1,85 @@
+#include "demo_scene.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "warpslice/modalities/speckle_volume.hpp"
+#include "warpslice/tetgen/tetrahedralize.hpp"
+
+namespace warpslice::demo {
+namespace {
+
+constexpr int kCircleSegments = 12;
+
+}  // namespace
+
+Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius_edge_ratio) {
+  PiecewiseLinearComplex plc;
+  // Box corners: index bit 0 -> x, bit 1 -> y, bit 2 -> z.
+  for (int c = 0; c < 8; ++c) plc.points.emplace_back(c & 1 ? g.size.x() : 0.0, c & 2 ? g.size.y() : 0.0, c & 4 ? g.size.z() : 0.0);
+  // Inclusion circles on the front (y = 0) and back (y = size.y) faces.
+  const auto circle = [&](double y) {
+    std::vector<std::int32_t> ids;
+    for (int s = 0; s < kCircleSegments; ++s) {
+      const double a = 2.0 * std::numbers::pi * s / kCircleSegments;
+      ids.push_back(static_cast<std::int32_t>(plc.points.size()));
+      plc.points.emplace_back(g.inclusion_x + g.inclusion_radius * std::cos(a), y, g.inclusion_z + g.inclusion_radius * std::sin(a));
+    }
+    return ids;
+  };
+  const auto front = circle(0.0), back = circle(g.size.y());
+  plc.facets.push_back({{{0, 1, 3, 2}}});           // bottom z = 0
+  plc.facets.push_back({{{4, 5, 7, 6}}});           // top
+  plc.facets.push_back({{{0, 2, 6, 4}}});           // x = 0
+  plc.facets.push_back({{{1, 3, 7, 5}}});           // x = max
+  plc.facets.push_back({{{0, 1, 5, 4}, front}});    // y = 0, with the inclusion's outline embedded
+  plc.facets.push_back({{{2, 3, 7, 6}, back}});     // y = max
+  for (int s = 0; s < kCircleSegments; ++s) {
+    const int t = (s + 1) % kCircleSegments;
+    plc.facets.push_back({{{front[s], front[t], back[t], back[s]}}});
+  }
+  plc.regions.push_back({Vec3(2.0, g.size.y() / 2, 2.0), kGelLabel});
+  plc.regions.push_back({Vec3(g.inclusion_x, g.size.y() / 2, g.inclusion_z), kInclusionLabel});
+  TetgenOptions options;
+  options.max_volume = max_volume;
+  options.max_radius_edge_ratio = max_radius_edge_ratio;
+  return tetrahedralize(plc, options);
+}
+
+Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
+                            const std::function<void(double)>& progress) {
+  SpeckleVolumeOptions o;
+  o.geometry.spacing = {lateral_spacing, 2.0 * lateral_spacing, lateral_spacing};
+  for (int a = 0; a < 3; ++a) o.geometry.size[a] = static_cast<std::int64_t>(std::floor(g.size[a] / o.geometry.spacing[a])) + 1;
+  o.echogenicity = [g](const Vec3& p) { return g.in_inclusion(p) ? 0.35 : 1.0; };
+  o.progress = progress;
+  return make_speckle_volume(o);
+}
+
+IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_deg, double depth) {
+  const double tilt = tilt_deg * std::numbers::pi / 180.0;
+  IndentationParameters p;
+  p.contact_centre = {g.size.x() / 2, g.size.y() / 2, g.size.z()};
+  p.axis = {0.0, std::sin(tilt), -std::cos(tilt)};
+  p.lateral = {1.0, 0.0, 0.0};
+  p.depth = depth;
+  p.half_length = 19.0;
+  p.falloff = 12.0;
+  p.bottom_z = 0.0;
+  p.top_z = g.size.z();
+  return p;
+}
+
+ImagePlane probe_image_plane(const IndentationParameters& probe, std::int64_t width, std::int64_t height,
+                             double spacing) {
+  ImagePlane plane;
+  plane.u = probe.lateral;
+  plane.v = probe.axis.normalized();
+  plane.spacing = {spacing, spacing};
+  plane.size = {width, height};
+  // The probe face has moved `depth` along its axis; the image hangs from it, centred laterally.
+  plane.origin = probe.contact_centre + probe.depth * plane.v - 0.5 * spacing * double(width - 1) * plane.u;
+  return plane;
+}
+
+}  // namespace warpslice::demo

@@ -1,0 +1,47 @@
+#pragma once
+// The built-in demo scene, after Goksel & Salcudean (IEEE TMI 2009), section IV: a gelatin
+// block with a soft cylindrical inclusion, tetrahedralized with TetGen, a synthetic B-mode
+// reference volume of it, and a probe pressing into its top at a tilt.
+#include <functional>
+
+#include "warpslice/core/image_plane.hpp"
+#include "warpslice/core/mesh.hpp"
+#include "warpslice/core/volume.hpp"
+#include "warpslice/models/analytic_field.hpp"
+
+namespace warpslice::demo {
+
+/// Block [0, 60] x [0, 90] x [0, 90] mm (lateral x, elevational y, depth axis z with the top at
+/// z = 90); a cylinder along y of radius 8 mm with its axis at x = 30, z = 55.
+struct PhantomGeometry {
+  Vec3 size{60.0, 90.0, 90.0};
+  double inclusion_radius = 8.0;
+  double inclusion_x = 30.0;
+  double inclusion_z = 55.0;
+  bool in_inclusion(const Vec3& p) const {
+    const double dx = p.x() - inclusion_x, dz = p.z() - inclusion_z;
+    return dx * dx + dz * dz < inclusion_radius * inclusion_radius;
+  }
+};
+
+constexpr int kGelLabel = 1;
+constexpr int kInclusionLabel = 2;
+
+/// TetGen mesh of the phantom, labelled gel / inclusion. The defaults give about the paper's
+/// size (493 nodes, 1921 tets); smaller max_volume (mm^3) refines it.
+Mesh phantom_mesh(const PhantomGeometry& geometry, double max_volume = 1500.0, double max_radius_edge_ratio = 2.0);
+
+/// Convolution-model B-mode volume of the phantom (uint8), voxel spacing `lateral_spacing` along
+/// x and z and twice that along y (elevation).
+Volume phantom_bmode_volume(const PhantomGeometry& geometry, double lateral_spacing,
+                            const std::function<void(double)>& progress = {});
+
+/// Probe on the top surface at the block's centre, tilted by `tilt_deg` about the lateral axis,
+/// pressed `depth` mm along its own axis.
+IndentationParameters probe_indentation(const PhantomGeometry& geometry, double tilt_deg, double depth);
+
+/// The paper's image (220 x 410 pixels, 0.17 mm: 37 x 70 mm) hanging from the probe face.
+ImagePlane probe_image_plane(const IndentationParameters& probe, std::int64_t width = 220, std::int64_t height = 410,
+                             double spacing = 0.17);
+
+}  // namespace warpslice::demo

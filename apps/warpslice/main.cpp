@@ -1,0 +1,59 @@
+// warpslice: slice deformed tissue into ultrasound, CT and MR images.
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace warpslice;
+  using namespace warpslice::cli;
+  CLI::App app{"warpslice: exact images of deformed tissue (B-mode, CT, MR) by scan-line slicing of a deformed mesh"};
+  app.require_subcommand(1);
+
+  SliceArgs slice;
+  auto* slice_cmd = app.add_subcommand("slice", "synthesize one image of a deformed mesh over a reference volume");
+  slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")->required();
+  slice_cmd->add_option("--volume", slice.volume, "reference volume (.mha, .mhd, .nii, .nii.gz)")->required();
+  slice_cmd->add_option("--plane", slice.plane, "image plane JSON")->required();
+  slice_cmd->add_option("--out", slice.out, "image out (.mha, .exr, .png)")->required();
+  const std::map<std::string, Interpolation> interpolations{{"nearest", Interpolation::Nearest},
+                                                             {"linear", Interpolation::Linear}};
+  slice_cmd->add_option("--interp", slice.interpolation, "nearest or linear (trilinear)")
+      ->transform(CLI::CheckedTransformer(interpolations, CLI::ignore_case));
+  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside)");
+  slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
+  slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();
+  slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame");
+  slice_cmd->add_option("--threads", slice.threads, "threads (0: all)");
+  slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
+
+  DemoArgs demo;
+  auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");
+  demo_cmd->add_option("--out", demo.out, "output folder")->capture_default_str();
+  demo_cmd->add_flag("--coarse", demo.coarse, "0.5 mm reference volume instead of 0.25 mm");
+  demo_cmd->add_option("--threads", demo.threads, "threads (0: all)");
+
+  BenchArgs bench;
+  auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene");
+  bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
+  bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(CLI::Range(1, 100000));
+  bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*slice_cmd) return run_slice(slice);
+    if (*demo_cmd) return run_demo(demo);
+    if (*bench_cmd) return run_bench(bench);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warpslice: error: %s\n", e.what());
+    return 1;
+  }
+  return 2;
+}

@@ -1,0 +1,96 @@
+#include <algorithm>
+#include <chrono>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "commands.hpp"
+#include "image_outputs.hpp"
+#include "terminal.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/core/mesh.hpp"
+
+namespace warpslice::cli {
+namespace {
+
+void require_extension(const std::filesystem::path& path, std::initializer_list<const char*> allowed, const char* what) {
+  const std::string ext = file_extension(path);
+  for (const char* a : allowed)
+    if (ext == a) {
+      const auto parent = path.parent_path();
+      if (!parent.empty() && !std::filesystem::is_directory(parent))
+        throw InputError(fmt::format("{}: folder {} does not exist", path.string(), parent.string()));
+      return;
+    }
+  std::string list;
+  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  throw InputError(fmt::format("{}: {} must be one of {}", path.string(), what, list));
+}
+
+}  // namespace
+
+int run_slice(const SliceArgs& args) {
+  // Check every output first, so that no work is wasted and no partial set of files is written.
+  require_extension(args.out, {".mha", ".mhd", ".exr", ".png"}, "the image");
+  if (args.element_ids) require_extension(*args.element_ids, {".mha", ".mhd"}, "the element-id image");
+  if (args.rest_points) require_extension(*args.rest_points, {".mha", ".mhd"}, "the rest-point image");
+  if (args.repeat < 1) throw InputError(fmt::format("--repeat must be at least 1, got {}", args.repeat));
+
+  const UnstructuredGrid grid = read_mesh_file(args.mesh);
+  const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
+  if (mesh.num_reoriented() > 0)
+    notice(fmt::format("notice: {}: reoriented {} of {} tets that were negatively oriented", args.mesh.string(),
+                       mesh.num_reoriented(), mesh.num_elements()));
+  const auto displacement = grid.point_data.find(args.displacement_array);
+  if (displacement == grid.point_data.end()) {
+    std::string names;
+    for (const auto& [name, a] : grid.point_data) names += (names.empty() ? "" : ", ") + name;
+    throw InputError(fmt::format("{}: no point data array \"{}\" (it has: {}); name another with --displacement-array",
+                                 args.mesh.string(), args.displacement_array, names.empty() ? "none" : names));
+  }
+  const std::vector<Vec3> deformed = deformed_nodes(mesh, displacement->second, args.mesh.string());
+  const Volume volume = read_volume(args.volume);
+  const ImagePlane plane = read_plane_file(args.plane);
+
+  Slicer slicer(mesh, volume);
+  SliceOptions options;
+  options.interpolation = args.interpolation;
+  options.background = args.background;
+  options.threads = args.threads;
+  options.element_ids = args.element_ids.has_value();
+  options.rest_points = args.rest_points.has_value();
+  SliceImage image;
+  SliceStats stats;
+  std::vector<double> milliseconds;
+  for (int r = 0; r < args.repeat; ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    stats = slicer.slice(plane, deformed, options, image);
+    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+
+  write_image_file(args.out, plane, image.intensity, display_window(volume));
+  if (args.element_ids) write_element_ids(*args.element_ids, image);
+  if (args.rest_points) write_rest_points(*args.rest_points, image);
+
+  fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh\n",
+             args.out.string(), plane.size[0], plane.size[1], interpolation_name(args.interpolation),
+             stats.cut_elements, stats.pixels_inside, plane.num_pixels());
+  if (args.element_ids) fmt::print("wrote {} (element id per pixel, -1 outside)\n", args.element_ids->string());
+  if (args.rest_points) fmt::print("wrote {} (rest position per pixel in mm, NaN outside)\n", args.rest_points->string());
+  if (stats.inverted_elements > 0)
+    notice(fmt::format("warning: {} cut elements are inverted by the deformation (first: {}); pixels in them map "
+                       "through a folded element",
+                       stats.inverted_elements, fmt::join(stats.first_inverted, ", ")));
+  if (args.repeat > 1) {
+    std::nth_element(milliseconds.begin(), milliseconds.begin() + milliseconds.size() / 2, milliseconds.end());
+    fmt::print("median {:.3f} ms per frame over {} frames (file I/O excluded)\n", milliseconds[milliseconds.size() / 2],
+               args.repeat);
+  }
+  return 0;
+}
+
+}  // namespace warpslice::cli

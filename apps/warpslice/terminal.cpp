@@ -1,0 +1,29 @@
+#include "terminal.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace warpslice::cli {
+
+Progress::Progress(std::string label) : m_label(std::move(label)), m_tty(::isatty(STDERR_FILENO) != 0) { update(0.0); }
+
+Progress::~Progress() {
+  if (m_last_percent < 100) update(1.0);
+}
+
+void Progress::update(double fraction) {
+  const int percent = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100.0);
+  // Off a terminal, print only every quarter so logs stay short.
+  const int step = m_tty ? 1 : 25;
+  if (percent / step == m_last_percent / step && m_last_percent >= 0) return;
+  m_last_percent = percent;
+  std::fprintf(stderr, m_tty ? "\r%s: %3d%%%s" : "%s: %d%%%s", m_label.c_str(), percent,
+               m_tty ? (percent >= 100 ? "\n" : "") : "\n");
+  std::fflush(stderr);
+}
+
+void notice(const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); }
+
+}  // namespace warpslice::cli

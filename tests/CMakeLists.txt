@@ -20,3 +20,15 @@ warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cp
                    io/image_file_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_link_libraries(io_test PRIVATE ZLIB::ZLIB)
+if(WARPSLICE_BUILD_APPS)
+  warpslice_add_test(apps_test apps/demo_scene_test.cpp apps/cli_test.cpp)
+  target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
+  target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
+  add_dependencies(apps_test warpslice_cli)
+endif()
+
+# The installed package works from another project: install, then build and run a consumer.
+add_test(NAME install_and_consume
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
+                 -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)

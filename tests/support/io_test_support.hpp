@@ -9,12 +9,14 @@
 
 namespace warpslice::testing {
 
-/// A fresh, empty folder for one test's files (under WARPSLICE_TEST_TMP when ctest sets it).
+/// A fresh, empty folder for one test's files (under WARPSLICE_TEST_TMP when ctest sets it),
+/// named after the running test, if any.
 inline std::filesystem::path scratch_dir(const std::string& name) {
   const char* root = std::getenv("WARPSLICE_TEST_TMP");
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::filesystem::path dir = std::filesystem::path(root ? root : std::filesystem::temp_directory_path().string()) /
-                              (name + "_" + info->test_suite_name() + "_" + info->name());
+  const std::string test = info ? std::string("_") + info->test_suite_name() + "_" + info->name() : "";
+  std::filesystem::path dir =
+      std::filesystem::path(root ? root : std::filesystem::temp_directory_path().string()) / (name + test);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -1,0 +1,134 @@
+// The warpslice command line as a user runs it: exit codes, one-line errors naming the file,
+// and no output left behind on failure.
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "io_test_support.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/core/io/mesh_file.hpp"
+
+namespace warpslice {
+namespace {
+
+struct CliRun {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+CliRun run(const std::string& arguments) {
+  const std::string command = std::string(WARPSLICE_CLI) + " " + arguments + " 2>&1";
+  CliRun r{-1, ""};
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buffer;
+  while (std::fgets(buffer.data(), buffer.size(), pipe)) r.output += buffer.data();
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    s_demo = new std::filesystem::path(testing::scratch_dir(fmt::format("cli_demo_{}", ::getpid())));
+    s_demo_run = new CliRun(run("demo --coarse --out " + s_demo->string()));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*s_demo);
+    delete s_demo;
+    delete s_demo_run;
+  }
+  static std::filesystem::path demo(const std::string& name) { return *s_demo / name; }
+  static std::filesystem::path* s_demo;
+  static CliRun* s_demo_run;
+};
+std::filesystem::path* Cli::s_demo = nullptr;
+CliRun* Cli::s_demo_run = nullptr;
+
+TEST_F(Cli, DemoWritesTwelveFramesAndTheirInputs) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  for (const char* tilt : {"00", "15", "30", "45"})
+    for (const char* depth : {"00", "05", "10"}) {
+      const auto png = demo(fmt::format("tilt{}_indent{}mm.png", tilt, depth));
+      ASSERT_TRUE(std::filesystem::exists(png)) << png;
+      const GreyImage image = read_png(png);
+      EXPECT_EQ(image.width, 220);
+      EXPECT_EQ(image.height, 410);
+    }
+  EXPECT_TRUE(std::filesystem::exists(demo("reference_volume.mha")));
+  EXPECT_NE(s_demo_run->output.find("518 nodes"), std::string::npos) << s_demo_run->output;
+}
+
+TEST_F(Cli, SliceReproducesADemoFrameExactly) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto out = testing::scratch_dir("cli") / "frame.png";
+  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 3", demo("tilt30_indent10mm_mesh.vtu").string(),
+                                demo("reference_volume.mha").string(), demo("tilt30_indent10mm_plane.json").string(), out.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("median"), std::string::npos) << r.output;
+  EXPECT_EQ(read_file(out), read_file(demo("tilt30_indent10mm.png")));
+}
+
+TEST_F(Cli, PlaneMissingTheMeshGivesABackgroundImage) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli");
+  write_file_atomically(dir / "far.json", R"({"origin":[500,0,500],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[8,4]})");
+  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} --background 7",
+                                demo("tilt00_indent00mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                                (dir / "far.json").string(), (dir / "far.exr").string(), (dir / "ids.mha").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("0 cut elements"), std::string::npos) << r.output;
+  EXPECT_EQ(read_exr(dir / "far.exr").pixels, std::vector<float>(32, 7.0f));
+}
+
+TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli");
+  write_file_atomically(dir / "bad_plane.json", R"({"origin":[0,0,0],"u":[1,0,0],"v":[1,1,0],"spacing":[1,1],"size":[4,4]})");
+  // A mesh whose displacement holds a NaN, and one without displacement.
+  UnstructuredGrid grid = read_mesh_file(demo("tilt00_indent05mm_mesh.vtu"));
+  grid.point_data["displacement"].values[3 * 17 + 1] = std::numeric_limits<double>::quiet_NaN();
+  write_mesh_file(dir / "nan.vtu", grid);
+  grid.point_data.clear();
+  write_mesh_file(dir / "bare.vtu", grid);
+  const std::string mesh = demo("tilt00_indent05mm_mesh.vtu").string();
+  const std::string volume = demo("reference_volume.mha").string();
+  const std::string plane = demo("tilt00_indent05mm_plane.json").string();
+  const std::string out = (dir / "out.png").string();
+  const struct {
+    std::string arguments;
+    std::string expected;
+  } cases[] = {
+      {fmt::format("slice --mesh {}/none.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "none.vtu"},
+      {fmt::format("slice --mesh {} --volume {}/none.nii.gz --plane {} --out {}", mesh, dir.string(), plane, out), "none.nii.gz"},
+      {fmt::format("slice --mesh {} --volume {} --plane {}/bad_plane.json --out {}", mesh, volume, dir.string(), out), "bad_plane.json: u and v must be unit"},
+      {fmt::format("slice --mesh {}/nan.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "displacement of node 17 is not finite"},
+      {fmt::format("slice --mesh {}/bare.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "--displacement-array"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/out.tiff", mesh, volume, plane, dir.string()), "out.tiff"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/no/out.png", mesh, volume, plane, dir.string()), "does not exist"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {}/ids.png", mesh, volume, plane, out, dir.string()), "ids.png"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 0", mesh, volume, plane, out), "--repeat"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run(c.arguments);
+    EXPECT_EQ(r.status, 1) << c.arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find("warpslice: error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << "expected \"" << c.expected << "\" in: " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
+  EXPECT_NE(run("slice --mesh a --volume b --plane c --out d.png --interp cubic").status, 0);
+  EXPECT_NE(run("").status, 0);
+}
+
+}  // namespace
+}  // namespace warpslice

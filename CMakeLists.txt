@@ -20,6 +20,11 @@ include(WarpsliceWarnings)
 include(WarpsliceDependencies)
 include(GNUInstallDirs)
 
+if(WARPSLICE_BUILD_APPS AND NOT WARPSLICE_WITH_TETGEN)
+  message(FATAL_ERROR "The warpslice app meshes its demo scene with TetGen: set WARPSLICE_BUILD_APPS=OFF "
+                      "as well to build without TetGen.")
+endif()
+
 if(WARPSLICE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -128,8 +128,8 @@ const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
     return cached;
   }
   const Vec3 r = x - m_plane.origin;
-  cached.distance = r.dot(m_plane.normal());
-  cached.pixel = {r.dot(m_plane.u) / m_plane.spacing[0], r.dot(m_plane.v) / m_plane.spacing[1]};
+  cached.distance = r.dot(m_normal);
+  cached.pixel = {r.dot(m_u_per_pixel), r.dot(m_v_per_pixel)};
   return cached;
 }
 
@@ -208,6 +208,9 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     throw InputError(fmt::format("deformed nodes: expected {} positions (one per mesh node) but got {}",
                                  m_mesh.num_nodes(), deformed_nodes.size()));
   m_plane = plane;
+  m_normal = plane.normal();
+  m_u_per_pixel = plane.u / plane.spacing[0];
+  m_v_per_pixel = plane.v / plane.spacing[1];
   m_deformed = deformed_nodes;
   if (++m_frame == 0) {  // stamp wrapped: forget every stamp once in 2^32 frames
     std::fill(m_node_frame.begin(), m_node_frame.end(), 0);

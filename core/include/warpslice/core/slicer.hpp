@@ -99,6 +99,7 @@ class Slicer {
 
   // Per-frame state, kept between frames so that no frame allocates once warmed up.
   ImagePlane m_plane;
+  Vec3 m_normal, m_u_per_pixel, m_v_per_pixel;
   std::span<const Vec3> m_deformed;
   std::uint32_t m_frame = 0;
   std::vector<std::uint32_t> m_node_frame;

@@ -93,10 +93,11 @@ int run_bench(const BenchArgs& args) {
         o.interpolation = interp;
         o.threads = threads;
         const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
+        const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed); });
         const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
         report["frame"].push_back({{"interpolation", interpolation_name(interp)}, {"threads", threads},
                                    {"cut_elements", slicer.stats().cut_elements}, {"slicer_ms", slicer_ms},
-                                   {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
+                                   {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
         progress.update(++done / 4.0);
       }
   }
@@ -161,10 +162,12 @@ int run_bench(const BenchArgs& args) {
   fmt::print("scene: {} nodes, {} tets; image {} x {}; probe tilt 30 deg, 5 mm indentation; {} frames per median; "
              "{} threads = all\n\n",
              sc["nodes"].get<int>(), sc["tets"].get<int>(), plane.size[0], plane.size[1], frames, all);
-  fmt::print("| interpolation | threads | cut elements | slicer ms | floor ms | slicer / floor |\n|---|---|---|---|---|---|\n");
+  fmt::print("| interpolation | threads | cut elements | slicer ms | of which cut ms | floor ms | slicer / floor |\n"
+             "|---|---|---|---|---|---|---|\n");
   for (const json& r : report["frame"])
-    fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.2f} |\n", r["interpolation"].get<std::string>(), r["threads"].get<int>(),
-               r["cut_elements"].get<int>(), r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["ratio"].get<double>());
+    fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} |\n", r["interpolation"].get<std::string>(),
+               r["threads"].get<int>(), r["cut_elements"].get<int>(), r["slicer_ms"].get<double>(),
+               r["cut_ms"].get<double>(), r["floor_ms"].get<double>(), r["ratio"].get<double>());
   fmt::print("\n| pixels (fraction) | slicer ms | floor ms | ns per pixel |\n|---|---|---|---|\n");
   for (const json& r : report["pixels"])
     fmt::print("| {} ({:.0f} %) | {:.3f} | {:.3f} | {:.1f} |\n", r["pixels"].get<std::int64_t>(), 100 * r["fraction"].get<double>(),

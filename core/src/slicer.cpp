@@ -68,10 +68,31 @@ void fit_index_map(CrossSection& s, const std::array<Vec3, CrossSection::kMaxVer
   s.index_at_origin = q0 - x0.x() * s.index_per_i - x0.y() * s.index_per_j;
 }
 
-// Spans [begin, end) of row y covered by the polygon under the non-zero winding rule. Every edge
-// is evaluated from its lower and its upper end whatever the polygon's direction, so two sections
-// sharing an edge compute bit-identical crossings and a pixel centre on it goes to exactly one.
-// Edges cover rows lower.y <= y < upper.y; a pixel at exactly a crossing lies right of it.
+// The outline edges of a section, from their lower ends; horizontal edges cross no row.
+void build_edges(CrossSection& s) {
+  s.num_edges = 0;
+  for (int k = 0; k < s.num_vertices; ++k) {
+    const Vec2& p = s.vertices[k];
+    const Vec2& q = s.vertices[(k + 1) % s.num_vertices];
+    if (p.y() == q.y()) continue;
+    const bool upward = p.y() < q.y();
+    const Vec2& lower = upward ? p : q;
+    const Vec2& upper = upward ? q : p;
+    s.edges[s.num_edges++] = {lower.x(), lower.y(), upper.y(), (upper.x() - lower.x()) / (upper.y() - lower.y()),
+                              upward ? 1 : -1};
+  }
+}
+
+// ceil(x) for x already clamped to the int64 range.
+std::int64_t fast_ceil(double x) {
+  const auto i = static_cast<std::int64_t>(x);
+  return i + (static_cast<double>(i) < x ? 1 : 0);
+}
+
+// Spans [begin, end) of row y covered by the polygon under the non-zero winding rule. Shared
+// edges are stored identically in both sections (from their lower end), so both compute the same
+// crossing and a pixel centre on the edge goes to exactly one of them. Edges cover rows
+// lower.y <= y < upper.y; a pixel at exactly a crossing lies right of it.
 template <class Emit>
 void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit) {
   struct Crossing {
@@ -80,16 +101,19 @@ void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit)
   };
   std::array<Crossing, CrossSection::kMaxVertices> crossings;
   int count = 0;
-  for (int k = 0; k < s.num_vertices; ++k) {
-    const Vec2& p = s.vertices[k];
-    const Vec2& q = s.vertices[(k + 1) % s.num_vertices];
-    if (p.y() == q.y()) continue;
-    const bool upward = p.y() < q.y();
-    const Vec2& lower = upward ? p : q;
-    const Vec2& upper = upward ? q : p;
-    if (y < lower.y() || y >= upper.y()) continue;
-    const double x = lower.x() + (y - lower.y()) * (upper.x() - lower.x()) / (upper.y() - lower.y());
-    crossings[count++] = {x, upward ? 1 : -1};
+  for (int k = 0; k < s.num_edges; ++k) {
+    const CrossSection::Edge& e = s.edges[k];
+    if (y < e.lower_y || y >= e.upper_y) continue;
+    crossings[count++] = {e.lower_x + (y - e.lower_y) * e.dx_dy, e.winding};
+  }
+  const auto w = static_cast<double>(width);
+  // Clamp first (NaN-safe) so that far-away geometry cannot overflow the conversion.
+  const auto column = [w](double x) { return fast_ceil(x > 0.0 ? std::min(x, w) : 0.0); };
+  if (count == 2) {  // the common case: a convex outline crossed twice, with opposite windings
+    const std::int64_t a = column(crossings[0].x), b = column(crossings[1].x);
+    if (a < b) emit(a, b);
+    else if (b < a) emit(b, a);
+    return;
   }
   for (int k = 1; k < count; ++k)  // insertion sort: at most six crossings
     for (int l = k; l > 0 && crossings[l].x < crossings[l - 1].x; --l) std::swap(crossings[l], crossings[l - 1]);
@@ -97,8 +121,7 @@ void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit)
   for (int k = 0; k + 1 < count; ++k) {
     winding += crossings[k].winding;
     if (winding == 0) continue;
-    const std::int64_t begin = clamped_ceil(crossings[k].x, 0, width);
-    const std::int64_t end = clamped_ceil(crossings[k + 1].x, 0, width);
+    const std::int64_t begin = column(crossings[k].x), end = column(crossings[k + 1].x);
     if (begin < end) emit(begin, end);
   }
 }
@@ -192,6 +215,7 @@ void Slicer::add_cross_section(std::int32_t element) {
     if (s.num_vertices == 0) return;
   }
   fit_index_map(s, index);
+  build_edges(s);
   m_sections.push_back(s);
 
   const double six_volume = Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]],
@@ -306,6 +330,19 @@ std::vector<PixelSpan> Slicer::pixel_spans() const {
 
 namespace {
 
+// The per-pixel loop: rest index by three multiply-adds, then the sampler. The sampler and the
+// map are taken by value so that they live in registers, not behind the output's pointer.
+template <class Sampler>
+void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel, std::int64_t begin, std::int64_t end,
+               float* out) {
+  const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
+  const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double di = static_cast<double>(i);
+    out[i] = sampler(x0 + di * dx, y0 + di * dy, z0 + di * dz);
+  }
+}
+
 void prepare_image(const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
   const auto n = static_cast<std::size_t>(plane.num_pixels());
   image.plane = plane;
@@ -345,11 +382,7 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
           const CrossSection& s = m_sections[section];
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
-          for (std::int64_t i = begin; i < end; ++i) {
-            const double di = static_cast<double>(i);
-            intensity[i] = sampler(row_index.x() + di * step.x(), row_index.y() + di * step.y(),
-                                   row_index.z() + di * step.z());
-          }
+          fill_span(sampler, row_index, step, begin, end, intensity);
           inside += end - begin;
           if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
           if (options.rest_points) {
@@ -382,11 +415,7 @@ void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOp
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         float* intensity = image.intensity.data() + row * width;
         const Vec3 row_index = at_origin + static_cast<double>(row) * per_j;
-        for (std::int64_t i = 0; i < width; ++i) {
-          const double di = static_cast<double>(i);
-          intensity[i] = sampler(row_index.x() + di * per_i.x(), row_index.y() + di * per_i.y(),
-                                 row_index.z() + di * per_i.z());
-        }
+        fill_span(sampler, row_index, per_i, 0, width, intensity);
         if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width, width, -1);
         if (options.rest_points) {
           double* rest = image.rest_points.data() + 3 * (row * width);

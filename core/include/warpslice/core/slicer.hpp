@@ -24,6 +24,15 @@ struct CrossSection {
   Vec3 index_at_origin;
   Vec3 index_per_i;
   Vec3 index_per_j;
+
+  /// A non-horizontal outline edge, kept from its lower end (smaller y) to its upper end so that
+  /// two sections sharing it evaluate bit-identical crossings: x(y) = lower_x + (y - lower_y) * dx_dy.
+  struct Edge {
+    double lower_x, lower_y, upper_y, dx_dy;
+    int winding;  ///< +1 if the outline runs upward along it, -1 if downward
+  };
+  int num_edges = 0;
+  std::array<Edge, kMaxVertices> edges;
 };
 
 /// Pixels [begin, end) of row `row` belong to cross-section `section`.

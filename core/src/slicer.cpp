@@ -138,6 +138,17 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume)
   const Mat3 index_from_world = g.index_from_world_linear();
   m_rest_index.reserve(mesh.num_nodes());
   for (const Vec3& x : mesh.rest_nodes()) m_rest_index.push_back(index_from_world * (x - g.origin));
+  const auto boundary_nodes = mesh.boundary_nodes();
+  m_boundary_distance.resize(boundary_nodes.size());
+  for (const BoundaryFace& bf : mesh.boundary_faces()) {
+    std::array<std::int32_t, 3> corners;
+    for (int c = 0; c < 3; ++c) {
+      const std::int32_t n = mesh.tets()[bf.element][Tet4::kFaces[bf.face][c]];
+      corners[c] = static_cast<std::int32_t>(std::lower_bound(boundary_nodes.begin(), boundary_nodes.end(), n) -
+                                             boundary_nodes.begin());
+    }
+    m_boundary_face_corners.push_back(corners);
+  }
 }
 
 const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
@@ -248,18 +259,22 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
   // Every connected piece of the section has part of its outline on the mesh boundary, so the
   // boundary faces that touch the plane seed every piece; face neighbours that touch the plane
   // reach the rest (through nodes and edges on the plane too, since those touch as well).
+  // The seed scan is the one per-frame cost that grows with the mesh (its boundary, not its
+  // volume): distances only, in two dense passes. A non-finite node fails both comparisons here
+  // and is reported by node() if an element that uses it is visited.
   m_stack.clear();
-  for (const BoundaryFace& bf : m_mesh.boundary_faces()) {
-    if (m_element_frame[bf.element] == m_frame) continue;
-    const Mesh::Tet& tet = m_mesh.tets()[bf.element];
-    const auto& face = Tet4::kFaces[bf.face];
-    const double d0 = node(tet[face[0]]).distance;
-    const double d1 = node(tet[face[1]]).distance;
-    const double d2 = node(tet[face[2]]).distance;
-    if (std::min({d0, d1, d2}) <= 0.0 && std::max({d0, d1, d2}) >= 0.0) {
-      m_element_frame[bf.element] = m_frame;
-      m_stack.push_back(bf.element);
-    }
+  const auto boundary_nodes = m_mesh.boundary_nodes();
+  for (std::size_t k = 0; k < boundary_nodes.size(); ++k)
+    m_boundary_distance[k] = (m_deformed[boundary_nodes[k]] - plane.origin).dot(m_normal);
+  const auto boundary_faces = m_mesh.boundary_faces();
+  for (std::size_t f = 0; f < boundary_faces.size(); ++f) {
+    const auto& c = m_boundary_face_corners[f];
+    const double d0 = m_boundary_distance[c[0]], d1 = m_boundary_distance[c[1]], d2 = m_boundary_distance[c[2]];
+    if (!(std::min({d0, d1, d2}) <= 0.0 && std::max({d0, d1, d2}) >= 0.0)) continue;
+    const std::int32_t e = boundary_faces[f].element;
+    if (m_element_frame[e] == m_frame) continue;
+    m_element_frame[e] = m_frame;
+    m_stack.push_back(e);
   }
   while (!m_stack.empty()) {
     const std::int32_t e = m_stack.back();

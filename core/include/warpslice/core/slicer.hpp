@@ -105,6 +105,10 @@ class Slicer {
   const Mesh& m_mesh;
   const Volume& m_volume;
   std::vector<Vec3> m_rest_index;  // continuous voxel index of each rest node
+  // Boundary faces as corners numbered within the boundary nodes, so that the per-frame seed
+  // scan reads one dense array of distances.
+  std::vector<std::array<std::int32_t, 3>> m_boundary_face_corners;
+  std::vector<double> m_boundary_distance;
 
   // Per-frame state, kept between frames so that no frame allocates once warmed up.
   ImagePlane m_plane;

@@ -97,7 +97,7 @@ int run_bench(const BenchArgs& args) {
         const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
         report["frame"].push_back({{"interpolation", interpolation_name(interp)}, {"threads", threads},
                                    {"cut_elements", slicer.stats().cut_elements}, {"slicer_ms", slicer_ms},
-                                   {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
+                                   {"section_rows", slicer.stats().section_rows}, {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
         progress.update(++done / 4.0);
       }
   }

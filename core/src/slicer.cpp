@@ -317,6 +317,7 @@ void Slicer::bin_rows() {
   }
   for (std::int64_t r = 0; r < height; ++r) m_row_start[r + 1] += m_row_start[r];
   m_row_sections.resize(m_row_start[height]);
+  m_stats.section_rows = m_row_start[height];
   m_row_cursor.assign(m_row_start.begin(), m_row_start.end() - 1);
   for (std::size_t k = 0; k < m_sections.size(); ++k) {
     const auto [r0, r1] = row_range(m_sections[k]);

@@ -16,7 +16,7 @@ option(WARPSLICE_WITH_TETGEN "Build warpslice::tetgen (links TetGen, AGPL-3+)" O
 option(WARPSLICE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(WarpsliceWarnings)
+include(WarpsliceTargets)
 include(WarpsliceDependencies)
 include(GNUInstallDirs)
 

@@ -1,32 +1,26 @@
 # Mesh, volume, image plane, the slicer and file I/O. Third-party headers stay in .cpp files.
-add_library(warpslice_core SHARED
-  src/image_plane.cpp
-  src/io/atomic_file.cpp
-  src/io/base64.cpp
-  src/io/image_file.cpp
-  src/io/legacy_vtk.cpp
-  src/io/mesh_file.cpp
-  src/io/metaimage.cpp
-  src/io/nifti.cpp
-  src/io/plane_file.cpp
-  src/io/tetgen_files.cpp
-  src/io/volume_file.cpp
-  src/io/vtu.cpp
-  src/io/zlib_codec.cpp
-  src/mesh.cpp
-  src/parallel.cpp
-  src/sampling.cpp
-  src/slicer.cpp
-  src/volume.cpp
-)
-add_library(warpslice::core ALIAS warpslice_core)
-set_target_properties(warpslice_core PROPERTIES EXPORT_NAME core OUTPUT_NAME warpslice_core)
-target_include_directories(warpslice_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(warpslice_core
+warpslice_add_library(core
+  SOURCES
+    src/image_plane.cpp
+    src/io/atomic_file.cpp
+    src/io/base64.cpp
+    src/io/image_file.cpp
+    src/io/legacy_vtk.cpp
+    src/io/mesh_file.cpp
+    src/io/metaimage.cpp
+    src/io/nifti.cpp
+    src/io/plane_file.cpp
+    src/io/tetgen_files.cpp
+    src/io/volume_file.cpp
+    src/io/vtu.cpp
+    src/io/zlib_codec.cpp
+    src/mesh.cpp
+    src/parallel.cpp
+    src/sampling.cpp
+    src/slicer.cpp
+    src/volume.cpp
   PUBLIC warpslice_elements Eigen3::Eigen
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX tinyxml2::tinyxml2 ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXR
           nlohmann_json::nlohmann_json warpslice_nifti2)
 # Shared edges must give bit-identical crossings wherever they are evaluated: no FMA contraction.
 target_compile_options(warpslice_core PRIVATE -ffp-contract=off)
-warpslice_set_warnings(warpslice_core)

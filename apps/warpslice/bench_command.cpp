@@ -38,29 +38,12 @@ std::vector<Vec3> indented(const Mesh& mesh, const IndentationParameters& probe)
 // The phantom plus a structured block of `cubes`^3 x 6 tets far to the side: many more elements,
 // none of them cut by the probe's plane.
 Mesh with_far_block(const Mesh& phantom, int cubes) {
+  const Mesh block = structured_tet_mesh({cubes, cubes, cubes}, Vec3::Constant(60.0 / cubes), Vec3(200.0, 0.0, 0.0));
   std::vector<Vec3> nodes(phantom.rest_nodes().begin(), phantom.rest_nodes().end());
   std::vector<Mesh::Tet> tets(phantom.tets().begin(), phantom.tets().end());
   const auto base = static_cast<std::int32_t>(nodes.size());
-  const int n = cubes + 1;
-  const double h = 60.0 / cubes;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) nodes.emplace_back(200.0 + h * i, h * j, h * k);
-  auto id = [&](int i, int j, int k) { return base + i + n * (j + n * k); };
-  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (int k = 0; k < cubes; ++k)
-    for (int j = 0; j < cubes; ++j)
-      for (int i = 0; i < cubes; ++i)
-        for (const auto& p : perms) {
-          int c[3] = {i, j, k};
-          Mesh::Tet t;
-          t[0] = id(c[0], c[1], c[2]);
-          for (int s = 0; s < 3; ++s) {
-            ++c[p[s]];
-            t[s + 1] = id(c[0], c[1], c[2]);
-          }
-          tets.push_back(t);
-        }
+  nodes.insert(nodes.end(), block.rest_nodes().begin(), block.rest_nodes().end());
+  for (Mesh::Tet t : block.tets()) tets.push_back({t[0] + base, t[1] + base, t[2] + base, t[3] + base});
   return Mesh(std::move(nodes), std::move(tets), "benchmark mesh");
 }
 

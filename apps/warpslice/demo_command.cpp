@@ -13,19 +13,10 @@ namespace warpslice::cli {
 namespace {
 
 UnstructuredGrid to_grid(const Mesh& mesh, std::span<const Vec3> displacement) {
-  UnstructuredGrid g;
-  g.points.assign(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
-  g.cell_offsets.push_back(0);
-  for (const auto& t : mesh.tets()) {
-    g.connectivity.insert(g.connectivity.end(), t.begin(), t.end());
-    g.cell_offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
-    g.cell_types.push_back(10);
-  }
+  UnstructuredGrid g = to_unstructured_grid(mesh);
   DataArray& u = g.point_data["displacement"];
   u.components = 3;
   for (const Vec3& d : displacement) u.values.insert(u.values.end(), {d.x(), d.y(), d.z()});
-  DataArray& labels = g.cell_data["material_id"];
-  for (std::int32_t l : mesh.labels()) labels.values.push_back(l);
   return g;
 }
 

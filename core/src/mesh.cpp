@@ -175,4 +175,65 @@ std::vector<Vec3> deformed_nodes(const Mesh& mesh, const DataArray& displacement
   return x;
 }
 
+UnstructuredGrid to_unstructured_grid(const Mesh& mesh) {
+  UnstructuredGrid g;
+  g.points.assign(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  g.cell_offsets.reserve(mesh.num_elements() + 1);
+  g.cell_offsets.push_back(0);
+  for (const Mesh::Tet& t : mesh.tets()) {
+    g.connectivity.insert(g.connectivity.end(), t.begin(), t.end());
+    g.cell_offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
+    g.cell_types.push_back(kVtkTetra);
+  }
+  if (!mesh.labels().empty()) {
+    DataArray& labels = g.cell_data["material_id"];
+    labels.values.assign(mesh.labels().begin(), mesh.labels().end());
+  }
+  return g;
+}
+
+Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
+                         const std::function<bool(int, int, int)>& keep) {
+  const auto [nx, ny, nz] = cells;
+  if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
+    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
+                                 nx, ny, nz));
+  std::vector<Vec3> nodes;
+  nodes.reserve(std::size_t(nx + 1) * (ny + 1) * (nz + 1));
+  for (int k = 0; k <= nz; ++k)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) nodes.push_back(origin + cell.cwiseProduct(Vec3(i, j, k)));
+  auto id = [&](int i, int j, int k) { return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
+  // Paths from corner (0,0,0) to (1,1,1), one per order of the axes.
+  constexpr int kPaths[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  std::vector<Mesh::Tet> tets;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        if (keep && !keep(i, j, k)) continue;
+        for (const auto& path : kPaths) {
+          int c[3] = {i, j, k};
+          Mesh::Tet t;
+          t[0] = id(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[path[s]];
+            t[s + 1] = id(c[0], c[1], c[2]);
+          }
+          tets.push_back(t);
+        }
+      }
+  // Renumber so that only nodes of kept cells remain.
+  std::vector<std::int32_t> renumbered(nodes.size(), -1);
+  std::vector<Vec3> used;
+  for (Mesh::Tet& t : tets)
+    for (std::int32_t& n : t) {
+      if (renumbered[n] < 0) {
+        renumbered[n] = static_cast<std::int32_t>(used.size());
+        used.push_back(nodes[n]);
+      }
+      n = renumbered[n];
+    }
+  return Mesh(std::move(used), std::move(tets), "structured mesh");
+}
+
 }  // namespace warpslice

@@ -63,15 +63,7 @@ TEST(MeshFiles, RoundTripEveryEncoding) {
 
 TEST(MeshFiles, LargeCompressedArraysSpanSeveralBlocks) {
   const auto dir = testing::scratch_dir("meshio");
-  const Mesh box = testing::box_mesh(12, 12, 12);
-  UnstructuredGrid g;
-  g.points.assign(box.rest_nodes().begin(), box.rest_nodes().end());
-  g.cell_offsets.push_back(0);
-  for (const auto& t : box.tets()) {
-    g.connectivity.insert(g.connectivity.end(), t.begin(), t.end());
-    g.cell_offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
-    g.cell_types.push_back(10);
-  }
+  const UnstructuredGrid g = to_unstructured_grid(testing::box_mesh(12, 12, 12));
   write_vtu(dir / "big.vtu", g, {VtuEncoding::Appended, true, false});
   const UnstructuredGrid back = read_vtu(dir / "big.vtu");
   EXPECT_EQ(back.points, g.points);

@@ -13,52 +13,21 @@
 
 namespace warpslice::testing {
 
-/// Kuhn triangulation of an nx x ny x nz grid of cubes of side `h` from `origin`: six tets per
-/// cube around its main diagonal; conforming across cubes. Optional node jitter (fraction of h).
+/// Kuhn box mesh (six tets per cube, conforming) of cubes of side `h`, with interior nodes
+/// jittered by up to `jitter` * h; `keep(i, j, k)` drops cubes.
 template <class Keep>
 inline Mesh box_mesh_if(int nx, int ny, int nz, double h, Vec3 origin, double jitter, std::uint64_t seed, Keep keep) {
+  const Mesh regular = structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), origin, keep);
+  if (jitter <= 0.0) return regular;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
-  std::vector<Vec3> nodes;
-  auto id = [&](int i, int j, int k) { return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
-  for (int k = 0; k <= nz; ++k)
-    for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i <= nx; ++i) {
-        Vec3 x = origin + h * Vec3(i, j, k);
-        const bool interior = i > 0 && i < nx && j > 0 && j < ny && k > 0 && k < nz;
-        if (jitter > 0 && interior) x += Vec3(u(rng), u(rng), u(rng));
-        nodes.push_back(x);
-      }
-  std::vector<Mesh::Tet> tets;
-  // Paths from corner 0 to corner 7 through the cube's vertices, one per axis permutation.
-  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        if (!keep(i, j, k)) continue;
-        for (const auto& p : perms) {
-          int c[3] = {i, j, k};
-          Mesh::Tet t;
-          t[0] = id(c[0], c[1], c[2]);
-          for (int s = 0; s < 3; ++s) {
-            ++c[p[s]];
-            t[s + 1] = id(c[0], c[1], c[2]);
-          }
-          tets.push_back(t);
-        }
-      }
-  // Drop nodes no kept cube uses.
-  std::vector<std::int32_t> remap(nodes.size(), -1);
-  std::vector<Vec3> used;
-  for (auto& t : tets)
-    for (auto& n : t) {
-      if (remap[n] < 0) {
-        remap[n] = static_cast<std::int32_t>(used.size());
-        used.push_back(nodes[n]);
-      }
-      n = remap[n];
-    }
-  return Mesh(std::move(used), std::move(tets), "box mesh");
+  std::vector<Vec3> nodes(regular.rest_nodes().begin(), regular.rest_nodes().end());
+  const auto boundary = regular.boundary_nodes();
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const Vec3 shift(u(rng), u(rng), u(rng));
+    if (!std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n))) nodes[n] += shift;
+  }
+  return Mesh(std::move(nodes), {regular.tets().begin(), regular.tets().end()}, "jittered box mesh");
 }
 
 inline Mesh box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3::Zero(), double jitter = 0.0,

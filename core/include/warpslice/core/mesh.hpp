@@ -2,6 +2,7 @@
 // A validated tetrahedral mesh in its rest configuration, with the adjacency the slicer walks.
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,6 +61,16 @@ class Mesh {
   std::vector<std::int32_t> m_labels;
   std::size_t m_num_reoriented = 0;
 };
+
+/// The mesh as a file holds it: linear tets (VTK type 10) and, when the mesh has labels, cell
+/// data "material_id". Add point data (e.g. "displacement") before writing.
+UnstructuredGrid to_unstructured_grid(const Mesh& mesh);
+
+/// Kuhn triangulation of a box of nx x ny x nz cells of size `cell` from `origin`: six tets per
+/// cell around its main diagonal, conforming across cells. `keep(i, j, k)` drops cells (and the
+/// nodes only they use) for non-box shapes.
+Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
+                         const std::function<bool(int, int, int)>& keep = {});
 
 /// Deformed node positions x = X0 + u from a displacement array (3 components per node).
 /// Throws InputError naming `source` on a size mismatch or a non-finite value.

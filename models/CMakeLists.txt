@@ -1,5 +1,14 @@
 # Deformation sources behind one interface.
 warpslice_add_library(models
-  SOURCES src/analytic_field.cpp
+  SOURCES
+    src/analytic_field.cpp
+    src/boundary_conditions.cpp
+    src/corotational_fem.cpp
+    src/deformation_source.cpp
+    src/elasticity.cpp
+    src/linear_fem.cpp
+    src/mass_spring.cpp
+    src/material.cpp
+    src/stiffness_assembly.cpp
   PUBLIC warpslice_core
   PRIVATE fmt::fmt)

@@ -32,7 +32,7 @@ double median_ms(int frames, F&& f) {
 }
 
 std::vector<Vec3> indented(const Mesh& mesh, const IndentationParameters& probe) {
-  return IndentationField(probe).deformed_nodes(mesh);
+  return indentation_field(mesh, probe).deformed_nodes();
 }
 
 // The phantom plus a structured block of `cubes`^3 x 6 tets far to the side: many more elements,

@@ -48,11 +48,9 @@ int run_demo(const DemoArgs& args) {
   for (const double depth : {0.0, 5.0, 10.0}) {
     for (const double tilt : {0.0, 15.0, 30.0, 45.0}) {
       const IndentationParameters probe = demo::probe_indentation(geometry, tilt, depth);
-      const IndentationField field(probe);
-      std::vector<Vec3> displacement(mesh.num_nodes());
-      field.displacements(mesh, displacement);
-      std::vector<Vec3> deformed(mesh.num_nodes());
-      for (std::size_t n = 0; n < deformed.size(); ++n) deformed[n] = mesh.rest_nodes()[n] + displacement[n];
+      const AnalyticField field = indentation_field(mesh, probe);
+      const auto displacement = field.displacements();
+      const std::vector<Vec3> deformed = field.deformed_nodes();
       const ImagePlane plane = demo::probe_image_plane(probe);
       const SliceStats stats = slicer.slice(plane, deformed, options, image);
       const std::string stem = fmt::format("tilt{:02.0f}_indent{:02.0f}mm", tilt, depth);

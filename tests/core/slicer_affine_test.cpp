@@ -41,8 +41,8 @@ TEST(SlicerAffine, MatchesDirectResampleThroughTheInverseMap) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) a(r, c) += 0.25 * normal(rng);
     if (a.determinant() < 0.3) continue;
-    const AffineField field(a, Vec3(normal(rng), normal(rng), normal(rng)));
-    const auto x = field.deformed_nodes(mesh);
+    const AffineMap field(a, Vec3(normal(rng), normal(rng), normal(rng)));
+    const auto x = affine_field(mesh, field).deformed_nodes();
     ImagePlane p;
     p.u = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
     p.v = Vec3(normal(rng), normal(rng), normal(rng));

@@ -68,3 +68,39 @@ TEST(Tet4, ReferenceVolumeIsOneSixth) {
 
 }  // namespace
 }  // namespace warpslice
+
+namespace warpslice {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+TEST(Tet4Stiffness, IsSymmetricAnnihilatesRigidMotionsAndGivesTheStrainEnergy) {
+  const Vec3 x[4] = {{0.1, 0, 0}, {1.2, 0.1, 0}, {0.2, 0.9, 0.1}, {0.3, 0.2, 1.1}};
+  const double lambda = 2.0, mu = 1.5;
+  const auto k = Tet4::linear_elastic_stiffness(x[0], x[1], x[2], x[3], lambda, mu);
+  EXPECT_LT((k - k.transpose()).norm(), 1e-12 * k.norm());
+  // Translations and infinitesimal rotations carry no force.
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Matrix<double, 12, 1> t = Eigen::Matrix<double, 12, 1>::Zero(), r = t;
+    Vec3 w = Vec3::Zero();
+    w[axis] = 1;
+    for (int n = 0; n < 4; ++n) {
+      t[3 * n + axis] = 1;
+      r.segment<3>(3 * n) = w.cross(x[n]);
+    }
+    EXPECT_LT((k * t).norm(), 1e-12);
+    EXPECT_LT((k * r).norm(), 1e-12);
+  }
+  // A uniform strain eps: energy 1/2 u^T K u = V (lambda/2 tr(eps)^2 + mu eps:eps).
+  Eigen::Matrix3d grad;
+  grad << 0.01, 0.002, 0, 0.002, -0.003, 0.001, 0, 0.001, 0.004;
+  Eigen::Matrix<double, 12, 1> u;
+  for (int n = 0; n < 4; ++n) u.segment<3>(3 * n) = grad * x[n];
+  const Eigen::Matrix3d eps = 0.5 * (grad + grad.transpose());
+  const double volume = Tet4::six_signed_volume(x[0], x[1], x[2], x[3]) / 6.0;
+  const double expected = volume * (0.5 * lambda * eps.trace() * eps.trace() + mu * (eps.array() * eps.array()).sum());
+  EXPECT_NEAR(0.5 * u.dot(k * u), expected, 1e-12 * expected);
+}
+
+}  // namespace
+}  // namespace warpslice

@@ -1,6 +1,7 @@
 #pragma once
 // Linear tetrahedron: node order, edge and face tables (VTK_TETRA order), shape functions.
 #include <array>
+#include <cmath>
 #include <Eigen/Dense>
 
 namespace warpslice {
@@ -41,6 +42,31 @@ struct Tet4 {
   static double six_signed_volume(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
                                   const Eigen::Vector3d& x2, const Eigen::Vector3d& x3) {
     return (x1 - x0).cross(x2 - x0).dot(x3 - x0);
+  }
+
+  /// Gradients of the four shape functions in world coordinates (rows), for rest corners x0..x3.
+  static Eigen::Matrix<double, 4, 3> world_gradients(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                                                     const Eigen::Vector3d& x2, const Eigen::Vector3d& x3) {
+    Eigen::Matrix3d dm;
+    dm << x1 - x0, x2 - x0, x3 - x0;
+    return shape_gradients() * dm.inverse();
+  }
+
+  /// Small-strain isotropic stiffness (12 x 12, node-major: u0x u0y u0z u1x ...) with Lame
+  /// parameters lambda and mu: K_ab = V (lambda g_a g_b^T + mu g_b g_a^T + mu (g_a . g_b) I).
+  static Eigen::Matrix<double, 12, 12> linear_elastic_stiffness(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                                                                const Eigen::Vector3d& x2, const Eigen::Vector3d& x3,
+                                                                double lambda, double mu) {
+    const Eigen::Matrix<double, 4, 3> g = world_gradients(x0, x1, x2, x3);
+    const double volume = std::abs(six_signed_volume(x0, x1, x2, x3)) / 6.0;
+    Eigen::Matrix<double, 12, 12> k;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        const Eigen::Vector3d ga = g.row(a).transpose(), gb = g.row(b).transpose();
+        k.block<3, 3>(3 * a, 3 * b) =
+            volume * (lambda * ga * gb.transpose() + mu * gb * ga.transpose() + mu * ga.dot(gb) * Eigen::Matrix3d::Identity());
+      }
+    return k;
   }
 
   /// Barycentric coordinates (l0..l3) of p; they sum to one. Returns NaN for a flat tet.

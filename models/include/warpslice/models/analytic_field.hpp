@@ -1,29 +1,49 @@
 #pragma once
-// Deformations given in closed form: exact references for tests, and the demo's indentation.
+// Deformations given in closed form: exact references for tests, and a solver-free indentation.
+#include <functional>
+
 #include "warpslice/models/deformation_source.hpp"
 
 namespace warpslice {
 
-/// x = linear * X + translation. Its inverse is known exactly, so slices of it can be checked
-/// against a direct resample of the reference volume.
-class AffineField final : public DeformationSource {
+/// A displacement field u(X) evaluated at every node; takes no boundary conditions.
+class AnalyticField : public DeformationSource {
  public:
-  AffineField(const Mat3& linear, const Vec3& translation);
-  std::string name() const override { return "affine"; }
-  void displacements(const Mesh& mesh, std::span<Vec3> u) const override;
-  Vec3 deformed(const Vec3& rest) const { return m_linear * rest + m_translation; }
-  Vec3 rest(const Vec3& deformed) const { return m_inverse * (deformed - m_translation); }
+  AnalyticField(const Mesh& mesh, std::string name, std::function<Vec3(const Vec3&)> displacement);
+  std::string name() const override { return m_name; }
+  void set_boundary_conditions(const BoundaryConditions& bc) override;
+  SolveReport solve() override;
+  Vec3 displacement(const Vec3& rest) const { return m_field(rest); }
 
  private:
-  Mat3 m_linear;
-  Mat3 m_inverse;
+  std::string m_name;
+  std::function<Vec3(const Vec3&)> m_field;
+};
+
+/// x = linear * X + translation, with its exact inverse.
+class AffineMap {
+ public:
+  AffineMap(const Mat3& linear, const Vec3& translation);
+  Vec3 deformed(const Vec3& rest) const { return m_linear * rest + m_translation; }
+  Vec3 rest(const Vec3& deformed) const { return m_inverse * (deformed - m_translation); }
+  Vec3 displacement(const Vec3& rest) const { return deformed(rest) - rest; }
+  const Mat3& linear() const { return m_linear; }
+
+ private:
+  Mat3 m_linear, m_inverse;
   Vec3 m_translation;
 };
 
+AnalyticField affine_field(const Mesh& mesh, const AffineMap& map);
+/// Rigid rotation by `angle` (radians) about `axis` through `centre`.
+AnalyticField rigid_rotation_field(const Mesh& mesh, const Vec3& axis, double angle, const Vec3& centre);
+/// Pure bending of a beam along x about the y axis with curvature `curvature` (1/mm), the
+/// neutral axis at z = z0: X = (x, y, z) -> ((R - (z - z0)) sin(x/R), y, ...), R = 1/curvature.
+AnalyticField bending_field(const Mesh& mesh, double curvature, double z0);
+
 /// A smooth, non-inverting stand-in for a probe pressing into the top (z = top_z) of a block whose
 /// bottom (z = bottom_z) is fixed: the surface under the probe moves `depth` mm along the probe
-/// axis, decaying away from the probe face and towards the bottom. Replaced by FEM in the models
-/// that follow; kept for exact, solver-free scenes.
+/// axis, decaying away from the probe face and towards the bottom.
 struct IndentationParameters {
   Vec3 contact_centre{30, 45, 90};  ///< centre of the probe face on the undeformed surface (mm)
   Vec3 axis{0, 0, -1};              ///< unit direction the probe pushes along
@@ -35,15 +55,8 @@ struct IndentationParameters {
   double top_z = 90.0;
 };
 
-class IndentationField final : public DeformationSource {
- public:
-  explicit IndentationField(const IndentationParameters& parameters);
-  std::string name() const override { return "analytic-indentation"; }
-  void displacements(const Mesh& mesh, std::span<Vec3> u) const override;
-  Vec3 displacement(const Vec3& rest) const;
-
- private:
-  IndentationParameters m_p;
-};
+/// Throws InputError for an invalid parameter set.
+Vec3 indentation_displacement(const IndentationParameters& p, const Vec3& rest);
+AnalyticField indentation_field(const Mesh& mesh, const IndentationParameters& parameters);
 
 }  // namespace warpslice

@@ -1,0 +1,92 @@
+#pragma once
+// Quasi-static elasticity on linear tets: small-strain linear FEM, corotational FEM and a
+// mass-spring network, all behind DeformationSource. Units: mm, kPa (E), mN.
+#include <memory>
+
+#include "warpslice/models/deformation_source.hpp"
+#include "warpslice/models/material.hpp"
+
+namespace warpslice {
+
+/// Iteration control for the nonlinear models.
+struct NewtonOptions {
+  int max_iterations = 50;
+  double tolerance = 1e-9;  ///< on the free-DOF force imbalance, relative to the load scale
+};
+
+/// Small-strain linear FEM: assembled sparse stiffness, Dirichlet conditions by elimination,
+/// sparse LDL^T (Eigen). The factorization is kept while the set of constrained components is
+/// unchanged, so a new probe position with the same constrained nodes costs two triangular solves.
+class LinearFem final : public DeformationSource {
+ public:
+  LinearFem(const Mesh& mesh, MaterialMap materials);
+  ~LinearFem() override;
+  std::string name() const override { return "linear"; }
+  void set_boundary_conditions(const BoundaryConditions& bc) override;
+  SolveReport solve() override;
+
+ private:
+  friend class ProbeCondensation;  // reuses the factorization with candidate nodes constrained
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
+
+/// The paper's real-time path: precomputes, once, the response of the mesh to every component of
+/// the nodes a probe can touch (with `fixed` nodes held), so that a frame costs one small dense
+/// product instead of a sparse solve, and only for the nodes the frame needs.
+class ProbeCondensation {
+ public:
+  /// `candidates`: every node the probe may touch. Cost: 3 x candidates sparse solves.
+  ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
+                    std::span<const std::int32_t> candidates);
+  ~ProbeCondensation();
+  /// Displacements of `nodes` (all nodes if empty) when the candidates in `contact` move as
+  /// prescribed and the other candidates are free (no force). Every contact node must be a
+  /// candidate, with all three components given. Cost: O(nodes x candidates), plus a dense
+  /// solve over the free candidates when not all are in contact.
+  void displacements(std::span<const PrescribedDisplacement> contact, std::span<const std::int32_t> nodes,
+                     std::span<Vec3> u) const;
+  std::span<const std::int32_t> candidates() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
+
+/// Corotational FEM: each element's small-strain stiffness acts in a frame rotated by the
+/// rotation R of its deformation gradient (polar decomposition by SVD, with the sign of the
+/// weakest axis flipped for inverted elements so that R stays a proper rotation). Quasi-static
+/// equilibrium by Newton with the corotated stiffness R K R^T as tangent and a backtracking line
+/// search on the force imbalance, warm-started from the previous solve.
+class CorotationalFem final : public DeformationSource {
+ public:
+  CorotationalFem(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {});
+  ~CorotationalFem() override;
+  std::string name() const override { return "corotational"; }
+  void set_boundary_conditions(const BoundaryConditions& bc) override;
+  SolveReport solve() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
+
+/// Springs on the mesh edges with rest length L0 and stiffness k = sum over the elements around
+/// the edge of E_e V_e / L0^2 (the volume-weighted rule of Van Gelder, 1998). Static equilibrium
+/// by minimizing the spring energy with Newton (spring Hessians projected to be positive
+/// semi-definite) and a backtracking line search on the energy, which cannot blow up. Poisson's
+/// ratio is not a parameter of a spring network: it is ignored, one of the model's known errors.
+class MassSpring final : public DeformationSource {
+ public:
+  MassSpring(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {});
+  ~MassSpring() override;
+  std::string name() const override { return "mass-spring"; }
+  void set_boundary_conditions(const BoundaryConditions& bc) override;
+  SolveReport solve() override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m;
+};
+
+}  // namespace warpslice

@@ -1,0 +1,45 @@
+#include "elasticity.hpp"
+
+#include "warpslice/elements/tet4.hpp"
+
+namespace warpslice::models_detail {
+
+ElasticElements::ElasticElements(const Mesh& mesh, const MaterialMap& materials) {
+  materials.validate(mesh, "materials");
+  stiffness.reserve(mesh.num_elements());
+  rest_inverse.reserve(mesh.num_elements());
+  const auto x = mesh.rest_nodes();
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    const Mesh::Tet& t = mesh.tets()[e];
+    const Material& m = materials.of(e);
+    stiffness.push_back(Tet4::linear_elastic_stiffness(x[t[0]], x[t[1]], x[t[2]], x[t[3]], m.lambda(), m.mu()));
+    Eigen::Matrix3d dm;
+    dm << x[t[1]] - x[t[0]], x[t[2]] - x[t[0]], x[t[3]] - x[t[0]];
+    rest_inverse.push_back(dm.inverse());
+  }
+}
+
+Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes) {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * num_nodes));
+  for (const NodalForce& load : bc.forces) f.segment<3>(3 * load.node) += load.f;
+  return f;
+}
+
+double free_norm(const Eigen::VectorXd& v, const std::vector<std::optional<double>>& prescribed) {
+  double worst = 0.0;
+  for (Eigen::Index d = 0; d < v.size(); ++d)
+    if (!prescribed[d]) worst = std::max(worst, std::abs(v[d]));
+  return worst;
+}
+
+Eigen::VectorXd flatten(std::span<const Vec3> v) {
+  Eigen::VectorXd flat(static_cast<Eigen::Index>(3 * v.size()));
+  for (std::size_t n = 0; n < v.size(); ++n) flat.segment<3>(3 * n) = v[n];
+  return flat;
+}
+
+void unflatten(const Eigen::VectorXd& flat, std::span<Vec3> v) {
+  for (std::size_t n = 0; n < v.size(); ++n) v[n] = flat.segment<3>(3 * n);
+}
+
+}  // namespace warpslice::models_detail

@@ -1,0 +1,36 @@
+#pragma once
+// Private: per-element data shared by the FEM models.
+#include <chrono>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "stiffness_assembly.hpp"
+#include "warpslice/models/boundary_conditions.hpp"
+#include "warpslice/models/deformation_source.hpp"
+#include "warpslice/models/material.hpp"
+
+namespace warpslice::models_detail {
+
+/// Rest stiffness, rest edge-matrix inverse and rest corners of every element.
+struct ElasticElements {
+  std::vector<ElementMatrix> stiffness;
+  std::vector<Eigen::Matrix3d> rest_inverse;
+  ElasticElements(const Mesh& mesh, const MaterialMap& materials);
+};
+
+/// External forces as a 3N vector.
+Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes);
+
+/// Largest absolute entry over the free (unprescribed) components.
+double free_norm(const Eigen::VectorXd& v, const std::vector<std::optional<double>>& prescribed);
+
+/// Flattens node vectors into 3N and back.
+Eigen::VectorXd flatten(std::span<const Vec3> v);
+void unflatten(const Eigen::VectorXd& flat, std::span<Vec3> v);
+
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace warpslice::models_detail

@@ -1,0 +1,61 @@
+#include "stiffness_assembly.hpp"
+
+#include <algorithm>
+
+namespace warpslice::models_detail {
+
+StiffnessAssembly::StiffnessAssembly(const Mesh& mesh) : m_num_elements(mesh.num_elements()) {
+  const auto n = static_cast<Eigen::Index>(3 * mesh.num_nodes());
+  std::vector<Eigen::Triplet<double>> pattern;
+  pattern.reserve(78 * mesh.num_elements() + n);
+  auto dof = [&](const Mesh::Tet& t, int local) { return 3 * t[local / 3] + local % 3; };
+  for (const Mesh::Tet& t : mesh.tets())
+    for (int c = 0; c < 12; ++c)
+      for (int r = 0; r < 12; ++r)
+        if (dof(t, r) >= dof(t, c)) pattern.emplace_back(dof(t, r), dof(t, c), 0.0);
+  for (Eigen::Index d = 0; d < n; ++d) pattern.emplace_back(d, d, 0.0);  // every diagonal present
+  m_matrix.resize(n, n);
+  m_matrix.setFromTriplets(pattern.begin(), pattern.end());
+  m_matrix.makeCompressed();
+  m_slots.assign(144 * mesh.num_elements(), -1);
+  const int* outer = m_matrix.outerIndexPtr();
+  const int* inner = m_matrix.innerIndexPtr();
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    const Mesh::Tet& t = mesh.tets()[e];
+    for (int c = 0; c < 12; ++c)
+      for (int r = 0; r < 12; ++r) {
+        const int row = dof(t, r), col = dof(t, c);
+        if (row < col) continue;
+        const int* at = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
+        m_slots[144 * e + 12 * c + r] = static_cast<std::int32_t>(at - inner);
+      }
+  }
+  m_constrained = m_matrix;
+}
+
+const SparseMatrix& StiffnessAssembly::constrained(const std::vector<std::optional<double>>& prescribed) {
+  m_constrained = m_matrix;
+  for (Eigen::Index col = 0; col < m_constrained.outerSize(); ++col)
+    for (SparseMatrix::InnerIterator it(m_constrained, col); it; ++it) {
+      const bool fixed_row = prescribed[it.row()].has_value(), fixed_col = prescribed[col].has_value();
+      if (fixed_row || fixed_col) it.valueRef() = it.row() == col ? 1.0 : 0.0;
+    }
+  return m_constrained;
+}
+
+Eigen::VectorXd StiffnessAssembly::multiply(const Eigen::VectorXd& u) const {
+  return m_matrix.selfadjointView<Eigen::Lower>() * u;
+}
+
+Eigen::VectorXd StiffnessAssembly::right_hand_side(const std::vector<std::optional<double>>& prescribed,
+                                                   const Eigen::VectorXd& f) const {
+  Eigen::VectorXd uc = Eigen::VectorXd::Zero(f.size());
+  for (Eigen::Index d = 0; d < f.size(); ++d)
+    if (prescribed[d]) uc[d] = *prescribed[d];
+  Eigen::VectorXd b = f - multiply(uc);
+  for (Eigen::Index d = 0; d < f.size(); ++d)
+    if (prescribed[d]) b[d] = *prescribed[d];
+  return b;
+}
+
+}  // namespace warpslice::models_detail

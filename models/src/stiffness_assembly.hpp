@@ -1,0 +1,54 @@
+#pragma once
+// Private: assembly of 3N x 3N element-block matrices into one sparse pattern, fixed for the
+// mesh's life, so that re-assembly (corotational iterations) is a scatter-add and the
+// factorization's symbolic analysis is done once. Constrained degrees of freedom are eliminated
+// in place: their columns move to the right-hand side and their rows become identity rows, which
+// leaves the free block exactly the eliminated system and the pattern unchanged.
+#include <optional>
+#include <vector>
+
+#include <Eigen/Sparse>
+
+#include "warpslice/core/mesh.hpp"
+
+namespace warpslice::models_detail {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+using ElementMatrix = Eigen::Matrix<double, 12, 12>;
+using ElementVector = Eigen::Matrix<double, 12, 1>;
+
+class StiffnessAssembly {
+ public:
+  explicit StiffnessAssembly(const Mesh& mesh);
+
+  /// Sets the lower triangle of the matrix to the sum of element(e) over elements.
+  template <class ElementBlock>
+  void assemble(ElementBlock&& element) {
+    std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + m_matrix.nonZeros(), 0.0);
+    double* values = m_matrix.valuePtr();
+    for (std::size_t e = 0; e < m_num_elements; ++e) {
+      const ElementMatrix k = element(e);
+      const std::int32_t* slot = &m_slots[144 * e];
+      for (int c = 0; c < 12; ++c)
+        for (int r = 0; r < 12; ++r)
+          if (slot[12 * c + r] >= 0) values[slot[12 * c + r]] += k(r, c);
+    }
+  }
+
+  /// The assembled matrix (lower triangle) with the constrained DOFs eliminated.
+  const SparseMatrix& constrained(const std::vector<std::optional<double>>& prescribed);
+  /// Right-hand side for `prescribed` values and external forces `f` (3N): free rows get
+  /// f - K_fc u_c, constrained rows their value.
+  Eigen::VectorXd right_hand_side(const std::vector<std::optional<double>>& prescribed, const Eigen::VectorXd& f) const;
+  const SparseMatrix& matrix() const { return m_matrix; }
+  /// K u with the full symmetric matrix.
+  Eigen::VectorXd multiply(const Eigen::VectorXd& u) const;
+
+ private:
+  std::size_t m_num_elements;
+  SparseMatrix m_matrix;       // lower triangle
+  SparseMatrix m_constrained;  // same pattern, constraints applied
+  std::vector<std::int32_t> m_slots;  // per element, 12 x 12 (column-major): value index or -1 (upper)
+};
+
+}  // namespace warpslice::models_detail

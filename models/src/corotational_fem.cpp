@@ -1,10 +1,7 @@
 #include <Eigen/SVD>
-#include <Eigen/SparseCholesky>
-#include <fmt/format.h>
 
-#include "elasticity.hpp"
+#include "newton.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/models/fem.hpp"
 
 namespace warpslice {
 
@@ -25,25 +22,32 @@ Eigen::Matrix3d rotation_of(const Eigen::Matrix3d& f) {
 }  // namespace
 
 struct CorotationalFem::Impl {
+  const Mesh& mesh;
   ElasticElements elements;
   StiffnessAssembly assembly;
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver;
-  bool analyzed = false;
+  NewtonSolver<Impl> solver;
   std::vector<std::optional<double>> prescribed;
-  Eigen::VectorXd forces;
-  NewtonOptions options;
+  Eigen::VectorXd forces, solved_forces;
   std::vector<Eigen::Matrix3d> rotations;
+  Eigen::VectorXd last_u;
 
-  Impl(const Mesh& mesh, const MaterialMap& materials, NewtonOptions o)
-      : elements(mesh, materials), assembly(mesh), options(o), rotations(mesh.num_elements()) {
-    prescribed.assign(3 * mesh.num_nodes(), std::nullopt);
-    forces = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * mesh.num_nodes()));
+  Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
+      : mesh(m), elements(m, materials), assembly(m), solver(options, floor_of(m, elements)), rotations(m.num_elements()) {
+    prescribed.assign(3 * m.num_nodes(), std::nullopt);
+    forces = solved_forces = last_u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * m.num_nodes()));
   }
 
-  // Element rotations at positions x, then the internal force sum R K (R^T x - X).
-  Eigen::VectorXd internal_forces(const Mesh& mesh, const Eigen::VectorXd& u) {
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(u.size());
+  static double floor_of(const Mesh& m, const ElasticElements& elements) {
+    double stiffest = 0.0;
+    for (const ElementMatrix& k : elements.stiffness) stiffest = std::max(stiffest, k.diagonal().maxCoeff());
+    return force_floor(m, stiffest);
+  }
+
+  // Energy sum 1/2 y^T K y with y = R^T x - X per element, minus the work of the loads.
+  double evaluate(const Eigen::VectorXd& u, const Eigen::VectorXd& f, Eigen::VectorXd* gradient) {
     const auto rest = mesh.rest_nodes();
+    if (gradient) *gradient = -f, last_u = u;
+    double energy = -f.dot(u);
     for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
       const Mesh::Tet& t = mesh.tets()[e];
       Vec3 x[4];
@@ -51,25 +55,68 @@ struct CorotationalFem::Impl {
       Eigen::Matrix3d ds;
       ds << x[1] - x[0], x[2] - x[0], x[3] - x[0];
       const Eigen::Matrix3d r = rotation_of(ds * elements.rest_inverse[e]);
+      ElementVector y;
+      for (int k = 0; k < 4; ++k) y.segment<3>(3 * k) = r.transpose() * x[k] - rest[t[k]];
+      const ElementVector ky = elements.stiffness[e] * y;
+      energy += 0.5 * y.dot(ky);
+      if (!gradient) continue;
       rotations[e] = r;
-      ElementVector local;
-      for (int k = 0; k < 4; ++k) local.segment<3>(3 * k) = r.transpose() * x[k] - rest[t[k]];
-      const ElementVector fl = elements.stiffness[e] * local;
-      for (int k = 0; k < 4; ++k) f.segment<3>(3 * t[k]) += r * fl.segment<3>(3 * k);
+      for (int k = 0; k < 4; ++k) gradient->segment<3>(3 * t[k]) += r * ky.segment<3>(3 * k);
     }
-    return f;
+    return energy;
   }
 
-  void tangent() {
-    assembly.assemble([&](std::size_t e) {
-      ElementMatrix rotation = ElementMatrix::Zero();
-      for (int k = 0; k < 4; ++k) rotation.block<3, 3>(3 * k, 3 * k) = rotations[e];
-      return ElementMatrix(rotation * elements.stiffness[e] * rotation.transpose());
-    });
-    const SparseMatrix& k = assembly.constrained(prescribed);
-    if (!analyzed) solver.analyzePattern(k);
-    analyzed = true;
-    solver.factorize(k);
+  // The exact Hessian of the element energy, or with `positive` (and wherever the rotation's
+  // derivative is undefined) R K R^T, positive semi-definite by construction.
+  const SparseMatrix& tangent(bool positive) {
+    assembly.assemble([&](std::size_t e) { return element_tangent(e, positive); });
+    return assembly.matrix();
+  }
+
+  ElementMatrix element_tangent(std::size_t e, bool positive) const {
+    const Eigen::Matrix3d& r = rotations[e];
+    ElementMatrix rotation = ElementMatrix::Zero();
+    for (int k = 0; k < 4; ++k) rotation.block<3, 3>(3 * k, 3 * k) = r;
+    const ElementMatrix& k = elements.stiffness[e];
+    ElementMatrix h = rotation * k * rotation.transpose();
+    if (positive) return h;
+    // dR = R [w]x with (tr(S) I - S) w = axial(R^T dF - dF^T R), S = R^T F (symmetric).
+    const Mesh::Tet& t = mesh.tets()[e];
+    const auto rest = mesh.rest_nodes();
+    Vec3 x[4];
+    for (int n = 0; n < 4; ++n) x[n] = rest[t[n]] + last_u.segment<3>(3 * t[n]);
+    Eigen::Matrix3d ds;
+    ds << x[1] - x[0], x[2] - x[0], x[3] - x[0];
+    const Eigen::Matrix3d& dm_inverse = elements.rest_inverse[e];
+    const Eigen::Matrix3d s = r.transpose() * ds * dm_inverse;
+    const Eigen::Matrix3d g = s.trace() * Eigen::Matrix3d::Identity() - 0.5 * (s + s.transpose());
+    const double det = g.determinant();
+    if (!(std::abs(det) > 1e-10 * std::pow(g.norm(), 3))) return h;
+    const Eigen::Matrix3d g_inverse = g.inverse();
+    ElementVector xe, y;
+    for (int n = 0; n < 4; ++n) xe.segment<3>(3 * n) = x[n], y.segment<3>(3 * n) = r.transpose() * x[n] - rest[t[n]];
+    const ElementVector ky = k * y;
+    for (int j = 0; j < 12; ++j) {
+      const int node = j / 3, axis = j % 3;
+      Eigen::Matrix3d d_ds = Eigen::Matrix3d::Zero();
+      if (node == 0) d_ds.row(axis).setConstant(-1.0);
+      else d_ds(axis, node - 1) = 1.0;
+      const Eigen::Matrix3d df = d_ds * dm_inverse;
+      const Eigen::Matrix3d a = r.transpose() * df - df.transpose() * r;
+      const Vec3 w = g_inverse * Vec3(a(2, 1), a(0, 2), a(1, 0));
+      Eigen::Matrix3d cross;
+      cross << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+      const Eigen::Matrix3d dr = r * cross;
+      ElementVector column = ElementVector::Zero(), dy;
+      for (int n = 0; n < 4; ++n) {
+        column.segment<3>(3 * n) += dr * ky.segment<3>(3 * n);
+        dy.segment<3>(3 * n) = dr.transpose() * xe.segment<3>(3 * n);
+      }
+      const ElementVector kdy = k * dy;
+      for (int n = 0; n < 4; ++n) column.segment<3>(3 * n) += r * kdy.segment<3>(3 * n);
+      h.col(j) += column;
+    }
+    return ElementMatrix(0.5 * (h + h.transpose()));
   }
 };
 
@@ -85,59 +132,12 @@ void CorotationalFem::set_boundary_conditions(const BoundaryConditions& bc) {
 
 SolveReport CorotationalFem::solve() {
   const auto start = std::chrono::steady_clock::now();
-  SolveReport report;
-  // Warm start: the last solution, with the prescribed components moved to their new values.
-  Eigen::VectorXd u = flatten(m_u);
-  for (Eigen::Index d = 0; d < u.size(); ++d)
-    if (m->prescribed[d]) u[d] = *m->prescribed[d];
-  auto imbalance = [&](const Eigen::VectorXd& f_int, double& scale) {
-    Eigen::VectorXd r = m->forces - f_int;
-    double reactions = 0.0;
-    for (Eigen::Index d = 0; d < r.size(); ++d)
-      if (m->prescribed[d]) reactions = std::max(reactions, std::abs(f_int[d])), r[d] = 0.0;
-    scale = std::max({m->forces.cwiseAbs().maxCoeff(), reactions, 1e-300});
-    return r;
-  };
-  double scale = 0.0;
-  Eigen::VectorXd r = imbalance(m->internal_forces(m_mesh, u), scale);
-  double norm = r.cwiseAbs().maxCoeff();
-  while (norm > m->options.tolerance * scale) {
-    if (report.iterations >= m->options.max_iterations) {
-      report.converged = false;
-      report.message = fmt::format("no convergence in {} iterations (imbalance {:.3g} of the load scale)",
-                                   report.iterations, norm / scale);
-      break;
-    }
-    ++report.iterations;
-    m->tangent();  // at the rotations of the current iterate
-    if (m->solver.info() != Eigen::Success) {
-      report.converged = false;
-      report.message = "the tangent stiffness could not be factored (too few constraints?)";
-      break;
-    }
-    const Eigen::VectorXd step = m->solver.solve(r);
-    // Backtracking: never accept a step that increases the imbalance.
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int halving = 0; halving < 12 && !accepted; ++halving, alpha *= 0.5) {
-      const Eigen::VectorXd trial = u + alpha * step;
-      double trial_scale = 0.0;
-      const Eigen::VectorXd trial_r = imbalance(m->internal_forces(m_mesh, trial), trial_scale);
-      const double trial_norm = trial_r.cwiseAbs().maxCoeff();
-      if (trial.allFinite() && trial_norm < norm) {
-        u = trial, r = trial_r, norm = trial_norm, scale = trial_scale;
-        accepted = true;
-      }
-    }
-    if (!accepted) {
-      report.converged = false;
-      report.message = fmt::format("the line search found no step that lowers the imbalance ({:.3g} of the load scale)",
-                                   norm / scale);
-      break;
-    }
+  Eigen::VectorXd u = flatten(m_u);  // warm start from the last solution
+  SolveReport report = m->solver.solve(*m, u, m->prescribed, m->solved_forces, m->forces);
+  if (report.converged) {
+    unflatten(u, m_u);
+    m->solved_forces = m->forces;
   }
-  report.residual = norm / scale;
-  if (report.converged) unflatten(u, m_u);
   report.seconds = seconds_since(start);
   return report;
 }

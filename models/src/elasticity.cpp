@@ -19,6 +19,11 @@ ElasticElements::ElasticElements(const Mesh& mesh, const MaterialMap& materials)
   }
 }
 
+double force_floor(const Mesh& mesh, double stiffness) {
+  const auto [lo, hi] = mesh.rest_bounds();
+  return std::max(1e-300, 1e-6 * (hi - lo).norm() * stiffness);
+}
+
 Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes) {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * num_nodes));
   for (const NodalForce& load : bc.forces) f.segment<3>(3 * load.node) += load.f;

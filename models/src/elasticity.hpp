@@ -19,6 +19,10 @@ struct ElasticElements {
   ElasticElements(const Mesh& mesh, const MaterialMap& materials);
 };
 
+/// Force of a 1e-6 relative displacement of the stiffest spring or element: below this an
+/// imbalance is numerical noise. `stiffness` is the largest stiffness entry (mN / mm).
+double force_floor(const Mesh& mesh, double stiffness);
+
 /// External forces as a 3N vector.
 Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes);
 

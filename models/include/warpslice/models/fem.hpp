@@ -10,7 +10,7 @@ namespace warpslice {
 
 /// Iteration control for the nonlinear models.
 struct NewtonOptions {
-  int max_iterations = 50;
+  int max_iterations = 100;  ///< per load substep
   double tolerance = 1e-9;  ///< on the free-DOF force imbalance, relative to the load scale
 };
 

@@ -1,0 +1,274 @@
+// Deformation models against independent references: patch tests, analytic uniaxial
+// compression, beam theory, rigid motions, and the hard cases of DESIGN.md.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "test_meshes.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/models/analytic_field.hpp"
+#include "warpslice/models/fem.hpp"
+
+namespace warpslice {
+namespace {
+
+const Material kGel{"gel", 15.0, 0.45};
+
+std::unique_ptr<DeformationSource> make(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
+                                        NewtonOptions options = {}) {
+  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials);
+  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, options);
+  return std::make_unique<MassSpring>(mesh, materials, options);
+}
+
+double max_error(std::span<const Vec3> a, const std::vector<Vec3>& b) {
+  double worst = 0.0;
+  for (std::size_t n = 0; n < a.size(); ++n) worst = std::max(worst, (a[n] - b[n]).norm());
+  return worst;
+}
+
+double deformed_volume(const Mesh& mesh, const std::vector<Vec3>& x) {
+  double v = 0.0;
+  for (const auto& t : mesh.tets()) v += Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]]) / 6.0;
+  return v;
+}
+
+// Boundary nodes follow an affine map; the interior must follow it exactly.
+TEST(Fem, PatchTestIsExactForLinearAndCorotational) {
+  const Mesh mesh = testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.25, 4);
+  Mat3 g;
+  g << 0.02, -0.01, 0.005, 0.003, -0.015, 0.01, 0.0, 0.004, 0.025;
+  const AffineMap map(Mat3::Identity() + g, Vec3(0.1, -0.2, 0.05));
+  BoundaryConditions bc;
+  for (std::int32_t n : mesh.boundary_nodes()) {
+    const Vec3 u = map.displacement(mesh.rest_nodes()[n]);
+    bc.prescribed.push_back({n, {u.x(), u.y(), u.z()}});
+  }
+  std::vector<Vec3> exact;
+  for (const Vec3& x : mesh.rest_nodes()) exact.push_back(map.displacement(x));
+  for (const char* model : {"linear", "corotational"}) {
+    auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel));
+    fem->set_boundary_conditions(bc);
+    const SolveReport report = fem->solve();
+    ASSERT_TRUE(report.converged) << model << ": " << report.message;
+    EXPECT_LT(max_error(fem->displacements(), exact), 1e-10 * g.norm()) << model;
+  }
+}
+
+// A block on rollers compressed from the top: u_z = -d z / H, u_x = nu d x / H, u_y = nu d y / H.
+TEST(Fem, UniaxialCompressionOnRollersMatchesTheAnalyticSolution) {
+  const double height = 4.0, d = 0.04, nu = 0.3;
+  const Mesh mesh = structured_tet_mesh({2, 2, 4}, Vec3(1, 1, 1), Vec3::Zero());
+  BoundaryConditions bc;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    const auto id = static_cast<std::int32_t>(n);
+    std::array<std::optional<double>, 3> u{};
+    if (x.z() == 0.0) u[2] = 0.0;
+    if (x.z() == height) u[2] = -d;
+    if (x.z() == 0.0 && x.x() == 0.0) u[0] = 0.0;   // keep the block from sliding
+    if (x.z() == 0.0 && x.y() == 0.0) u[1] = 0.0;
+    if (u[0] || u[1] || u[2]) bc.prescribed.push_back({id, u});
+  }
+  LinearFem fem(mesh, MaterialMap::uniform(mesh, {"", 10.0, nu}));
+  fem.set_boundary_conditions(bc);
+  ASSERT_TRUE(fem.solve().converged);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    const Vec3 exact(nu * d * x.x() / height, nu * d * x.y() / height, -d * x.z() / height);
+    EXPECT_LT((fem.displacements()[n] - exact).norm(), 1e-10 * d) << "node " << n;
+  }
+}
+
+// Tip deflection of an end-loaded cantilever against Euler-Bernoulli P L^3 / (3 E I): linear tets
+// are too stiff (shear locking) and approach the beam from below as the mesh is refined.
+TEST(Fem, CantileverTipDeflectionConvergesTowardBeamTheory) {
+  const double length = 10.0, side = 1.0, e = 100.0, load = 0.01;
+  const double beam = load * std::pow(length, 3) / (3 * e * std::pow(side, 4) / 12.0);
+  double previous = 0.0;
+  for (int level : {1, 2, 4}) {
+    const Mesh mesh = structured_tet_mesh({10 * level, level, level}, Vec3::Constant(side / level), Vec3::Zero());
+    BoundaryConditions bc;
+    std::vector<std::int32_t> tip;
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+      if (mesh.rest_nodes()[n].x() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
+      if (mesh.rest_nodes()[n].x() == length) tip.push_back(static_cast<std::int32_t>(n));
+    }
+    for (std::int32_t n : tip) bc.forces.push_back({n, Vec3(0, 0, -load / double(tip.size()))});
+    LinearFem fem(mesh, MaterialMap::uniform(mesh, {"", e, 0.3}));
+    fem.set_boundary_conditions(bc);
+    ASSERT_TRUE(fem.solve().converged);
+    double deflection = 0.0;
+    for (std::int32_t n : tip) deflection -= fem.displacements()[n].z() / double(tip.size());
+    const double ratio = deflection / beam;
+    std::printf("cantilever %d x %d x %d cells: tip deflection %.4f of beam theory\n", 10 * level, level, level, ratio);
+    EXPECT_GT(ratio, previous);  // converges from below
+    EXPECT_LT(ratio, 1.05);
+    previous = ratio;
+  }
+  EXPECT_GT(previous, 0.6);
+}
+
+// One face turned rigidly, the rest free: corotational FEM turns the whole block with no strain;
+// linear FEM, linear in the rotation, changes the block's volume.
+TEST(Fem, RigidRotationIsExactForCorotationalAndGrowsLinearFem) {
+  const Mesh mesh = testing::box_mesh(4, 2, 2, 1.0, Vec3::Zero(), 0.15, 9);
+  const double volume = deformed_volume(mesh, {mesh.rest_nodes().begin(), mesh.rest_nodes().end()});
+  CorotationalFem corotational(mesh, MaterialMap::uniform(mesh, kGel));
+  for (double degrees : {30.0, 60.0, 90.0}) {
+    const Mat3 r = Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+    BoundaryConditions bc;
+    std::vector<Vec3> exact;
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+      const Vec3& x = mesh.rest_nodes()[n];
+      exact.push_back(r * x - x);
+      if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
+    }
+    corotational.set_boundary_conditions(bc);
+    const SolveReport report = corotational.solve();
+    ASSERT_TRUE(report.converged) << degrees << " deg: " << report.message << " residual " << report.residual;
+    EXPECT_LT(max_error(corotational.displacements(), exact), 1e-8 * 4.0) << degrees << " deg";
+    LinearFem linear(mesh, MaterialMap::uniform(mesh, kGel));
+    linear.set_boundary_conditions(bc);
+    ASSERT_TRUE(linear.solve().converged);
+    const double growth = deformed_volume(mesh, linear.deformed_nodes()) / volume - 1.0;
+    std::printf("rotation %2.0f deg: corotational %d iterations; linear FEM volume change %+.1f %%\n", degrees,
+                report.iterations, 100 * growth);
+    EXPECT_GT(std::abs(growth), 0.01 * (degrees / 30.0));  // the linear model's known error
+  }
+}
+
+TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
+  const Mesh mesh = testing::box_mesh(5, 5, 4, 1.0, Vec3::Zero(), 0.2, 2);
+  const MaterialMap materials = MaterialMap::uniform(mesh, kGel);
+  std::vector<std::int32_t> fixed, candidates;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    if (x.z() == 0.0) fixed.push_back(static_cast<std::int32_t>(n));
+    if (x.z() == 4.0 && x.x() >= 1 && x.x() <= 4 && x.y() >= 1 && x.y() <= 4) candidates.push_back(static_cast<std::int32_t>(n));
+  }
+  const ProbeCondensation fast(mesh, materials, fixed, candidates);
+  LinearFem full(mesh, materials);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (bool partial : {false, true}) {
+    BoundaryConditions bc;
+    bc.fixed = fixed;
+    std::vector<PrescribedDisplacement> contact;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      if (partial && k % 3 == 0) continue;  // a third of the candidates out of contact
+      contact.push_back({candidates[k], {u(rng), u(rng), -0.5 + u(rng)}});
+    }
+    bc.prescribed = contact;
+    full.set_boundary_conditions(bc);
+    ASSERT_TRUE(full.solve().converged);
+    std::vector<Vec3> quick(mesh.num_nodes());
+    fast.displacements(contact, {}, quick);
+    double scale = 0.0;
+    for (const Vec3& v : full.displacements()) scale = std::max(scale, v.norm());
+    EXPECT_LT(max_error(full.displacements(), quick), 1e-9 * scale) << (partial ? "partial contact" : "full contact");
+    // Only the nodes a frame needs.
+    const std::vector<std::int32_t> some = {3, 17, 40};
+    std::vector<Vec3> few(3);
+    fast.displacements(contact, some, few);
+    for (int k = 0; k < 3; ++k) EXPECT_LT((few[k] - full.displacements()[some[k]]).norm(), 1e-9 * scale);
+  }
+  std::vector<Vec3> out(1);
+  EXPECT_THROW(fast.displacements(std::vector<PrescribedDisplacement>{{0, {0.0, 0.0, 0.0}}}, std::vector<std::int32_t>{0}, out),
+               InputError);  // node 0 is fixed, not a candidate
+}
+
+TEST(MassSpring, RigidMotionIsStrainFreeAndSmallStrainIsNearFem) {
+  const Mesh mesh = testing::box_mesh(4, 2, 2, 1.0, Vec3::Zero(), 0.1, 5);
+  MassSpring springs(mesh, MaterialMap::uniform(mesh, kGel));
+  const Mat3 r = Eigen::AngleAxisd(1.0, Vec3(0, 0, 1)).toRotationMatrix();
+  BoundaryConditions bc;
+  std::vector<Vec3> exact;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    exact.push_back(r * x - x);
+    if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
+  }
+  springs.set_boundary_conditions(bc);
+  const SolveReport report = springs.solve();
+  ASSERT_TRUE(report.converged) << report.message << " after " << report.iterations << " residual " << report.residual;
+  EXPECT_LT(max_error(springs.displacements(), exact), 1e-7);
+}
+
+TEST(Fem, HardCasesConvergeOrReportAClearFailure) {
+  const Mesh mesh = testing::box_mesh(4, 4, 4, 1.0, Vec3::Zero(), 0.2, 6);
+  auto indent = [&](double depth) {
+    BoundaryConditions bc;
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+      const Vec3& x = mesh.rest_nodes()[n];
+      if (x.z() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
+      if (x.z() == 4.0 && std::abs(x.x() - 2) <= 1 && std::abs(x.y() - 2) <= 1)
+        bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, -depth}});
+    }
+    return bc;
+  };
+  // Nearly incompressible: every model solves (linear tets lock, but the solve is sound).
+  for (const char* model : {"linear", "corotational", "mass-spring"}) {
+    auto fem = make(model, mesh, MaterialMap::uniform(mesh, {"", 15.0, 0.499}));
+    fem->set_boundary_conditions(indent(0.5));
+    const SolveReport report = fem->solve();
+    EXPECT_TRUE(report.converged) << model << ": " << report.message << " after " << report.iterations;
+  }
+  // An inclusion 1000x softer than its surroundings.
+  MaterialMap soft = MaterialMap::uniform(mesh, kGel);
+  soft.materials.push_back({"soft", kGel.youngs_modulus / 1000, 0.45});
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    const auto& t = mesh.tets()[e];
+    const Vec3 c = 0.25 * (mesh.rest_nodes()[t[0]] + mesh.rest_nodes()[t[1]] + mesh.rest_nodes()[t[2]] + mesh.rest_nodes()[t[3]]);
+    if ((c - Vec3(2, 2, 2)).norm() < 1.2) soft.element_material[e] = 1;
+  }
+  for (const char* model : {"linear", "corotational", "mass-spring"}) {
+    auto fem = make(model, mesh, soft);
+    fem->set_boundary_conditions(indent(0.5));
+    EXPECT_TRUE(fem->solve().converged) << model;
+  }
+  // An indentation deep enough to invert elements: converge, or say why not; never loop.
+  NewtonOptions capped;
+  capped.max_iterations = 30;
+  for (const char* model : {"corotational", "mass-spring"}) {
+    auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
+    fem->set_boundary_conditions(indent(3.5));
+    const SolveReport report = fem->solve();
+    EXPECT_LE(report.iterations, 30 * 127) << model;  // the cap per substep, over at most 1 + 2 + ... + 64 substeps
+    if (!report.converged) {
+      EXPECT_FALSE(report.message.empty()) << model;
+    }
+    for (const Vec3& u : fem->displacements()) EXPECT_TRUE(u.allFinite()) << model;
+  }
+  // Too few constraints (a floating body under a force): a clear failure, not garbage.
+  BoundaryConditions floating;
+  floating.forces.push_back({0, Vec3(0, 0, 1)});
+  for (const char* model : {"linear", "corotational", "mass-spring"}) {
+    auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
+    fem->set_boundary_conditions(floating);
+    const SolveReport report = fem->solve();
+    EXPECT_FALSE(report.converged) << model;
+    EXPECT_FALSE(report.message.empty()) << model;
+  }
+}
+
+TEST(BoundaryConditions, ConflictsAndBadIdsAreErrors) {
+  const Mesh mesh = testing::box_mesh(1, 1, 1);
+  LinearFem fem(mesh, MaterialMap::uniform(mesh, kGel));
+  BoundaryConditions bc;
+  bc.fixed = {0};
+  bc.prescribed = {{0, {0.5, std::nullopt, std::nullopt}}};
+  EXPECT_THROW(fem.set_boundary_conditions(bc), InputError);
+  bc.prescribed = {{99, {0.0, 0.0, 0.0}}};
+  EXPECT_THROW(fem.set_boundary_conditions(bc), InputError);
+  bc.prescribed = {{1, {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}}};
+  EXPECT_THROW(fem.set_boundary_conditions(bc), InputError);
+  MaterialMap bad = MaterialMap::uniform(mesh, {"rubber", 10.0, 0.5});
+  EXPECT_THROW(LinearFem(mesh, bad), InputError);
+}
+
+}  // namespace
+}  // namespace warpslice

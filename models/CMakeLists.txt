@@ -9,6 +9,8 @@ warpslice_add_library(models
     src/linear_fem.cpp
     src/mass_spring.cpp
     src/material.cpp
+    src/probe_contact.cpp
+    src/setup_file.cpp
     src/stiffness_assembly.cpp
   PUBLIC warpslice_core
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json)

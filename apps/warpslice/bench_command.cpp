@@ -54,7 +54,7 @@ int run_bench(const BenchArgs& args) {
   const int all = resolve_thread_count(0);
   const demo::PhantomGeometry geometry;
   const IndentationParameters probe = demo::probe_indentation(geometry, 30.0, 5.0);
-  const ImagePlane plane = demo::probe_image_plane(probe);
+  const ImagePlane plane = demo::probe_image_plane(demo::probe_face(geometry, 30.0, 5.0));
   notice("bench: building the demo scene");
   const Mesh mesh = demo::phantom_mesh(geometry);
   const Volume volume = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);

@@ -20,6 +20,12 @@ struct SliceArgs {
 };
 int run_slice(const SliceArgs& args);
 
+struct DeformArgs {
+  std::filesystem::path mesh, setup, out;
+  std::string model = "linear";
+};
+int run_deform(const DeformArgs& args);
+
 struct DemoArgs {
   std::filesystem::path out = "demo_out";
   bool coarse = false;  ///< 0.5 mm reference volume instead of 0.25 mm (for quick checks)

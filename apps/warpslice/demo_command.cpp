@@ -1,3 +1,5 @@
+#include <chrono>
+
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -8,6 +10,7 @@
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/models/fem.hpp"
 
 namespace warpslice::cli {
 namespace {
@@ -40,17 +43,27 @@ int run_demo(const DemoArgs& args) {
   }
   write_metaimage(args.out / "reference_volume.mha", volume);
 
+  // The paper's real-time path: linear FEM condensed onto the nodes the probe can touch, once per
+  // tilt; each indentation is then a small dense product.
+  const MaterialMap materials = demo::phantom_materials(mesh);
+  const std::vector<std::int32_t> fixed = demo::bottom_nodes(mesh);
   Slicer slicer(mesh, volume);
   SliceOptions options;
   options.threads = args.threads;
   SliceImage image;
   int frames = 0;
-  for (const double depth : {0.0, 5.0, 10.0}) {
-    for (const double tilt : {0.0, 15.0, 30.0, 45.0}) {
-      const IndentationParameters probe = demo::probe_indentation(geometry, tilt, depth);
-      const AnalyticField field = indentation_field(mesh, probe);
-      const auto displacement = field.displacements();
-      const std::vector<Vec3> deformed = field.deformed_nodes();
+  for (const double tilt : {0.0, 15.0, 30.0, 45.0}) {
+    const auto candidates = probe_candidates(mesh, demo::probe_face(geometry, tilt, 0.0), 10.0);
+    const auto start = std::chrono::steady_clock::now();
+    const ProbeCondensation fem(mesh, materials, fixed, candidates);
+    notice(fmt::format("demo: {} deg tilt: linear FEM condensed onto {} probe nodes in {:.0f} ms", tilt, candidates.size(),
+                       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()));
+    for (const double depth : {0.0, 5.0, 10.0}) {
+      const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
+      std::vector<Vec3> displacement(mesh.num_nodes());
+      fem.displacements(probe_contact(mesh, probe), {}, displacement);
+      std::vector<Vec3> deformed(mesh.num_nodes());
+      for (std::size_t n = 0; n < deformed.size(); ++n) deformed[n] = mesh.rest_nodes()[n] + displacement[n];
       const ImagePlane plane = demo::probe_image_plane(probe);
       const SliceStats stats = slicer.slice(plane, deformed, options, image);
       const std::string stem = fmt::format("tilt{:02.0f}_indent{:02.0f}mm", tilt, depth);

@@ -29,7 +29,13 @@ Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius
   };
   const auto front = circle(0.0), back = circle(g.size.y());
   plc.facets.push_back({{{0, 1, 3, 2}}});           // bottom z = 0
-  plc.facets.push_back({{{4, 5, 7, 6}}});           // top
+  PiecewiseLinearComplex::Facet top{{{4, 5, 7, 6}}};
+  for (double dx = -g.contact_half_length; dx <= g.contact_half_length + 1e-9; dx += g.contact_spacing)
+    for (double dy = -g.contact_half_width; dy <= g.contact_half_width + 1e-9; dy += g.contact_spacing) {
+      top.polygons.push_back({static_cast<std::int32_t>(plc.points.size())});
+      plc.points.emplace_back(g.size.x() / 2 + dx, g.size.y() / 2 + dy, g.size.z());
+    }
+  plc.facets.push_back(top);
   plc.facets.push_back({{{0, 2, 6, 4}}});           // x = 0
   plc.facets.push_back({{{1, 3, 7, 5}}});           // x = max
   plc.facets.push_back({{{0, 1, 5, 4}, front}});    // y = 0, with the inclusion's outline embedded
@@ -56,6 +62,32 @@ Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
   return make_speckle_volume(o);
 }
 
+MaterialMap phantom_materials(const Mesh& mesh) {
+  MaterialMap m;
+  m.materials = {{"gel", 15.0, 0.48}, {"inclusion", 5.0, 0.48}};
+  for (std::int32_t label : mesh.labels()) m.element_material.push_back(label == kInclusionLabel ? 1 : 0);
+  return m;
+}
+
+std::vector<std::int32_t> bottom_nodes(const Mesh& mesh) {
+  std::vector<std::int32_t> nodes;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.rest_nodes()[n].z() == 0.0) nodes.push_back(static_cast<std::int32_t>(n));
+  return nodes;
+}
+
+ProbeFace probe_face(const PhantomGeometry& g, double tilt_deg, double depth) {
+  const double tilt = tilt_deg * std::numbers::pi / 180.0;
+  ProbeFace p;
+  p.centre = {g.size.x() / 2, g.size.y() / 2, g.size.z()};
+  p.axis = {0.0, std::sin(tilt), -std::cos(tilt)};
+  p.lateral = {1.0, 0.0, 0.0};
+  p.half_length = 19.0;
+  p.half_width = 5.0;
+  p.depth = depth;
+  return p;
+}
+
 IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_deg, double depth) {
   const double tilt = tilt_deg * std::numbers::pi / 180.0;
   IndentationParameters p;
@@ -70,15 +102,14 @@ IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_de
   return p;
 }
 
-ImagePlane probe_image_plane(const IndentationParameters& probe, std::int64_t width, std::int64_t height,
-                             double spacing) {
+ImagePlane probe_image_plane(const ProbeFace& probe, std::int64_t width, std::int64_t height, double spacing) {
   ImagePlane plane;
-  plane.u = probe.lateral;
+  plane.u = probe.lateral.normalized();
   plane.v = probe.axis.normalized();
   plane.spacing = {spacing, spacing};
   plane.size = {width, height};
   // The probe face has moved `depth` along its axis; the image hangs from it, centred laterally.
-  plane.origin = probe.contact_centre + probe.depth * plane.v - 0.5 * spacing * double(width - 1) * plane.u;
+  plane.origin = probe.centre + probe.depth * plane.v - 0.5 * spacing * double(width - 1) * plane.u;
   return plane;
 }
 

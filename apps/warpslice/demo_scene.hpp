@@ -8,6 +8,8 @@
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/volume.hpp"
 #include "warpslice/models/analytic_field.hpp"
+#include "warpslice/models/material.hpp"
+#include "warpslice/models/probe_contact.hpp"
 
 namespace warpslice::demo {
 
@@ -18,6 +20,9 @@ struct PhantomGeometry {
   double inclusion_radius = 8.0;
   double inclusion_x = 30.0;
   double inclusion_z = 55.0;
+  /// Points embedded in the top surface under the probe (the paper meshed with nodes where the
+  /// probe touches): a grid over the probe's footprint at every demo tilt.
+  double contact_half_length = 20.0, contact_half_width = 10.0, contact_spacing = 5.0;
   bool in_inclusion(const Vec3& p) const {
     const double dx = p.x() - inclusion_x, dz = p.z() - inclusion_z;
     return dx * dx + dz * dz < inclusion_radius * inclusion_radius;
@@ -36,12 +41,19 @@ Mesh phantom_mesh(const PhantomGeometry& geometry, double max_volume = 1500.0, d
 Volume phantom_bmode_volume(const PhantomGeometry& geometry, double lateral_spacing,
                             const std::function<void(double)>& progress = {});
 
-/// Probe on the top surface at the block's centre, tilted by `tilt_deg` about the lateral axis,
-/// pressed `depth` mm along its own axis.
+/// The paper's materials: gel 15 kPa, inclusion 5 kPa, Poisson's ratio 0.48 for both.
+MaterialMap phantom_materials(const Mesh& mesh);
+/// Nodes on the bottom face (z = 0), held fixed.
+std::vector<std::int32_t> bottom_nodes(const Mesh& mesh);
+
+/// The linear probe (38 x 10 mm face) on the top surface at the block's centre, tilted by
+/// `tilt_deg` about its lateral axis and pressed `depth` mm along its own axis.
+ProbeFace probe_face(const PhantomGeometry& geometry, double tilt_deg, double depth);
+/// An analytic stand-in for the same indentation (no solver), used by the benchmarks.
 IndentationParameters probe_indentation(const PhantomGeometry& geometry, double tilt_deg, double depth);
 
 /// The paper's image (220 x 410 pixels, 0.17 mm: 37 x 70 mm) hanging from the probe face.
-ImagePlane probe_image_plane(const IndentationParameters& probe, std::int64_t width = 220, std::int64_t height = 410,
+ImagePlane probe_image_plane(const ProbeFace& probe, std::int64_t width = 220, std::int64_t height = 410,
                              double spacing = 0.17);
 
 }  // namespace warpslice::demo

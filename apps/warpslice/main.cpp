@@ -30,6 +30,14 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--threads", slice.threads, "threads (0: all)");
   slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
 
+  DeformArgs deform;
+  auto* deform_cmd = app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
+  deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .node/.ele)")->required();
+  deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")->required();
+  deform_cmd->add_option("--model", deform.model, "linear, corotational or mass-spring")
+      ->check(CLI::IsMember({"linear", "corotational", "mass-spring"}))->capture_default_str();
+  deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
+
   DemoArgs demo;
   auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");
   demo_cmd->add_option("--out", demo.out, "output folder")->capture_default_str();
@@ -49,6 +57,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*slice_cmd) return run_slice(slice);
+    if (*deform_cmd) return run_deform(deform);
     if (*demo_cmd) return run_demo(demo);
     if (*bench_cmd) return run_bench(bench);
   } catch (const std::exception& e) {

@@ -63,7 +63,7 @@ TEST_F(Cli, DemoWritesTwelveFramesAndTheirInputs) {
       EXPECT_EQ(image.height, 410);
     }
   EXPECT_TRUE(std::filesystem::exists(demo("reference_volume.mha")));
-  EXPECT_NE(s_demo_run->output.find("518 nodes"), std::string::npos) << s_demo_run->output;
+  EXPECT_NE(s_demo_run->output.find("linear FEM condensed onto"), std::string::npos) << s_demo_run->output;
 }
 
 TEST_F(Cli, SliceReproducesADemoFrameExactly) {
@@ -128,6 +128,41 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
   EXPECT_NE(run("slice --mesh a --volume b --plane c --out d.png --interp cubic").status, 0);
   EXPECT_NE(run("").status, 0);
+}
+
+TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli");
+  write_file_atomically(dir / "setup.json", R"({"units": {"length": "mm", "E": "kPa", "force": "mN"},
+    "materials": [{"name": "gel", "id": 1, "E": 15.0, "nu": 0.48}, {"name": "inclusion", "id": 2, "E": 5.0, "nu": 0.48}],
+    "cell_material_field": "material_id", "fixed": {"z_max": 0.0},
+    "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
+  for (const char* model : {"linear", "corotational", "mass-spring"}) {
+    const auto out = dir / fmt::format("{}.vtu", model);
+    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} --out {}", demo("tilt00_indent00mm_mesh.vtu").string(),
+                                     (dir / "setup.json").string(), model, out.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("iterations"), std::string::npos) << r.output;
+    const UnstructuredGrid g = read_mesh_file(out);
+    double deepest = 0.0;
+    for (std::size_t n = 0; n < g.points.size(); ++n) deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
+    EXPECT_NEAR(deepest, -6.0, 1e-9) << model;  // the probe's nodes are moved exactly its depth
+    const CliRun slice = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {}", out.string(),
+                                         demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
+                                         (dir / "frame.png").string()));
+    EXPECT_EQ(slice.status, 0) << slice.output;
+  }
+  // Bad setups and a solve that cannot converge: one line, exit 1, no output.
+  write_file_atomically(dir / "floating.json", R"({"materials": [{"E": 15, "nu": 0.45}], "forces": [{"nodes": [0], "f": [0, 0, 1]}]})");
+  write_file_atomically(dir / "typo.json", R"({"materials": [{"E": 15, "nu": 0.45}], "fixd": [0]})");
+  for (const auto& [setup, expected] : {std::pair{"floating.json", "did not converge"}, std::pair{"typo.json", "\"fixd\""}}) {
+    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model corotational --out {}",
+                                     demo("tilt00_indent00mm_mesh.vtu").string(), (dir / setup).string(), (dir / "bad.vtu").string()));
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(setup), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
 }
 
 }  // namespace

@@ -26,8 +26,8 @@ void validate(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
     if (plc.facets[f].polygons.empty()) throw InputError(fmt::format("tetrahedralize: facet {} has no polygon", f));
     for (const auto& polygon : plc.facets[f].polygons) {
       std::set<std::int32_t> distinct(polygon.begin(), polygon.end());
-      if (polygon.size() < 2 || distinct.size() != polygon.size())
-        throw InputError(fmt::format("tetrahedralize: facet {} has a polygon with repeated or too few vertices", f));
+      if (polygon.empty() || distinct.size() != polygon.size())
+        throw InputError(fmt::format("tetrahedralize: facet {} has an empty polygon or one with a repeated vertex", f));
       for (std::int32_t v : polygon)
         if (v < 0 || v >= static_cast<std::int32_t>(plc.points.size()))
           throw InputError(fmt::format("tetrahedralize: facet {} refers to point {}, but point ids run from 0 to {}",

@@ -10,7 +10,8 @@ namespace warpslice {
 /// Closed surfaces bounding the domain, as planar polygonal facets over shared points.
 struct PiecewiseLinearComplex {
   struct Facet {
-    /// Polygons lying in one plane; extra polygons inside the first embed segments in the facet.
+    /// Polygons lying in one plane; further polygons inside the first embed segments (two
+    /// vertices) or points (one vertex) in the facet, so that the mesh has nodes there.
     std::vector<std::vector<std::int32_t>> polygons;
   };
   struct Region {

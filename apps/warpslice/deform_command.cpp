@@ -1,0 +1,55 @@
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "terminal.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/models/fem.hpp"
+#include "warpslice/models/setup_file.hpp"
+
+namespace warpslice::cli {
+
+std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials) {
+  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials);
+  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials);
+  if (model == "mass-spring") return std::make_unique<MassSpring>(mesh, materials);
+  throw InputError(fmt::format("--model {}: use linear, corotational or mass-spring", model));
+}
+
+int run_deform(const DeformArgs& args) {
+  const std::string ext = file_extension(args.out);
+  if (ext != ".vtu" && ext != ".vtk") throw InputError(fmt::format("{}: the output mesh must be .vtu or .vtk", args.out.string()));
+  UnstructuredGrid grid = read_mesh_file(args.mesh);
+  const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
+  std::vector<bool> used(mesh.num_nodes(), false);
+  for (const Mesh::Tet& t : mesh.tets())
+    for (std::int32_t n : t) used[n] = true;
+  if (const auto unused = std::count(used.begin(), used.end(), false); unused > 0)
+    throw InputError(fmt::format("{}: {} points belong to no element's corners (mid-edge nodes of quadratic tets?); "
+                                 "the deformation models need every point to be a corner",
+                                 args.mesh.string(), unused));
+  const DeformationSetup setup = read_setup_file(args.setup, mesh, grid);
+  auto model = make_model(args.model, mesh, setup.materials);
+  model->set_boundary_conditions(setup.conditions);
+  const SolveReport report = model->solve();
+  fmt::print("{}: {} nodes, {} tets; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
+             mesh.num_elements(), 1e3 * report.seconds, report.iterations, report.residual,
+             report.message.empty() ? "" : "; ", report.message);
+  if (!report.converged)
+    throw InputError(fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));
+  // Points are the rest nodes as read; reoriented tets change no node, so the array lines up.
+  DataArray& u = grid.point_data["displacement"];
+  u.components = 3;
+  u.values.clear();
+  for (const Vec3& d : model->displacements()) u.values.insert(u.values.end(), {d.x(), d.y(), d.z()});
+  write_mesh_file(args.out, grid);
+  double largest = 0.0;
+  for (const Vec3& d : model->displacements()) largest = std::max(largest, d.norm());
+  fmt::print("wrote {} (point data \"displacement\", largest {:.3f} mm)\n", args.out.string(), largest);
+  return 0;
+}
+
+}  // namespace warpslice::cli

@@ -33,6 +33,13 @@ struct DemoArgs {
 };
 int run_demo(const DemoArgs& args);
 
+struct CompareArgs {
+  bool json = false;
+  bool quick = false;  ///< two coarse meshes and a coarser reference, to check that it runs
+  std::optional<std::filesystem::path> svg;  ///< time against error plot
+};
+int run_compare(const CompareArgs& args);
+
 struct BenchArgs {
   bool json = false;
   int frames = 40;

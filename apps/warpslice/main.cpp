@@ -44,6 +44,12 @@ int main(int argc, char** argv) {
   demo_cmd->add_flag("--coarse", demo.coarse, "0.5 mm reference volume instead of 0.25 mm");
   demo_cmd->add_option("--threads", demo.threads, "threads (0: all)");
 
+  CompareArgs compare;
+  auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");
+  compare_cmd->add_flag("--json", compare.json, "print the results as JSON");
+  compare_cmd->add_flag("--quick", compare.quick, "two coarse meshes and a coarse reference");
+  compare_cmd->add_option("--svg", compare.svg, "write a time-against-error plot (.svg)");
+
   BenchArgs bench;
   auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene");
   bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
@@ -59,6 +65,7 @@ int main(int argc, char** argv) {
     if (*slice_cmd) return run_slice(slice);
     if (*deform_cmd) return run_deform(deform);
     if (*demo_cmd) return run_demo(demo);
+    if (*compare_cmd) return run_compare(compare);
     if (*bench_cmd) return run_bench(bench);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice: error: %s\n", e.what());

@@ -71,7 +71,12 @@ class NewtonSolver {
         return false;
       }
       ++report.iterations;
-      const Eigen::VectorXd step = newton_step(model, gradient, prescribed);
+      // The factorization is reused (across iterations and frames) while it still contracts the
+      // imbalance well; a fresh tangent costs a sparse factorization, a reused one two solves.
+      const bool stale = !m_factored || m_pattern != pattern_of(prescribed) || norm > kRefactorRatio * m_last_norm;
+      m_last_norm = norm;
+      Eigen::VectorXd step = stale ? Eigen::VectorXd() : solve_step(gradient, prescribed);
+      if (stale || !step.allFinite()) step = newton_step(model, gradient, prescribed);
       if (!step.allFinite()) {
         report.message = "the tangent stiffness could not be factored (too few constraints?)";
         return false;
@@ -82,10 +87,16 @@ class NewtonSolver {
       Eigen::VectorXd trial_gradient;
       for (int halving = 0; halving < 40 && !accepted; ++halving, alpha *= 0.5) {
         const Eigen::VectorXd trial = u + alpha * step;
-        const double trial_energy = model.evaluate(trial, forces, nullptr);
-        if (std::isfinite(trial_energy) && trial_energy <= energy + 1e-4 * alpha * slope) {
+        const double trial_energy = model.evaluate(trial, forces, &trial_gradient);
+        if (!std::isfinite(trial_energy)) continue;
+        // Armijo on the energy; near the solution the energy's change drowns in its rounding, and
+        // a step that keeps the energy within rounding and lowers the imbalance is taken.
+        const double rounding = 1e-12 * (std::abs(energy) + std::abs(trial_energy));
+        if (trial_energy <= energy + 1e-4 * alpha * slope ||
+            (trial_energy <= energy + rounding && free_norm(trial_gradient, prescribed) < norm)) {
           u = trial;
-          energy = model.evaluate(u, forces, &gradient);
+          energy = trial_energy;
+          gradient = trial_gradient;
           accepted = true;
         }
       }
@@ -114,8 +125,19 @@ class NewtonSolver {
     m_analyzed = true;
     m_solver.factorize(k);
     const auto& pivots = m_solver.vectorD();
-    if (m_solver.info() != Eigen::Success || !(pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff()))
-      return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
+    m_factored = m_solver.info() == Eigen::Success && pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();
+    m_pattern = pattern_of(prescribed);
+    if (!m_factored) return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
+    return solve_step(gradient, prescribed);
+  }
+
+  static std::vector<bool> pattern_of(const std::vector<std::optional<double>>& prescribed) {
+    std::vector<bool> pattern(prescribed.size());
+    for (std::size_t d = 0; d < prescribed.size(); ++d) pattern[d] = prescribed[d].has_value();
+    return pattern;
+  }
+
+  Eigen::VectorXd solve_step(const Eigen::VectorXd& gradient, const std::vector<std::optional<double>>& prescribed) {
     Eigen::VectorXd rhs = -gradient;
     for (std::size_t d = 0; d < prescribed.size(); ++d)
       if (prescribed[d]) rhs[static_cast<Eigen::Index>(d)] = 0.0;
@@ -131,8 +153,12 @@ class NewtonSolver {
     return std::max(scale, m_force_floor);
   }
 
+  static constexpr double kRefactorRatio = 0.25;
   NewtonOptions m_options;
   double m_force_floor;
+  bool m_factored = false;
+  std::vector<bool> m_pattern;
+  double m_last_norm = 0.0;
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> m_solver;
   bool m_analyzed = false;
 };

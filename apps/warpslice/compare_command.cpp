@@ -1,0 +1,204 @@
+// warpslice compare: the same probe-indentation sequence through every deformation model and
+// mesh size, against a fine reference: time per frame, displacement error and image error.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "demo_scene.hpp"
+#include "svg_plot.hpp"
+#include "terminal.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/slicer.hpp"
+#include "warpslice/models/fem.hpp"
+
+namespace warpslice::cli {
+
+std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials);
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Normalized mutual information (H(A) + H(B)) / H(A, B) over pixels inside both images, 64 bins.
+double normalized_mutual_information(const SliceImage& a, const SliceImage& b) {
+  constexpr int kBins = 64;
+  std::vector<double> joint(kBins * kBins, 0.0), pa(kBins, 0.0), pb(kBins, 0.0);
+  double count = 0;
+  for (std::size_t k = 0; k < a.intensity.size(); ++k) {
+    if (a.element_ids[k] < 0 || b.element_ids[k] < 0) continue;
+    const int i = std::clamp(static_cast<int>(a.intensity[k] / 256.0f * kBins), 0, kBins - 1);
+    const int j = std::clamp(static_cast<int>(b.intensity[k] / 256.0f * kBins), 0, kBins - 1);
+    joint[i * kBins + j] += 1, pa[i] += 1, pb[j] += 1, count += 1;
+  }
+  auto entropy = [count](const std::vector<double>& p) {
+    double h = 0;
+    for (double c : p)
+      if (c > 0) h -= c / count * std::log(c / count);
+    return h;
+  };
+  return count > 0 ? (entropy(pa) + entropy(pb)) / entropy(joint) : 0.0;
+}
+
+// Mean squared intensity difference over pixels inside both images.
+double mean_squared_difference(const SliceImage& a, const SliceImage& b) {
+  double sum = 0, count = 0;
+  for (std::size_t k = 0; k < a.intensity.size(); ++k)
+    if (a.element_ids[k] >= 0 && b.element_ids[k] >= 0) {
+      const double d = a.intensity[k] - b.intensity[k];
+      sum += d * d, count += 1;
+    }
+  return count > 0 ? sum / count : 0.0;
+}
+
+// Largest distance between the rest points two images map the same pixel to.
+double largest_rest_point_gap(const SliceImage& a, const SliceImage& b) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.element_ids.size(); ++k)
+    if (a.element_ids[k] >= 0 && b.element_ids[k] >= 0)
+      worst = std::max(worst, (Eigen::Map<const Vec3>(&a.rest_points[3 * k]) - Eigen::Map<const Vec3>(&b.rest_points[3 * k])).norm());
+  return worst;
+}
+
+struct Run {
+  std::string model;
+  std::size_t nodes = 0, tets = 0;
+  double setup_ms = 0, frame_ms = 0;
+  int iterations = 0;
+  bool converged = true;
+  double largest_displacement = 0;  // mm, over all frames
+  std::vector<SliceImage> frames;
+};
+
+}  // namespace
+
+int run_compare(const CompareArgs& args) {
+  const demo::PhantomGeometry geometry;
+  const double tilt = 30.0;
+  std::vector<double> depths;
+  for (int d = 0; d <= 10; ++d) depths.push_back(d);
+  notice("compare: building the reference volume");
+  const Volume volume = demo::phantom_bmode_volume(geometry, 0.5);
+  SliceOptions options;
+  options.element_ids = options.rest_points = true;
+
+  auto run_model = [&](const std::string& model, const Mesh& mesh) {
+    Run run;
+    run.model = model;
+    run.nodes = mesh.num_nodes(), run.tets = mesh.num_elements();
+    const MaterialMap materials = demo::phantom_materials(mesh);
+    const auto fixed = demo::bottom_nodes(mesh);
+    Slicer slicer(mesh, volume);
+    std::vector<double> frame_ms;
+    std::vector<Vec3> u(mesh.num_nodes());
+    auto slice = [&](const ProbeFace& probe) {
+      for (const Vec3& d : u) run.largest_displacement = std::max(run.largest_displacement, d.norm());
+      std::vector<Vec3> x(mesh.num_nodes());
+      for (std::size_t n = 0; n < x.size(); ++n) x[n] = mesh.rest_nodes()[n] + u[n];
+      run.frames.emplace_back();
+      slicer.slice(demo::probe_image_plane(probe), x, options, run.frames.back());
+    };
+    if (model == "linear-fast") {
+      const auto start = Clock::now();
+      const ProbeCondensation fem(mesh, materials, fixed, probe_candidates(mesh, demo::probe_face(geometry, tilt, 0), 10.0));
+      run.setup_ms = ms_since(start);
+      for (double depth : depths) {
+        const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
+        const auto frame = Clock::now();
+        fem.displacements(probe_contact(mesh, probe), {}, u);
+        frame_ms.push_back(ms_since(frame));
+        slice(probe);
+      }
+    } else {
+      const std::string kind = model == "linear-full" ? "linear" : model;
+      const auto start = Clock::now();
+      auto fem = make_model(kind, mesh, materials);
+      run.setup_ms = ms_since(start);
+      for (double depth : depths) {
+        const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
+        BoundaryConditions bc;
+        bc.fixed = fixed;
+        bc.prescribed = probe_contact(mesh, probe);
+        const auto frame = Clock::now();
+        fem->set_boundary_conditions(bc);
+        const SolveReport report = fem->solve();
+        frame_ms.push_back(ms_since(frame));
+        run.iterations += report.iterations;
+        run.converged = run.converged && report.converged;
+        std::copy(fem->displacements().begin(), fem->displacements().end(), u.begin());
+        slice(probe);
+      }
+    }
+    // The first frame (zero depth, and the factorization for linear-full) is setup, not a frame.
+    run.setup_ms += frame_ms.front();
+    frame_ms.erase(frame_ms.begin());
+    run.frame_ms = median(frame_ms);
+    return run;
+  };
+
+  std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0};
+  const double reference_volume = args.quick ? 100.0 : 8.0;
+  notice(fmt::format("compare: reference = corotational FEM on the phantom meshed at {} mm^3", reference_volume));
+  const Mesh reference_mesh = demo::phantom_mesh(geometry, reference_volume);
+  const Run reference = run_model("corotational", reference_mesh);
+  const double largest_u = reference.largest_displacement;
+  json report;
+  report["reference"] = {{"model", "corotational"}, {"nodes", reference.nodes}, {"tets", reference.tets},
+                         {"largest_displacement_mm", largest_u},
+                         {"frame_ms", reference.frame_ms}, {"converged", reference.converged}};
+  report["sequence"] = {{"tilt_deg", tilt}, {"depths_mm", depths}, {"image", {220, 410}}};
+  const std::vector<std::string> models = {"linear-fast", "linear-full", "corotational", "mass-spring"};
+  {
+    Progress progress("compare: models x meshes");
+    int done = 0;
+    for (double v : volumes) {
+      const Mesh mesh = demo::phantom_mesh(geometry, v);
+      for (const std::string& model : models) {
+        const Run run = run_model(model, mesh);
+        double gap = 0, ssd = 0, nmi = 0;
+        for (std::size_t f = 0; f < depths.size(); ++f) {
+          gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
+          ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
+          nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
+        }
+        report["runs"].push_back({{"model", model}, {"nodes", run.nodes}, {"tets", run.tets}, {"setup_ms", run.setup_ms},
+                                  {"frame_ms", run.frame_ms}, {"iterations", run.iterations}, {"converged", run.converged},
+                                  {"displacement_error", gap / largest_u}, {"mean_ssd", ssd}, {"mean_nmi", nmi}});
+        progress.update(++done / double(volumes.size() * models.size()));
+      }
+    }
+  }
+  if (args.json) {
+    fmt::print("{}\n", report.dump(2));
+    return 0;
+  }
+  fmt::print("reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per frame); probe tilt {} deg, 0 to 10 mm "
+             "in 1 mm steps; 220 x 410 images\n\n",
+             reference.nodes, reference.tets, reference.frame_ms, tilt);
+  fmt::print("| model | nodes | tets | setup ms | ms per frame | iterations | displacement error | image MSD | image NMI |\n"
+             "|---|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : report["runs"])
+    fmt::print("| {}{} | {} | {} | {:.1f} | {:.3f} | {} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
+               r["converged"].get<bool>() ? "" : " (not converged)", r["nodes"].get<int>(), r["tets"].get<int>(),
+               r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations"].get<int>(),
+               100 * r["displacement_error"].get<double>(), r["mean_ssd"].get<double>(), r["mean_nmi"].get<double>());
+  if (args.svg) {
+    write_file_atomically(*args.svg, speed_error_svg(report));
+    fmt::print("\nwrote {}\n", args.svg->string());
+  }
+  return 0;
+}
+
+}  // namespace warpslice::cli

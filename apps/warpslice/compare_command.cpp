@@ -148,8 +148,10 @@ int run_compare(const CompareArgs& args) {
     return run;
   };
 
-  std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0};
-  const double reference_volume = args.quick ? 100.0 : 8.0;
+  // The reference mesh is also the finest linear one, so that its rows isolate the linear
+  // model's own error; the nonlinear models run on the coarser meshes.
+  const std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0};
+  const double reference_volume = volumes.back() / (args.quick ? 4.0 : 1.0);
   notice(fmt::format("compare: reference = corotational FEM on the phantom meshed at {} mm^3", reference_volume));
   const Mesh reference_mesh = demo::phantom_mesh(geometry, reference_volume);
   const Run reference = run_model("corotational", reference_mesh);
@@ -166,6 +168,8 @@ int run_compare(const CompareArgs& args) {
     for (double v : volumes) {
       const Mesh mesh = demo::phantom_mesh(geometry, v);
       for (const std::string& model : models) {
+        const bool linear = model.rfind("linear", 0) == 0;
+        if (!linear && v == reference_volume) continue;  // the reference itself
         const Run run = run_model(model, mesh);
         double gap = 0, ssd = 0, nmi = 0;
         for (std::size_t f = 0; f < depths.size(); ++f) {

@@ -26,16 +26,13 @@ struct CorotationalFem::Impl {
   ElasticElements elements;
   StiffnessAssembly assembly;
   NewtonSolver<Impl> solver;
-  std::vector<std::optional<double>> prescribed;
-  Eigen::VectorXd forces, solved_forces;
+  Loads loads;
   std::vector<Eigen::Matrix3d> rotations;
   Eigen::VectorXd last_u;
 
   Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
-      : mesh(m), elements(m, materials), assembly(m), solver(options, floor_of(m, elements)), rotations(m.num_elements()) {
-    prescribed.assign(3 * m.num_nodes(), std::nullopt);
-    forces = solved_forces = last_u = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * m.num_nodes()));
-  }
+      : mesh(m), elements(m, materials), assembly(m), solver(options, floor_of(m, elements)), loads(m.num_nodes()),
+        rotations(m.num_elements()), last_u(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * m.num_nodes()))) {}
 
   static double floor_of(const Mesh& m, const ElasticElements& elements) {
     double stiffest = 0.0;
@@ -124,22 +121,8 @@ CorotationalFem::CorotationalFem(const Mesh& mesh, MaterialMap materials, Newton
     : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials, options)) {}
 CorotationalFem::~CorotationalFem() = default;
 
-void CorotationalFem::set_boundary_conditions(const BoundaryConditions& bc) {
-  auto prescribed = prescribed_dofs(bc, m_mesh.num_nodes(), "corotational FEM");
-  m->forces = force_vector(bc, m_mesh.num_nodes());
-  m->prescribed = std::move(prescribed);
-}
+void CorotationalFem::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "corotational FEM"); }
 
-SolveReport CorotationalFem::solve() {
-  const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXd u = flatten(m_u);  // warm start from the last solution
-  SolveReport report = m->solver.solve(*m, u, m->prescribed, m->solved_forces, m->forces);
-  if (report.converged) {
-    unflatten(u, m_u);
-    m->solved_forces = m->forces;
-  }
-  report.seconds = seconds_since(start);
-  return report;
-}
+SolveReport CorotationalFem::solve() { return solve_quasi_static(m->solver, *m, m->loads, m_u); }
 
 }  // namespace warpslice

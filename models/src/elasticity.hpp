@@ -26,6 +26,22 @@ double force_floor(const Mesh& mesh, double stiffness);
 /// External forces as a 3N vector.
 Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes);
 
+/// Boundary conditions as the solvers use them: the prescribed value of each component (3N), the
+/// external forces (3N), and the forces of the last converged solve (where continuation starts).
+struct Loads {
+  std::vector<std::optional<double>> prescribed;
+  Eigen::VectorXd forces, solved_forces;
+  explicit Loads(std::size_t num_nodes)
+      : prescribed(3 * num_nodes), forces(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * num_nodes))),
+        solved_forces(forces) {}
+  /// Validates (errors name `model`) and takes the conditions; leaves *this unchanged on error.
+  void set(const BoundaryConditions& bc, std::size_t num_nodes, const std::string& model) {
+    auto values = prescribed_dofs(bc, num_nodes, model);
+    forces = force_vector(bc, num_nodes);
+    prescribed = std::move(values);
+  }
+};
+
 /// Largest absolute entry over the free (unprescribed) components.
 double free_norm(const Eigen::VectorXd& v, const std::vector<std::optional<double>>& prescribed);
 

@@ -12,24 +12,21 @@ using namespace models_detail;
 struct LinearFem::Impl {
   StiffnessAssembly assembly;
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver;
-  std::vector<std::optional<double>> prescribed;
+  Loads loads;
   std::vector<bool> factored_pattern;  // which components were constrained at the last factorization
-  Eigen::VectorXd forces;
   bool analyzed = false;
 
-  Impl(const Mesh& mesh, const MaterialMap& materials) : assembly(mesh) {
+  Impl(const Mesh& mesh, const MaterialMap& materials) : assembly(mesh), loads(mesh.num_nodes()) {
     const ElasticElements elements(mesh, materials);
     assembly.assemble([&](std::size_t e) { return elements.stiffness[e]; });
-    prescribed.assign(3 * mesh.num_nodes(), std::nullopt);
-    forces = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * mesh.num_nodes()));
   }
 
   // Factors K with the current constraints unless the same components were factored before.
   void factor() {
-    std::vector<bool> pattern(prescribed.size());
-    for (std::size_t d = 0; d < prescribed.size(); ++d) pattern[d] = prescribed[d].has_value();
+    std::vector<bool> pattern(loads.prescribed.size());
+    for (std::size_t d = 0; d < pattern.size(); ++d) pattern[d] = loads.prescribed[d].has_value();
     if (analyzed && pattern == factored_pattern) return;
-    const SparseMatrix& k = assembly.constrained(prescribed);
+    const SparseMatrix& k = assembly.constrained(loads.prescribed);
     if (!analyzed) solver.analyzePattern(k);
     analyzed = true;
     solver.factorize(k);
@@ -44,11 +41,7 @@ struct LinearFem::Impl {
 LinearFem::LinearFem(const Mesh& mesh, MaterialMap materials) : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials)) {}
 LinearFem::~LinearFem() = default;
 
-void LinearFem::set_boundary_conditions(const BoundaryConditions& bc) {
-  auto prescribed = prescribed_dofs(bc, m_mesh.num_nodes(), "linear FEM");
-  m->forces = force_vector(bc, m_mesh.num_nodes());
-  m->prescribed = std::move(prescribed);
-}
+void LinearFem::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "linear FEM"); }
 
 SolveReport LinearFem::solve() {
   const auto start = std::chrono::steady_clock::now();
@@ -57,11 +50,11 @@ SolveReport LinearFem::solve() {
   // Without enough constraints the free block is singular (rigid motions): LDL^T then shows
   // a zero or negative pivot for an SPD-expected system.
   m->factor();
-  const Eigen::VectorXd u = m->solver.solve(m->assembly.right_hand_side(m->prescribed, m->forces));
-  const Eigen::VectorXd residual = m->forces - m->assembly.multiply(u);
+  const Eigen::VectorXd u = m->solver.solve(m->assembly.right_hand_side(m->loads.prescribed, m->loads.forces));
+  const Eigen::VectorXd residual = m->loads.forces - m->assembly.multiply(u);
   const Eigen::VectorXd reaction = m->assembly.multiply(u);
-  const double scale = std::max({m->forces.cwiseAbs().maxCoeff(), reaction.cwiseAbs().maxCoeff(), 1e-300});
-  report.residual = free_norm(residual, m->prescribed) / scale;
+  const double scale = std::max({m->loads.forces.cwiseAbs().maxCoeff(), reaction.cwiseAbs().maxCoeff(), 1e-300});
+  report.residual = free_norm(residual, m->loads.prescribed) / scale;
   const auto& pivots = m->solver.vectorD();
   report.converged = u.allFinite() && report.residual < 1e-6 && pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();
   if (!report.converged) {
@@ -111,7 +104,7 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
   m->response.resize(dofs, columns);
   m->reaction.resize(columns, columns);
   for (Eigen::Index c = 0; c < columns; ++c) {
-    auto prescribed = impl.prescribed;
+    auto prescribed = impl.loads.prescribed;
     prescribed[3 * candidates[c / 3] + c % 3] = 1.0;
     const Eigen::VectorXd u = impl.solver.solve(impl.assembly.right_hand_side(prescribed, Eigen::VectorXd::Zero(dofs)));
     m->response.col(c) = u;

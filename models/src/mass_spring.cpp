@@ -16,11 +16,11 @@ struct MassSpring::Impl {
   SparseMatrix hessian;                              // lower triangle over 3N
   std::vector<std::array<std::int32_t, 36>> slots;  // per spring, blocks (aa, ab, ba, bb): value index or -1
   NewtonSolver<Impl> solver;
-  std::vector<std::optional<double>> prescribed;
-  Eigen::VectorXd forces, solved_forces, last_u;
+  Loads loads;
+  Eigen::VectorXd last_u;
 
   Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
-      : mesh(m), solver(options, force_floor(m, stiffest_spring(m, materials))) {
+      : mesh(m), solver(options, force_floor(m, stiffest_spring(m, materials))), loads(m.num_nodes()) {
     materials.validate(m, "materials");
     // k = sum over the elements around an edge of E_e V_e / L0^2.
     const auto edges = m.edges();
@@ -57,8 +57,7 @@ struct MassSpring::Impl {
         slots[k][slot] = row < col ? -1
                                    : static_cast<std::int32_t>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) - inner);
       });
-    prescribed.assign(3 * m.num_nodes(), std::nullopt);
-    forces = solved_forces = last_u = Eigen::VectorXd::Zero(n);
+    last_u = Eigen::VectorXd::Zero(n);
   }
 
   // An upper bound of any spring's stiffness: the sum over all elements of E V / (shortest edge)^2.
@@ -130,22 +129,8 @@ MassSpring::MassSpring(const Mesh& mesh, MaterialMap materials, NewtonOptions op
     : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials, options)) {}
 MassSpring::~MassSpring() = default;
 
-void MassSpring::set_boundary_conditions(const BoundaryConditions& bc) {
-  auto prescribed = prescribed_dofs(bc, m_mesh.num_nodes(), "mass-spring");
-  m->forces = force_vector(bc, m_mesh.num_nodes());
-  m->prescribed = std::move(prescribed);
-}
+void MassSpring::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "mass-spring"); }
 
-SolveReport MassSpring::solve() {
-  const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXd u = flatten(m_u);
-  SolveReport report = m->solver.solve(*m, u, m->prescribed, m->solved_forces, m->forces);
-  if (report.converged) {
-    unflatten(u, m_u);
-    m->solved_forces = m->forces;
-  }
-  report.seconds = seconds_since(start);
-  return report;
-}
+SolveReport MassSpring::solve() { return solve_quasi_static(m->solver, *m, m->loads, m_u); }
 
 }  // namespace warpslice

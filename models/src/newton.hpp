@@ -163,4 +163,19 @@ class NewtonSolver {
   bool m_analyzed = false;
 };
 
+/// One quasi-static solve of a nonlinear model, warm-started from the node displacements `u`,
+/// which are updated only if it converges.
+template <class Model>
+SolveReport solve_quasi_static(NewtonSolver<Model>& solver, Model& model, Loads& loads, std::span<Vec3> u) {
+  const auto start = std::chrono::steady_clock::now();
+  Eigen::VectorXd flat = flatten(u);
+  SolveReport report = solver.solve(model, flat, loads.prescribed, loads.solved_forces, loads.forces);
+  if (report.converged) {
+    unflatten(flat, u);
+    loads.solved_forces = loads.forces;
+  }
+  report.seconds = seconds_since(start);
+  return report;
+}
+
 }  // namespace warpslice::models_detail

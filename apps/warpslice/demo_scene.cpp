@@ -89,13 +89,13 @@ ProbeFace probe_face(const PhantomGeometry& g, double tilt_deg, double depth) {
 }
 
 IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_deg, double depth) {
-  const double tilt = tilt_deg * std::numbers::pi / 180.0;
+  const ProbeFace face = probe_face(g, tilt_deg, depth);
   IndentationParameters p;
-  p.contact_centre = {g.size.x() / 2, g.size.y() / 2, g.size.z()};
-  p.axis = {0.0, std::sin(tilt), -std::cos(tilt)};
-  p.lateral = {1.0, 0.0, 0.0};
-  p.depth = depth;
-  p.half_length = 19.0;
+  p.contact_centre = face.centre;
+  p.axis = face.axis;
+  p.lateral = face.lateral;
+  p.depth = face.depth;
+  p.half_length = face.half_length;
   p.falloff = 12.0;
   p.bottom_z = 0.0;
   p.top_z = g.size.z();

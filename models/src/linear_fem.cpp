@@ -51,9 +51,9 @@ SolveReport LinearFem::solve() {
   // a zero or negative pivot for an SPD-expected system.
   m->factor();
   const Eigen::VectorXd u = m->solver.solve(m->assembly.right_hand_side(m->loads.prescribed, m->loads.forces));
-  const Eigen::VectorXd residual = m->loads.forces - m->assembly.multiply(u);
-  const Eigen::VectorXd reaction = m->assembly.multiply(u);
-  const double scale = std::max({m->loads.forces.cwiseAbs().maxCoeff(), reaction.cwiseAbs().maxCoeff(), 1e-300});
+  const Eigen::VectorXd internal = m->assembly.multiply(u);
+  const Eigen::VectorXd residual = m->loads.forces - internal;
+  const double scale = std::max({m->loads.forces.cwiseAbs().maxCoeff(), internal.cwiseAbs().maxCoeff(), 1e-300});
   report.residual = free_norm(residual, m->loads.prescribed) / scale;
   const auto& pivots = m->solver.vectorD();
   report.converged = u.allFinite() && report.residual < 1e-6 && pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();

@@ -112,6 +112,19 @@ TEST(Fem, CantileverTipDeflectionConvergesTowardBeamTheory) {
   EXPECT_GT(previous, 0.6);
 }
 
+// Turns the face x = 0 rigidly by `r`: its nodes get prescribed displacements, and `exact` the
+// rigid displacement of every node.
+BoundaryConditions rotated_face(const Mesh& mesh, const Mat3& r, std::vector<Vec3>& exact) {
+  BoundaryConditions bc;
+  exact.clear();
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    exact.push_back(r * x - x);
+    if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
+  }
+  return bc;
+}
+
 // One face turned rigidly, the rest free: corotational FEM turns the whole block with no strain;
 // linear FEM, linear in the rotation, changes the block's volume.
 TEST(Fem, RigidRotationIsExactForCorotationalAndGrowsLinearFem) {
@@ -120,13 +133,8 @@ TEST(Fem, RigidRotationIsExactForCorotationalAndGrowsLinearFem) {
   CorotationalFem corotational(mesh, MaterialMap::uniform(mesh, kGel));
   for (double degrees : {30.0, 60.0, 90.0}) {
     const Mat3 r = Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Vec3(1, 1, 0).normalized()).toRotationMatrix();
-    BoundaryConditions bc;
     std::vector<Vec3> exact;
-    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-      const Vec3& x = mesh.rest_nodes()[n];
-      exact.push_back(r * x - x);
-      if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
-    }
+    const BoundaryConditions bc = rotated_face(mesh, r, exact);
     corotational.set_boundary_conditions(bc);
     const SolveReport report = corotational.solve();
     ASSERT_TRUE(report.converged) << degrees << " deg: " << report.message << " residual " << report.residual;
@@ -181,18 +189,12 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
                InputError);  // node 0 is fixed, not a candidate
 }
 
-TEST(MassSpring, RigidMotionIsStrainFreeAndSmallStrainIsNearFem) {
+TEST(MassSpring, RigidMotionIsStrainFree) {
   const Mesh mesh = testing::box_mesh(4, 2, 2, 1.0, Vec3::Zero(), 0.1, 5);
   MassSpring springs(mesh, MaterialMap::uniform(mesh, kGel));
   const Mat3 r = Eigen::AngleAxisd(1.0, Vec3(0, 0, 1)).toRotationMatrix();
-  BoundaryConditions bc;
   std::vector<Vec3> exact;
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-    const Vec3& x = mesh.rest_nodes()[n];
-    exact.push_back(r * x - x);
-    if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
-  }
-  springs.set_boundary_conditions(bc);
+  springs.set_boundary_conditions(rotated_face(mesh, r, exact));
   const SolveReport report = springs.solve();
   ASSERT_TRUE(report.converged) << report.message << " after " << report.iterations << " residual " << report.residual;
   EXPECT_LT(max_error(springs.displacements(), exact), 1e-7);

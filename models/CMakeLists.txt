@@ -10,6 +10,7 @@ warpslice_add_library(models
     src/mass_spring.cpp
     src/material.cpp
     src/probe_contact.cpp
+    src/tangent_factorization.cpp
     src/setup_file.cpp
     src/stiffness_assembly.cpp
   PUBLIC warpslice_core

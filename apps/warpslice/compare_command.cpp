@@ -76,7 +76,8 @@ struct Run {
   std::string model;
   std::size_t nodes = 0, tets = 0;
   double setup_ms = 0, frame_ms = 0;
-  int iterations = 0;
+  int iterations = 0;  // over the whole path
+  std::size_t steps = 0;
   bool converged = true;
   double largest_displacement = 0;  // mm, over all frames
   std::vector<SliceImage> frames;
@@ -87,14 +88,19 @@ struct Run {
 int run_compare(const CompareArgs& args) {
   const demo::PhantomGeometry geometry;
   const double tilt = 30.0;
+  // Images are compared at every whole millimetre; between them the timed runs follow the probe
+  // in 0.1 mm steps, a probe moving 10 mm/s sampled at 100 frames per second (the smooth path a
+  // real-time simulator warm-starts along). The reference, converged tightly at each image, takes
+  // the images' steps only: its equilibria do not depend on the path.
   std::vector<double> depths;
   for (int d = 0; d <= 10; ++d) depths.push_back(d);
+  constexpr int kStepsPerImage = 10;
   notice("compare: building the reference volume");
   const Volume volume = demo::phantom_bmode_volume(geometry, 0.5);
   SliceOptions options;
   options.element_ids = options.rest_points = true;
 
-  auto run_model = [&](const std::string& model, const Mesh& mesh) {
+  auto run_model = [&](const std::string& model, const Mesh& mesh, int steps_per_image) {
     Run run;
     run.model = model;
     run.nodes = mesh.num_nodes(), run.tets = mesh.num_elements();
@@ -110,24 +116,29 @@ int run_compare(const CompareArgs& args) {
       run.frames.emplace_back();
       slicer.slice(demo::probe_image_plane(probe), x, options, run.frames.back());
     };
+    std::vector<double> path;
+    for (std::size_t k = 0; k + 1 < depths.size(); ++k)
+      for (int s = 0; s < steps_per_image; ++s) path.push_back(depths[k] + (depths[k + 1] - depths[k]) * s / steps_per_image);
+    path.push_back(depths.back());
+    auto at_image = [&](std::size_t step) { return step % static_cast<std::size_t>(steps_per_image) == 0; };
     if (model == "linear-fast") {
       const auto start = Clock::now();
       const ProbeCondensation fem(mesh, materials, fixed, probe_candidates(mesh, demo::probe_face(geometry, tilt, 0), 10.0));
       run.setup_ms = ms_since(start);
-      for (double depth : depths) {
-        const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
+      for (std::size_t step = 0; step < path.size(); ++step) {
+        const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);
         const auto frame = Clock::now();
         fem.displacements(probe_contact(mesh, probe), {}, u);
         frame_ms.push_back(ms_since(frame));
-        slice(probe);
+        if (at_image(step)) slice(probe);
       }
     } else {
       const std::string kind = model == "linear-full" ? "linear" : model;
       const auto start = Clock::now();
       auto fem = make_model(kind, mesh, materials);
       run.setup_ms = ms_since(start);
-      for (double depth : depths) {
-        const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
+      for (std::size_t step = 0; step < path.size(); ++step) {
+        const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);
         BoundaryConditions bc;
         bc.fixed = fixed;
         bc.prescribed = probe_contact(mesh, probe);
@@ -138,13 +149,14 @@ int run_compare(const CompareArgs& args) {
         run.iterations += report.iterations;
         run.converged = run.converged && report.converged;
         std::copy(fem->displacements().begin(), fem->displacements().end(), u.begin());
-        slice(probe);
+        if (at_image(step)) slice(probe);
       }
     }
     // The first frame (zero depth, and the factorization for linear-full) is setup, not a frame.
     run.setup_ms += frame_ms.front();
     frame_ms.erase(frame_ms.begin());
     run.frame_ms = median(frame_ms);
+    run.steps = frame_ms.size();
     return run;
   };
 
@@ -154,13 +166,14 @@ int run_compare(const CompareArgs& args) {
   const double reference_volume = volumes.back() / (args.quick ? 4.0 : 1.0);
   notice(fmt::format("compare: reference = corotational FEM on the phantom meshed at {} mm^3", reference_volume));
   const Mesh reference_mesh = demo::phantom_mesh(geometry, reference_volume);
-  const Run reference = run_model("corotational", reference_mesh);
+  const Run reference = run_model("corotational", reference_mesh, 1);
   const double largest_u = reference.largest_displacement;
   json report;
   report["reference"] = {{"model", "corotational"}, {"nodes", reference.nodes}, {"tets", reference.tets},
                          {"largest_displacement_mm", largest_u},
                          {"frame_ms", reference.frame_ms}, {"converged", reference.converged}};
-  report["sequence"] = {{"tilt_deg", tilt}, {"depths_mm", depths}, {"image", {220, 410}}};
+  report["sequence"] = {{"tilt_deg", tilt}, {"image_depths_mm", depths}, {"step_mm", 1.0 / kStepsPerImage},
+                        {"image", {220, 410}}};
   const std::vector<std::string> models = {"linear-fast", "linear-full", "corotational", "mass-spring"};
   {
     Progress progress("compare: models x meshes");
@@ -170,7 +183,7 @@ int run_compare(const CompareArgs& args) {
       for (const std::string& model : models) {
         const bool linear = model.rfind("linear", 0) == 0;
         if (!linear && v == reference_volume) continue;  // the reference itself
-        const Run run = run_model(model, mesh);
+        const Run run = run_model(model, mesh, kStepsPerImage);
         double gap = 0, ssd = 0, nmi = 0;
         for (std::size_t f = 0; f < depths.size(); ++f) {
           gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
@@ -178,7 +191,7 @@ int run_compare(const CompareArgs& args) {
           nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
         }
         report["runs"].push_back({{"model", model}, {"nodes", run.nodes}, {"tets", run.tets}, {"setup_ms", run.setup_ms},
-                                  {"frame_ms", run.frame_ms}, {"iterations", run.iterations}, {"converged", run.converged},
+                                  {"frame_ms", run.frame_ms}, {"iterations_per_step", double(run.iterations) / double(run.steps)}, {"converged", run.converged},
                                   {"displacement_error", gap / largest_u}, {"mean_ssd", ssd}, {"mean_nmi", nmi}});
         progress.update(++done / double(volumes.size() * models.size()));
       }
@@ -188,15 +201,15 @@ int run_compare(const CompareArgs& args) {
     fmt::print("{}\n", report.dump(2));
     return 0;
   }
-  fmt::print("reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per frame); probe tilt {} deg, 0 to 10 mm "
-             "in 1 mm steps; 220 x 410 images\n\n",
-             reference.nodes, reference.tets, reference.frame_ms, tilt);
-  fmt::print("| model | nodes | tets | setup ms | ms per frame | iterations | displacement error | image MSD | image NMI |\n"
+  fmt::print("reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per 1 mm step); probe tilt {} deg, 0 to 10 mm "
+             "in {} mm steps, 220 x 410 images at every mm\n\n",
+             reference.nodes, reference.tets, reference.frame_ms, tilt, 1.0 / kStepsPerImage);
+  fmt::print("| model | nodes | tets | setup ms | ms per step | iterations per step | displacement error | image MSD | image NMI |\n"
              "|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : report["runs"])
-    fmt::print("| {}{} | {} | {} | {:.1f} | {:.3f} | {} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
+    fmt::print("| {}{} | {} | {} | {:.1f} | {:.3f} | {:.1f} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
                r["converged"].get<bool>() ? "" : " (not converged)", r["nodes"].get<int>(), r["tets"].get<int>(),
-               r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations"].get<int>(),
+               r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations_per_step"].get<double>(),
                100 * r["displacement_error"].get<double>(), r["mean_ssd"].get<double>(), r["mean_nmi"].get<double>());
   if (args.svg) {
     write_file_atomically(*args.svg, speed_error_svg(report));

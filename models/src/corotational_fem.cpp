@@ -1,25 +1,11 @@
-#include <Eigen/SVD>
-
 #include "newton.hpp"
+#include "warpslice/core/parallel.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/models/polar_rotation.hpp"
 
 namespace warpslice {
 
 using namespace models_detail;
-
-namespace {
-
-// The rotation of F's polar decomposition; for det F <= 0 (inverted or flat) the weakest axis is
-// flipped, so R is always a proper rotation and the element is pushed back, not mirrored.
-Eigen::Matrix3d rotation_of(const Eigen::Matrix3d& f) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(f, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d u = svd.matrixU();
-  const Eigen::Matrix3d v = svd.matrixV();
-  if ((u * v.transpose()).determinant() < 0.0) u.col(2) = -u.col(2);
-  return u * v.transpose();
-}
-
-}  // namespace
 
 struct CorotationalFem::Impl {
   const Mesh& mesh;
@@ -27,12 +13,15 @@ struct CorotationalFem::Impl {
   StiffnessAssembly assembly;
   NewtonSolver<Impl> solver;
   Loads loads;
-  std::vector<Eigen::Matrix3d> rotations;
+  std::vector<Eigen::Matrix3d> rotations, trial_rotations;  // at last_u; at the last evaluation
+  std::vector<ElementVector> element_force;
+  std::vector<double> element_energy;
   Eigen::VectorXd last_u;
 
   Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
       : mesh(m), elements(m, materials), assembly(m), solver(options, floor_of(m, elements)), loads(m.num_nodes()),
-        rotations(m.num_elements()), last_u(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * m.num_nodes()))) {}
+        rotations(m.num_elements()), trial_rotations(m.num_elements()), element_force(m.num_elements()),
+        element_energy(m.num_elements()), last_u(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * m.num_nodes()))) {}
 
   static double floor_of(const Mesh& m, const ElasticElements& elements) {
     double stiffest = 0.0;
@@ -40,26 +29,36 @@ struct CorotationalFem::Impl {
     return force_floor(m, stiffest);
   }
 
-  // Energy sum 1/2 y^T K y with y = R^T x - X per element, minus the work of the loads.
+  // Energy sum 1/2 y^T K y with y = R^T x - X per element, minus the work of the loads. The
+  // elements are evaluated in parallel into per-element buffers and summed in element order, so
+  // the result does not depend on the thread count.
   double evaluate(const Eigen::VectorXd& u, const Eigen::VectorXd& f, Eigen::VectorXd* gradient) {
     const auto rest = mesh.rest_nodes();
-    if (gradient) *gradient = -f, last_u = u;
+    const auto count = static_cast<std::int64_t>(mesh.num_elements());
+    parallel_for(count, 0, 256, [&](std::int64_t begin, std::int64_t end) {
+      for (auto e = static_cast<std::size_t>(begin); e < static_cast<std::size_t>(end); ++e) {
+        const Mesh::Tet& t = mesh.tets()[e];
+        Vec3 x[4];
+        for (int k = 0; k < 4; ++k) x[k] = rest[t[k]] + u.segment<3>(3 * t[k]);
+        Eigen::Matrix3d ds;
+        ds << x[1] - x[0], x[2] - x[0], x[3] - x[0];
+        const Eigen::Matrix3d r = polar_rotation(ds * elements.rest_inverse[e]);
+        ElementVector y;
+        for (int k = 0; k < 4; ++k) y.segment<3>(3 * k) = r.transpose() * x[k] - rest[t[k]];
+        const ElementVector ky = elements.stiffness[e] * y;
+        element_energy[e] = 0.5 * y.dot(ky);
+        trial_rotations[e] = r;
+        for (int k = 0; k < 4; ++k) element_force[e].segment<3>(3 * k) = r * ky.segment<3>(3 * k);
+      }
+    });
     double energy = -f.dot(u);
-    for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
-      const Mesh::Tet& t = mesh.tets()[e];
-      Vec3 x[4];
-      for (int k = 0; k < 4; ++k) x[k] = rest[t[k]] + u.segment<3>(3 * t[k]);
-      Eigen::Matrix3d ds;
-      ds << x[1] - x[0], x[2] - x[0], x[3] - x[0];
-      const Eigen::Matrix3d r = rotation_of(ds * elements.rest_inverse[e]);
-      ElementVector y;
-      for (int k = 0; k < 4; ++k) y.segment<3>(3 * k) = r.transpose() * x[k] - rest[t[k]];
-      const ElementVector ky = elements.stiffness[e] * y;
-      energy += 0.5 * y.dot(ky);
-      if (!gradient) continue;
-      rotations[e] = r;
-      for (int k = 0; k < 4; ++k) gradient->segment<3>(3 * t[k]) += r * ky.segment<3>(3 * k);
-    }
+    for (double w : element_energy) energy += w;
+    if (!gradient) return energy;
+    *gradient = -f;
+    last_u = u;
+    rotations.swap(trial_rotations);
+    for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+      for (int k = 0; k < 4; ++k) gradient->segment<3>(3 * mesh.tets()[e][k]) += element_force[e].segment<3>(3 * k);
     return energy;
   }
 

@@ -5,11 +5,15 @@
 // and a positive-definite tangent: the energy never rises, so the solve cannot blow up. When a
 // solve from the last state fails, the change of the boundary conditions is split into 2, 4, ...
 // 64 substeps (continuation), as large rotations or deep indentations need.
+//
+// Most steps do not factor: the last factored tangent is reused, across iterations and frames and
+// while nodes come into contact (TangentFactorization), as long as each step shrinks the
+// imbalance to kReuseContraction of what it was. A step that does not is followed by a fresh
+// factorization at the current state, so convergence stays quadratic where it has to be.
 #include <fmt/format.h>
 
-#include <Eigen/SparseCholesky>
-
 #include "elasticity.hpp"
+#include "tangent_factorization.hpp"
 #include "warpslice/models/fem.hpp"
 
 namespace warpslice::models_detail {
@@ -71,12 +75,10 @@ class NewtonSolver {
         return false;
       }
       ++report.iterations;
-      // The factorization is reused (across iterations and frames) while it still contracts the
-      // imbalance well; a fresh tangent costs a sparse factorization, a reused one two solves.
-      const bool stale = !m_factored || m_pattern != pattern_of(prescribed) || norm > kRefactorRatio * m_last_norm;
-      m_last_norm = norm;
-      Eigen::VectorXd step = stale ? Eigen::VectorXd() : solve_step(gradient, prescribed);
-      if (stale || !step.allFinite()) step = newton_step(model, gradient, prescribed);
+      const std::vector<bool> pattern = pattern_of(prescribed);
+      Eigen::VectorXd step;
+      const bool reused = !m_refresh && m_tangent.solve(-gradient, pattern, step);
+      if (!reused) step = newton_step(model, gradient, pattern);
       if (!step.allFinite()) {
         report.message = "the tangent stiffness could not be factored (too few constraints?)";
         return false;
@@ -100,6 +102,9 @@ class NewtonSolver {
           accepted = true;
         }
       }
+      // A reused tangent that no longer contracts well is replaced at the next step.
+      m_refresh = reused && !(accepted && free_norm(gradient, prescribed) <= kReuseContraction * norm);
+      if (m_refresh && !accepted) continue;
       if (!accepted) {
         // At the energy's floor in floating point: the imbalance decides.
         if (norm <= 1e-7 * scale) return true;
@@ -110,38 +115,19 @@ class NewtonSolver {
     }
   }
 
-  Eigen::VectorXd newton_step(Model& model, const Eigen::VectorXd& gradient,
-                              const std::vector<std::optional<double>>& prescribed) {
-    Eigen::VectorXd step = newton_step(model.tangent(false), gradient, prescribed);
-    return step.allFinite() ? step : newton_step(model.tangent(true), gradient, prescribed);
-  }
-
-  Eigen::VectorXd newton_step(SparseMatrix k, const Eigen::VectorXd& gradient,
-                              const std::vector<std::optional<double>>& prescribed) {
-    for (Eigen::Index col = 0; col < k.outerSize(); ++col)
-      for (SparseMatrix::InnerIterator it(k, col); it; ++it)
-        if (prescribed[it.row()] || prescribed[col]) it.valueRef() = it.row() == col ? 1.0 : 0.0;
-    if (!m_analyzed) m_solver.analyzePattern(k);
-    m_analyzed = true;
-    m_solver.factorize(k);
-    const auto& pivots = m_solver.vectorD();
-    m_factored = m_solver.info() == Eigen::Success && pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();
-    m_pattern = pattern_of(prescribed);
-    if (!m_factored) return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
-    return solve_step(gradient, prescribed);
+  // Factors the exact tangent at the last evaluated state (its positive semi-definite projection
+  // if the exact one is not positive definite) and solves for the step.
+  Eigen::VectorXd newton_step(Model& model, const Eigen::VectorXd& gradient, const std::vector<bool>& pattern) {
+    Eigen::VectorXd step;
+    for (bool positive : {false, true})
+      if (m_tangent.factor(model.tangent(positive), pattern) && m_tangent.solve(-gradient, pattern, step)) return step;
+    return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
   }
 
   static std::vector<bool> pattern_of(const std::vector<std::optional<double>>& prescribed) {
     std::vector<bool> pattern(prescribed.size());
     for (std::size_t d = 0; d < prescribed.size(); ++d) pattern[d] = prescribed[d].has_value();
     return pattern;
-  }
-
-  Eigen::VectorXd solve_step(const Eigen::VectorXd& gradient, const std::vector<std::optional<double>>& prescribed) {
-    Eigen::VectorXd rhs = -gradient;
-    for (std::size_t d = 0; d < prescribed.size(); ++d)
-      if (prescribed[d]) rhs[static_cast<Eigen::Index>(d)] = 0.0;
-    return m_solver.solve(rhs);
   }
 
   // The forces the problem is about: external loads and the reactions at prescribed components.
@@ -153,14 +139,11 @@ class NewtonSolver {
     return std::max(scale, m_force_floor);
   }
 
-  static constexpr double kRefactorRatio = 0.25;
+  static constexpr double kReuseContraction = 0.25;
   NewtonOptions m_options;
   double m_force_floor;
-  bool m_factored = false;
-  std::vector<bool> m_pattern;
-  double m_last_norm = 0.0;
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> m_solver;
-  bool m_analyzed = false;
+  TangentFactorization m_tangent;
+  bool m_refresh = false;
 };
 
 /// One quasi-static solve of a nonlinear model, warm-started from the node displacements `u`,

@@ -54,10 +54,11 @@ class ProbeCondensation {
 };
 
 /// Corotational FEM: each element's small-strain stiffness acts in a frame rotated by the
-/// rotation R of its deformation gradient (polar decomposition by SVD, with the sign of the
-/// weakest axis flipped for inverted elements so that R stays a proper rotation). Quasi-static
-/// equilibrium by Newton with the corotated stiffness R K R^T as tangent and a backtracking line
-/// search on the force imbalance, warm-started from the previous solve.
+/// rotation R of its deformation gradient (`polar_rotation`: the weakest axis flipped for inverted
+/// elements so that R stays a proper rotation). Quasi-static equilibrium by Newton on the exact
+/// tangent (R K R^T where that is not positive definite) with a backtracking line search on the
+/// energy, warm-started from the previous solve; the last factored tangent is reused across
+/// iterations, frames and new contact nodes while it converges fast.
 class CorotationalFem final : public DeformationSource {
  public:
   CorotationalFem(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {});

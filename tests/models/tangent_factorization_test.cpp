@@ -1,0 +1,74 @@
+// The reused factorization with extra constraints against a dense solve of the reduced system.
+#include "tangent_factorization.hpp"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "test_meshes.hpp"
+#include "warpslice/elements/tet4.hpp"
+
+namespace warpslice::models_detail {
+namespace {
+
+SparseMatrix box_stiffness(const Mesh& mesh) {
+  StiffnessAssembly assembly(mesh);
+  const auto x = mesh.rest_nodes();
+  assembly.assemble([&](std::size_t e) {
+    const auto& t = mesh.tets()[e];
+    return ElementMatrix(Tet4::linear_elastic_stiffness(x[t[0]], x[t[1]], x[t[2]], x[t[3]], 20.0, 5.0));
+  });
+  return assembly.matrix();
+}
+
+// x_c = 0, K_ff x_f = r_f by a dense solve.
+Eigen::VectorXd reference_solve(const SparseMatrix& lower, const std::vector<bool>& constrained, const Eigen::VectorXd& r) {
+  const SparseMatrix full = lower.selfadjointView<Eigen::Lower>();
+  const Eigen::MatrixXd k(full);
+  std::vector<Eigen::Index> free;
+  for (std::size_t d = 0; d < constrained.size(); ++d)
+    if (!constrained[d]) free.push_back(static_cast<Eigen::Index>(d));
+  const Eigen::VectorXd xf = k(free, free).ldlt().solve(r(free));
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(r.size());
+  x(free) = xf;
+  return x;
+}
+
+TEST(TangentFactorization, SolvesGrowingConstraintSetsWithoutRefactoring) {
+  const Mesh mesh = testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.2, 3);
+  const SparseMatrix k = box_stiffness(mesh);
+  const auto n = static_cast<std::size_t>(k.rows());
+  std::vector<bool> constrained(n, false);
+  for (std::size_t node = 0; node < mesh.num_nodes(); ++node)
+    if (mesh.rest_nodes()[node].z() == 0.0)
+      for (int a = 0; a < 3; ++a) constrained[3 * node + a] = true;
+  TangentFactorization tangent;
+  ASSERT_TRUE(tangent.factor(k, constrained));
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+  const Eigen::VectorXd r = Eigen::VectorXd::Random(static_cast<Eigen::Index>(n));
+  for (int round = 0; round < 6; ++round) {
+    for (int extra = 0; extra < 4; ++extra) constrained[pick(rng)] = true;
+    Eigen::VectorXd x;
+    ASSERT_TRUE(tangent.solve(r, constrained, x));
+    const Eigen::VectorXd reference = reference_solve(k, constrained, r);
+    EXPECT_LT((x - reference).cwiseAbs().maxCoeff(), 1e-10 * reference.cwiseAbs().maxCoeff()) << "round " << round;
+  }
+  EXPECT_EQ(tangent.factorizations(), 1);
+  // Freeing a component of the base needs a new factorization: the solve says so.
+  constrained[0] = constrained[1] = constrained[2] = false;
+  Eigen::VectorXd x;
+  EXPECT_FALSE(tangent.solve(r, constrained, x));
+}
+
+TEST(TangentFactorization, RejectsASingularFreeBlock) {
+  const Mesh mesh = testing::box_mesh(2, 2, 2);
+  TangentFactorization tangent;
+  EXPECT_FALSE(tangent.factor(box_stiffness(mesh), std::vector<bool>(3 * mesh.num_nodes(), false)));
+  Eigen::VectorXd x;
+  EXPECT_FALSE(tangent.solve(Eigen::VectorXd::Ones(static_cast<Eigen::Index>(3 * mesh.num_nodes())),
+                             std::vector<bool>(3 * mesh.num_nodes(), false), x));
+}
+
+}  // namespace
+}  // namespace warpslice::models_detail

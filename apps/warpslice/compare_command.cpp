@@ -100,7 +100,7 @@ int run_compare(const CompareArgs& args) {
   SliceOptions options;
   options.element_ids = options.rest_points = true;
 
-  auto run_model = [&](const std::string& model, const Mesh& mesh, int steps_per_image) {
+  auto run_model = [&](const std::string& model, const Mesh& mesh, int steps_per_image, Progress* progress = nullptr) {
     Run run;
     run.model = model;
     run.nodes = mesh.num_nodes(), run.tets = mesh.num_elements();
@@ -150,6 +150,7 @@ int run_compare(const CompareArgs& args) {
         run.converged = run.converged && report.converged;
         std::copy(fem->displacements().begin(), fem->displacements().end(), u.begin());
         if (at_image(step)) slice(probe);
+        if (progress) progress->update(double(step + 1) / double(path.size()));
       }
     }
     // The first frame (zero depth, and the factorization for linear-full) is setup, not a frame.
@@ -162,11 +163,14 @@ int run_compare(const CompareArgs& args) {
 
   // The reference mesh is also the finest linear one, so that its rows isolate the linear
   // model's own error; the nonlinear models run on the coarser meshes.
-  const std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0};
+  const std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0, 3.0};
   const double reference_volume = volumes.back() / (args.quick ? 4.0 : 1.0);
   notice(fmt::format("compare: reference = corotational FEM on the phantom meshed at {} mm^3", reference_volume));
   const Mesh reference_mesh = demo::phantom_mesh(geometry, reference_volume);
-  const Run reference = run_model("corotational", reference_mesh, 1);
+  const Run reference = [&] {
+    Progress progress(fmt::format("compare: reference sequence ({} nodes)", reference_mesh.num_nodes()));
+    return run_model("corotational", reference_mesh, 1, &progress);
+  }();
   const double largest_u = reference.largest_displacement;
   json report;
   report["reference"] = {{"model", "corotational"}, {"nodes", reference.nodes}, {"tets", reference.tets},
@@ -197,6 +201,10 @@ int run_compare(const CompareArgs& args) {
       }
     }
   }
+  if (args.svg) {
+    write_file_atomically(*args.svg, speed_error_svg(report));
+    notice(fmt::format("compare: wrote {}", args.svg->string()));
+  }
   if (args.json) {
     fmt::print("{}\n", report.dump(2));
     return 0;
@@ -211,10 +219,6 @@ int run_compare(const CompareArgs& args) {
                r["converged"].get<bool>() ? "" : " (not converged)", r["nodes"].get<int>(), r["tets"].get<int>(),
                r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations_per_step"].get<double>(),
                100 * r["displacement_error"].get<double>(), r["mean_ssd"].get<double>(), r["mean_nmi"].get<double>());
-  if (args.svg) {
-    write_file_atomically(*args.svg, speed_error_svg(report));
-    fmt::print("\nwrote {}\n", args.svg->string());
-  }
   return 0;
 }
 

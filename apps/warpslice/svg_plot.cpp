@@ -27,7 +27,7 @@ std::string speed_error_svg(const nlohmann::json& report) {
   for (double d = le0; d <= le1; ++d)
     svg += fmt::format(R"svg(<line x1="{0}" y1="{1:.1f}" x2="{2}" y2="{1:.1f}" stroke="#ddd"/><text x="{3}" y="{1:.1f}" text-anchor="end" dy="4">1e{4:.0f}</text>)svg" "\n",
                        kLeft, py(std::pow(10, d)), kWidth - kRight, kLeft - 6, d);
-  svg += fmt::format(R"svg(<text x="{}" y="{}" text-anchor="middle">ms per frame (deformation only)</text>)svg" "\n", (kLeft + kWidth - kRight) / 2, kHeight - 10);
+  svg += fmt::format(R"svg(<text x="{}" y="{}" text-anchor="middle">ms per step (deformation only)</text>)svg" "\n", (kLeft + kWidth - kRight) / 2, kHeight - 10);
   svg += fmt::format(R"svg(<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">displacement error (of largest)</text>)svg" "\n",
                      (kTop + kHeight - kBottom) / 2, (kTop + kHeight - kBottom) / 2);
   const std::map<std::string, std::string> colours = {

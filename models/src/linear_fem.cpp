@@ -1,7 +1,9 @@
-#include <Eigen/SparseCholesky>
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "elasticity.hpp"
+#include "tangent_factorization.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/models/fem.hpp"
 
@@ -11,30 +13,27 @@ using namespace models_detail;
 
 struct LinearFem::Impl {
   StiffnessAssembly assembly;
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> solver;
+  TangentFactorization factorization;
   Loads loads;
-  std::vector<bool> factored_pattern;  // which components were constrained at the last factorization
-  bool analyzed = false;
 
   Impl(const Mesh& mesh, const MaterialMap& materials) : assembly(mesh), loads(mesh.num_nodes()) {
     const ElasticElements elements(mesh, materials);
     assembly.assemble([&](std::size_t e) { return elements.stiffness[e]; });
   }
 
-  // Factors K with the current constraints unless the same components were factored before.
-  void factor() {
-    std::vector<bool> pattern(loads.prescribed.size());
-    for (std::size_t d = 0; d < pattern.size(); ++d) pattern[d] = loads.prescribed[d].has_value();
-    if (analyzed && pattern == factored_pattern) return;
-    const SparseMatrix& k = assembly.constrained(loads.prescribed);
-    if (!analyzed) solver.analyzePattern(k);
-    analyzed = true;
-    solver.factorize(k);
-    factored_pattern = pattern;
-    if (solver.info() != Eigen::Success) {
-      factored_pattern.clear();
-      throw InputError("linear FEM: the stiffness matrix could not be factored");
-    }
+  std::vector<bool> pattern() const {
+    std::vector<bool> constrained(loads.prescribed.size());
+    for (std::size_t d = 0; d < constrained.size(); ++d) constrained[d] = loads.prescribed[d].has_value();
+    return constrained;
+  }
+
+  // x with x_c = 0 and K_ff x_f = r_f for the current constraints: the kept factorization while
+  // it can (the same or more constrained components), a new one otherwise. False: singular.
+  template <class Dense>
+  bool solve_free(const Dense& r, Dense& x) {
+    const std::vector<bool> constrained = pattern();
+    return factorization.solve(r, constrained, x) ||
+           (factorization.factor(assembly.matrix(), constrained) && factorization.solve(r, constrained, x));
   }
 };
 
@@ -47,16 +46,19 @@ SolveReport LinearFem::solve() {
   const auto start = std::chrono::steady_clock::now();
   SolveReport report;
   report.iterations = 1;
-  // Without enough constraints the free block is singular (rigid motions): LDL^T then shows
-  // a zero or negative pivot for an SPD-expected system.
-  m->factor();
-  const Eigen::VectorXd u = m->solver.solve(m->assembly.right_hand_side(m->loads.prescribed, m->loads.forces));
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m->loads.forces.size());
+  for (Eigen::Index d = 0; d < u.size(); ++d)
+    if (m->loads.prescribed[d]) u[d] = *m->loads.prescribed[d];
+  Eigen::VectorXd free_part;
+  // Without enough constraints the free block is singular (rigid motions): the factorization
+  // then shows a zero or negative pivot for an SPD-expected system.
+  const bool factored = m->solve_free(Eigen::VectorXd(m->loads.forces - m->assembly.multiply(u)), free_part);
+  if (factored) u += free_part;
   const Eigen::VectorXd internal = m->assembly.multiply(u);
   const Eigen::VectorXd residual = m->loads.forces - internal;
   const double scale = std::max({m->loads.forces.cwiseAbs().maxCoeff(), internal.cwiseAbs().maxCoeff(), 1e-300});
   report.residual = free_norm(residual, m->loads.prescribed) / scale;
-  const auto& pivots = m->solver.vectorD();
-  report.converged = u.allFinite() && report.residual < 1e-6 && pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();
+  report.converged = factored && u.allFinite() && report.residual < 1e-6;
   if (!report.converged) {
     report.message = "the system is singular or indefinite: fix enough nodes to remove rigid motions";
     report.seconds = seconds_since(start);
@@ -98,18 +100,26 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
   LinearFem fem(mesh, materials);
   fem.set_boundary_conditions(bc);
   auto& impl = *fem.m;
-  impl.factor();
   const auto dofs = static_cast<Eigen::Index>(3 * mesh.num_nodes());
   const auto columns = static_cast<Eigen::Index>(3 * candidates.size());
+  std::vector<Eigen::Index> driven(static_cast<std::size_t>(columns));
+  for (Eigen::Index c = 0; c < columns; ++c) driven[c] = 3 * candidates[c / 3] + c % 3;
+  // Response to a unit displacement of candidate component c: e_c plus the free nodes' answer to
+  // the force -K e_c; blocked solves of up to kBlock columns keep the temporaries small.
+  constexpr Eigen::Index kBlock = 256;
+  const SparseMatrix k = impl.assembly.matrix().selfadjointView<Eigen::Lower>();
   m->response.resize(dofs, columns);
   m->reaction.resize(columns, columns);
-  for (Eigen::Index c = 0; c < columns; ++c) {
-    auto prescribed = impl.loads.prescribed;
-    prescribed[3 * candidates[c / 3] + c % 3] = 1.0;
-    const Eigen::VectorXd u = impl.solver.solve(impl.assembly.right_hand_side(prescribed, Eigen::VectorXd::Zero(dofs)));
-    m->response.col(c) = u;
-    const Eigen::VectorXd f = impl.assembly.multiply(u);
-    for (Eigen::Index r = 0; r < columns; ++r) m->reaction(r, c) = f[3 * candidates[r / 3] + r % 3];
+  for (Eigen::Index first = 0; first < columns; first += kBlock) {
+    const Eigen::Index count = std::min(kBlock, columns - first);
+    Eigen::MatrixXd loads = Eigen::MatrixXd::Zero(dofs, count), block;
+    for (Eigen::Index c = 0; c < count; ++c)
+      for (SparseMatrix::InnerIterator it(k, driven[first + c]); it; ++it) loads(it.row(), c) = -it.value();
+    if (!impl.solve_free(loads, block))
+      throw InputError("probe condensation: the stiffness matrix could not be factored (fix enough nodes)");
+    for (Eigen::Index c = 0; c < count; ++c) block(driven[first + c], c) = 1.0;
+    m->reaction.middleCols(first, count) = (k * block)(driven, Eigen::all);
+    m->response.middleCols(first, count) = block;
   }
 }
 

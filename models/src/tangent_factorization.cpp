@@ -21,31 +21,17 @@ bool TangentFactorization::factor(const SparseMatrix& lower, const std::vector<b
   for (Eigen::Index col = 0; col < a.outerSize(); ++col)
     for (SparseMatrix::InnerIterator it(a, col); it; ++it)
       if (constrained[it.row()] || constrained[col]) it.valueRef() = it.row() == col ? 1.0 : 0.0;
-  if (!m_analyzed) m_solver.analyzePattern(a);
-  m_analyzed = true;
-  m_solver.factorize(a);
+  m_factored = m_solver.factor(a);
   ++m_factorizations;
   m_factor_seconds = seconds_from(start);
-  const auto& pivots = m_solver.vectorD();
-  m_factored = m_solver.info() == Eigen::Success && pivots.size() > 0 &&
-               pivots.minCoeff() > 1e-12 * pivots.cwiseAbs().maxCoeff();
+  // Until measured, a column is taken to cost 1/50 of the factorization (one solve measured
+  // 1/40 to 1/63 of it on the phantom from 611 to 50 K nodes).
+  m_column_seconds = m_factor_seconds / 50.0;
   m_base = constrained;
   m_pattern = constrained;
   m_columns.assign(constrained.size(), std::nullopt);
   m_extra.clear();
   return m_factored;
-}
-
-const Eigen::VectorXd& TangentFactorization::column(Eigen::Index dof) {
-  auto& cached = m_columns[static_cast<std::size_t>(dof)];
-  if (!cached) {
-    const auto start = std::chrono::steady_clock::now();
-    Eigen::VectorXd unit = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m_base.size()));
-    unit[dof] = 1.0;
-    cached = m_solver.solve(unit);
-    m_solve_seconds = seconds_from(start);
-  }
-  return *cached;
 }
 
 bool TangentFactorization::set_pattern(const std::vector<bool>& constrained) {
@@ -60,10 +46,21 @@ bool TangentFactorization::set_pattern(const std::vector<bool>& constrained) {
       missing += m_columns[d] ? 0 : 1;
     }
   }
-  if (extra.size() > kMaxExtra || double(missing) * m_solve_seconds > m_factor_seconds) return false;
+  if (extra.size() > kMaxExtra || double(missing) * m_column_seconds > m_factor_seconds) return false;
+  const auto n = static_cast<Eigen::Index>(m_base.size());
+  if (missing > 0) {
+    const auto start = std::chrono::steady_clock::now();
+    Eigen::MatrixXd units = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(missing));
+    std::vector<Eigen::Index> solved;
+    for (Eigen::Index d : extra)
+      if (!m_columns[d]) units(d, static_cast<Eigen::Index>(solved.size())) = 1.0, solved.push_back(d);
+    const Eigen::MatrixXd w = m_solver.solve(units);
+    for (std::size_t j = 0; j < solved.size(); ++j) m_columns[solved[j]] = w.col(static_cast<Eigen::Index>(j));
+    m_column_seconds = seconds_from(start) / double(missing);
+  }
   const auto k = static_cast<Eigen::Index>(extra.size());
-  Eigen::MatrixXd columns(static_cast<Eigen::Index>(m_base.size()), k);
-  for (Eigen::Index j = 0; j < k; ++j) columns.col(j) = column(extra[j]);
+  Eigen::MatrixXd columns(n, k);
+  for (Eigen::Index j = 0; j < k; ++j) columns.col(j) = *m_columns[extra[j]];
   Eigen::MatrixXd g(k, k);
   for (Eigen::Index i = 0; i < k; ++i) g.row(i) = columns.row(extra[i]);
   Eigen::LLT<Eigen::MatrixXd> capacitance(g);
@@ -75,20 +72,23 @@ bool TangentFactorization::set_pattern(const std::vector<bool>& constrained) {
   return true;
 }
 
-bool TangentFactorization::solve(const Eigen::VectorXd& r, const std::vector<bool>& constrained, Eigen::VectorXd& x) {
+bool TangentFactorization::solve(const Eigen::MatrixXd& r, const std::vector<bool>& constrained, Eigen::MatrixXd& x) {
   if (!set_pattern(constrained)) return false;
-  Eigen::VectorXd rhs = r;
+  Eigen::MatrixXd rhs = r;
   for (std::size_t d = 0; d < constrained.size(); ++d)
-    if (m_base[d]) rhs[static_cast<Eigen::Index>(d)] = 0.0;
+    if (m_base[d]) rhs.row(static_cast<Eigen::Index>(d)).setZero();
   x = m_solver.solve(rhs);
-  if (!m_extra.empty()) {
-    Eigen::VectorXd at_extra(static_cast<Eigen::Index>(m_extra.size()));
-    for (std::size_t i = 0; i < m_extra.size(); ++i) at_extra[static_cast<Eigen::Index>(i)] = x[m_extra[i]];
-    x -= m_extra_columns * m_capacitance.solve(at_extra);
-  }
+  if (!m_extra.empty()) x -= m_extra_columns * m_capacitance.solve(x(m_extra, Eigen::all));
   for (std::size_t d = 0; d < constrained.size(); ++d)
-    if (constrained[d]) x[static_cast<Eigen::Index>(d)] = 0.0;  // exact zeros, not rounding
+    if (constrained[d]) x.row(static_cast<Eigen::Index>(d)).setZero();  // exact zeros, not rounding
   return x.allFinite();
+}
+
+bool TangentFactorization::solve(const Eigen::VectorXd& r, const std::vector<bool>& constrained, Eigen::VectorXd& x) {
+  Eigen::MatrixXd solved;
+  if (!solve(Eigen::MatrixXd(r), constrained, solved)) return false;
+  x = solved.col(0);
+  return true;
 }
 
 }  // namespace warpslice::models_detail

@@ -12,9 +12,8 @@
 #include <vector>
 
 #include <Eigen/Dense>
-#include <Eigen/SparseCholesky>
 
-#include "stiffness_assembly.hpp"
+#include "sparse_cholesky.hpp"
 
 namespace warpslice::models_detail {
 
@@ -27,18 +26,19 @@ class TangentFactorization {
   /// x with x_d = 0 where `constrained[d]` and A_ff x_f = r_f on the others. Returns false if
   /// this factorization cannot give it (see above); then a new one is needed.
   bool solve(const Eigen::VectorXd& r, const std::vector<bool>& constrained, Eigen::VectorXd& x);
+  /// The same for many right-hand sides (the columns of r) at once.
+  bool solve(const Eigen::MatrixXd& r, const std::vector<bool>& constrained, Eigen::MatrixXd& x);
 
   bool valid() const { return m_factored; }
   int factorizations() const { return m_factorizations; }
 
  private:
   bool set_pattern(const std::vector<bool>& constrained);
-  const Eigen::VectorXd& column(Eigen::Index dof);
 
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> m_solver;
-  bool m_analyzed = false, m_factored = false;
+  SparseCholesky m_solver;
+  bool m_factored = false;
   int m_factorizations = 0;
-  double m_factor_seconds = 0.0, m_solve_seconds = 0.0;  // measured, to choose between the two
+  double m_factor_seconds = 0.0, m_column_seconds = 0.0;  // measured, to choose between the two
   std::vector<bool> m_base, m_pattern;
   std::vector<std::optional<Eigen::VectorXd>> m_columns;  // per component: A^-1 e_d
   std::vector<Eigen::Index> m_extra;                     // C: constrained components outside the base

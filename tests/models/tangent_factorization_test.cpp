@@ -1,8 +1,10 @@
 // The reused factorization with extra constraints against a dense solve of the reduced system.
 #include "tangent_factorization.hpp"
 
+#include <iostream>
 #include <random>
 
+#include <Eigen/SparseCholesky>
 #include <gtest/gtest.h>
 
 #include "test_meshes.hpp"
@@ -68,6 +70,33 @@ TEST(TangentFactorization, RejectsASingularFreeBlock) {
   Eigen::VectorXd x;
   EXPECT_FALSE(tangent.solve(Eigen::VectorXd::Ones(static_cast<Eigen::Index>(3 * mesh.num_nodes())),
                              std::vector<bool>(3 * mesh.num_nodes(), false), x));
+}
+
+// Above SparseCholesky::kSupernodalDofs the supernodal path (when built) must give the simplicial
+// answer and apply the same pivot test.
+TEST(SparseCholesky, LargeSystemsSolveAsTheSimplicialFactorizationAndRejectFloatingBodies) {
+  const Mesh mesh = testing::box_mesh(13, 13, 13, 1.0, Vec3::Zero(), 0.2, 9);
+  const SparseMatrix k = box_stiffness(mesh);
+  ASSERT_GE(k.rows(), SparseCholesky::kSupernodalDofs);
+  std::vector<bool> bottom(static_cast<std::size_t>(k.rows()), false);
+  for (std::size_t node = 0; node < mesh.num_nodes(); ++node)
+    if (mesh.rest_nodes()[node].z() == 0.0)
+      for (int a = 0; a < 3; ++a) bottom[3 * node + a] = true;
+  SparseMatrix held = k;
+  for (Eigen::Index col = 0; col < held.outerSize(); ++col)
+    for (SparseMatrix::InnerIterator it(held, col); it; ++it)
+      if (bottom[it.row()] || bottom[col]) it.valueRef() = it.row() == col ? 1.0 : 0.0;
+  const Eigen::VectorXd b = Eigen::VectorXd::Random(k.rows());
+  SparseCholesky cholesky;
+  ASSERT_TRUE(cholesky.factor(held));
+  const Eigen::VectorXd x = cholesky.solve(b);
+  const Eigen::VectorXd reference = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower>(held).solve(b);
+  EXPECT_LT((x - reference).cwiseAbs().maxCoeff(), 1e-10 * reference.cwiseAbs().maxCoeff());
+  const Eigen::MatrixXd many = cholesky.solve(Eigen::MatrixXd(b.replicate(1, 3)));
+  EXPECT_LT((many.col(2) - reference).cwiseAbs().maxCoeff(), 1e-10 * reference.cwiseAbs().maxCoeff());
+  SparseCholesky floating;
+  EXPECT_FALSE(floating.factor(k));
+  std::cout << "supernodal factorization in this build: " << (SparseCholesky::has_supernodal() ? "yes" : "no") << "\n";
 }
 
 }  // namespace

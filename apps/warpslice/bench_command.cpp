@@ -137,6 +137,45 @@ int run_bench(const BenchArgs& args) {
                                 {"growth", big_ms / base_ms}};
   }
 
+  // 5. Element types at equal pixels and similar element counts: the phantom's block meshed with
+  // structured linear tets, the same as 10-node tets (corner rule, and quadratic undeforming),
+  // and hexahedra; the probe pressing 5 mm (mild) and 20 mm (strong distortion under it).
+  {
+    Progress progress("bench: element types");
+    const Mesh tets = structured_tet_mesh({7, 10, 10}, Vec3(60.0 / 7, 9.0, 9.0), Vec3::Zero());
+    const Mesh quadratic = quadratic_tet_mesh(tets);
+    const Mesh hexes = structured_hex_mesh({12, 18, 18}, Vec3::Constant(5.0), Vec3::Zero());
+    struct Case {
+      std::string name;
+      const Mesh* mesh;
+      bool quadratic_undeforming;
+    };
+    const Case cases[] = {{"linear tets", &tets, false}, {"10-node tets, corner rule", &quadratic, false},
+                          {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false}};
+    int done = 0;
+    for (const double depth : {5.0, 20.0}) {
+      const IndentationParameters press = demo::probe_indentation(geometry, 30.0, depth);
+      const ImagePlane p = demo::probe_image_plane(demo::probe_face(geometry, 30.0, depth));
+      for (const Case& c : cases) {
+        const std::vector<Vec3> x = indented(*c.mesh, press);
+        Slicer s(*c.mesh, volume);
+        SliceOptions o = linear;
+        o.quadratic_undeforming = c.quadratic_undeforming;
+        const double slicer_ms = median_ms(frames, [&] { s.slice(p, x, o, image); });
+        const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, p, o, image); });
+        const SliceStats& st = s.stats();
+        report["element_types"].push_back(
+            {{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
+             {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
+             {"pixels_inside", st.pixels_inside},
+             {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
+             {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
+             {"unresolved", st.unresolved_pixels}});
+        progress.update(++done / 8.0);
+      }
+    }
+  }
+
   if (args.json) {
     fmt::print("{}\n", report.dump(2));
     return 0;
@@ -165,6 +204,14 @@ int run_bench(const BenchArgs& args) {
              u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
              u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
              u["growth"].get<double>());
+  fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
+             "moved | unresolved |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : report["element_types"])
+    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} |\n", r["elements"].get<std::string>(),
+               r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
+               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
+               r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
+               r["unresolved"].get<std::int64_t>());
   return 0;
 }
 

@@ -17,6 +17,7 @@ struct SliceArgs {
   int repeat = 1;
   int threads = 0;
   float background = 0.0f;
+  bool quadratic_undeforming = false;  ///< 10-node tets: map pixels through the curved element
 };
 int run_slice(const SliceArgs& args);
 

@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
                                                              {"linear", Interpolation::Linear}};
   slice_cmd->add_option("--interp", slice.interpolation, "nearest or linear (trilinear)")
       ->transform(CLI::CheckedTransformer(interpolations, CLI::ignore_case));
-  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside)");
+  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside, -2 unresolved)");
+  slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
+                      "10-node tets: map each pixel back through the curved element, not its corner tet");
   slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
   slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();
   slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame");

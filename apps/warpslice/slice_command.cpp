@@ -63,6 +63,7 @@ int run_slice(const SliceArgs& args) {
   options.threads = args.threads;
   options.element_ids = args.element_ids.has_value();
   options.rest_points = args.rest_points.has_value();
+  options.quadratic_undeforming = args.quadratic_undeforming;
   SliceImage image;
   SliceStats stats;
   std::vector<double> milliseconds;
@@ -79,7 +80,18 @@ int run_slice(const SliceArgs& args) {
   fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh\n",
              args.out.string(), plane.size[0], plane.size[1], interpolation_name(args.interpolation),
              stats.cut_elements, stats.pixels_inside, plane.num_pixels());
-  if (args.element_ids) fmt::print("wrote {} (element id per pixel, -1 outside)\n", args.element_ids->string());
+  if (args.element_ids)
+    fmt::print("wrote {} (element id per pixel, -1 outside, -2 unresolved)\n", args.element_ids->string());
+  if (stats.newton_iterations > 0)
+    fmt::print("per-pixel undeforming ({}): {:.2f} Newton iterations per pixel (max {}), {} pixels moved to the "
+               "element that holds them\n",
+               element_type_name(mesh.element_type()),
+               double(stats.newton_iterations) / double(std::max<std::int64_t>(stats.pixels_inside, 1)),
+               stats.max_newton_iterations, stats.reassigned_pixels);
+  if (stats.unresolved_pixels > 0)
+    notice(fmt::format("warning: {} pixels could not be mapped back to the rest state (background; element id -2; "
+                       "first pixel indices: {})",
+                       stats.unresolved_pixels, fmt::join(stats.first_unresolved, ", ")));
   if (args.rest_points) fmt::print("wrote {} (rest position per pixel in mm, NaN outside)\n", args.rest_points->string());
   if (stats.inverted_elements > 0)
     notice(fmt::format("warning: {} cut elements are inverted by the deformation (first: {}); pixels in them map "

@@ -6,24 +6,138 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice {
 namespace {
 
-// Below this |6V| / L^3 (L the longest edge) a tet counts as flat: no map back to rest exists.
+// Below this |det| / L^3 (L the longest edge) an element counts as flat: no map back to rest exists.
 constexpr double kFlatTolerance = 1e-14;
 
-constexpr int kVtkTetra = 10;
-constexpr int kVtkQuadraticTetra = 24;
+template <class Element>
+ElementNodes<Element> nodes_of(const std::vector<Vec3>& x, const std::int32_t* t) {
+  ElementNodes<Element> nodes;
+  for (int k = 0; k < Element::kNumNodes; ++k) nodes[k] = x[t[k]];
+  return nodes;
+}
+
+template <class Element>
+double longest_edge(const ElementNodes<Element>& x) {
+  double longest = 0.0;
+  for (const auto& edge : Element::kEdges) longest = std::max(longest, (x[edge[0]] - x[edge[1]]).norm());
+  return longest;
+}
+
+// Jacobian determinants where the map is checked: the corners, and for curved elements the
+// quadrature points too.
+template <class Element>
+std::vector<double> jacobian_signs(const ElementNodes<Element>& x) {
+  std::vector<double> dets;
+  if constexpr (Element::kNumCorners == 8) {
+    for (const auto& c : Element::kCorners) dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
+  } else {
+    const Vec3 corners[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (const Vec3& c : corners) dets.push_back(map_jacobian<Element>(x, c).determinant());
+  }
+  for (const QuadraturePoint& q : Element::quadrature()) dets.push_back(map_jacobian<Element>(x, q.xi).determinant());
+  return dets;
+}
+
+// Puts element t in positive orientation (returns true if it had to be mirrored) or throws.
+template <class Element>
+bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const std::string& source) {
+  auto describe = [&] {
+    std::string ids;
+    for (int k = 0; k < Element::kNumNodes; ++k) ids += fmt::format("{}{}", k ? " " : "", t[k]);
+    return ids;
+  };
+  auto state = [&]() {
+    const auto nodes = nodes_of<Element>(x, t);
+    const double scale = std::pow(longest_edge<Element>(nodes), 3) * kFlatTolerance;
+    int positive = 0, negative = 0;
+    for (double d : jacobian_signs<Element>(nodes)) positive += d > scale, negative += d < -scale;
+    return std::pair{positive, negative};
+  };
+  const int checked = static_cast<int>(jacobian_signs<Element>(nodes_of<Element>(x, t)).size());
+  auto [positive, negative] = state();
+  bool mirrored = false;
+  if (negative == checked) {
+    if constexpr (Element::kNumCorners == 8) {
+      std::swap(t[1], t[3]), std::swap(t[5], t[7]);  // (r, s, t) -> (s, r, t)
+    } else {
+      std::swap(t[1], t[2]);
+      if constexpr (Element::kNumNodes == 10) std::swap(t[4], t[6]), std::swap(t[8], t[9]);
+    }
+    mirrored = true;
+    std::tie(positive, negative) = state();
+  }
+  if (positive == checked) return mirrored;
+  if (Element::kNumNodes == 4)
+    throw InputError(fmt::format("{}: element {} (nodes {}) has zero volume", source, e, describe()));
+  throw InputError(fmt::format("{}: element {} ({}, nodes {}) is inverted, twisted or flat: its Jacobian changes sign "
+                               "inside it ({} of {} checked points positive)",
+                               source, e, Element::kNumNodes == 8 ? "hexahedron" : "10-node tet", describe(), positive,
+                               checked));
+}
+
+template <class Element>
+constexpr ElementType type_of() {
+  if constexpr (Element::kNumNodes == 4) return ElementType::Tet4;
+  else if constexpr (Element::kNumNodes == 10) return ElementType::Tet10;
+  else return ElementType::Hex8;
+}
+
+ElementType type_from_vtk(int vtk, std::size_t cell, const std::string& source) {
+  for (ElementType t : {ElementType::Tet4, ElementType::Tet10, ElementType::Hex8})
+    if (vtk_cell_type(t) == vtk) return t;
+  throw InputError(fmt::format("{}: cell {} has VTK type {}; supported are 10 (tetra), 24 (quadratic tetra) and 12 "
+                               "(hexahedron)",
+                               source, cell, vtk));
+}
 
 }  // namespace
 
+int nodes_per_element(ElementType type) {
+  return type == ElementType::Tet4 ? 4 : type == ElementType::Tet10 ? 10 : 8;
+}
+int corners_per_element(ElementType type) { return type == ElementType::Hex8 ? 8 : 4; }
+int faces_per_element(ElementType type) { return type == ElementType::Hex8 ? 6 : 4; }
+int vtk_cell_type(ElementType type) {
+  return type == ElementType::Tet4 ? Tet4::kVtkCellType : type == ElementType::Tet10 ? Tet10::kVtkCellType : Hex8::kVtkCellType;
+}
+const char* element_type_name(ElementType type) {
+  return type == ElementType::Tet4 ? "linear tet" : type == ElementType::Tet10 ? "10-node tet" : "hexahedron";
+}
+
 Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::string& source)
-    : m_rest_nodes(std::move(rest_nodes)), m_tets(std::move(tets)) {
+    : m_rest_nodes(std::move(rest_nodes)), m_type(ElementType::Tet4) {
+  m_connectivity.reserve(4 * tets.size());
+  for (const Tet& t : tets) m_connectivity.insert(m_connectivity.end(), t.begin(), t.end());
+  build<Tet4>(source);
+}
+
+Mesh::Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity, const std::string& source)
+    : m_rest_nodes(std::move(rest_nodes)), m_type(type), m_connectivity(std::move(connectivity)) {
+  if (m_connectivity.size() % static_cast<std::size_t>(warpslice::nodes_per_element(type)) != 0)
+    throw InputError(fmt::format("{}: {} node ids do not make whole {} elements of {} nodes", source,
+                                 m_connectivity.size(), element_type_name(type), warpslice::nodes_per_element(type)));
+  switch (type) {
+    case ElementType::Tet4: build<Tet4>(source); break;
+    case ElementType::Tet10: build<Tet10>(source); break;
+    case ElementType::Hex8: build<Hex8>(source); break;
+  }
+}
+
+template <class Element>
+void Mesh::build(const std::string& source) {
+  constexpr int kN = Element::kNumNodes, kF = Element::kNumFaces;
+  m_num_elements = m_connectivity.size() / kN;
   if (m_rest_nodes.empty()) throw InputError(fmt::format("{}: the mesh has no nodes", source));
-  if (m_tets.empty()) throw InputError(fmt::format("{}: the mesh has no elements", source));
-  if (m_rest_nodes.size() > static_cast<std::size_t>(INT32_MAX) || m_tets.size() > static_cast<std::size_t>(INT32_MAX / 4))
+  if (m_num_elements == 0) throw InputError(fmt::format("{}: the mesh has no elements", source));
+  if (m_rest_nodes.size() > static_cast<std::size_t>(INT32_MAX) || m_num_elements > static_cast<std::size_t>(INT32_MAX / kF))
     throw InputError(fmt::format("{}: too many nodes or elements", source));
   for (std::size_t n = 0; n < m_rest_nodes.size(); ++n)
     if (!m_rest_nodes[n].allFinite())
@@ -31,61 +145,48 @@ Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::strin
                                    m_rest_nodes[n].x(), m_rest_nodes[n].y(), m_rest_nodes[n].z()));
 
   const auto num_nodes = static_cast<std::int32_t>(m_rest_nodes.size());
-  for (std::size_t e = 0; e < m_tets.size(); ++e) {
-    Tet& t = m_tets[e];
-    for (int k = 0; k < 4; ++k) {
+  for (std::size_t e = 0; e < m_num_elements; ++e) {
+    std::int32_t* t = m_connectivity.data() + kN * e;
+    for (int k = 0; k < kN; ++k) {
       if (t[k] < 0 || t[k] >= num_nodes)
         throw InputError(fmt::format("{}: element {} refers to node {}, but node ids run from 0 to {}", source, e,
                                      t[k], num_nodes - 1));
       for (int l = 0; l < k; ++l)
-        if (t[k] == t[l])
-          throw InputError(fmt::format("{}: element {} uses node {} twice ({} {} {} {})", source, e, t[k], t[0],
-                                       t[1], t[2], t[3]));
+        if (t[k] == t[l]) throw InputError(fmt::format("{}: element {} uses node {} twice", source, e, t[k]));
     }
-    const Vec3 &x0 = m_rest_nodes[t[0]], &x1 = m_rest_nodes[t[1]], &x2 = m_rest_nodes[t[2]], &x3 = m_rest_nodes[t[3]];
-    double longest = 0.0;
-    for (const auto& edge : Tet4::kEdges)
-      longest = std::max(longest, (m_rest_nodes[t[edge[0]]] - m_rest_nodes[t[edge[1]]]).norm());
-    const double six_volume = Tet4::six_signed_volume(x0, x1, x2, x3);
-    if (!(std::abs(six_volume) > kFlatTolerance * longest * longest * longest))
-      throw InputError(fmt::format("{}: element {} (nodes {} {} {} {}) has zero volume", source, e, t[0], t[1], t[2],
-                                   t[3]));
-    if (six_volume < 0.0) {
-      std::swap(t[1], t[2]);
-      ++m_num_reoriented;
-    }
+    if (orient<Element>(m_rest_nodes, t, e, source)) ++m_num_reoriented;
   }
 
-  // Faces: sort (sorted node triple, element, local face) so that matching faces are adjacent.
+  // Faces: sort (sorted corner ids, element, local face) so that matching faces are adjacent.
   struct FaceKey {
-    std::array<std::int32_t, 3> nodes;
+    std::array<std::int32_t, 4> nodes;
     std::int32_t element;
     std::int32_t face;
   };
   std::vector<FaceKey> faces;
-  faces.reserve(4 * m_tets.size());
-  for (std::size_t e = 0; e < m_tets.size(); ++e)
-    for (int f = 0; f < 4; ++f) {
-      std::array<std::int32_t, 3> key{m_tets[e][Tet4::kFaces[f][0]], m_tets[e][Tet4::kFaces[f][1]],
-                                      m_tets[e][Tet4::kFaces[f][2]]};
-      std::sort(key.begin(), key.end());
+  faces.reserve(kF * m_num_elements);
+  for (std::size_t e = 0; e < m_num_elements; ++e)
+    for (int f = 0; f < kF; ++f) {
+      std::array<std::int32_t, 4> key = face_corners(static_cast<std::int32_t>(e), f);
+      std::sort(key.begin(), key.begin() + Element::kNodesPerFace);
       faces.push_back({key, static_cast<std::int32_t>(e), f});
     }
   std::sort(faces.begin(), faces.end(), [](const FaceKey& a, const FaceKey& b) {
     return a.nodes != b.nodes ? a.nodes < b.nodes : a.element < b.element;
   });
-  m_face_neighbors.assign(4 * m_tets.size(), -1);
+  m_face_neighbors.assign(kF * m_num_elements, -1);
   for (std::size_t k = 0; k < faces.size();) {
     std::size_t end = k + 1;
     while (end < faces.size() && faces[end].nodes == faces[k].nodes) ++end;
     if (end - k > 2)
-      throw InputError(fmt::format("{}: face ({} {} {}) is shared by {} elements (first {} and {}); a volume mesh "
+      throw InputError(fmt::format("{}: face ({} {} {}{}) is shared by {} elements (first {} and {}); a volume mesh "
                                    "shares each face between at most two",
-                                   source, faces[k].nodes[0], faces[k].nodes[1], faces[k].nodes[2], end - k,
+                                   source, faces[k].nodes[0], faces[k].nodes[1], faces[k].nodes[2],
+                                   Element::kNodesPerFace == 4 ? fmt::format(" {}", faces[k].nodes[3]) : "", end - k,
                                    faces[k].element, faces[k + 1].element));
     if (end - k == 2) {
-      m_face_neighbors[4 * faces[k].element + faces[k].face] = faces[k + 1].element;
-      m_face_neighbors[4 * faces[k + 1].element + faces[k + 1].face] = faces[k].element;
+      m_face_neighbors[kF * faces[k].element + faces[k].face] = faces[k + 1].element;
+      m_face_neighbors[kF * faces[k + 1].element + faces[k + 1].face] = faces[k].element;
     } else {
       m_boundary_faces.push_back({faces[k].element, faces[k].face});
     }
@@ -93,45 +194,69 @@ Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::strin
   }
   std::sort(m_boundary_faces.begin(), m_boundary_faces.end(),
             [](const BoundaryFace& a, const BoundaryFace& b) { return a.element != b.element ? a.element < b.element : a.face < b.face; });
-  for (const BoundaryFace& bf : m_boundary_faces)
-    for (int c : Tet4::kFaces[bf.face]) m_boundary_nodes.push_back(m_tets[bf.element][c]);
+  for (const BoundaryFace& bf : m_boundary_faces) {
+    const auto nodes = element_nodes(static_cast<std::size_t>(bf.element));
+    for (int c : Element::kFaces[bf.face]) m_boundary_nodes.push_back(nodes[c]);
+    if constexpr (kN == 10)
+      for (int edge : Element::kFaceEdges[bf.face]) m_boundary_nodes.push_back(nodes[Tet10::mid_edge_node(edge)]);
+  }
   std::sort(m_boundary_nodes.begin(), m_boundary_nodes.end());
   m_boundary_nodes.erase(std::unique(m_boundary_nodes.begin(), m_boundary_nodes.end()), m_boundary_nodes.end());
 
-  m_edges.reserve(6 * m_tets.size());
-  for (const Tet& t : m_tets)
-    for (const auto& edge : Tet4::kEdges)
+  m_edges.reserve(Element::kNumEdges * m_num_elements);
+  for (std::size_t e = 0; e < m_num_elements; ++e) {
+    const auto t = element_nodes(e);
+    for (const auto& edge : Element::kEdges)
       m_edges.push_back({std::min(t[edge[0]], t[edge[1]]), std::max(t[edge[0]], t[edge[1]])});
+  }
   std::sort(m_edges.begin(), m_edges.end());
   m_edges.erase(std::unique(m_edges.begin(), m_edges.end()), m_edges.end());
+
+  if constexpr (Element::kNumCorners == 4) {
+    m_tets.reserve(m_num_elements);
+    for (std::size_t e = 0; e < m_num_elements; ++e) {
+      const auto t = element_nodes(e);
+      m_tets.push_back({t[0], t[1], t[2], t[3]});
+    }
+  }
+}
+
+std::array<std::int32_t, 4> Mesh::face_corners(std::int32_t e, int f) const {
+  const auto t = element_nodes(static_cast<std::size_t>(e));
+  if (m_type == ElementType::Hex8) {
+    const auto& face = Hex8::kFaces[f];
+    return {t[face[0]], t[face[1]], t[face[2]], t[face[3]]};
+  }
+  const auto& face = Tet4::kFaces[f];
+  return {t[face[0]], t[face[1]], t[face[2]], -1};
 }
 
 Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {
-  std::vector<Tet> tets;
-  tets.reserve(grid.num_cells());
+  if (grid.num_cells() == 0) throw InputError(fmt::format("{}: the mesh has no elements", source));
+  const ElementType type = type_from_vtk(grid.cell_types[0], 0, source);
+  const int expected = warpslice::nodes_per_element(type);
+  std::vector<std::int32_t> connectivity;
+  connectivity.reserve(grid.num_cells() * static_cast<std::size_t>(expected));
   for (std::size_t c = 0; c < grid.num_cells(); ++c) {
-    const int type = grid.cell_types[c];
+    const ElementType cell_type = type_from_vtk(grid.cell_types[c], c, source);
+    if (cell_type != type)
+      throw InputError(fmt::format("{}: cell {} is a {} but cell 0 is a {}: one element type per mesh (a mixed mesh "
+                                   "needs transition elements to conform)",
+                                   source, c, element_type_name(cell_type), element_type_name(type)));
     const std::int64_t first = grid.cell_offsets[c];
     const std::int64_t count = grid.cell_offsets[c + 1] - first;
-    const std::int64_t expected = type == kVtkTetra ? 4 : type == kVtkQuadraticTetra ? 10 : -1;
-    if (expected < 0)
-      throw InputError(fmt::format("{}: cell {} has VTK type {}; supported are 10 (tetra) and 24 (quadratic tetra, "
-                                   "sliced by its corners)",
-                                   source, c, type));
     if (count != expected)
-      throw InputError(fmt::format("{}: cell {} of VTK type {} has {} nodes, expected {}", source, c, type, count,
-                                   expected));
-    Tet t;
-    for (int k = 0; k < 4; ++k) {
+      throw InputError(fmt::format("{}: cell {} of VTK type {} has {} nodes, expected {}", source, c,
+                                   grid.cell_types[c], count, expected));
+    for (int k = 0; k < expected; ++k) {
       const std::int64_t id = grid.connectivity[first + k];
       if (id < 0 || id >= static_cast<std::int64_t>(grid.points.size()))
         throw InputError(fmt::format("{}: cell {} refers to point {}, but point ids run from 0 to {}", source, c, id,
                                      grid.points.size() - 1));
-      t[k] = static_cast<std::int32_t>(id);
+      connectivity.push_back(static_cast<std::int32_t>(id));
     }
-    tets.push_back(t);
   }
-  Mesh mesh(grid.points, std::move(tets), source);
+  Mesh mesh(grid.points, type, std::move(connectivity), source);
   if (auto it = grid.cell_data.find("material_id"); it != grid.cell_data.end()) {
     std::vector<std::int32_t> labels;
     labels.reserve(it->second.values.size());
@@ -145,8 +270,8 @@ Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {
 }
 
 void Mesh::set_labels(std::vector<std::int32_t> labels, const std::string& source) {
-  if (labels.size() != m_tets.size())
-    throw InputError(fmt::format("{}: expected {} element labels (one per element) but got {}", source, m_tets.size(),
+  if (labels.size() != m_num_elements)
+    throw InputError(fmt::format("{}: expected {} element labels (one per element) but got {}", source, m_num_elements,
                                  labels.size()));
   m_labels = std::move(labels);
 }
@@ -180,10 +305,11 @@ UnstructuredGrid to_unstructured_grid(const Mesh& mesh) {
   g.points.assign(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
   g.cell_offsets.reserve(mesh.num_elements() + 1);
   g.cell_offsets.push_back(0);
-  for (const Mesh::Tet& t : mesh.tets()) {
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    const auto t = mesh.element_nodes(e);
     g.connectivity.insert(g.connectivity.end(), t.begin(), t.end());
     g.cell_offsets.push_back(static_cast<std::int64_t>(g.connectivity.size()));
-    g.cell_types.push_back(kVtkTetra);
+    g.cell_types.push_back(static_cast<std::uint8_t>(vtk_cell_type(mesh.element_type())));
   }
   if (!mesh.labels().empty()) {
     DataArray& labels = g.cell_data["material_id"];
@@ -234,6 +360,54 @@ Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
       n = renumbered[n];
     }
   return Mesh(std::move(used), std::move(tets), "structured mesh");
+}
+
+Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
+                         const std::function<bool(int, int, int)>& keep) {
+  const auto [nx, ny, nz] = cells;
+  if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
+    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
+                                 nx, ny, nz));
+  std::vector<std::int32_t> renumbered(std::size_t(nx + 1) * (ny + 1) * (nz + 1), -1);
+  std::vector<Vec3> nodes;
+  std::vector<std::int32_t> connectivity;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        if (keep && !keep(i, j, k)) continue;
+        for (const auto& c : Hex8::kCorners) {
+          const int a = i + c[0], b = j + c[1], d = k + c[2];
+          std::int32_t& id = renumbered[a + (nx + 1) * (b + (ny + 1) * std::size_t(d))];
+          if (id < 0) {
+            id = static_cast<std::int32_t>(nodes.size());
+            nodes.push_back(origin + cell.cwiseProduct(Vec3(a, b, d)));
+          }
+          connectivity.push_back(id);
+        }
+      }
+  return Mesh(std::move(nodes), ElementType::Hex8, std::move(connectivity), "structured hexahedral mesh");
+}
+
+Mesh quadratic_tet_mesh(const Mesh& linear) {
+  if (linear.element_type() != ElementType::Tet4)
+    throw InputError(fmt::format("quadratic tet mesh: the input is made of {}s, not linear tets",
+                                 element_type_name(linear.element_type())));
+  std::vector<Vec3> nodes(linear.rest_nodes().begin(), linear.rest_nodes().end());
+  const auto edges = linear.edges();
+  for (const auto& e : edges) nodes.push_back(0.5 * (nodes[e[0]] + nodes[e[1]]));
+  std::vector<std::int32_t> connectivity;
+  connectivity.reserve(10 * linear.num_elements());
+  for (const Mesh::Tet& t : linear.tets()) {
+    connectivity.insert(connectivity.end(), t.begin(), t.end());
+    for (const auto& local : Tet4::kEdges) {
+      const std::array<std::int32_t, 2> key{std::min(t[local[0]], t[local[1]]), std::max(t[local[0]], t[local[1]])};
+      const auto at = std::lower_bound(edges.begin(), edges.end(), key) - edges.begin();
+      connectivity.push_back(static_cast<std::int32_t>(linear.num_nodes() + static_cast<std::size_t>(at)));
+    }
+  }
+  Mesh mesh(std::move(nodes), ElementType::Tet10, std::move(connectivity), "10-node tet mesh");
+  if (!linear.labels().empty()) mesh.set_labels({linear.labels().begin(), linear.labels().end()}, "10-node tet mesh");
+  return mesh;
 }
 
 }  // namespace warpslice

@@ -9,12 +9,19 @@
 #include "warpslice/core/cross_section_marker.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
+#include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice {
 namespace {
 
-using Marker = CrossSectionMarker<Tet4>;
+// A pixel whose reference coordinates leave the element by less than this (reference units)
+// belongs to it: both elements sharing a face accept a pixel on it, so none is bounced back.
+constexpr double kInsideTolerance = 1e-9;
+// A pixel of a corner section moves across at most this many faces to the element that holds it.
+constexpr int kMaxHops = 8;
 
 // Rows of the image a frame hands to one thread at a time.
 constexpr std::int64_t kRowChunk = 4;
@@ -141,12 +148,11 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume)
   const auto boundary_nodes = mesh.boundary_nodes();
   m_boundary_distance.resize(boundary_nodes.size());
   for (const BoundaryFace& bf : mesh.boundary_faces()) {
-    std::array<std::int32_t, 3> corners;
-    for (int c = 0; c < 3; ++c) {
-      const std::int32_t n = mesh.tets()[bf.element][Tet4::kFaces[bf.face][c]];
-      corners[c] = static_cast<std::int32_t>(std::lower_bound(boundary_nodes.begin(), boundary_nodes.end(), n) -
-                                             boundary_nodes.begin());
-    }
+    std::array<std::int32_t, 4> corners = mesh.face_corners(bf.element, bf.face);
+    for (std::int32_t& n : corners)
+      if (n >= 0)
+        n = static_cast<std::int32_t>(std::lower_bound(boundary_nodes.begin(), boundary_nodes.end(), n) -
+                                      boundary_nodes.begin());
     m_boundary_face_corners.push_back(corners);
   }
 }
@@ -167,10 +173,15 @@ const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
   return cached;
 }
 
+std::span<const std::int32_t> Slicer::corners(std::int32_t element) const {
+  if (m_mesh.element_type() == ElementType::Hex8) return m_mesh.element_nodes(static_cast<std::size_t>(element));
+  return m_mesh.tets()[element];
+}
+
 bool Slicer::touches_plane(std::int32_t element) {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
-  for (std::int32_t n : m_mesh.tets()[element]) {
+  for (std::int32_t n : corners(element)) {
     const double d = node(n).distance;
     lo = std::min(lo, d);
     hi = std::max(hi, d);
@@ -178,23 +189,24 @@ bool Slicer::touches_plane(std::int32_t element) {
   return lo <= 0.0 && hi >= 0.0;
 }
 
+template <class Element>
 void Slicer::add_cross_section(std::int32_t element) {
-  const Mesh::Tet& tet = m_mesh.tets()[element];
+  const std::span<const std::int32_t> tet = corners(element);
   unsigned above = 0;
-  for (int k = 0; k < Tet4::kNumCorners; ++k)
+  for (int k = 0; k < Element::kNumCorners; ++k)
     if (node(tet[k]).distance >= 0.0) above |= 1u << k;
 
   CrossSection s;
   s.element = element;
   std::array<Vec3, CrossSection::kMaxVertices> index;
-  const auto& cycle = Marker::cycle(above);
+  const auto& cycle = CrossSectionMarker<Element>::cycle(above);
   if (cycle.size > 0) {
     for (int c = 0; c < cycle.size; ++c) {
-      const auto& corners = Tet4::kEdges[cycle.edges[c]];
+      const auto& ends = Element::kEdges[cycle.edges[c]];
       // Canonical direction (lower node id first) makes shared edges bit-identical; a node
       // exactly on the plane is the vertex itself.
-      const std::int32_t a = std::min(tet[corners[0]], tet[corners[1]]);
-      const std::int32_t b = std::max(tet[corners[0]], tet[corners[1]]);
+      const std::int32_t a = std::min(tet[ends[0]], tet[ends[1]]);
+      const std::int32_t b = std::max(tet[ends[0]], tet[ends[1]]);
       const NodeOnPlane& na = node(a);
       const NodeOnPlane& nb = node(b);
       if (na.distance == 0.0) {
@@ -211,17 +223,17 @@ void Slicer::add_cross_section(std::int32_t element) {
   } else {
     // Touching from above only: the element images the plane where one of its boundary faces
     // lies in it (no element below would otherwise cover that face).
-    for (int f = 0; f < Tet4::kNumFaces && s.num_vertices == 0; ++f) {
+    for (int f = 0; f < Element::kNumFaces && s.num_vertices == 0; ++f) {
       if (m_mesh.face_neighbor(element, f) >= 0) continue;
-      const auto& face = Tet4::kFaces[f];
-      if (node(tet[face[0]]).distance != 0.0 || node(tet[face[1]]).distance != 0.0 ||
-          node(tet[face[2]]).distance != 0.0)
-        continue;
-      for (int c = 0; c < 3; ++c) {
+      const auto& face = Element::kFaces[f];
+      bool in_plane = true;
+      for (int c : face) in_plane = in_plane && node(tet[c]).distance == 0.0;
+      if (!in_plane) continue;
+      for (int c = 0; c < Element::kNodesPerFace; ++c) {
         s.vertices[c] = node(tet[face[c]]).pixel;
         index[c] = m_rest_index[tet[face[c]]];
       }
-      s.num_vertices = 3;
+      s.num_vertices = Element::kNodesPerFace;
     }
     if (s.num_vertices == 0) return;
   }
@@ -229,9 +241,15 @@ void Slicer::add_cross_section(std::int32_t element) {
   build_edges(s);
   m_sections.push_back(s);
 
-  const double six_volume = Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]],
-                                                    m_deformed[tet[3]]);
-  if (!(six_volume > 0.0)) {
+  bool inverted = false;
+  if constexpr (Element::kNumCorners == 8) {
+    ElementNodes<Element> x;
+    for (int k = 0; k < Element::kNumNodes; ++k) x[k] = m_deformed[tet[k]];
+    for (const auto& c : Element::kCorners) inverted = inverted || !(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.0);
+  } else {
+    inverted = !(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0);
+  }
+  if (inverted) {
     if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(element);
     ++m_stats.inverted_elements;
   }
@@ -270,7 +288,8 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
   for (std::size_t f = 0; f < boundary_faces.size(); ++f) {
     const auto& c = m_boundary_face_corners[f];
     const double d0 = m_boundary_distance[c[0]], d1 = m_boundary_distance[c[1]], d2 = m_boundary_distance[c[2]];
-    if (!(std::min({d0, d1, d2}) <= 0.0 && std::max({d0, d1, d2}) >= 0.0)) continue;
+    const double d3 = c[3] >= 0 ? m_boundary_distance[c[3]] : d2;
+    if (!(std::min({d0, d1, d2, d3}) <= 0.0 && std::max({d0, d1, d2, d3}) >= 0.0)) continue;
     const std::int32_t e = boundary_faces[f].element;
     if (m_element_frame[e] == m_frame) continue;
     m_element_frame[e] = m_frame;
@@ -280,8 +299,9 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     const std::int32_t e = m_stack.back();
     m_stack.pop_back();
     ++m_stats.visited_elements;
-    add_cross_section(e);
-    for (int f = 0; f < Tet4::kNumFaces; ++f) {
+    if (m_mesh.element_type() == ElementType::Hex8) add_cross_section<Hex8>(e);
+    else add_cross_section<Tet4>(e);
+    for (int f = 0; f < m_mesh.faces_per_element(); ++f) {
       const std::int32_t next = m_mesh.face_neighbor(e, f);
       if (next < 0 || m_element_frame[next] == m_frame) continue;
       if (!touches_plane(next)) continue;
@@ -378,6 +398,71 @@ void clear_row(const SliceOptions& options, std::int64_t width, std::int64_t row
 
 }  // namespace
 
+template <class Element, class Sampler>
+void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
+                              std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats) const {
+  const std::int64_t width = m_plane.size[0];
+  const VolumeGeometry& geometry = m_volume.geometry();
+  const Mat3 index_from_world = geometry.index_from_world_linear();
+  ElementNodes<Element> deformed, rest;
+  std::int32_t loaded = -1;
+  auto load = [&](std::int32_t e) {
+    if (loaded == e) return;
+    const auto nodes = m_mesh.element_nodes(static_cast<std::size_t>(e));
+    for (int k = 0; k < Element::kNumNodes; ++k) deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
+    loaded = e;
+  };
+  std::int32_t warm_element = -1;
+  Vec3 warm_xi = Element::centroid();
+  for (std::int64_t i = begin; i < end; ++i) {
+    const std::int64_t pixel = row * width + i;
+    const Vec3 p = m_plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
+    // Newton in the section's element, warm-started from the last pixel; a pixel whose
+    // coordinates leave the element crosses that face, since the corner section only
+    // approximates the curved element near its faces.
+    std::int32_t element = s.element;
+    Vec3 start = warm_element == element ? warm_xi : Element::centroid();
+    int iterations = 0;
+    bool found = false, outside = false;
+    Vec3 xi = start;
+    for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
+      load(element);
+      const InverseMapResult r = inverse_map<Element>(deformed, p, start);
+      iterations += r.iterations;
+      if (!r.converged) break;
+      const int face = Element::exit_face(r.xi, kInsideTolerance);
+      if (face < 0) {
+        found = true, xi = r.xi;
+        break;
+      }
+      const std::int32_t next = m_mesh.face_neighbor(element, face);
+      if (next < 0) outside = true;
+      else element = next, start = Element::centroid();
+    }
+    stats.newton_iterations += iterations;
+    stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
+    if (found) {
+      if (element != s.element) ++stats.reassigned_pixels;
+      warm_element = element, warm_xi = xi;
+      const Vec3 x_rest = map_point<Element>(rest, xi);
+      const Vec3 q = index_from_world * (x_rest - geometry.origin);
+      image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
+      ++stats.pixels_inside;
+      if (options.element_ids) image.element_ids[pixel] = element;
+      if (options.rest_points) Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel) = x_rest;
+    } else if (outside) {
+      ++stats.reassigned_pixels;  // beyond the curved boundary face: outside the mesh
+    } else {
+      ++stats.unresolved_pixels;
+      if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
+      image.intensity[pixel] = options.background;
+      if (options.element_ids) image.element_ids[pixel] = -2;
+      if (options.rest_points)
+        Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+}
+
 SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image) {
   cut(plane, deformed_nodes);
@@ -386,20 +471,28 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
   const std::int64_t height = plane.size[1];
   const VolumeGeometry& geometry = m_volume.geometry();
   const Mat3 world_from_index = geometry.world_from_index_linear();
-  std::vector<std::int64_t> inside_per_chunk((height + kRowChunk - 1) / kRowChunk, 0);
+  const ElementType type = m_mesh.element_type();
+  const bool per_pixel = type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+  // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
+  std::vector<SliceStats> chunk_stats(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
 
   with_sampler(m_volume, options.interpolation, options.background, [&](const auto sampler) {
     parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
-      std::int64_t inside = 0;
+      SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)];
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         clear_row(options, width, row, image);
         float* intensity = image.intensity.data() + row * width;
         for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
           const CrossSection& s = m_sections[section];
+          if (per_pixel) {
+            if (type == ElementType::Hex8) fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats);
+            else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats);
+            return;
+          }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
           fill_span(sampler, row_index, step, begin, end, intensity);
-          inside += end - begin;
+          stats.pixels_inside += end - begin;
           if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
           if (options.rest_points) {
             double* rest = image.rest_points.data() + 3 * (row * width);
@@ -410,10 +503,17 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
           }
         });
       }
-      inside_per_chunk[row_begin / kRowChunk] = inside;
     });
   });
-  for (std::int64_t n : inside_per_chunk) m_stats.pixels_inside += n;
+  for (const SliceStats& c : chunk_stats) {
+    m_stats.pixels_inside += c.pixels_inside;
+    m_stats.newton_iterations += c.newton_iterations;
+    m_stats.max_newton_iterations = std::max(m_stats.max_newton_iterations, c.max_newton_iterations);
+    m_stats.reassigned_pixels += c.reassigned_pixels;
+    m_stats.unresolved_pixels += c.unresolved_pixels;
+    for (std::int64_t p : c.first_unresolved)
+      if (m_stats.first_unresolved.size() < 16) m_stats.first_unresolved.push_back(p);
+  }
   return m_stats;
 }
 

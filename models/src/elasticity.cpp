@@ -1,10 +1,20 @@
 #include "elasticity.hpp"
 
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice::models_detail {
 
+void require_linear_tets(const Mesh& mesh, const std::string& model) {
+  if (mesh.element_type() != ElementType::Tet4)
+    throw InputError(fmt::format("{}: the mesh is made of {}s; this model takes linear tets only so far", model,
+                                 element_type_name(mesh.element_type())));
+}
+
 ElasticElements::ElasticElements(const Mesh& mesh, const MaterialMap& materials) {
+  require_linear_tets(mesh, "FEM");
   materials.validate(mesh, "materials");
   stiffness.reserve(mesh.num_elements());
   rest_inverse.reserve(mesh.num_elements());

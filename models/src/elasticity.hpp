@@ -12,6 +12,10 @@
 
 namespace warpslice::models_detail {
 
+/// Throws InputError naming `model` unless the mesh is made of linear tets (the FEM models do not
+/// take 10-node tets or hexahedra yet).
+void require_linear_tets(const Mesh& mesh, const std::string& model);
+
 /// Rest stiffness, rest edge-matrix inverse and rest corners of every element.
 struct ElasticElements {
   std::vector<ElementMatrix> stiffness;

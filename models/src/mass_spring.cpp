@@ -62,6 +62,7 @@ struct MassSpring::Impl {
 
   // An upper bound of any spring's stiffness: the sum over all elements of E V / (shortest edge)^2.
   static double stiffest_spring(const Mesh& m, const MaterialMap& materials) {
+    require_linear_tets(m, "mass-spring");
     materials.validate(m, "materials");
     double shortest = std::numeric_limits<double>::infinity(), ev = 0.0;
     for (const auto& e : m.edges()) shortest = std::min(shortest, (m.rest_nodes()[e[0]] - m.rest_nodes()[e[1]]).norm());

@@ -4,6 +4,7 @@
 
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/elements/hex8.hpp"
 
 namespace warpslice {
 namespace {
@@ -81,6 +82,87 @@ TEST(Mesh, DeformedNodesRejectsNonFiniteDisplacement) {
   EXPECT_THROW(deformed_nodes(mesh, u, "d.vtu"), InputError);
   u.values.resize(12);
   EXPECT_THROW(deformed_nodes(mesh, u, "d.vtu"), InputError);
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::vector<std::int32_t> unit_hex() { return {0, 1, 2, 3, 4, 5, 6, 7}; }
+std::vector<Vec3> unit_cube_nodes() {
+  std::vector<Vec3> nodes;
+  for (const auto& c : Hex8::kCorners) nodes.emplace_back(c[0], c[1], c[2]);
+  return nodes;
+}
+
+TEST(Mesh, StructuredHexMeshHasConsistentAdjacency) {
+  const Mesh mesh = structured_hex_mesh({3, 3, 3}, Vec3::Constant(2.0), Vec3::Zero());
+  EXPECT_EQ(mesh.element_type(), ElementType::Hex8);
+  EXPECT_EQ(mesh.num_elements(), 27u);
+  EXPECT_EQ(mesh.num_nodes(), 64u);
+  EXPECT_EQ(mesh.boundary_faces().size(), 6u * 9);
+  EXPECT_EQ(mesh.boundary_nodes().size(), 64u - 8);
+  EXPECT_EQ(mesh.edges().size(), 3u * 3 * 4 * 4);
+  EXPECT_TRUE(mesh.tets().empty());
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+    for (int f = 0; f < 6; ++f) {
+      const std::int32_t n = mesh.face_neighbor(static_cast<std::int32_t>(e), f);
+      if (n < 0) continue;
+      // Across face 2d + side lies the neighbour's face 2d + (1 - side) in a structured grid.
+      EXPECT_EQ(mesh.face_neighbor(n, f ^ 1), static_cast<std::int32_t>(e));
+    }
+}
+
+TEST(Mesh, MirroredHexahedraAreReorientedTwistedOnesAreErrors) {
+  const Mesh mirrored(unit_cube_nodes(), ElementType::Hex8, {0, 3, 2, 1, 4, 7, 6, 5});
+  EXPECT_EQ(mirrored.num_reoriented(), 1u);
+  auto twisted = unit_cube_nodes();
+  std::swap(twisted[6], twisted[7]);  // top face crossed over itself
+  const std::string error = error_of([&] { Mesh(twisted, ElementType::Hex8, unit_hex(), "twist.vtu"); });
+  EXPECT_NE(error.find("twist.vtu: element 0"), std::string::npos) << error;
+  EXPECT_NE(error.find("inverted, twisted or flat"), std::string::npos) << error;
+  auto flat = unit_cube_nodes();
+  for (int k = 4; k < 8; ++k) flat[k].z() = 0.0;
+  EXPECT_THROW(Mesh(flat, ElementType::Hex8, unit_hex()), InputError);
+  EXPECT_THROW(Mesh(unit_cube_nodes(), ElementType::Hex8, {0, 1, 2, 3, 4, 5, 6}), InputError);  // 7 ids
+}
+
+TEST(Mesh, TenNodeTetsKeepTheirMidEdgeNodesAndAFoldedOneIsAnError) {
+  const Mesh linear = testing::box_mesh(2, 2, 2);
+  const Mesh quadratic = quadratic_tet_mesh(linear);
+  EXPECT_EQ(quadratic.element_type(), ElementType::Tet10);
+  EXPECT_EQ(quadratic.num_nodes(), linear.num_nodes() + linear.edges().size());
+  ASSERT_EQ(quadratic.tets().size(), linear.tets().size());
+  for (std::size_t e = 0; e < linear.num_elements(); ++e) EXPECT_EQ(quadratic.tets()[e], linear.tets()[e]);
+  // Every node of a boundary face counts, mid-edge ones too: a 2 x 2 x 2 box has 26 corner
+  // nodes and 6 * 16 + ... boundary edges; just check mid-edge nodes are there.
+  EXPECT_GT(quadratic.boundary_nodes().size(), linear.boundary_nodes().size());
+  std::vector<Vec3> nodes = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& e : Tet4::kEdges) nodes.push_back(0.5 * (nodes[e[0]] + nodes[e[1]]));
+  nodes[4] = Vec3(0.5, 0.0, 1.2);  // the (0, 1) edge bent far past the opposite corner
+  std::vector<std::int32_t> ids(10);
+  for (int k = 0; k < 10; ++k) ids[k] = k;
+  const std::string error = error_of([&] { Mesh(nodes, ElementType::Tet10, ids, "bent.vtu"); });
+  EXPECT_NE(error.find("bent.vtu: element 0 (10-node tet"), std::string::npos) << error;
+}
+
+TEST(Mesh, FromGridReadsHexahedraAndRefusesMixedMeshesWithTheReason) {
+  UnstructuredGrid grid = to_unstructured_grid(structured_hex_mesh({2, 1, 1}, Vec3::Constant(1.0), Vec3::Zero()));
+  EXPECT_EQ(grid.cell_types[0], 12);
+  const Mesh back = Mesh::from_grid(grid, "hex.vtu");
+  EXPECT_EQ(back.element_type(), ElementType::Hex8);
+  EXPECT_EQ(back.num_elements(), 2u);
+  grid.cell_types.push_back(10);
+  grid.connectivity.insert(grid.connectivity.end(), {0, 1, 2, 6});
+  grid.cell_offsets.push_back(static_cast<std::int64_t>(grid.connectivity.size()));
+  const std::string error = error_of([&] { Mesh::from_grid(grid, "mixed.vtu"); });
+  EXPECT_NE(error.find("mixed.vtu: cell 2 is a linear tet but cell 0 is a hexahedron"), std::string::npos) << error;
+  EXPECT_NE(error.find("transition elements"), std::string::npos) << error;
 }
 
 }  // namespace

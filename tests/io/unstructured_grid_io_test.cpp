@@ -112,8 +112,8 @@ TEST(MeshFiles, MalformedFilesGiveErrorsNamingTheFileAndTheFault) {
   g.connectivity[5] = 9;
   testing::expect_error_mentions([&] { Mesh::from_grid(g, "m.vtu"); }, {"m.vtu", "point 9"});
   g = read_mesh_file(kData / "meshio_ascii.vtu");
-  g.cell_types[0] = 12;
-  testing::expect_error_mentions([&] { Mesh::from_grid(g, "m.vtu"); }, {"m.vtu", "VTK type 12"});
+  g.cell_types[0] = 13;  // a wedge
+  testing::expect_error_mentions([&] { Mesh::from_grid(g, "m.vtu"); }, {"m.vtu", "VTK type 13"});
   testing::expect_error_mentions([&] { read_mesh_file(dir / "x.stl"); }, {"x.stl", "unknown mesh format"});
 }
 

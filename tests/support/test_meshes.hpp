@@ -35,6 +35,22 @@ inline Mesh box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3:
   return box_mesh_if(nx, ny, nz, h, origin, jitter, seed, [](int, int, int) { return true; });
 }
 
+/// Hexahedral box mesh of cubes of side `h` with interior nodes jittered by up to `jitter` * h.
+inline Mesh hex_box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3::Zero(), double jitter = 0.0,
+                         std::uint64_t seed = 1) {
+  const Mesh regular = structured_hex_mesh({nx, ny, nz}, Vec3::Constant(h), origin);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
+  std::vector<Vec3> nodes(regular.rest_nodes().begin(), regular.rest_nodes().end());
+  const auto boundary = regular.boundary_nodes();
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const Vec3 shift(u(rng), u(rng), u(rng));
+    if (!std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n))) nodes[n] += shift;
+  }
+  return Mesh(std::move(nodes), ElementType::Hex8, {regular.connectivity().begin(), regular.connectivity().end()},
+              "jittered hexahedral box mesh");
+}
+
 /// A float volume of random values, with the given geometry.
 inline Volume random_volume(const VolumeGeometry& g, std::uint64_t seed = 7) {
   std::mt19937_64 rng(seed);

@@ -1,5 +1,6 @@
 #pragma once
-// A validated tetrahedral mesh in its rest configuration, with the adjacency the slicer walks.
+// A validated volume mesh in its rest configuration (linear tets, 10-node tets or hexahedra, one
+// type per mesh), with the adjacency the slicer walks.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -12,37 +13,70 @@
 
 namespace warpslice {
 
-/// A face of the mesh boundary: local face `face` (Tet4::kFaces) of element `element`.
+/// A face of the mesh boundary: local face `face` (the element type's kFaces) of element `element`.
 struct BoundaryFace {
   std::int32_t element;
   std::int32_t face;
 };
 
+/// The element types a mesh can hold (elements/: Tet4, Tet10, Hex8).
+enum class ElementType : std::uint8_t { Tet4, Tet10, Hex8 };
+int nodes_per_element(ElementType type);
+int corners_per_element(ElementType type);
+int faces_per_element(ElementType type);
+int vtk_cell_type(ElementType type);
+const char* element_type_name(ElementType type);
+
 class Mesh {
  public:
   using Tet = std::array<std::int32_t, 4>;
 
-  /// Validates and builds adjacency. Throws InputError naming `source` for: no nodes or elements,
-  /// non-finite coordinates, node index out of range, a node repeated in one element, a
-  /// zero-volume element, or a face shared by more than two elements. Negatively oriented tets are
-  /// reoriented (corners 1 and 2 swapped) and counted in num_reoriented().
+  /// A linear-tet mesh. Validates and builds adjacency. Throws InputError naming `source` for: no
+  /// nodes or elements, non-finite coordinates, node index out of range, a node repeated in one
+  /// element, a zero-volume element, or a face shared by more than two elements. Negatively
+  /// oriented tets are reoriented (corners 1 and 2 swapped) and counted in num_reoriented().
   Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::string& source = "mesh");
 
-  /// Builds from a file's grid: every cell must be a linear tet (VTK type 10); quadratic tets
-  /// (type 24) are sliced by their corner nodes. Cell data "material_id", if present, becomes labels.
+  /// A mesh of any one element type: `connectivity` holds nodes_per_element(type) node ids per
+  /// element in VTK order. Besides the checks above: a 10-node tet whose curved map folds, and a
+  /// hexahedron whose trilinear map is not one-to-one (a corner Jacobian of the wrong sign:
+  /// inverted, twisted or flat) are errors; hexahedra given mirrored (all corner Jacobians
+  /// negative) and negatively oriented tets are reoriented.
+  Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity,
+       const std::string& source = "mesh");
+
+  /// Builds from a file's grid: linear tets (VTK type 10), quadratic tets (24) or hexahedra (12),
+  /// one type per file. Mixed files are refused: a tet face cannot conform to a hexahedron's
+  /// quadrilateral, nor a linear tet's face to a quadratic one's, without transition elements
+  /// (pyramids), which warpslice does not have. Cell data "material_id", if present, becomes labels.
   static Mesh from_grid(const UnstructuredGrid& grid, const std::string& source);
 
-  std::span<const Vec3> rest_nodes() const { return m_rest_nodes; }
+  ElementType element_type() const { return m_type; }
+  int nodes_per_element() const { return warpslice::nodes_per_element(m_type); }
+  int faces_per_element() const { return warpslice::faces_per_element(m_type); }
+  /// Every node of element e, in VTK order.
+  std::span<const std::int32_t> element_nodes(std::size_t e) const {
+    const auto n = static_cast<std::size_t>(nodes_per_element());
+    return {m_connectivity.data() + n * e, n};
+  }
+  std::span<const std::int32_t> connectivity() const { return m_connectivity; }
+  /// The elements' corner tets: the elements of a linear-tet mesh, the corners of 10-node tets
+  /// (which the slicer cuts by them); empty for hexahedra.
   std::span<const Tet> tets() const { return m_tets; }
+  std::span<const Vec3> rest_nodes() const { return m_rest_nodes; }
   std::size_t num_nodes() const { return m_rest_nodes.size(); }
-  std::size_t num_elements() const { return m_tets.size(); }
+  std::size_t num_elements() const { return m_num_elements; }
 
   /// Element across local face f of element e, or -1 on the boundary.
-  std::int32_t face_neighbor(std::int32_t e, int f) const { return m_face_neighbors[4 * std::size_t(e) + f]; }
+  std::int32_t face_neighbor(std::int32_t e, int f) const {
+    return m_face_neighbors[static_cast<std::size_t>(faces_per_element()) * std::size_t(e) + f];
+  }
   std::span<const BoundaryFace> boundary_faces() const { return m_boundary_faces; }
-  /// Nodes that lie on the boundary, ascending.
+  /// Corner node ids of local face f of element e (3 for tets, 4 for hexahedra; -1 after).
+  std::array<std::int32_t, 4> face_corners(std::int32_t e, int f) const;
+  /// Nodes that lie on the boundary (every node of a boundary face), ascending.
   std::span<const std::int32_t> boundary_nodes() const { return m_boundary_nodes; }
-  /// Unique edges as (lower id, higher id), sorted.
+  /// Unique corner-to-corner edges as (lower id, higher id), sorted.
   std::span<const std::array<std::int32_t, 2>> edges() const { return m_edges; }
   /// Per-element label (material id); empty when the file had none.
   std::span<const std::int32_t> labels() const { return m_labels; }
@@ -52,7 +86,13 @@ class Mesh {
   std::pair<Vec3, Vec3> rest_bounds() const;
 
  private:
+  template <class Element>
+  void build(const std::string& source);
+
   std::vector<Vec3> m_rest_nodes;
+  ElementType m_type = ElementType::Tet4;
+  std::vector<std::int32_t> m_connectivity;
+  std::size_t m_num_elements = 0;
   std::vector<Tet> m_tets;
   std::vector<std::int32_t> m_face_neighbors;
   std::vector<BoundaryFace> m_boundary_faces;
@@ -62,8 +102,8 @@ class Mesh {
   std::size_t m_num_reoriented = 0;
 };
 
-/// The mesh as a file holds it: linear tets (VTK type 10) and, when the mesh has labels, cell
-/// data "material_id". Add point data (e.g. "displacement") before writing.
+/// The mesh as a file holds it: its cells (VTK type 10, 24 or 12) and, when the mesh has labels,
+/// cell data "material_id". Add point data (e.g. "displacement") before writing.
 UnstructuredGrid to_unstructured_grid(const Mesh& mesh);
 
 /// Kuhn triangulation of a box of nx x ny x nz cells of size `cell` from `origin`: six tets per
@@ -71,6 +111,15 @@ UnstructuredGrid to_unstructured_grid(const Mesh& mesh);
 /// nodes only they use) for non-box shapes.
 Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
                          const std::function<bool(int, int, int)>& keep = {});
+
+/// Hexahedral mesh of a box of nx x ny x nz cells of size `cell` from `origin`; `keep(i, j, k)`
+/// drops cells (and the nodes only they use).
+Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
+                         const std::function<bool(int, int, int)>& keep = {});
+
+/// The 10-node version of a linear-tet mesh: one new node at the middle of every edge (numbered
+/// after the old nodes, in the order of `edges()`), labels kept.
+Mesh quadratic_tet_mesh(const Mesh& linear);
 
 /// Deformed node positions x = X0 + u from a displacement array (3 components per node).
 /// Throws InputError naming `source` on a size mismatch or a non-finite value.

@@ -49,13 +49,18 @@ struct SliceOptions {
   bool element_ids = false;  ///< fill SliceImage::element_ids
   bool rest_points = false;  ///< fill SliceImage::rest_points
   int threads = 0;           ///< 0: all hardware threads; the image is identical for any count
+  /// 10-node tets: map each pixel back through the curved element (Newton on its quadratic map)
+  /// instead of its corner tet's affine map. Hexahedra always map per pixel (trilinear).
+  bool quadratic_undeforming = false;
 };
 
 /// Images are row-major: pixel (i, j) is entry j * width + i.
 struct SliceImage {
   ImagePlane plane;
   std::vector<float> intensity;
-  std::vector<std::int32_t> element_ids;  ///< -1 outside the mesh; empty unless asked for
+  /// -1 outside the mesh, -2 where the pixel could not be mapped back (SliceStats::unresolved_pixels);
+  /// empty unless asked for
+  std::vector<std::int32_t> element_ids;
   std::vector<double> rest_points;        ///< 3 per pixel, rest position in mm, NaN outside; empty unless asked for
 };
 
@@ -66,6 +71,12 @@ struct SliceStats {
   std::int64_t pixels_inside = 0;      ///< pixels given an element
   std::int64_t section_rows = 0;       ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
+  // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):
+  std::int64_t newton_iterations = 0;      ///< over all pixels
+  int max_newton_iterations = 0;           ///< for one pixel, all elements it tried together
+  std::int64_t reassigned_pixels = 0;      ///< pixels of a corner section that lay in a neighbour or outside the mesh
+  std::int64_t unresolved_pixels = 0;      ///< pixels no element could map back: background, element id -2
+  std::vector<std::int64_t> first_unresolved;  ///< up to 16 of them, as pixel index j * width + i
 };
 
 class Slicer {
@@ -97,8 +108,13 @@ class Slicer {
     Vec2 pixel;       // projection in pixel coordinates
   };
   const NodeOnPlane& node(std::int32_t n);
+  std::span<const std::int32_t> corners(std::int32_t element) const;
   bool touches_plane(std::int32_t element);
+  template <class Element>
   void add_cross_section(std::int32_t element);
+  template <class Element, class Sampler>
+  void fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
+                        std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats) const;
   void bin_rows();
   template <class Visit>
   void for_each_span_in_row(std::int64_t row, Visit&& visit) const;
@@ -106,9 +122,9 @@ class Slicer {
   const Mesh& m_mesh;
   const Volume& m_volume;
   std::vector<Vec3> m_rest_index;  // continuous voxel index of each rest node
-  // Boundary faces as corners numbered within the boundary nodes, so that the per-frame seed
-  // scan reads one dense array of distances.
-  std::vector<std::array<std::int32_t, 3>> m_boundary_face_corners;
+  // Boundary faces as corners numbered within the boundary nodes (-1 past a triangle's three),
+  // so that the per-frame seed scan reads one dense array of distances.
+  std::vector<std::array<std::int32_t, 4>> m_boundary_face_corners;
   std::vector<double> m_boundary_distance;
 
   // Per-frame state, kept between frames so that no frame allocates once warmed up.

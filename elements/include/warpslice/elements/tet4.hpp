@@ -4,6 +4,8 @@
 #include <cmath>
 #include <Eigen/Dense>
 
+#include "warpslice/elements/quadrature.hpp"
+
 namespace warpslice {
 
 struct Tet4 {
@@ -13,6 +15,8 @@ struct Tet4 {
   static constexpr int kNumFaces = 4;
   static constexpr int kNodesPerFace = 3;
   static constexpr int kVtkCellType = 10;
+  /// The map is affine: the inverse map is one solve.
+  static constexpr bool kMultilinear = true;
 
   /// Edges as corner pairs, in VTK's edge order.
   static constexpr std::array<std::array<int, 2>, kNumEdges> kEdges{{{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}}};
@@ -36,6 +40,25 @@ struct Tet4 {
     Eigen::Matrix<double, 4, 3> g;
     g << -1, -1, -1, 1, 0, 0, 0, 1, 0, 0, 0, 1;
     return g;
+  }
+
+  static Eigen::Matrix<double, 4, 3> shape_gradients(const Eigen::Vector3d& /*xi*/) { return shape_gradients(); }
+  static bool contains(const Eigen::Vector3d& xi, double tolerance = 0.0) {
+    return (shape_functions(xi).array() >= -tolerance).all();
+  }
+  /// The face (opposite the corner of the most negative barycentric coordinate) through which xi
+  /// has left the tet, or -1 inside.
+  static int exit_face(const Eigen::Vector3d& xi, double tolerance = 0.0) {
+    const Eigen::Vector4d l = shape_functions(xi);
+    Eigen::Index corner = 0;
+    return l.minCoeff(&corner) < -tolerance ? static_cast<int>(corner) : -1;
+  }
+  static Eigen::Vector3d centroid() { return Eigen::Vector3d::Constant(0.25); }
+  static constexpr double kReferenceVolume = 1.0 / 6.0;
+  /// One point at the centroid: exact, the gradients are constant.
+  static const std::array<QuadraturePoint, 1>& quadrature() {
+    static const std::array<QuadraturePoint, 1> points{{{Eigen::Vector3d::Constant(0.25), 1.0 / 6.0}}};
+    return points;
   }
 
   /// Six times the signed volume of the tet (x0, x1, x2, x3).

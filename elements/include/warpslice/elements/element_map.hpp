@@ -1,0 +1,172 @@
+#pragma once
+// What every element type gives through its shape functions: the map from reference to world
+// coordinates, its Jacobian, and its inverse (the "undeforming" of a deformed-space point).
+// Element types: Tet4, Tet10, Hex8. Everything is resolved at compile time; no virtual calls.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace warpslice {
+
+template <class Element>
+using ElementNodes = std::array<Eigen::Vector3d, Element::kNumNodes>;
+
+/// x(xi) = sum_k N_k(xi) x_k.
+template <class Element>
+Eigen::Vector3d map_point(const ElementNodes<Element>& x, const Eigen::Vector3d& xi) {
+  const auto n = Element::shape_functions(xi);
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int k = 0; k < Element::kNumNodes; ++k) p += n[k] * x[k];
+  return p;
+}
+
+/// dx/dxi (column d: derivative along xi_d).
+template <class Element>
+Eigen::Matrix3d map_jacobian(const ElementNodes<Element>& x, const Eigen::Vector3d& xi) {
+  const auto g = Element::shape_gradients(xi);
+  Eigen::Matrix3d j = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < Element::kNumNodes; ++k) j += x[k] * g.row(k);
+  return j;
+}
+
+struct InverseMapOptions {
+  double tolerance = 1e-12;  ///< on the Newton step in reference coordinates
+  int max_iterations = 30;
+  /// How far outside the reference element the bracketing fallback looks (reference units), so
+  /// that a point just outside still gets coordinates that say which neighbour holds it.
+  double bracket_margin = 0.5;
+};
+
+struct InverseMapResult {
+  Eigen::Vector3d xi = Eigen::Vector3d::Constant(std::nan(""));
+  int iterations = 0;      ///< Newton iterations, all tries together
+  bool converged = false;  ///< x(xi) = p to the tolerance
+  bool bracketed = false;  ///< Newton alone failed; the bracketing search found it
+};
+
+namespace element_detail {
+
+// Damped Newton on x(xi) = p: each step is halved until the residual falls (at most 10 times).
+template <class Element>
+bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const InverseMapOptions& options,
+            InverseMapResult& result, Eigen::Vector3d xi) {
+  Eigen::Vector3d r = map_point<Element>(x, xi) - p;
+  double size = 0.0;
+  for (int k = 1; k < Element::kNumNodes; ++k) size = std::max(size, (x[k] - x[0]).cwiseAbs().maxCoeff());
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    if (r.norm() <= 1e-14 * size) {
+      result.xi = xi;
+      return true;
+    }
+    const Eigen::Matrix3d j = map_jacobian<Element>(x, xi);
+    const double det = j.determinant();
+    if (!(std::abs(det) > 1e-14 * size * size * size)) return false;
+    const Eigen::Vector3d step = -j.inverse() * r;
+    ++result.iterations;
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
+      const Eigen::Vector3d trial = xi + alpha * step;
+      const Eigen::Vector3d trial_r = map_point<Element>(x, trial) - p;
+      if (trial_r.norm() < r.norm()) {
+        xi = trial, r = trial_r, accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      // No step lowers the residual: converged if it is already at rounding level.
+      if (r.norm() <= 1e-10 * size) {
+        result.xi = xi;
+        return true;
+      }
+      return false;
+    }
+    if ((alpha * step).cwiseAbs().maxCoeff() <= options.tolerance) {
+      result.xi = xi;
+      return true;
+    }
+  }
+  return false;
+}
+
+// Subdivision of the reference box: a sub-box can hold the solution only if p lies in the
+// bounding box of its mapped corners (the image of a box under a multilinear map lies in the
+// convex hull of its corners' images), so the solution is never discarded. Ends with Newton
+// from the small box left.
+template <class Element>
+bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const InverseMapOptions& options,
+             InverseMapResult& result) {
+  struct Box {
+    Eigen::Vector3d lo;
+    double size;
+  };
+  constexpr std::size_t kMaxBoxes = 512;
+  std::vector<Box> boxes{{Eigen::Vector3d::Constant(-options.bracket_margin), 1.0 + 2.0 * options.bracket_margin}};
+  std::vector<Box> next;
+  auto may_hold = [&](const Box& b) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner = b.lo + b.size * Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+      const Eigen::Vector3d q = map_point<Element>(x, corner);
+      lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    }
+    const double slack = 1e-12 * (hi - lo).cwiseAbs().maxCoeff() + 1e-300;
+    return (p.array() >= lo.array() - slack).all() && (p.array() <= hi.array() + slack).all();
+  };
+  while (!boxes.empty()) {
+    if (boxes.front().size < 1e-4) {
+      for (const Box& b : boxes)
+        if (newton<Element>(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size))) return true;
+      return false;
+    }
+    next.clear();
+    for (const Box& b : boxes)
+      for (int c = 0; c < 8; ++c) {
+        const Box child{b.lo + 0.5 * b.size * Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1), 0.5 * b.size};
+        if (may_hold(child)) next.push_back(child);
+      }
+    if (next.size() > kMaxBoxes) return false;  // a map too degenerate to bracket
+    boxes.swap(next);
+  }
+  return false;  // p is not in the image of the (widened) reference box
+}
+
+}  // namespace element_detail
+
+/// Reference coordinates of world point p in the element with nodes x, by damped Newton from
+/// `start` (warm start: the neighbouring pixel's answer). When Newton fails (singular Jacobian,
+/// no descent, iteration cap), elements with a multilinear map fall back to a bracketing search;
+/// Tet10 retries Newton from its corner tet's barycentric estimate. A point outside the element
+/// may still converge, to reference coordinates outside it: the caller checks
+/// Element::contains(result.xi).
+template <class Element>
+InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Eigen::Vector3d& start,
+                             const InverseMapOptions& options = {}) {
+  InverseMapResult result;
+  if (element_detail::newton<Element>(x, p, options, result, start)) {
+    result.converged = true;
+    // A curved element's map can fold outside it: a preimage outside does not rule out one
+    // inside, which the fallback below looks for.
+    if (Element::kNumCorners == 4 && Element::kNumNodes == 4) return result;
+    if (Element::contains(result.xi, 1e-9)) return result;
+  }
+  InverseMapResult fallback;
+  fallback.iterations = result.iterations;
+  if constexpr (Element::kMultilinear && Element::kNumCorners == 8) {
+    fallback.converged = fallback.bracketed = element_detail::bracket<Element>(x, p, options, fallback);
+  } else {
+    // The corner tet's barycentric coordinates: exact for straight edges, close for mildly curved.
+    Eigen::Matrix3d d;
+    d << x[1] - x[0], x[2] - x[0], x[3] - x[0];
+    const Eigen::Vector3d estimate = d.inverse() * (p - x[0]);
+    fallback.converged = estimate.allFinite() && element_detail::newton<Element>(x, p, options, fallback, estimate);
+  }
+  if (fallback.converged && (!result.converged || Element::contains(fallback.xi, 1e-9))) return fallback;
+  result.iterations = fallback.iterations;
+  return result;
+}
+
+}  // namespace warpslice

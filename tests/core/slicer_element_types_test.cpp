@@ -1,0 +1,269 @@
+// Hexahedra and 10-node tets through the slicer. Hexahedra are cut by their corners and every
+// pixel is mapped back by Newton on the trilinear map; checked against a brute-force inverse map
+// over all elements. 10-node tets are cut by their corner tets (the paper's rule), optionally
+// mapped back through the curved element.
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "test_meshes.hpp"
+#include "warpslice/core/slicer.hpp"
+#include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/tet10.hpp"
+
+namespace warpslice {
+namespace {
+
+Volume volume_over(const Mesh& mesh) {
+  const auto [lo, hi] = mesh.rest_bounds();
+  VolumeGeometry g;
+  g.size = {9, 9, 9};
+  g.origin = lo;
+  g.spacing = (hi - lo) / 8.0;
+  return testing::random_volume(g);
+}
+
+ImagePlane plane_through(const Vec3& centre, const Vec3& u, const Vec3& v, double spacing, std::int64_t n) {
+  ImagePlane p;
+  p.u = u.normalized();
+  p.v = (v - v.dot(p.u) * p.u).normalized();
+  p.spacing = {spacing, spacing};
+  p.size = {n, n};
+  p.origin = centre - 0.5 * spacing * double(n - 1) * (p.u + p.v);
+  return p;
+}
+
+// Smooth nonlinear displacement: a sum of three sine waves of amplitude `amplitude`.
+std::vector<Vec3> wavy(const Mesh& mesh, std::mt19937_64& rng, double amplitude) {
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> phase(0, 6.283185307179586);
+  Vec3 k[3], a[3];
+  double phi[3];
+  for (int m = 0; m < 3; ++m) {
+    k[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * 1.2;
+    a[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * amplitude;
+    phi[m] = phase(rng);
+  }
+  std::vector<Vec3> x;
+  for (const Vec3& X : mesh.rest_nodes()) {
+    Vec3 u = Vec3::Zero();
+    for (int m = 0; m < 3; ++m) u += a[m] * std::sin(k[m].dot(X) + phi[m]);
+    x.push_back(X + u);
+  }
+  return x;
+}
+
+template <class Element>
+ElementNodes<Element> gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
+  ElementNodes<Element> nodes;
+  const auto ids = mesh.element_nodes(e);
+  for (int k = 0; k < Element::kNumNodes; ++k) nodes[k] = x[ids[k]];
+  return nodes;
+}
+
+bool on_boundary(const Mesh& mesh, std::int32_t e) {
+  for (int f = 0; f < mesh.faces_per_element(); ++f)
+    if (mesh.face_neighbor(e, f) < 0) return true;
+  return false;
+}
+
+struct Comparison {
+  std::int64_t inside = 0, missed_on_boundary = 0;
+};
+
+// Every pixel the slicer assigns must lie in that element by a brute-force inverse map (with
+// the bracketing fallback, from the centroid), at the same rest position; a pixel it leaves
+// outside may lie in an element only in a boundary element (the corner section against the
+// curved boundary face); none may be unresolved.
+template <class Element>
+Comparison compare_with_brute_force(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane,
+                                    const SliceOptions& base, SliceStats* stats_out = nullptr) {
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  SliceOptions options = base;
+  options.element_ids = options.rest_points = true;
+  SliceImage image;
+  const SliceStats stats = slicer.slice(plane, x, options, image);
+  if (stats_out) *stats_out = stats;
+  EXPECT_EQ(stats.unresolved_pixels, 0);
+  std::vector<ElementNodes<Element>> deformed, rest;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+    deformed.push_back(gather<Element>(mesh, x, e)), rest.push_back(gather<Element>(mesh, mesh.rest_nodes(), e));
+  Comparison c;
+  const std::int64_t w = plane.size[0];
+  for (std::int64_t j = 0; j < plane.size[1]; ++j)
+    for (std::int64_t i = 0; i < w; ++i) {
+      const Vec3 p = plane.pixel_centre(double(i), double(j));
+      const std::int32_t id = image.element_ids[j * w + i];
+      if (id >= 0) {
+        ++c.inside;
+        const InverseMapResult r = inverse_map<Element>(deformed[id], p, Element::centroid());
+        EXPECT_TRUE(r.converged && Element::contains(r.xi, 1e-8))
+            << "pixel (" << i << ", " << j << ") given element " << id << " that does not hold it";
+        if (!r.converged) return c;
+        const Vec3 expected = map_point<Element>(rest[id], r.xi);
+        const Vec3 got = Eigen::Map<const Vec3>(&image.rest_points[3 * (j * w + i)]);
+        EXPECT_LT((got - expected).norm(), 1e-9) << "pixel (" << i << ", " << j << ")";
+        continue;
+      }
+      for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+        const InverseMapResult r = inverse_map<Element>(deformed[e], p, Element::centroid());
+        if (!r.converged || !Element::contains(r.xi, -1e-9)) continue;  // strictly inside only
+        EXPECT_TRUE(on_boundary(mesh, static_cast<std::int32_t>(e)))
+            << "pixel (" << i << ", " << j << ") inside interior element " << e << " was left outside";
+        ++c.missed_on_boundary;
+        break;
+      }
+    }
+  return c;
+}
+
+TEST(SlicerHexahedra, RandomPlanesThroughMildAndStrongDeformationsMatchTheBruteForceInverseMap) {
+  const Mesh mesh = testing::hex_box_mesh(4, 4, 4, 1.0, Vec3::Zero(), 0.15, 3);
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> normal;
+  for (double amplitude : {0.05, 0.2}) {
+    std::int64_t inside = 0, missed = 0, iterations = 0, reassigned = 0, pixels = 0;
+    int worst = 0;
+    for (int trial = 0; trial < 6; ++trial) {
+      const std::vector<Vec3> x = wavy(mesh, rng, amplitude);
+      const Vec3 u(normal(rng), normal(rng), normal(rng)), v(normal(rng), normal(rng), normal(rng));
+      const ImagePlane plane = plane_through(Vec3(2.0, 2.0, 2.0) + 0.5 * Vec3(normal(rng), normal(rng), normal(rng)), u, v, 0.09, 64);
+      SliceStats stats;
+      const Comparison c = compare_with_brute_force<Hex8>(mesh, x, plane, {}, &stats);
+      inside += c.inside, missed += c.missed_on_boundary, iterations += stats.newton_iterations;
+      reassigned += stats.reassigned_pixels, pixels += stats.pixels_inside;
+      worst = std::max(worst, stats.max_newton_iterations);
+    }
+    EXPECT_GT(inside, 5000);
+    std::cout << "hexahedra, deformation amplitude " << amplitude << " of the cell: " << inside << " pixels, Newton "
+              << double(iterations) / double(std::max<std::int64_t>(pixels, 1)) << " iterations per pixel (max "
+              << worst << "), " << reassigned << " moved to a neighbour or outside, " << missed
+              << " inside a curved boundary face but outside its corner section\n";
+  }
+}
+
+TEST(SlicerHexahedra, UndeformedGridWithPixelsOnNodesEdgesAndFacesIsCoveredExactlyOnce) {
+  const Mesh mesh = structured_hex_mesh({3, 3, 3}, Vec3::Constant(1.0), Vec3::Zero());
+  const std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  SliceOptions options;
+  options.element_ids = options.rest_points = true;
+  for (double z : {0.0, 1.0, 1.5, 3.0}) {  // boundary face, node layer, mid-layer, top face
+    ImagePlane plane;
+    plane.origin = Vec3(0.0, 0.0, z);
+    plane.u = Vec3::UnitX(), plane.v = Vec3::UnitY();
+    plane.spacing = {0.25, 0.25};
+    // Pixel centres on every node, edge and face of the layer; the far sides x = 3 and y = 3 are
+    // left out, where the half-open tie rule gives the pixel to no element.
+    plane.size = {12, 12};
+    SliceImage image;
+    const SliceStats stats = slicer.slice(plane, x, options, image);
+    EXPECT_EQ(stats.unresolved_pixels, 0) << "z = " << z;
+    for (std::int64_t k = 0; k < 12 * 12; ++k) {
+      ASSERT_GE(image.element_ids[k], 0) << "z = " << z << ", pixel " << k;
+      const Vec3 p = plane.pixel_centre(double(k % 12), double(k / 12));
+      EXPECT_LT((Eigen::Map<const Vec3>(&image.rest_points[3 * k]) - p).norm(), 1e-12);
+    }
+  }
+}
+
+TEST(SlicerHexahedra, AffineDeformationMapsEveryPixelToItsAffinePreimage) {
+  const Mesh mesh = testing::hex_box_mesh(3, 4, 3, 1.0, Vec3::Zero(), 0.2, 5);
+  Eigen::Matrix3d a;
+  a << 1.1, 0.2, -0.1, 0.05, 0.9, 0.15, -0.1, 0.1, 1.2;
+  const Vec3 b(0.3, -0.2, 0.1);
+  std::vector<Vec3> x;
+  for (const Vec3& X : mesh.rest_nodes()) x.push_back(a * X + b);
+  const ImagePlane plane = plane_through(a * Vec3(1.5, 2.0, 1.5) + b, Vec3(1, 0.3, 0.2), Vec3(-0.2, 0.1, 1), 0.07, 60);
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  SliceOptions options;
+  options.element_ids = options.rest_points = true;
+  SliceImage image;
+  slicer.slice(plane, x, options, image);
+  std::int64_t checked = 0;
+  for (std::int64_t k = 0; k < 60 * 60; ++k) {
+    if (image.element_ids[k] < 0) continue;
+    const Vec3 p = plane.pixel_centre(double(k % 60), double(k / 60));
+    EXPECT_LT((Eigen::Map<const Vec3>(&image.rest_points[3 * k]) - a.inverse() * (p - b)).norm(), 1e-9);
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000);
+}
+
+TEST(SlicerHexahedra, InvertedElementsAreFlaggedAndNothingIsSilentlyWrong) {
+  const Mesh mesh = structured_hex_mesh({3, 3, 3}, Vec3::Constant(1.0), Vec3::Zero());
+  std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  // Push the node at (1, 1, 1) through the opposite corner of its cell.
+  for (Vec3& p : x)
+    if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p = Vec3(2.3, 2.3, 1.9);
+  const ImagePlane plane = plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  SliceOptions options;
+  options.element_ids = true;
+  SliceImage image;
+  const SliceStats stats = slicer.slice(plane, x, options, image);
+  EXPECT_GT(stats.inverted_elements, 0);
+  // Folded elements overlap, so a pixel may be tried by several; whatever element a pixel is
+  // given must hold it, and the rest are flagged and counted.
+  std::int64_t flagged = 0, given = 0;
+  for (std::size_t k = 0; k < image.element_ids.size(); ++k) {
+    const std::int32_t id = image.element_ids[k];
+    flagged += id == -2;
+    if (id < 0) continue;
+    ++given;
+    const Vec3 p = plane.pixel_centre(double(k % 64), double(k / 64));
+    const InverseMapResult r = inverse_map<Hex8>(gather<Hex8>(mesh, x, static_cast<std::size_t>(id)), p, Hex8::centroid());
+    EXPECT_TRUE(r.converged && Hex8::contains(r.xi, 1e-8)) << "pixel " << k << " given element " << id;
+  }
+  EXPECT_GT(given, 1000);
+  EXPECT_LE(flagged, stats.unresolved_pixels);
+  std::cout << "folded hexahedra: " << stats.inverted_elements << " inverted cut elements, " << stats.unresolved_pixels
+            << " pixel tries unresolved, " << flagged << " pixels flagged -2\n";
+}
+
+TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatchesTheCurvedElement) {
+  const Mesh linear = testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.15, 7);
+  const Mesh quadratic = quadratic_tet_mesh(linear);
+  std::mt19937_64 rng(43);
+  const std::vector<Vec3> x10 = wavy(quadratic, rng, 0.12);
+  const std::vector<Vec3> x4(x10.begin(), x10.begin() + static_cast<std::ptrdiff_t>(linear.num_nodes()));
+  const ImagePlane plane = plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.05, 60);
+  const Volume volume = volume_over(linear);
+  SliceOptions options;
+  options.element_ids = options.rest_points = true;
+  SliceImage by_corners, corner_mesh;
+  Slicer(quadratic, volume).slice(plane, x10, options, by_corners);
+  Slicer(linear, volume).slice(plane, x4, options, corner_mesh);
+  EXPECT_EQ(by_corners.intensity, corner_mesh.intensity);
+  EXPECT_EQ(by_corners.element_ids, corner_mesh.element_ids);
+
+  SliceOptions curved = options;
+  curved.quadratic_undeforming = true;
+  SliceStats stats;
+  const Comparison c = compare_with_brute_force<Tet10>(quadratic, x10, plane, curved, &stats);
+  EXPECT_GT(c.inside, 1000);
+  // How far the corner rule's rest points are from the curved element's.
+  SliceImage exact;
+  Slicer(quadratic, volume).slice(plane, x10, curved, exact);
+  double worst = 0.0, sum = 0.0;
+  std::int64_t both = 0;
+  for (std::size_t k = 0; k < exact.element_ids.size(); ++k)
+    if (exact.element_ids[k] >= 0 && by_corners.element_ids[k] >= 0) {
+      const double d = (Eigen::Map<const Vec3>(&exact.rest_points[3 * k]) - Eigen::Map<const Vec3>(&by_corners.rest_points[3 * k])).norm();
+      worst = std::max(worst, d), sum += d, ++both;
+    }
+  std::cout << "10-node tets, amplitude 0.12 of the cell: corner rule vs curved element: rest points differ by "
+            << sum / double(both) << " mean, " << worst << " max (cell size 1); Newton "
+            << double(stats.newton_iterations) / double(stats.pixels_inside) << " iterations per pixel\n";
+  EXPECT_GT(worst, 1e-4);  // the two rules really differ on a curved mesh
+}
+
+}  // namespace
+}  // namespace warpslice

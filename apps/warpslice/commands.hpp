@@ -5,7 +5,12 @@
 #include <optional>
 #include <string>
 
+#include <memory>
+
 #include "warpslice/core/sampling.hpp"
+#include "warpslice/elements/element_stiffness.hpp"
+#include "warpslice/models/deformation_source.hpp"
+#include "warpslice/models/material.hpp"
 
 namespace warpslice::cli {
 
@@ -24,8 +29,12 @@ int run_slice(const SliceArgs& args);
 struct DeformArgs {
   std::filesystem::path mesh, setup, out;
   std::string model = "linear";
+  VolumetricIntegration integration = VolumetricIntegration::Full;
 };
 int run_deform(const DeformArgs& args);
+/// The deformation model called `model` (linear, corotational, mass-spring); InputError otherwise.
+std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
+                                              VolumetricIntegration integration);
 
 struct DemoArgs {
   std::filesystem::path out = "demo_out";

@@ -18,8 +18,6 @@
 
 namespace warpslice::cli {
 
-std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials);
-
 namespace {
 
 using nlohmann::json;
@@ -135,7 +133,7 @@ int run_compare(const CompareArgs& args) {
     } else {
       const std::string kind = model == "linear-full" ? "linear" : model;
       const auto start = Clock::now();
-      auto fem = make_model(kind, mesh, materials);
+      auto fem = make_model(kind, mesh, materials, VolumetricIntegration::Full);
       run.setup_ms = ms_since(start);
       for (std::size_t step = 0; step < path.size(); ++step) {
         const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);

@@ -12,8 +12,9 @@
 
 namespace warpslice::cli {
 
-std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials) {
-  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials);
+std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
+                                              VolumetricIntegration integration) {
+  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials, integration);
   if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials);
   if (model == "mass-spring") return std::make_unique<MassSpring>(mesh, materials);
   throw InputError(fmt::format("--model {}: use linear, corotational or mass-spring", model));
@@ -25,18 +26,17 @@ int run_deform(const DeformArgs& args) {
   UnstructuredGrid grid = read_mesh_file(args.mesh);
   const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
   std::vector<bool> used(mesh.num_nodes(), false);
-  for (const Mesh::Tet& t : mesh.tets())
-    for (std::int32_t n : t) used[n] = true;
+  for (std::int32_t n : mesh.connectivity()) used[n] = true;
   if (const auto unused = std::count(used.begin(), used.end(), false); unused > 0)
-    throw InputError(fmt::format("{}: {} points belong to no element's corners (mid-edge nodes of quadratic tets?); "
-                                 "the deformation models need every point to be a corner",
+    throw InputError(fmt::format("{}: {} points belong to no element; the deformation models need every point in "
+                                 "an element (nothing would hold it)",
                                  args.mesh.string(), unused));
   const DeformationSetup setup = read_setup_file(args.setup, mesh, grid);
-  auto model = make_model(args.model, mesh, setup.materials);
+  auto model = make_model(args.model, mesh, setup.materials, args.integration);
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();
-  fmt::print("{}: {} nodes, {} tets; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
-             mesh.num_elements(), 1e3 * report.seconds, report.iterations, report.residual,
+  fmt::print("{}: {} nodes, {} {}s; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
+             mesh.num_elements(), element_type_name(mesh.element_type()), 1e3 * report.seconds, report.iterations, report.residual,
              report.message.empty() ? "" : "; ", report.message);
   if (!report.converged)
     throw InputError(fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));

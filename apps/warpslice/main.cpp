@@ -39,6 +39,11 @@ int main(int argc, char** argv) {
   deform_cmd->add_option("--model", deform.model, "linear, corotational or mass-spring")
       ->check(CLI::IsMember({"linear", "corotational", "mass-spring"}))->capture_default_str();
   deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
+  const std::map<std::string, VolumetricIntegration> integrations{
+      {"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}};
+  deform_cmd->add_option("--integration", deform.integration,
+                         "linear model: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
+      ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
 
   DemoArgs demo;
   auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice::models_detail {
@@ -11,6 +13,28 @@ void require_linear_tets(const Mesh& mesh, const std::string& model) {
   if (mesh.element_type() != ElementType::Tet4)
     throw InputError(fmt::format("{}: the mesh is made of {}s; this model takes linear tets only so far", model,
                                  element_type_name(mesh.element_type())));
+}
+
+namespace {
+
+template <class Element>
+Eigen::MatrixXd stiffness_of(const Mesh& mesh, std::size_t e, const Material& m, VolumetricIntegration integration) {
+  ElementNodes<Element> x;
+  const auto nodes = mesh.element_nodes(e);
+  for (int k = 0; k < Element::kNumNodes; ++k) x[k] = mesh.rest_nodes()[nodes[k]];
+  return linear_elastic_stiffness<Element>(x, m.lambda(), m.mu(), integration);
+}
+
+}  // namespace
+
+Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Material& material,
+                                  VolumetricIntegration integration) {
+  switch (mesh.element_type()) {
+    case ElementType::Tet4: return stiffness_of<Tet4>(mesh, e, material, integration);
+    case ElementType::Tet10: return stiffness_of<Tet10>(mesh, e, material, integration);
+    case ElementType::Hex8: return stiffness_of<Hex8>(mesh, e, material, integration);
+  }
+  return {};
 }
 
 ElasticElements::ElasticElements(const Mesh& mesh, const MaterialMap& materials) {

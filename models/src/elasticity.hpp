@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "stiffness_assembly.hpp"
+#include "warpslice/elements/element_stiffness.hpp"
 #include "warpslice/models/boundary_conditions.hpp"
 #include "warpslice/models/deformation_source.hpp"
 #include "warpslice/models/material.hpp"
@@ -15,6 +16,10 @@ namespace warpslice::models_detail {
 /// Throws InputError naming `model` unless the mesh is made of linear tets (the FEM models do not
 /// take 10-node tets or hexahedra yet).
 void require_linear_tets(const Mesh& mesh, const std::string& model);
+
+/// Small-strain stiffness of element e at rest, any element type (3 n x 3 n over its n nodes).
+Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Material& material,
+                                  VolumetricIntegration integration);
 
 /// Rest stiffness, rest edge-matrix inverse and rest corners of every element.
 struct ElasticElements {

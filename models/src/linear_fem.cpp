@@ -16,9 +16,10 @@ struct LinearFem::Impl {
   TangentFactorization factorization;
   Loads loads;
 
-  Impl(const Mesh& mesh, const MaterialMap& materials) : assembly(mesh), loads(mesh.num_nodes()) {
-    const ElasticElements elements(mesh, materials);
-    assembly.assemble([&](std::size_t e) { return elements.stiffness[e]; });
+  Impl(const Mesh& mesh, const MaterialMap& materials, VolumetricIntegration integration)
+      : assembly(mesh), loads(mesh.num_nodes()) {
+    materials.validate(mesh, "materials");
+    assembly.assemble([&](std::size_t e) { return element_stiffness(mesh, e, materials.of(e), integration); });
   }
 
   std::vector<bool> pattern() const {
@@ -37,7 +38,8 @@ struct LinearFem::Impl {
   }
 };
 
-LinearFem::LinearFem(const Mesh& mesh, MaterialMap materials) : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials)) {}
+LinearFem::LinearFem(const Mesh& mesh, MaterialMap materials, VolumetricIntegration integration)
+    : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials, integration)) {}
 LinearFem::~LinearFem() = default;
 
 void LinearFem::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "linear FEM"); }
@@ -80,7 +82,7 @@ struct ProbeCondensation::Impl {
 };
 
 ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
-                                     std::span<const std::int32_t> candidates)
+                                     std::span<const std::int32_t> candidates, VolumetricIntegration integration)
     : m(std::make_unique<Impl>()) {
   if (candidates.empty()) throw InputError("probe condensation: no candidate nodes");
   m->candidates.assign(candidates.begin(), candidates.end());
@@ -97,7 +99,7 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
   for (std::int32_t n : fixed)
     if (n >= 0 && static_cast<std::size_t>(n) < mesh.num_nodes() && m->candidate_slot[n] >= 0)
       throw InputError(fmt::format("probe condensation: node {} is both fixed and a probe candidate", n));
-  LinearFem fem(mesh, materials);
+  LinearFem fem(mesh, materials, integration);
   fem.set_boundary_conditions(bc);
   auto& impl = *fem.m;
   const auto dofs = static_cast<Eigen::Index>(3 * mesh.num_nodes());

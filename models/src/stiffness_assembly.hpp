@@ -17,21 +17,24 @@ using SparseMatrix = Eigen::SparseMatrix<double>;
 using ElementMatrix = Eigen::Matrix<double, 12, 12>;
 using ElementVector = Eigen::Matrix<double, 12, 1>;
 
+/// Over every node of every element (3 DOFs per node, node-major), whatever the element type.
 class StiffnessAssembly {
  public:
   explicit StiffnessAssembly(const Mesh& mesh);
 
-  /// Sets the lower triangle of the matrix to the sum of element(e) over elements.
+  /// Sets the lower triangle of the matrix to the sum of element(e) over elements; element(e)
+  /// returns the (3 n) x (3 n) matrix of element e's n nodes.
   template <class ElementBlock>
   void assemble(ElementBlock&& element) {
     std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + m_matrix.nonZeros(), 0.0);
     double* values = m_matrix.valuePtr();
+    const int d = m_element_dofs;
     for (std::size_t e = 0; e < m_num_elements; ++e) {
-      const ElementMatrix k = element(e);
-      const std::int32_t* slot = &m_slots[144 * e];
-      for (int c = 0; c < 12; ++c)
-        for (int r = 0; r < 12; ++r)
-          if (slot[12 * c + r] >= 0) values[slot[12 * c + r]] += k(r, c);
+      const auto k = element(e);
+      const std::int32_t* slot = &m_slots[static_cast<std::size_t>(d * d) * e];
+      for (int c = 0; c < d; ++c)
+        for (int r = 0; r < d; ++r)
+          if (slot[d * c + r] >= 0) values[slot[d * c + r]] += k(r, c);
     }
   }
 
@@ -46,9 +49,10 @@ class StiffnessAssembly {
 
  private:
   std::size_t m_num_elements;
+  int m_element_dofs;
   SparseMatrix m_matrix;       // lower triangle
   SparseMatrix m_constrained;  // same pattern, constraints applied
-  std::vector<std::int32_t> m_slots;  // per element, 12 x 12 (column-major): value index or -1 (upper)
+  std::vector<std::int32_t> m_slots;  // per element, dofs x dofs (column-major): value index or -1 (upper)
 };
 
 }  // namespace warpslice::models_detail

@@ -197,7 +197,7 @@ TYPED_TEST(ElementInterface, StiffnessHasRigidModesAndTheExactEnergyOfAffineFiel
   using E = TypeParam;
   std::mt19937_64 rng(29);
   const double lambda = 30.0, mu = 7.0;
-  for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::SelectiveReduced}) {
+  for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation}) {
     for (int trial = 0; trial < 10; ++trial) {
       const auto x = distorted_element<E>(rng, E::kNumNodes == 4 ? 0.0 : 0.05);
       bool valid = false;
@@ -212,13 +212,10 @@ TYPED_TEST(ElementInterface, StiffnessHasRigidModesAndTheExactEnergyOfAffineFiel
       g << 0.01, 0.02, -0.03, 0.005, -0.01, 0.0, 0.02, 0.01, 0.015;
       const auto affine = flatten_field<E>(x, [&](const Vec3& p) { return Vec3(g * p); });
       const Eigen::Matrix3d e = 0.5 * (g + g.transpose());
-      // The lambda term is integrated at the centroid alone under selective-reduced integration.
+      // Constant strain: B-bar's mean dilatation is the dilatation, so both give this energy.
       double volume = 0.0;
       for (const QuadraturePoint& q : E::quadrature()) volume += q.weight * map_jacobian<E>(x, q.xi).determinant();
-      const double volumetric_volume = integration == VolumetricIntegration::Full
-                                           ? volume
-                                           : E::kReferenceVolume * map_jacobian<E>(x, E::centroid()).determinant();
-      const double energy = volumetric_volume * 0.5 * lambda * e.trace() * e.trace() + volume * mu * (e.array() * e.array()).sum();
+      const double energy = volume * (0.5 * lambda * e.trace() * e.trace() + mu * (e.array() * e.array()).sum());
       EXPECT_NEAR(0.5 * affine.dot(k * affine), energy, 1e-11 * energy);
     }
   }
@@ -300,7 +297,7 @@ void assembled_patch_test(VolumetricIntegration integration) {
 
 TEST(ElementPatchTest, HexahedraAndTenNodeTetsReproduceAffineFieldsExactly) {
   assembled_patch_test<Hex8>(VolumetricIntegration::Full);
-  assembled_patch_test<Hex8>(VolumetricIntegration::SelectiveReduced);
+  assembled_patch_test<Hex8>(VolumetricIntegration::MeanDilatation);
   assembled_patch_test<Tet10>(VolumetricIntegration::Full);
 }
 

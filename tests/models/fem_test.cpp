@@ -11,6 +11,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/models/analytic_field.hpp"
 #include "warpslice/models/fem.hpp"
+#include "warpslice/core/mesh.hpp"
 
 namespace warpslice {
 namespace {
@@ -110,6 +111,69 @@ TEST(Fem, CantileverTipDeflectionConvergesTowardBeamTheory) {
     previous = ratio;
   }
   EXPECT_GT(previous, 0.6);
+}
+
+// The cantilever of the test above, for any mesh maker; returns tip deflection / beam theory.
+double cantilever_ratio(const Mesh& mesh, double nu, VolumetricIntegration integration) {
+  const double length = 10.0, side = 1.0, e = 100.0, load = 0.01;
+  const double beam = load * std::pow(length, 3) / (3 * e * std::pow(side, 4) / 12.0);
+  BoundaryConditions bc;
+  std::vector<std::int32_t> tip;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    if (mesh.rest_nodes()[n].x() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
+    if (std::abs(mesh.rest_nodes()[n].x() - length) < 1e-12) tip.push_back(static_cast<std::int32_t>(n));
+  }
+  for (std::int32_t n : tip) bc.forces.push_back({n, Vec3(0, 0, -load / double(tip.size()))});
+  LinearFem fem(mesh, MaterialMap::uniform(mesh, {"", e, nu}), integration);
+  fem.set_boundary_conditions(bc);
+  EXPECT_TRUE(fem.solve().converged);
+  double deflection = 0.0;
+  for (std::int32_t n : tip) deflection -= fem.displacements()[n].z() / double(tip.size());
+  return deflection / beam;
+}
+
+TEST(Fem, PatchTestIsExactForHexahedraAndTenNodeTets) {
+  Mat3 g;
+  g << 0.02, -0.01, 0.005, 0.003, -0.015, 0.01, 0.0, 0.004, 0.025;
+  const AffineMap map(Mat3::Identity() + g, Vec3(0.1, -0.2, 0.05));
+  const Mesh hexes = testing::hex_box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.25, 4);
+  const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(2, 2, 2, 1.0, Vec3::Zero(), 0.25, 4));
+  for (const Mesh* mesh : {&hexes, &quadratic})
+    for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation}) {
+      BoundaryConditions bc;
+      for (std::int32_t n : mesh->boundary_nodes()) {
+        const Vec3 u = map.displacement(mesh->rest_nodes()[n]);
+        bc.prescribed.push_back({n, {u.x(), u.y(), u.z()}});
+      }
+      std::vector<Vec3> exact;
+      for (const Vec3& x : mesh->rest_nodes()) exact.push_back(map.displacement(x));
+      LinearFem fem(*mesh, MaterialMap::uniform(*mesh, kGel), integration);
+      fem.set_boundary_conditions(bc);
+      ASSERT_TRUE(fem.solve().converged);
+      EXPECT_LT(max_error(fem.displacements(), exact), 1e-10 * g.norm()) << element_type_name(mesh->element_type());
+    }
+}
+
+TEST(Fem, CantileverConvergesForEveryElementAndBBarHexahedraDoNotLockNearIncompressibility) {
+  for (int level : {1, 2, 4}) {
+    const std::array<int, 3> cells{10 * level, level, level};
+    const Vec3 h = Vec3::Constant(1.0 / level);
+    const double tets = cantilever_ratio(structured_tet_mesh(cells, h, Vec3::Zero()), 0.3, VolumetricIntegration::Full);
+    const double quadratic = cantilever_ratio(quadratic_tet_mesh(structured_tet_mesh(cells, h, Vec3::Zero())), 0.3,
+                                              VolumetricIntegration::Full);
+    const Mesh hexes = structured_hex_mesh(cells, h, Vec3::Zero());
+    const double hex = cantilever_ratio(hexes, 0.3, VolumetricIntegration::Full);
+    const double hex_locked = cantilever_ratio(hexes, 0.499, VolumetricIntegration::Full);
+    const double hex_reduced = cantilever_ratio(hexes, 0.499, VolumetricIntegration::MeanDilatation);
+    std::printf("cantilever %d x %d x %d cells, tip deflection / beam theory: linear tets %.4f, 10-node tets %.4f, "
+                "hexahedra %.4f; nu 0.499: hexahedra %.4f full, %.4f B-bar\n",
+                cells[0], cells[1], cells[2], tets, quadratic, hex, hex_locked, hex_reduced);
+    EXPECT_GT(quadratic, tets);        // quadratic tets lock far less in bending
+    EXPECT_GT(quadratic, 0.9);
+    EXPECT_LT(quadratic, 1.05);
+    EXPECT_GT(hex_reduced, 1.5 * hex_locked);  // the volumetric term no longer locks
+    EXPECT_LT(hex, 1.05);
+  }
 }
 
 // Turns the face x = 0 rigidly by `r`: its nodes get prescribed displacements, and `exact` the

@@ -8,8 +8,11 @@
 namespace warpslice {
 
 enum class VolumetricIntegration {
-  Full,              ///< every term with the element's rule
-  SelectiveReduced,  ///< the lambda (volumetric) term at the centroid only (Hughes 1980): no volumetric locking as nu -> 0.5
+  Full,  ///< every term with the element's rule
+  /// B-bar by mean dilatation (Nagtegaal et al. 1974; Hughes 1980): the lambda (volumetric) term
+  /// acts on the element's mean volumetric strain, (1/V) integral of div u, so the element does
+  /// not lock as nu -> 0.5; exact for constant strain, so it passes the patch test on any shape.
+  MeanDilatation,
 };
 
 template <class Element>
@@ -25,23 +28,29 @@ ElementStiffness<Element> linear_elastic_stiffness(const ElementNodes<Element>& 
                                                    bool* valid = nullptr) {
   constexpr int kN = Element::kNumNodes;
   ElementStiffness<Element> k = ElementStiffness<Element>::Zero();
+  const bool mean_dilatation = integration == VolumetricIntegration::MeanDilatation;
+  Eigen::Matrix<double, kN, 3> mean_gradient = Eigen::Matrix<double, kN, 3>::Zero();  // integral of g dV
+  double volume = 0.0;
   bool ok = true;
-  auto add = [&](const Eigen::Vector3d& xi, double weight, double lambda_part, double mu_part) {
-    const Eigen::Matrix3d j = map_jacobian<Element>(x, xi);
+  for (const QuadraturePoint& q : Element::quadrature()) {
+    const Eigen::Matrix3d j = map_jacobian<Element>(x, q.xi);
     const double det = j.determinant();
     ok = ok && det > 0.0;
-    const Eigen::Matrix<double, kN, 3> g = Element::shape_gradients(xi) * j.inverse();
-    const double dv = weight * det;
+    const Eigen::Matrix<double, kN, 3> g = Element::shape_gradients(q.xi) * j.inverse();
+    const double dv = q.weight * det;
+    volume += dv, mean_gradient += dv * g;
+    const double lambda_here = mean_dilatation ? 0.0 : lambda;
     for (int a = 0; a < kN; ++a)
       for (int b = 0; b < kN; ++b) {
         const Eigen::Vector3d ga = g.row(a).transpose(), gb = g.row(b).transpose();
         k.template block<3, 3>(3 * a, 3 * b) +=
-            dv * (lambda_part * ga * gb.transpose() + mu_part * (gb * ga.transpose() + ga.dot(gb) * Eigen::Matrix3d::Identity()));
+            dv * (lambda_here * ga * gb.transpose() + mu * (gb * ga.transpose() + ga.dot(gb) * Eigen::Matrix3d::Identity()));
       }
-  };
-  const bool reduced = integration == VolumetricIntegration::SelectiveReduced;
-  for (const QuadraturePoint& q : Element::quadrature()) add(q.xi, q.weight, reduced ? 0.0 : lambda, mu);
-  if (reduced) add(Element::centroid(), Element::kReferenceVolume, lambda, 0.0);
+  }
+  if (mean_dilatation && volume > 0.0)
+    for (int a = 0; a < kN; ++a)
+      for (int b = 0; b < kN; ++b)
+        k.template block<3, 3>(3 * a, 3 * b) += lambda / volume * mean_gradient.row(a).transpose() * mean_gradient.row(b);
   if (valid) *valid = ok;
   return k;
 }

@@ -1,8 +1,9 @@
 #pragma once
-// Quasi-static elasticity on linear tets: small-strain linear FEM, corotational FEM and a
-// mass-spring network, all behind DeformationSource. Units: mm, kPa (E), mN.
+// Quasi-static elasticity: small-strain linear FEM (every element type), corotational FEM and a
+// mass-spring network (linear tets), all behind DeformationSource. Units: mm, kPa (E), mN.
 #include <memory>
 
+#include "warpslice/elements/element_stiffness.hpp"
 #include "warpslice/models/deformation_source.hpp"
 #include "warpslice/models/material.hpp"
 
@@ -14,12 +15,14 @@ struct NewtonOptions {
   double tolerance = 1e-9;  ///< on the free-DOF force imbalance, relative to the load scale
 };
 
-/// Small-strain linear FEM: assembled sparse stiffness, Dirichlet conditions by elimination,
-/// sparse LDL^T (Eigen). The factorization is kept while the set of constrained components is
-/// unchanged, so a new probe position with the same constrained nodes costs two triangular solves.
+/// Small-strain linear FEM on linear tets, 10-node tets (18-point rule) or hexahedra (2 x 2 x 2
+/// Gauss; `MeanDilatation` (B-bar) takes the volumetric term on the mean dilatation against locking as
+/// nu -> 0.5): assembled sparse stiffness, Dirichlet conditions by elimination, sparse Cholesky.
+/// The factorization is kept while the constrained set only grows, so a new probe position costs
+/// two triangular solves and a small dense correction.
 class LinearFem final : public DeformationSource {
  public:
-  LinearFem(const Mesh& mesh, MaterialMap materials);
+  LinearFem(const Mesh& mesh, MaterialMap materials, VolumetricIntegration integration = VolumetricIntegration::Full);
   ~LinearFem() override;
   std::string name() const override { return "linear"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
@@ -38,7 +41,8 @@ class ProbeCondensation {
  public:
   /// `candidates`: every node the probe may touch. Cost: 3 x candidates sparse solves.
   ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
-                    std::span<const std::int32_t> candidates);
+                    std::span<const std::int32_t> candidates,
+                    VolumetricIntegration integration = VolumetricIntegration::Full);
   ~ProbeCondensation();
   /// Displacements of `nodes` (all nodes if empty) when the candidates in `contact` move as
   /// prescribed and the other candidates are free (no force). Every contact node must be a

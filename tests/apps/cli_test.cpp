@@ -13,6 +13,7 @@
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/image_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/mesh.hpp"
 
 namespace warpslice {
 namespace {
@@ -162,6 +163,41 @@ TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
     EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(setup), std::string::npos) << r.output;
   }
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
+}
+
+// Hexahedra and 10-node tets through deform and slice, as a user would run them.
+TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli_elements");
+  write_file_atomically(dir / "setup.json", R"({"materials": [{"name": "gel", "E": 15.0, "nu": 0.49}], "fixed": {"z_max": 0.0},
+    "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
+  const Mesh hexes = structured_hex_mesh({6, 9, 9}, Vec3::Constant(10.0), Vec3::Zero());
+  const Mesh quadratic = quadratic_tet_mesh(structured_tet_mesh({4, 6, 6}, Vec3::Constant(15.0), Vec3::Zero()));
+  write_mesh_file(dir / "hexes.vtu", to_unstructured_grid(hexes));
+  write_mesh_file(dir / "quadratic.vtu", to_unstructured_grid(quadratic));
+  for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}}) {
+    const auto out = dir / fmt::format("{}_deformed.vtu", name);
+    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model linear {} --out {}", (dir / fmt::format("{}.vtu", name)).string(),
+                                     (dir / "setup.json").string(), extra, out.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    const UnstructuredGrid g = read_mesh_file(out);
+    double deepest = 0.0;
+    for (std::size_t n = 0; n < g.points.size(); ++n) deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
+    EXPECT_NEAR(deepest, -6.0, 1e-9) << name;
+    const CliRun slice = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} {}", out.string(),
+                                         demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
+                                         (dir / "frame.mha").string(), (dir / "ids.mha").string(),
+                                         std::string(name) == "quadratic" ? "--quadratic-undeforming" : ""));
+    ASSERT_EQ(slice.status, 0) << slice.output;
+    EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
+    EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
+  }
+  // The nonlinear models take linear tets only so far, and say so.
+  const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model corotational --out {}", (dir / "hexes.vtu").string(),
+                                   (dir / "setup.json").string(), (dir / "bad.vtu").string()));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("hexahedron"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
 }
 

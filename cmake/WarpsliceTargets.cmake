@@ -13,5 +13,9 @@ function(warpslice_add_library name)
   target_include_directories(warpslice_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(warpslice_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  # Each library's calls to the header templates it instantiates bind to its own copy: core is
+  # compiled with -ffp-contract=off for bit-identical shared edges, models is not, and the
+  # dynamic linker would otherwise let the first-loaded copy serve both.
+  target_link_options(warpslice_${name} PRIVATE -Wl,-Bsymbolic-functions)
   warpslice_set_warnings(warpslice_${name})
 endfunction()

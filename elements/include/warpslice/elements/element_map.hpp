@@ -28,7 +28,8 @@ template <class Element>
 Eigen::Matrix3d map_jacobian(const ElementNodes<Element>& x, const Eigen::Vector3d& xi) {
   const auto g = Element::shape_gradients(xi);
   Eigen::Matrix3d j = Eigen::Matrix3d::Zero();
-  for (int k = 0; k < Element::kNumNodes; ++k) j += x[k] * g.row(k);
+  for (int k = 0; k < Element::kNumNodes; ++k)
+    for (int d = 0; d < 3; ++d) j.col(d) += g(k, d) * x[k];
   return j;
 }
 
@@ -49,15 +50,23 @@ struct InverseMapResult {
 
 namespace element_detail {
 
+// The element's extent (largest coordinate difference from node 0), the scale of its tolerances.
+template <class Element>
+double element_size(const ElementNodes<Element>& x) {
+  double size = 0.0;
+  for (int k = 1; k < Element::kNumNodes; ++k) size = std::max(size, (x[k] - x[0]).cwiseAbs().maxCoeff());
+  return size;
+}
+
 // Damped Newton on x(xi) = p: each step is halved until the residual falls (at most 10 times).
 template <class Element>
 bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const InverseMapOptions& options,
-            InverseMapResult& result, Eigen::Vector3d xi) {
+            InverseMapResult& result, Eigen::Vector3d xi, double size) {
   Eigen::Vector3d r = map_point<Element>(x, xi) - p;
-  double size = 0.0;
-  for (int k = 1; k < Element::kNumNodes; ++k) size = std::max(size, (x[k] - x[0]).cwiseAbs().maxCoeff());
+  double r2 = r.squaredNorm();
+  const double converged2 = 1e-28 * size * size, floor2 = 1e-20 * size * size;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    if (r.norm() <= 1e-14 * size) {
+    if (r2 <= converged2) {
       result.xi = xi;
       return true;
     }
@@ -71,14 +80,15 @@ bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inve
     for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
       const Eigen::Vector3d trial = xi + alpha * step;
       const Eigen::Vector3d trial_r = map_point<Element>(x, trial) - p;
-      if (trial_r.norm() < r.norm()) {
-        xi = trial, r = trial_r, accepted = true;
+      const double trial_r2 = trial_r.squaredNorm();
+      if (trial_r2 < r2) {
+        xi = trial, r = trial_r, r2 = trial_r2, accepted = true;
         break;
       }
     }
     if (!accepted) {
       // No step lowers the residual: converged if it is already at rounding level.
-      if (r.norm() <= 1e-10 * size) {
+      if (r2 <= floor2) {
         result.xi = xi;
         return true;
       }
@@ -119,7 +129,8 @@ bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inv
   while (!boxes.empty()) {
     if (boxes.front().size < 1e-4) {
       for (const Box& b : boxes)
-        if (newton<Element>(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size))) return true;
+        if (newton<Element>(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), element_size<Element>(x)))
+          return true;
       return false;
     }
     next.clear();
@@ -146,7 +157,8 @@ template <class Element>
 InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Eigen::Vector3d& start,
                              const InverseMapOptions& options = {}) {
   InverseMapResult result;
-  if (element_detail::newton<Element>(x, p, options, result, start)) {
+  const double size = element_detail::element_size<Element>(x);
+  if (element_detail::newton<Element>(x, p, options, result, start, size)) {
     result.converged = true;
     // A curved element's map can fold outside it: a preimage outside does not rule out one
     // inside, which the fallback below looks for.
@@ -162,7 +174,7 @@ InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector
     Eigen::Matrix3d d;
     d << x[1] - x[0], x[2] - x[0], x[3] - x[0];
     const Eigen::Vector3d estimate = d.inverse() * (p - x[0]);
-    fallback.converged = estimate.allFinite() && element_detail::newton<Element>(x, p, options, fallback, estimate);
+    fallback.converged = estimate.allFinite() && element_detail::newton<Element>(x, p, options, fallback, estimate, size);
   }
   if (fallback.converged && (!result.converged || Element::contains(fallback.xi, 1e-9))) return fallback;
   result.iterations = fallback.iterations;

@@ -38,26 +38,26 @@ struct Hex8 {
   static constexpr std::array<std::array<int, 4>, kNumFaces> kFaceEdges{
       {{8, 7, 10, 3}, {1, 11, 5, 9}, {0, 9, 4, 8}, {10, 6, 11, 2}, {3, 2, 1, 0}, {4, 5, 6, 7}}};
 
+  // Written out (not looped over kCorners): the slicer evaluates these several times per pixel.
   static Eigen::Matrix<double, 8, 1> shape_functions(const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2], R = 1.0 - r, S = 1.0 - s, T = 1.0 - t;
     Eigen::Matrix<double, 8, 1> n;
-    for (int k = 0; k < 8; ++k) {
-      double v = 1.0;
-      for (int d = 0; d < 3; ++d) v *= kCorners[k][d] ? xi[d] : 1.0 - xi[d];
-      n[k] = v;
-    }
+    n << R * S * T, r * S * T, r * s * T, R * s * T, R * S * t, r * S * t, r * s * t, R * s * t;
     return n;
   }
 
   /// dN_k/dxi_d as an 8 by 3 matrix.
   static Eigen::Matrix<double, 8, 3> shape_gradients(const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2], R = 1.0 - r, S = 1.0 - s, T = 1.0 - t;
     Eigen::Matrix<double, 8, 3> g;
-    for (int k = 0; k < 8; ++k)
-      for (int d = 0; d < 3; ++d) {
-        double v = kCorners[k][d] ? 1.0 : -1.0;
-        for (int o = 0; o < 3; ++o)
-          if (o != d) v *= kCorners[k][o] ? xi[o] : 1.0 - xi[o];
-        g(k, d) = v;
-      }
+    g << -S * T, -R * T, -R * S,  //
+        S * T, -r * T, -r * S,    //
+        s * T, r * T, -r * s,     //
+        -s * T, R * T, -R * s,    //
+        -S * t, -R * t, R * S,    //
+        S * t, -r * t, r * S,     //
+        s * t, r * t, r * s,      //
+        -s * t, R * t, R * s;
     return g;
   }
 

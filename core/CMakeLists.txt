@@ -15,6 +15,7 @@ warpslice_add_library(core
     src/io/vtu.cpp
     src/io/zlib_codec.cpp
     src/mesh.cpp
+    src/voxel_mesh.cpp
     src/parallel.cpp
     src/sampling.cpp
     src/slicer.cpp

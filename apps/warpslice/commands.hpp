@@ -1,9 +1,11 @@
 #pragma once
 // The warpslice subcommands. Each returns the process exit code and throws on error; main()
 // turns an exception into one line on stderr and a non-zero exit.
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <memory>
 
@@ -35,6 +37,20 @@ int run_deform(const DeformArgs& args);
 /// The deformation model called `model` (linear, corotational, mass-spring); InputError otherwise.
 std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
                                               VolumetricIntegration integration);
+
+struct MeshArgs {
+  std::filesystem::path out;
+  std::string elements = "hex";  ///< hex, tet or tet10
+  std::optional<std::array<double, 3>> box;  ///< mm
+  std::array<int, 3> cells{10, 10, 10};
+  std::optional<std::filesystem::path> labels;  ///< labelled voxel volume
+  int block = 1;
+  std::vector<std::int32_t> keep_labels;
+  std::int32_t background = 0;
+  bool phantom = false;
+  double max_volume = 1500.0, quality = 2.0;
+};
+int run_mesh(const MeshArgs& args);
 
 struct DemoArgs {
   std::filesystem::path out = "demo_out";

@@ -35,8 +35,8 @@ int run_deform(const DeformArgs& args) {
   auto model = make_model(args.model, mesh, setup.materials, args.integration);
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();
-  fmt::print("{}: {} nodes, {} {}s; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
-             mesh.num_elements(), element_type_name(mesh.element_type()), 1e3 * report.seconds, report.iterations, report.residual,
+  fmt::print("{}: {} nodes, {} {}; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
+             mesh.num_elements(), element_type_plural(mesh.element_type()), 1e3 * report.seconds, report.iterations, report.residual,
              report.message.empty() ? "" : "; ", report.message);
   if (!report.converged)
     throw InputError(fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));

@@ -111,6 +111,9 @@ int vtk_cell_type(ElementType type) {
 const char* element_type_name(ElementType type) {
   return type == ElementType::Tet4 ? "linear tet" : type == ElementType::Tet10 ? "10-node tet" : "hexahedron";
 }
+const char* element_type_plural(ElementType type) {
+  return type == ElementType::Tet4 ? "linear tets" : type == ElementType::Tet10 ? "10-node tets" : "hexahedra";
+}
 
 Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::string& source)
     : m_rest_nodes(std::move(rest_nodes)), m_type(ElementType::Tet4) {
@@ -122,8 +125,8 @@ Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::strin
 Mesh::Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity, const std::string& source)
     : m_rest_nodes(std::move(rest_nodes)), m_type(type), m_connectivity(std::move(connectivity)) {
   if (m_connectivity.size() % static_cast<std::size_t>(warpslice::nodes_per_element(type)) != 0)
-    throw InputError(fmt::format("{}: {} node ids do not make whole {} elements of {} nodes", source,
-                                 m_connectivity.size(), element_type_name(type), warpslice::nodes_per_element(type)));
+    throw InputError(fmt::format("{}: {} node ids do not make whole {} of {} nodes each", source,
+                                 m_connectivity.size(), element_type_plural(type), warpslice::nodes_per_element(type)));
   switch (type) {
     case ElementType::Tet4: build<Tet4>(source); break;
     case ElementType::Tet10: build<Tet10>(source); break;
@@ -390,8 +393,8 @@ Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
 
 Mesh quadratic_tet_mesh(const Mesh& linear) {
   if (linear.element_type() != ElementType::Tet4)
-    throw InputError(fmt::format("quadratic tet mesh: the input is made of {}s, not linear tets",
-                                 element_type_name(linear.element_type())));
+    throw InputError(fmt::format("quadratic tet mesh: the input is made of {}, not linear tets",
+                                 element_type_plural(linear.element_type())));
   std::vector<Vec3> nodes(linear.rest_nodes().begin(), linear.rest_nodes().end());
   const auto edges = linear.edges();
   for (const auto& e : edges) nodes.push_back(0.5 * (nodes[e[0]] + nodes[e[1]]));

@@ -11,8 +11,8 @@ namespace warpslice::models_detail {
 
 void require_linear_tets(const Mesh& mesh, const std::string& model) {
   if (mesh.element_type() != ElementType::Tet4)
-    throw InputError(fmt::format("{}: the mesh is made of {}s; this model takes linear tets only so far", model,
-                                 element_type_name(mesh.element_type())));
+    throw InputError(fmt::format("{}: the mesh is made of {}; this model takes linear tets only so far", model,
+                                 element_type_plural(mesh.element_type())));
 }
 
 namespace {

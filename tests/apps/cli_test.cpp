@@ -172,10 +172,12 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
   const auto dir = testing::scratch_dir("cli_elements");
   write_file_atomically(dir / "setup.json", R"({"materials": [{"name": "gel", "E": 15.0, "nu": 0.49}], "fixed": {"z_max": 0.0},
     "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
-  const Mesh hexes = structured_hex_mesh({6, 9, 9}, Vec3::Constant(10.0), Vec3::Zero());
-  const Mesh quadratic = quadratic_tet_mesh(structured_tet_mesh({4, 6, 6}, Vec3::Constant(15.0), Vec3::Zero()));
-  write_mesh_file(dir / "hexes.vtu", to_unstructured_grid(hexes));
-  write_mesh_file(dir / "quadratic.vtu", to_unstructured_grid(quadratic));
+  for (const auto& [name, arguments] : {std::pair{"hexes", "--box 60 90 90 --cells 6 9 9 --elements hex"},
+                                        std::pair{"quadratic", "--box 60 90 90 --cells 4 6 6 --elements tet10"}}) {
+    const CliRun made = run(fmt::format("mesh {} --out {}", arguments, (dir / fmt::format("{}.vtu", name)).string()));
+    ASSERT_EQ(made.status, 0) << made.output;
+  }
+  EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "hexes.vtu"), "hexes.vtu").num_elements(), 6u * 9 * 9);
   for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}}) {
     const auto out = dir / fmt::format("{}_deformed.vtu", name);
     const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model linear {} --out {}", (dir / fmt::format("{}.vtu", name)).string(),
@@ -197,7 +199,16 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
   const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model corotational --out {}", (dir / "hexes.vtu").string(),
                                    (dir / "setup.json").string(), (dir / "bad.vtu").string()));
   EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_NE(r.output.find("hexahedron"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("hexahedra"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
+  // Bad mesh requests: one line, exit 1, nothing written.
+  for (const auto& [arguments, expected] : {std::pair{"--box 60 90 -1 --cells 2 2 2", "sizes must be positive"},
+                                            std::pair{"--box 1 1 1 --phantom", "exactly one of"},
+                                            std::pair{"--labels missing.mha", "missing.mha"}}) {
+    const CliRun bad = run(fmt::format("mesh {} --out {}", arguments, (dir / "bad.vtu").string()));
+    EXPECT_EQ(bad.status, 1) << bad.output;
+    EXPECT_NE(bad.output.find(expected), std::string::npos) << bad.output;
+  }
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
 }
 

@@ -25,7 +25,8 @@ int nodes_per_element(ElementType type);
 int corners_per_element(ElementType type);
 int faces_per_element(ElementType type);
 int vtk_cell_type(ElementType type);
-const char* element_type_name(ElementType type);
+const char* element_type_name(ElementType type);    ///< "linear tet", "10-node tet", "hexahedron"
+const char* element_type_plural(ElementType type);  ///< "linear tets", "10-node tets", "hexahedra"
 
 class Mesh {
  public:

@@ -1,0 +1,56 @@
+// warpslice mesh: structured boxes (hexahedra, linear or 10-node tets), hexahedra from a
+// labelled voxel volume, and the demo phantom through TetGen.
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "demo_scene.hpp"
+#include "terminal.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/core/voxel_mesh.hpp"
+
+namespace warpslice::cli {
+
+int run_mesh(const MeshArgs& args) {
+  const int sources = int(args.box.has_value()) + int(args.labels.has_value()) + int(args.phantom);
+  if (sources != 1) throw InputError("mesh: give exactly one of --box, --labels and --phantom");
+  if (args.elements != "hex" && args.elements != "tet" && args.elements != "tet10")
+    throw InputError(fmt::format("mesh: --elements {}: use hex, tet or tet10", args.elements));
+  Mesh mesh = [&] {
+    if (args.box) {
+      const auto& box = *args.box;
+      const auto& cells = args.cells;
+      if (!(box[0] > 0 && box[1] > 0 && box[2] > 0))
+        throw InputError(fmt::format("mesh: --box {} {} {}: sizes must be positive (mm)", box[0], box[1], box[2]));
+      const Vec3 cell(box[0] / cells[0], box[1] / cells[1], box[2] / cells[2]);
+      if (args.elements == "hex") return structured_hex_mesh(cells, cell, Vec3::Zero());
+      const Mesh tets = structured_tet_mesh(cells, cell, Vec3::Zero());
+      return args.elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
+    }
+    if (args.labels) {
+      if (args.elements != "hex") throw InputError("mesh: --labels makes hexahedra; --elements must be hex");
+      const Volume labels = read_volume(*args.labels);
+      VoxelMeshOptions options;
+      options.block = args.block;
+      options.labels = args.keep_labels;
+      options.background = args.background;
+      Progress progress("mesh: voxels to hexahedra");
+      return hex_mesh_from_labels(labels, options, args.labels->string(), [&](double f) { progress.update(f); });
+    }
+    if (args.elements == "hex") throw InputError("mesh: --phantom is tetrahedralized; --elements must be tet or tet10");
+    notice(fmt::format("mesh: tetrahedralizing the demo phantom (TetGen, max volume {} mm^3, radius-edge ratio {})",
+                       args.max_volume, args.quality));
+    const Mesh tets = demo::phantom_mesh(demo::PhantomGeometry{}, args.max_volume, args.quality);
+    return args.elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
+  }();
+  write_mesh_file(args.out, to_unstructured_grid(mesh));
+  std::size_t labelled = 0;
+  for (std::int32_t l : mesh.labels()) labelled += l != 0;
+  fmt::print("wrote {}: {} nodes, {} {}{}\n", args.out.string(), mesh.num_nodes(), mesh.num_elements(),
+             element_type_plural(mesh.element_type()),
+             mesh.labels().empty() ? "" : fmt::format(", cell data material_id ({} labelled)", labelled));
+  return 0;
+}
+
+}  // namespace warpslice::cli

@@ -163,14 +163,34 @@ int run_bench(const BenchArgs& args) {
         o.quadratic_undeforming = c.quadratic_undeforming;
         const double slicer_ms = median_ms(frames, [&] { s.slice(p, x, o, image); });
         const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, p, o, image); });
-        const SliceStats& st = s.stats();
+        const SliceStats st = s.stats();
+        // The corner rule's error against quadratic undeforming: rest positions of the pixels
+        // both map, in mm.
+        double gap_mean = 0.0, gap_max = 0.0;
+        if (c.quadratic_undeforming) {
+          SliceOptions corner = o, curved = o;
+          corner.quadratic_undeforming = false;
+          corner.rest_points = curved.rest_points = true;
+          SliceImage a, b;
+          s.slice(p, x, corner, a);
+          s.slice(p, x, curved, b);
+          std::int64_t both = 0;
+          for (std::size_t k = 0; 3 * k < a.rest_points.size(); ++k) {
+            const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]), pb = Eigen::Map<const Vec3>(&b.rest_points[3 * k]);
+            if (!pa.allFinite() || !pb.allFinite()) continue;
+            const double d = (pa - pb).norm();
+            gap_mean += d, gap_max = std::max(gap_max, d), ++both;
+          }
+          gap_mean /= double(std::max<std::int64_t>(both, 1));
+        }
         report["element_types"].push_back(
             {{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
              {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
              {"pixels_inside", st.pixels_inside},
              {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
              {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
-             {"unresolved", st.unresolved_pixels}});
+             {"unresolved", st.unresolved_pixels}, {"corner_rule_gap_mean_mm", gap_mean},
+             {"corner_rule_gap_max_mm", gap_max}});
         progress.update(++done / 8.0);
       }
     }
@@ -205,13 +225,16 @@ int run_bench(const BenchArgs& args) {
              u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
              u["growth"].get<double>());
   fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
-             "moved | unresolved |\n|---|---|---|---|---|---|---|---|---|---|\n");
+             "moved | unresolved | corner rule off by (mean / max mm) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : report["element_types"])
-    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} |\n", r["elements"].get<std::string>(),
+    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} |\n", r["elements"].get<std::string>(),
                r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
                r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
                r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
-               r["unresolved"].get<std::int64_t>());
+               r["unresolved"].get<std::int64_t>(),
+               r["corner_rule_gap_max_mm"].get<double>() > 0
+                   ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
+                   : std::string("-"));
   return 0;
 }
 

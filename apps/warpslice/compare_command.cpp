@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -72,6 +73,7 @@ double largest_rest_point_gap(const SliceImage& a, const SliceImage& b) {
 
 struct Run {
   std::string model;
+  std::string elements = "linear tets";
   std::size_t nodes = 0, tets = 0;
   double setup_ms = 0, frame_ms = 0;
   int iterations = 0;  // over the whole path
@@ -101,6 +103,7 @@ int run_compare(const CompareArgs& args) {
   auto run_model = [&](const std::string& model, const Mesh& mesh, int steps_per_image, Progress* progress = nullptr) {
     Run run;
     run.model = model;
+    run.elements = element_type_plural(mesh.element_type());
     run.nodes = mesh.num_nodes(), run.tets = mesh.num_elements();
     const MaterialMap materials = demo::phantom_materials(mesh);
     const auto fixed = demo::bottom_nodes(mesh);
@@ -131,9 +134,10 @@ int run_compare(const CompareArgs& args) {
         if (at_image(step)) slice(probe);
       }
     } else {
-      const std::string kind = model == "linear-full" ? "linear" : model;
+      const bool b_bar = model == "linear-b-bar";
+    const std::string kind = model.rfind("linear", 0) == 0 ? "linear" : model;
       const auto start = Clock::now();
-      auto fem = make_model(kind, mesh, materials, VolumetricIntegration::Full);
+      auto fem = make_model(kind, mesh, materials, b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
       run.setup_ms = ms_since(start);
       for (std::size_t step = 0; step < path.size(); ++step) {
         const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);
@@ -192,11 +196,45 @@ int run_compare(const CompareArgs& args) {
           ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
           nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
         }
-        report["runs"].push_back({{"model", model}, {"nodes", run.nodes}, {"tets", run.tets}, {"setup_ms", run.setup_ms},
+        report["runs"].push_back({{"model", model}, {"elements", run.elements}, {"nodes", run.nodes}, {"tets", run.tets}, {"setup_ms", run.setup_ms},
                                   {"frame_ms", run.frame_ms}, {"iterations_per_step", double(run.iterations) / double(run.steps)}, {"converged", run.converged},
                                   {"displacement_error", gap / largest_u}, {"mean_ssd", ssd}, {"mean_nmi", nmi}});
         progress.update(++done / double(volumes.size() * models.size()));
       }
+    }
+  }
+  // Element types: linear FEM on 10-node tets (the TetGen meshes with mid-edge nodes) and on
+  // hexahedra (structured, labelled by their centres), against the same reference.
+  {
+    Progress progress("compare: element types");
+    struct ElementRun {
+      std::string model;
+      std::function<Mesh()> mesh;
+    };
+    std::vector<ElementRun> element_runs = {
+        {"linear-full", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 1500.0)); }},
+        {"linear-full", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 400.0)); }},
+        {"linear-full", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
+        {"linear-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
+        {"linear-full", [&] { return demo::phantom_hex_mesh(geometry, 2.5); }},
+        {"linear-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 2.5); }}};
+    if (args.quick) element_runs.resize(3);
+    int done = 0;
+    for (const ElementRun& er : element_runs) {
+      const Mesh mesh = er.mesh();
+      const Run run = run_model(er.model, mesh, kStepsPerImage);
+      double gap = 0, ssd = 0, nmi = 0;
+      for (std::size_t f = 0; f < depths.size(); ++f) {
+        gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
+        ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
+        nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
+      }
+      report["runs"].push_back({{"model", run.model}, {"elements", run.elements}, {"nodes", run.nodes}, {"tets", run.tets},
+                                {"setup_ms", run.setup_ms}, {"frame_ms", run.frame_ms},
+                                {"iterations_per_step", double(run.iterations) / double(run.steps)},
+                                {"converged", run.converged}, {"displacement_error", gap / largest_u}, {"mean_ssd", ssd},
+                                {"mean_nmi", nmi}});
+      progress.update(++done / double(element_runs.size()));
     }
   }
   if (args.svg) {
@@ -210,11 +248,11 @@ int run_compare(const CompareArgs& args) {
   fmt::print("reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per 1 mm step); probe tilt {} deg, 0 to 10 mm "
              "in {} mm steps, 220 x 410 images at every mm\n\n",
              reference.nodes, reference.tets, reference.frame_ms, tilt, 1.0 / kStepsPerImage);
-  fmt::print("| model | nodes | tets | setup ms | ms per step | iterations per step | displacement error | image MSD | image NMI |\n"
-             "|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print("| model | elements | nodes | elements count | setup ms | ms per step | iterations per step | displacement error | image MSD | image NMI |\n"
+             "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : report["runs"])
-    fmt::print("| {}{} | {} | {} | {:.1f} | {:.3f} | {:.1f} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
-               r["converged"].get<bool>() ? "" : " (not converged)", r["nodes"].get<int>(), r["tets"].get<int>(),
+    fmt::print("| {}{} | {} | {} | {} | {:.1f} | {:.3f} | {:.1f} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
+               r["converged"].get<bool>() ? "" : " (not converged)", r["elements"].get<std::string>(), r["nodes"].get<int>(), r["tets"].get<int>(),
                r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations_per_step"].get<double>(),
                100 * r["displacement_error"].get<double>(), r["mean_ssd"].get<double>(), r["mean_nmi"].get<double>());
   return 0;

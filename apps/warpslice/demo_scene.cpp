@@ -1,5 +1,6 @@
 #include "demo_scene.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -60,6 +61,21 @@ Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
   o.echogenicity = [g](const Vec3& p) { return g.in_inclusion(p) ? 0.35 : 1.0; };
   o.progress = progress;
   return make_speckle_volume(o);
+}
+
+Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell) {
+  const std::array<int, 3> cells{static_cast<int>(std::lround(geometry.size.x() / cell)),
+                                 static_cast<int>(std::lround(geometry.size.y() / cell)),
+                                 static_cast<int>(std::lround(geometry.size.z() / cell))};
+  Mesh mesh = structured_hex_mesh(cells, geometry.size.cwiseQuotient(Vec3(cells[0], cells[1], cells[2])), Vec3::Zero());
+  std::vector<std::int32_t> labels;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    Vec3 centre = Vec3::Zero();
+    for (std::int32_t n : mesh.element_nodes(e)) centre += mesh.rest_nodes()[n] / 8.0;
+    labels.push_back(geometry.in_inclusion(centre) ? kInclusionLabel : kGelLabel);
+  }
+  mesh.set_labels(std::move(labels), "hexahedral phantom");
+  return mesh;
 }
 
 MaterialMap phantom_materials(const Mesh& mesh) {

@@ -36,6 +36,10 @@ constexpr int kInclusionLabel = 2;
 /// size (493 nodes, 1921 tets); smaller max_volume (mm^3) refines it.
 Mesh phantom_mesh(const PhantomGeometry& geometry, double max_volume = 1500.0, double max_radius_edge_ratio = 2.0);
 
+/// The phantom as hexahedra of side `cell` mm (structured), each labelled gel or inclusion by
+/// its centre: the inclusion's outline is a staircase at this resolution.
+Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell);
+
 /// Convolution-model B-mode volume of the phantom (uint8), voxel spacing `lateral_spacing` along
 /// x and z and twice that along y (elevation).
 Volume phantom_bmode_volume(const PhantomGeometry& geometry, double lateral_spacing,

@@ -241,13 +241,17 @@ void Slicer::add_cross_section(std::int32_t element) {
   build_edges(s);
   m_sections.push_back(s);
 
-  bool inverted = false;
+  // A corner pattern that no convex element can have (a twisted hexahedron: two separate cut
+  // polygons) leaves cut edges outside the cycle; such an element is flagged with the inverted.
+  int cut_edges = 0;
+  for (const auto& e : Element::kEdges) cut_edges += ((above >> e[0]) & 1u) != ((above >> e[1]) & 1u);
+  bool inverted = cycle.size > 0 && cut_edges != cycle.size;
   if constexpr (Element::kNumCorners == 8) {
     ElementNodes<Element> x;
     for (int k = 0; k < Element::kNumNodes; ++k) x[k] = m_deformed[tet[k]];
     for (const auto& c : Element::kCorners) inverted = inverted || !(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.0);
   } else {
-    inverted = !(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0);
+    inverted = inverted || !(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0);
   }
   if (inverted) {
     if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(element);

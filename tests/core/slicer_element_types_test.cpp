@@ -26,36 +26,6 @@ Volume volume_over(const Mesh& mesh) {
   return testing::random_volume(g);
 }
 
-ImagePlane plane_through(const Vec3& centre, const Vec3& u, const Vec3& v, double spacing, std::int64_t n) {
-  ImagePlane p;
-  p.u = u.normalized();
-  p.v = (v - v.dot(p.u) * p.u).normalized();
-  p.spacing = {spacing, spacing};
-  p.size = {n, n};
-  p.origin = centre - 0.5 * spacing * double(n - 1) * (p.u + p.v);
-  return p;
-}
-
-// Smooth nonlinear displacement: a sum of three sine waves of amplitude `amplitude`.
-std::vector<Vec3> wavy(const Mesh& mesh, std::mt19937_64& rng, double amplitude) {
-  std::normal_distribution<double> normal;
-  std::uniform_real_distribution<double> phase(0, 6.283185307179586);
-  Vec3 k[3], a[3];
-  double phi[3];
-  for (int m = 0; m < 3; ++m) {
-    k[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * 1.2;
-    a[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * amplitude;
-    phi[m] = phase(rng);
-  }
-  std::vector<Vec3> x;
-  for (const Vec3& X : mesh.rest_nodes()) {
-    Vec3 u = Vec3::Zero();
-    for (int m = 0; m < 3; ++m) u += a[m] * std::sin(k[m].dot(X) + phi[m]);
-    x.push_back(X + u);
-  }
-  return x;
-}
-
 template <class Element>
 ElementNodes<Element> gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
   ElementNodes<Element> nodes;
@@ -129,9 +99,9 @@ TEST(SlicerHexahedra, RandomPlanesThroughMildAndStrongDeformationsMatchTheBruteF
     std::int64_t inside = 0, missed = 0, iterations = 0, reassigned = 0, pixels = 0;
     int worst = 0;
     for (int trial = 0; trial < 6; ++trial) {
-      const std::vector<Vec3> x = wavy(mesh, rng, amplitude);
+      const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, amplitude, 1.2);
       const Vec3 u(normal(rng), normal(rng), normal(rng)), v(normal(rng), normal(rng), normal(rng));
-      const ImagePlane plane = plane_through(Vec3(2.0, 2.0, 2.0) + 0.5 * Vec3(normal(rng), normal(rng), normal(rng)), u, v, 0.09, 64);
+      const ImagePlane plane = testing::plane_through(Vec3(2.0, 2.0, 2.0) + 0.5 * Vec3(normal(rng), normal(rng), normal(rng)), u, v, 0.09, 64);
       SliceStats stats;
       const Comparison c = compare_with_brute_force<Hex8>(mesh, x, plane, {}, &stats);
       inside += c.inside, missed += c.missed_on_boundary, iterations += stats.newton_iterations;
@@ -179,7 +149,7 @@ TEST(SlicerHexahedra, AffineDeformationMapsEveryPixelToItsAffinePreimage) {
   const Vec3 b(0.3, -0.2, 0.1);
   std::vector<Vec3> x;
   for (const Vec3& X : mesh.rest_nodes()) x.push_back(a * X + b);
-  const ImagePlane plane = plane_through(a * Vec3(1.5, 2.0, 1.5) + b, Vec3(1, 0.3, 0.2), Vec3(-0.2, 0.1, 1), 0.07, 60);
+  const ImagePlane plane = testing::plane_through(a * Vec3(1.5, 2.0, 1.5) + b, Vec3(1, 0.3, 0.2), Vec3(-0.2, 0.1, 1), 0.07, 60);
   const Volume volume = volume_over(mesh);
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -202,7 +172,7 @@ TEST(SlicerHexahedra, InvertedElementsAreFlaggedAndNothingIsSilentlyWrong) {
   // Push the node at (1, 1, 1) through the opposite corner of its cell.
   for (Vec3& p : x)
     if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p = Vec3(2.3, 2.3, 1.9);
-  const ImagePlane plane = plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
+  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
   const Volume volume = volume_over(mesh);
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -232,9 +202,9 @@ TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatches
   const Mesh linear = testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.15, 7);
   const Mesh quadratic = quadratic_tet_mesh(linear);
   std::mt19937_64 rng(43);
-  const std::vector<Vec3> x10 = wavy(quadratic, rng, 0.12);
+  const std::vector<Vec3> x10 = testing::smooth_deformation(quadratic, rng, 0.12, 1.2);
   const std::vector<Vec3> x4(x10.begin(), x10.begin() + static_cast<std::ptrdiff_t>(linear.num_nodes()));
-  const ImagePlane plane = plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.05, 60);
+  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.05, 60);
   const Volume volume = volume_over(linear);
   SliceOptions options;
   options.element_ids = options.rest_points = true;

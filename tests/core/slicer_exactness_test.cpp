@@ -16,6 +16,8 @@ namespace {
 
 using testing::box_mesh;
 using testing::box_mesh_if;
+using testing::plane_through;
+using testing::smooth_deformation;
 
 Volume small_volume(const Mesh& mesh) {
   const auto [lo, hi] = mesh.rest_bounds();
@@ -102,35 +104,6 @@ CoverageReport expect_exact(const Mesh& mesh, std::span<const Vec3> x, const Ima
       }
     }
   return report;
-}
-
-ImagePlane plane_through(const Vec3& centre, const Vec3& u, const Vec3& v, double spacing, std::int64_t n) {
-  ImagePlane p;
-  p.u = u.normalized();
-  p.v = (v - v.dot(p.u) * p.u).normalized();
-  p.spacing = {spacing, spacing};
-  p.size = {n, n};
-  p.origin = centre - 0.5 * spacing * double(n - 1) * (p.u + p.v);
-  return p;
-}
-
-std::vector<Vec3> smooth_deformation(const Mesh& mesh, std::mt19937_64& rng, double amplitude) {
-  std::uniform_real_distribution<double> phase(0, 6.283185307179586);
-  std::normal_distribution<double> normal;
-  Vec3 k[3], a[3];
-  double phi[3];
-  for (int m = 0; m < 3; ++m) {
-    k[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * 1.5;
-    a[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * amplitude;
-    phi[m] = phase(rng);
-  }
-  std::vector<Vec3> x;
-  for (const Vec3& X : mesh.rest_nodes()) {
-    Vec3 u = Vec3::Zero();
-    for (int m = 0; m < 3; ++m) u += a[m] * std::sin(k[m].dot(X) + phi[m]);
-    x.push_back(X + u);
-  }
-  return x;
 }
 
 std::vector<Vec3> rest(const Mesh& mesh) { return {mesh.rest_nodes().begin(), mesh.rest_nodes().end()}; }

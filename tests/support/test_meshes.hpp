@@ -1,33 +1,40 @@
 #pragma once
 // Meshes and volumes that tests generate with fixed seeds, and brute-force references.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <random>
 #include <vector>
 
+#include "warpslice/core/image_plane.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/volume.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice::testing {
 
-/// Kuhn box mesh (six tets per cube, conforming) of cubes of side `h`, with interior nodes
-/// jittered by up to `jitter` * h; `keep(i, j, k)` drops cubes.
-template <class Keep>
-inline Mesh box_mesh_if(int nx, int ny, int nz, double h, Vec3 origin, double jitter, std::uint64_t seed, Keep keep) {
-  const Mesh regular = structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), origin, keep);
-  if (jitter <= 0.0) return regular;
+/// The same mesh with its interior nodes moved by up to `amount` mm along each axis (seeded).
+inline Mesh jittered(const Mesh& regular, double amount, std::uint64_t seed) {
+  if (amount <= 0.0) return regular;
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
+  std::uniform_real_distribution<double> u(-amount, amount);
   std::vector<Vec3> nodes(regular.rest_nodes().begin(), regular.rest_nodes().end());
   const auto boundary = regular.boundary_nodes();
   for (std::size_t n = 0; n < nodes.size(); ++n) {
     const Vec3 shift(u(rng), u(rng), u(rng));
     if (!std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n))) nodes[n] += shift;
   }
-  return Mesh(std::move(nodes), {regular.tets().begin(), regular.tets().end()}, "jittered box mesh");
+  return Mesh(std::move(nodes), regular.element_type(), {regular.connectivity().begin(), regular.connectivity().end()},
+              "jittered box mesh");
+}
+
+/// Kuhn box mesh (six tets per cube, conforming) of cubes of side `h`, with interior nodes
+/// jittered by up to `jitter` * h; `keep(i, j, k)` drops cubes.
+template <class Keep>
+inline Mesh box_mesh_if(int nx, int ny, int nz, double h, Vec3 origin, double jitter, std::uint64_t seed, Keep keep) {
+  return jittered(structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), origin, keep), jitter * h, seed);
 }
 
 inline Mesh box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3::Zero(), double jitter = 0.0,
@@ -38,17 +45,41 @@ inline Mesh box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3:
 /// Hexahedral box mesh of cubes of side `h` with interior nodes jittered by up to `jitter` * h.
 inline Mesh hex_box_mesh(int nx, int ny, int nz, double h = 1.0, Vec3 origin = Vec3::Zero(), double jitter = 0.0,
                          std::uint64_t seed = 1) {
-  const Mesh regular = structured_hex_mesh({nx, ny, nz}, Vec3::Constant(h), origin);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-jitter * h, jitter * h);
-  std::vector<Vec3> nodes(regular.rest_nodes().begin(), regular.rest_nodes().end());
-  const auto boundary = regular.boundary_nodes();
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
-    const Vec3 shift(u(rng), u(rng), u(rng));
-    if (!std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n))) nodes[n] += shift;
+  return jittered(structured_hex_mesh({nx, ny, nz}, Vec3::Constant(h), origin), jitter * h, seed);
+}
+
+/// An image plane of n x n pixels of `spacing` mm centred on `centre`, spanned by u and the part
+/// of v orthogonal to it.
+inline ImagePlane plane_through(const Vec3& centre, const Vec3& u, const Vec3& v, double spacing, std::int64_t n) {
+  ImagePlane p;
+  p.u = u.normalized();
+  p.v = (v - v.dot(p.u) * p.u).normalized();
+  p.spacing = {spacing, spacing};
+  p.size = {n, n};
+  p.origin = centre - 0.5 * spacing * double(n - 1) * (p.u + p.v);
+  return p;
+}
+
+/// Rest nodes moved by a smooth nonlinear field: three sine waves of random direction, wave
+/// number `wave_number` (1/mm) and amplitude `amplitude` (mm).
+inline std::vector<Vec3> smooth_deformation(const Mesh& mesh, std::mt19937_64& rng, double amplitude,
+                                            double wave_number = 1.5) {
+  std::uniform_real_distribution<double> phase(0, 6.283185307179586);
+  std::normal_distribution<double> normal;
+  Vec3 k[3], a[3];
+  double phi[3];
+  for (int m = 0; m < 3; ++m) {
+    k[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * wave_number;
+    a[m] = Vec3(normal(rng), normal(rng), normal(rng)).normalized() * amplitude;
+    phi[m] = phase(rng);
   }
-  return Mesh(std::move(nodes), ElementType::Hex8, {regular.connectivity().begin(), regular.connectivity().end()},
-              "jittered hexahedral box mesh");
+  std::vector<Vec3> x;
+  for (const Vec3& X : mesh.rest_nodes()) {
+    Vec3 u = Vec3::Zero();
+    for (int m = 0; m < 3; ++m) u += a[m] * std::sin(k[m].dot(X) + phi[m]);
+    x.push_back(X + u);
+  }
+  return x;
 }
 
 /// A float volume of random values, with the given geometry.

@@ -67,7 +67,9 @@ struct SliceImage {
 struct SliceStats {
   std::int64_t cut_elements = 0;       ///< elements with a cross-section of the plane
   std::int64_t visited_elements = 0;   ///< elements the walk touched (cut ones and neighbours on the plane)
-  std::int64_t inverted_elements = 0;  ///< cut elements whose deformed volume is not positive
+  /// cut elements whose deformed volume (or, for hexahedra, a corner Jacobian) is not positive, or
+  /// whose corners are cut in a pattern no convex element has
+  std::int64_t inverted_elements = 0;
   std::int64_t pixels_inside = 0;      ///< pixels given an element
   std::int64_t section_rows = 0;       ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements

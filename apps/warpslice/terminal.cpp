@@ -4,12 +4,21 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <exception>
 
 namespace warpslice::cli {
 
-Progress::Progress(std::string label) : m_label(std::move(label)), m_tty(::isatty(STDERR_FILENO) != 0) { update(0.0); }
+Progress::Progress(std::string label)
+    : m_label(std::move(label)), m_tty(::isatty(STDERR_FILENO) != 0), m_exceptions(std::uncaught_exceptions()) {
+  update(0.0);
+}
 
 Progress::~Progress() {
+  // Work that ended by an error is not reported as complete: the error line follows instead.
+  if (std::uncaught_exceptions() > m_exceptions) {
+    if (m_tty && m_last_percent < 100) std::fputc('\n', stderr);
+    return;
+  }
   if (m_last_percent < 100) update(1.0);
 }
 

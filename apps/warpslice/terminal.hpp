@@ -15,6 +15,7 @@ class Progress {
   std::string m_label;
   int m_last_percent = -1;
   bool m_tty;
+  int m_exceptions;  // uncaught exceptions when constructed: more at destruction means it failed
 };
 
 void notice(const std::string& line);

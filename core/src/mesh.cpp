@@ -90,6 +90,21 @@ constexpr ElementType type_of() {
   else return ElementType::Hex8;
 }
 
+// Grid sizes a structured mesh can hold: node and element ids are 32-bit.
+void check_structured_cells(const std::array<int, 3>& cells, const Vec3& cell, int elements_per_cell) {
+  const auto [nx, ny, nz] = cells;
+  if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
+    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
+                                 nx, ny, nz));
+  const double nodes = double(nx + 1) * double(ny + 1) * double(nz + 1);
+  const double elements = double(nx) * double(ny) * double(nz) * elements_per_cell;
+  constexpr double kLimit = 2e8;  // far below the 32-bit id range, and about 30 GiB of elements
+  if (nodes > kLimit || elements > kLimit)
+    throw InputError(fmt::format("structured mesh: {} x {} x {} cells make {:.3g} nodes and {:.3g} elements, more than "
+                                 "the {:.0e} a mesh may hold",
+                                 nx, ny, nz, nodes, elements, kLimit));
+}
+
 ElementType type_from_vtk(int vtk, std::size_t cell, const std::string& source) {
   for (ElementType t : {ElementType::Tet4, ElementType::Tet10, ElementType::Hex8})
     if (vtk_cell_type(t) == vtk) return t;
@@ -324,9 +339,7 @@ UnstructuredGrid to_unstructured_grid(const Mesh& mesh) {
 Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
                          const std::function<bool(int, int, int)>& keep) {
   const auto [nx, ny, nz] = cells;
-  if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
-    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
-                                 nx, ny, nz));
+  check_structured_cells(cells, cell, 6);
   std::vector<Vec3> nodes;
   nodes.reserve(std::size_t(nx + 1) * (ny + 1) * (nz + 1));
   for (int k = 0; k <= nz; ++k)
@@ -368,9 +381,7 @@ Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
 Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
                          const std::function<bool(int, int, int)>& keep) {
   const auto [nx, ny, nz] = cells;
-  if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
-    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
-                                 nx, ny, nz));
+  check_structured_cells(cells, cell, 1);
   std::vector<std::int32_t> renumbered(std::size_t(nx + 1) * (ny + 1) * (nz + 1), -1);
   std::vector<Vec3> nodes;
   std::vector<std::int32_t> connectivity;

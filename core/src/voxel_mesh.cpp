@@ -43,6 +43,14 @@ Mesh hex_mesh_from_labels(const Volume& labels, const VoxelMeshOptions& options,
       }
     if (progress) progress(0.8 * double(k + 1) / double(nz));
   }
+  // Past this the face sort alone needs several GiB: a coarser block is the way.
+  constexpr std::int64_t kMaxElements = 20'000'000;
+  const auto meshed = std::count_if(block_label.begin(), block_label.end(),
+                                    [&](std::int32_t l) { return l != options.background; });
+  if (meshed > kMaxElements)
+    throw InputError(fmt::format("{}: {} labelled blocks would make as many hexahedra, more than {}; use a larger "
+                                 "block (--block)",
+                                 source, meshed, kMaxElements));
   // Corners of block (i, j, k) are at voxel-index positions (i b - 1/2, ...), clamped to the grid.
   std::vector<std::int32_t> node_of(static_cast<std::size_t>((nx + 1) * (ny + 1) * (nz + 1)), -1);
   std::vector<Vec3> nodes;

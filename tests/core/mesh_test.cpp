@@ -118,6 +118,13 @@ TEST(Mesh, StructuredHexMeshHasConsistentAdjacency) {
     }
 }
 
+TEST(Mesh, StructuredMeshesTooLargeToHoldAreErrorsNotAllocations) {
+  const std::string error = error_of([] { structured_hex_mesh({10000, 10000, 10000}, Vec3::Constant(1.0), Vec3::Zero()); });
+  EXPECT_NE(error.find("10000 x 10000 x 10000 cells"), std::string::npos) << error;
+  EXPECT_THROW(structured_tet_mesh({2000, 2000, 100}, Vec3::Constant(1.0), Vec3::Zero()), InputError);
+  EXPECT_THROW(structured_hex_mesh({2, 0, 2}, Vec3::Constant(1.0), Vec3::Zero()), InputError);
+}
+
 TEST(Mesh, MirroredHexahedraAreReorientedTwistedOnesAreErrors) {
   const Mesh mirrored(unit_cube_nodes(), ElementType::Hex8, {0, 3, 2, 1, 4, 7, 6, 5});
   EXPECT_EQ(mirrored.num_reoriented(), 1u);

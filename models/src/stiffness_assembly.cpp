@@ -34,32 +34,10 @@ StiffnessAssembly::StiffnessAssembly(const Mesh& mesh)
         m_slots[static_cast<std::size_t>(d * d) * e + static_cast<std::size_t>(d * c + r)] = static_cast<std::int32_t>(at - inner);
       }
   }
-  m_constrained = m_matrix;
-}
-
-const SparseMatrix& StiffnessAssembly::constrained(const std::vector<std::optional<double>>& prescribed) {
-  m_constrained = m_matrix;
-  for (Eigen::Index col = 0; col < m_constrained.outerSize(); ++col)
-    for (SparseMatrix::InnerIterator it(m_constrained, col); it; ++it) {
-      const bool fixed_row = prescribed[it.row()].has_value(), fixed_col = prescribed[col].has_value();
-      if (fixed_row || fixed_col) it.valueRef() = it.row() == col ? 1.0 : 0.0;
-    }
-  return m_constrained;
 }
 
 Eigen::VectorXd StiffnessAssembly::multiply(const Eigen::VectorXd& u) const {
   return m_matrix.selfadjointView<Eigen::Lower>() * u;
-}
-
-Eigen::VectorXd StiffnessAssembly::right_hand_side(const std::vector<std::optional<double>>& prescribed,
-                                                   const Eigen::VectorXd& f) const {
-  Eigen::VectorXd uc = Eigen::VectorXd::Zero(f.size());
-  for (Eigen::Index d = 0; d < f.size(); ++d)
-    if (prescribed[d]) uc[d] = *prescribed[d];
-  Eigen::VectorXd b = f - multiply(uc);
-  for (Eigen::Index d = 0; d < f.size(); ++d)
-    if (prescribed[d]) b[d] = *prescribed[d];
-  return b;
 }
 
 }  // namespace warpslice::models_detail

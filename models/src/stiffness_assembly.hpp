@@ -1,10 +1,7 @@
 #pragma once
-// Private: assembly of 3N x 3N element-block matrices into one sparse pattern, fixed for the
-// mesh's life, so that re-assembly (corotational iterations) is a scatter-add and the
-// factorization's symbolic analysis is done once. Constrained degrees of freedom are eliminated
-// in place: their columns move to the right-hand side and their rows become identity rows, which
-// leaves the free block exactly the eliminated system and the pattern unchanged.
-#include <optional>
+// Private: assembly of element-block matrices into one sparse pattern, fixed for the mesh's life,
+// so that re-assembly (corotational iterations) is a scatter-add and the factorization's symbolic
+// analysis is done once (constraints are applied by TangentFactorization, in the same pattern).
 #include <vector>
 
 #include <Eigen/Sparse>
@@ -38,11 +35,6 @@ class StiffnessAssembly {
     }
   }
 
-  /// The assembled matrix (lower triangle) with the constrained DOFs eliminated.
-  const SparseMatrix& constrained(const std::vector<std::optional<double>>& prescribed);
-  /// Right-hand side for `prescribed` values and external forces `f` (3N): free rows get
-  /// f - K_fc u_c, constrained rows their value.
-  Eigen::VectorXd right_hand_side(const std::vector<std::optional<double>>& prescribed, const Eigen::VectorXd& f) const;
   const SparseMatrix& matrix() const { return m_matrix; }
   /// K u with the full symmetric matrix.
   Eigen::VectorXd multiply(const Eigen::VectorXd& u) const;
@@ -50,8 +42,7 @@ class StiffnessAssembly {
  private:
   std::size_t m_num_elements;
   int m_element_dofs;
-  SparseMatrix m_matrix;       // lower triangle
-  SparseMatrix m_constrained;  // same pattern, constraints applied
+  SparseMatrix m_matrix;  // lower triangle
   std::vector<std::int32_t> m_slots;  // per element, dofs x dofs (column-major): value index or -1 (upper)
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -54,15 +55,16 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
     for (int k = 0; k < Element::kNumNodes; ++k) ids += fmt::format("{}{}", k ? " " : "", t[k]);
     return ids;
   };
+  // Jacobian signs at the checked points: (positive, negative, checked).
   auto state = [&]() {
     const auto nodes = nodes_of<Element>(x, t);
     const double scale = std::pow(longest_edge<Element>(nodes), 3) * kFlatTolerance;
+    const std::vector<double> dets = jacobian_signs<Element>(nodes);
     int positive = 0, negative = 0;
-    for (double d : jacobian_signs<Element>(nodes)) positive += d > scale, negative += d < -scale;
-    return std::pair{positive, negative};
+    for (double d : dets) positive += d > scale, negative += d < -scale;
+    return std::tuple{positive, negative, static_cast<int>(dets.size())};
   };
-  const int checked = static_cast<int>(jacobian_signs<Element>(nodes_of<Element>(x, t)).size());
-  auto [positive, negative] = state();
+  auto [positive, negative, checked] = state();
   bool mirrored = false;
   if (negative == checked) {
     if constexpr (Element::kNumCorners == 8) {
@@ -72,7 +74,7 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
       if constexpr (Element::kNumNodes == 10) std::swap(t[4], t[6]), std::swap(t[8], t[9]);
     }
     mirrored = true;
-    std::tie(positive, negative) = state();
+    std::tie(positive, negative, checked) = state();
   }
   if (positive == checked) return mirrored;
   if (Element::kNumNodes == 4)

@@ -142,9 +142,9 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume)
       m_node_on_plane(mesh.num_nodes()),
       m_element_frame(mesh.num_elements(), 0) {
   const VolumeGeometry& g = volume.geometry();
-  const Mat3 index_from_world = g.index_from_world_linear();
+  m_index_from_world = g.index_from_world_linear();
   m_rest_index.reserve(mesh.num_nodes());
-  for (const Vec3& x : mesh.rest_nodes()) m_rest_index.push_back(index_from_world * (x - g.origin));
+  for (const Vec3& x : mesh.rest_nodes()) m_rest_index.push_back(m_index_from_world * (x - g.origin));
   const auto boundary_nodes = mesh.boundary_nodes();
   m_boundary_distance.resize(boundary_nodes.size());
   for (const BoundaryFace& bf : mesh.boundary_faces()) {
@@ -407,7 +407,6 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
                               std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats) const {
   const std::int64_t width = m_plane.size[0];
   const VolumeGeometry& geometry = m_volume.geometry();
-  const Mat3 index_from_world = geometry.index_from_world_linear();
   ElementNodes<Element> deformed, rest;
   std::int32_t loaded = -1;
   auto load = [&](std::int32_t e) {
@@ -449,7 +448,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       if (element != s.element) ++stats.reassigned_pixels;
       warm_element = element, warm_xi = xi;
       const Vec3 x_rest = map_point<Element>(rest, xi);
-      const Vec3 q = index_from_world * (x_rest - geometry.origin);
+      const Vec3 q = m_index_from_world * (x_rest - geometry.origin);
       image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
       ++stats.pixels_inside;
       if (options.element_ids) image.element_ids[pixel] = element;

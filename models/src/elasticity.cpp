@@ -64,6 +64,12 @@ Eigen::VectorXd force_vector(const BoundaryConditions& bc, std::size_t num_nodes
   return f;
 }
 
+std::vector<bool> constrained_components(const std::vector<std::optional<double>>& prescribed) {
+  std::vector<bool> constrained(prescribed.size());
+  for (std::size_t d = 0; d < prescribed.size(); ++d) constrained[d] = prescribed[d].has_value();
+  return constrained;
+}
+
 double free_norm(const Eigen::VectorXd& v, const std::vector<std::optional<double>>& prescribed) {
   double worst = 0.0;
   for (Eigen::Index d = 0; d < v.size(); ++d)

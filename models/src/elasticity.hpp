@@ -51,6 +51,9 @@ struct Loads {
   }
 };
 
+/// Which components are constrained (prescribed), as the factorizations take it.
+std::vector<bool> constrained_components(const std::vector<std::optional<double>>& prescribed);
+
 /// Largest absolute entry over the free (unprescribed) components.
 double free_norm(const Eigen::VectorXd& v, const std::vector<std::optional<double>>& prescribed);
 

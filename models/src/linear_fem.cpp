@@ -22,17 +22,11 @@ struct LinearFem::Impl {
     assembly.assemble([&](std::size_t e) { return element_stiffness(mesh, e, materials.of(e), integration); });
   }
 
-  std::vector<bool> pattern() const {
-    std::vector<bool> constrained(loads.prescribed.size());
-    for (std::size_t d = 0; d < constrained.size(); ++d) constrained[d] = loads.prescribed[d].has_value();
-    return constrained;
-  }
-
   // x with x_c = 0 and K_ff x_f = r_f for the current constraints: the kept factorization while
   // it can (the same or more constrained components), a new one otherwise. False: singular.
   template <class Dense>
   bool solve_free(const Dense& r, Dense& x) {
-    const std::vector<bool> constrained = pattern();
+    const std::vector<bool> constrained = constrained_components(loads.prescribed);
     return factorization.solve(r, constrained, x) ||
            (factorization.factor(assembly.matrix(), constrained) && factorization.solve(r, constrained, x));
   }

@@ -75,7 +75,7 @@ class NewtonSolver {
         return false;
       }
       ++report.iterations;
-      const std::vector<bool> pattern = pattern_of(prescribed);
+      const std::vector<bool> pattern = constrained_components(prescribed);
       Eigen::VectorXd step;
       const bool reused = !m_refresh && m_tangent.solve(-gradient, pattern, step);
       if (!reused) step = newton_step(model, gradient, pattern);
@@ -122,12 +122,6 @@ class NewtonSolver {
     for (bool positive : {false, true})
       if (m_tangent.factor(model.tangent(positive), pattern) && m_tangent.solve(-gradient, pattern, step)) return step;
     return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
-  }
-
-  static std::vector<bool> pattern_of(const std::vector<std::optional<double>>& prescribed) {
-    std::vector<bool> pattern(prescribed.size());
-    for (std::size_t d = 0; d < prescribed.size(); ++d) pattern[d] = prescribed[d].has_value();
-    return pattern;
   }
 
   // The forces the problem is about: external loads and the reactions at prescribed components.

@@ -17,14 +17,7 @@
 namespace warpslice {
 namespace {
 
-Volume volume_over(const Mesh& mesh) {
-  const auto [lo, hi] = mesh.rest_bounds();
-  VolumeGeometry g;
-  g.size = {9, 9, 9};
-  g.origin = lo;
-  g.spacing = (hi - lo) / 8.0;
-  return testing::random_volume(g);
-}
+Volume volume_over(const Mesh& mesh) { return testing::random_volume_over(mesh, 9); }
 
 template <class Element>
 ElementNodes<Element> gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {

@@ -19,14 +19,7 @@ using testing::box_mesh_if;
 using testing::plane_through;
 using testing::smooth_deformation;
 
-Volume small_volume(const Mesh& mesh) {
-  const auto [lo, hi] = mesh.rest_bounds();
-  VolumeGeometry g;
-  g.size = {8, 8, 8};
-  g.origin = lo;
-  g.spacing = (hi - lo) / 7.0;
-  return testing::random_volume(g);
-}
+Volume small_volume(const Mesh& mesh) { return testing::random_volume_over(mesh, 8); }
 
 // Precomputed inverse edge matrices of every deformed tet, for fast brute-force containment.
 struct BruteForce {

@@ -125,4 +125,14 @@ inline double distance_to_boundary(const Mesh& mesh, std::span<const Vec3> x, co
   return best;
 }
 
+/// A random float volume of n^3 voxels spanning the mesh's rest bounds.
+inline Volume random_volume_over(const Mesh& mesh, std::int64_t n, std::uint64_t seed = 7) {
+  const auto [lo, hi] = mesh.rest_bounds();
+  VolumeGeometry g;
+  g.size = {n, n, n};
+  g.origin = lo;
+  g.spacing = (hi - lo) / double(n - 1);
+  return random_volume(g, seed);
+}
+
 }  // namespace warpslice::testing

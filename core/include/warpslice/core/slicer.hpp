@@ -123,6 +123,7 @@ class Slicer {
 
   const Mesh& m_mesh;
   const Volume& m_volume;
+  Mat3 m_index_from_world;         // the volume's linear world -> index map
   std::vector<Vec3> m_rest_index;  // continuous voxel index of each rest node
   // Boundary faces as corners numbered within the boundary nodes (-1 past a triangle's three),
   // so that the per-frame seed scan reads one dense array of distances.

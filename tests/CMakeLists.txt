@@ -17,7 +17,8 @@ warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp
                    core/voxel_mesh_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
-                   models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp)
+                   models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
+                   models/corotated_element_test.cpp)
 # The solver internals are tested through their private headers.
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp)

@@ -15,7 +15,7 @@ namespace warpslice::cli {
 std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
                                               VolumetricIntegration integration) {
   if (model == "linear") return std::make_unique<LinearFem>(mesh, materials, integration);
-  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials);
+  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, NewtonOptions{}, integration);
   if (model == "mass-spring") return std::make_unique<MassSpring>(mesh, materials);
   throw InputError(fmt::format("--model {}: use linear, corotational or mass-spring", model));
 }

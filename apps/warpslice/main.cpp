@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, VolumetricIntegration> integrations{
       {"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}};
   deform_cmd->add_option("--integration", deform.integration,
-                         "linear model: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
+                         "linear and corotational models: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
       ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
 
   MeshArgs mesh;

@@ -9,12 +9,6 @@
 
 namespace warpslice::models_detail {
 
-void require_linear_tets(const Mesh& mesh, const std::string& model) {
-  if (mesh.element_type() != ElementType::Tet4)
-    throw InputError(fmt::format("{}: the mesh is made of {}; this model takes linear tets only so far", model,
-                                 element_type_plural(mesh.element_type())));
-}
-
 namespace {
 
 template <class Element>
@@ -35,22 +29,6 @@ Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Materia
     case ElementType::Hex8: return stiffness_of<Hex8>(mesh, e, material, integration);
   }
   return {};
-}
-
-ElasticElements::ElasticElements(const Mesh& mesh, const MaterialMap& materials) {
-  require_linear_tets(mesh, "FEM");
-  materials.validate(mesh, "materials");
-  stiffness.reserve(mesh.num_elements());
-  rest_inverse.reserve(mesh.num_elements());
-  const auto x = mesh.rest_nodes();
-  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
-    const Mesh::Tet& t = mesh.tets()[e];
-    const Material& m = materials.of(e);
-    stiffness.push_back(Tet4::linear_elastic_stiffness(x[t[0]], x[t[1]], x[t[2]], x[t[3]], m.lambda(), m.mu()));
-    Eigen::Matrix3d dm;
-    dm << x[t[1]] - x[t[0]], x[t[2]] - x[t[0]], x[t[3]] - x[t[0]];
-    rest_inverse.push_back(dm.inverse());
-  }
 }
 
 double force_floor(const Mesh& mesh, double stiffness) {

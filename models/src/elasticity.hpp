@@ -13,20 +13,9 @@
 
 namespace warpslice::models_detail {
 
-/// Throws InputError naming `model` unless the mesh is made of linear tets (the FEM models do not
-/// take 10-node tets or hexahedra yet).
-void require_linear_tets(const Mesh& mesh, const std::string& model);
-
 /// Small-strain stiffness of element e at rest, any element type (3 n x 3 n over its n nodes).
 Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Material& material,
                                   VolumetricIntegration integration);
-
-/// Rest stiffness, rest edge-matrix inverse and rest corners of every element.
-struct ElasticElements {
-  std::vector<ElementMatrix> stiffness;
-  std::vector<Eigen::Matrix3d> rest_inverse;
-  ElasticElements(const Mesh& mesh, const MaterialMap& materials);
-};
 
 /// Force of a 1e-6 relative displacement of the stiffest spring or element: below this an
 /// imbalance is numerical noise. `stiffness` is the largest stiffness entry (mN / mm).

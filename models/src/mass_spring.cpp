@@ -1,6 +1,10 @@
+#include <tuple>
+
+#include <fmt/format.h>
+
 #include "newton.hpp"
+#include "spring_cells.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/elements/tet4.hpp"
 
 namespace warpslice {
 
@@ -20,24 +24,8 @@ struct MassSpring::Impl {
   Eigen::VectorXd last_u;
 
   Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
-      : mesh(m), solver(options, force_floor(m, stiffest_spring(m, materials))), loads(m.num_nodes()) {
-    materials.validate(m, "materials");
-    // k = sum over the elements around an edge of E_e V_e / L0^2.
-    const auto edges = m.edges();
-    const auto x = m.rest_nodes();
-    std::vector<double> weight(edges.size(), 0.0);
-    for (std::size_t e = 0; e < m.num_elements(); ++e) {
-      const Mesh::Tet& t = m.tets()[e];
-      const double ev = materials.of(e).youngs_modulus * Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]]) / 6.0;
-      for (const auto& local : Tet4::kEdges) {
-        const std::array<std::int32_t, 2> key{std::min(t[local[0]], t[local[1]]), std::max(t[local[0]], t[local[1]])};
-        weight[std::lower_bound(edges.begin(), edges.end(), key) - edges.begin()] += ev;
-      }
-    }
-    for (std::size_t s = 0; s < edges.size(); ++s) {
-      const double length = (x[edges[s][0]] - x[edges[s][1]]).norm();
-      springs.push_back({edges[s][0], edges[s][1], length, weight[s] / (length * length)});
-    }
+      : mesh(m), springs(spring_network(m, materials)), solver(options, force_floor(m, stiffest(springs))),
+        loads(m.num_nodes()) {
     // The Hessian's pattern: one 3 x 3 block per spring end pair, and every diagonal.
     const auto n = static_cast<Eigen::Index>(3 * m.num_nodes());
     std::vector<Eigen::Triplet<double>> entries;
@@ -60,18 +48,51 @@ struct MassSpring::Impl {
     last_u = Eigen::VectorXd::Zero(n);
   }
 
-  // An upper bound of any spring's stiffness: the sum over all elements of E V / (shortest edge)^2.
-  static double stiffest_spring(const Mesh& m, const MaterialMap& materials) {
-    require_linear_tets(m, "mass-spring");
+  // Springs on the edges of the element's linear sub-tets (spring_cells.hpp), each with
+  // k = sum over the sub-tets around it of w E V / L0^2.
+  static std::vector<Spring> spring_network(const Mesh& m, const MaterialMap& materials) {
     materials.validate(m, "materials");
-    double shortest = std::numeric_limits<double>::infinity(), ev = 0.0;
-    for (const auto& e : m.edges()) shortest = std::min(shortest, (m.rest_nodes()[e[0]] - m.rest_nodes()[e[1]]).norm());
-    for (std::size_t e = 0; e < m.num_elements(); ++e) {
-      const Mesh::Tet& t = m.tets()[e];
-      const auto x = m.rest_nodes();
-      ev = std::max(ev, materials.of(e).youngs_modulus * std::abs(Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]])));
+    switch (m.element_type()) {
+      case ElementType::Tet4: return springs_of<Tet4>(m, materials);
+      case ElementType::Tet10: return springs_of<Tet10>(m, materials);
+      case ElementType::Hex8: return springs_of<Hex8>(m, materials);
     }
-    return ev / (shortest * shortest);
+    return {};
+  }
+
+  template <class Element>
+  static std::vector<Spring> springs_of(const Mesh& m, const MaterialMap& materials) {
+    const auto x = m.rest_nodes();
+    std::vector<Spring> pieces;
+    pieces.reserve(6 * SpringCells<Element>::kTets.size() * m.num_elements());
+    for (std::size_t e = 0; e < m.num_elements(); ++e) {
+      const auto nodes = m.element_nodes(e);
+      for (const auto& local : SpringCells<Element>::kTets) {
+        const std::array<std::int32_t, 4> t{nodes[local[0]], nodes[local[1]], nodes[local[2]], nodes[local[3]]};
+        const double ev = SpringCells<Element>::kWeight * materials.of(e).youngs_modulus *
+                          std::abs(Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]])) / 6.0;
+        for (const auto& edge : Tet4::kEdges)
+          pieces.push_back({std::min(t[edge[0]], t[edge[1]]), std::max(t[edge[0]], t[edge[1]]), 0.0, ev});
+      }
+    }
+    std::sort(pieces.begin(), pieces.end(), [](const Spring& p, const Spring& q) { return std::tie(p.a, p.b) < std::tie(q.a, q.b); });
+    std::vector<Spring> out;
+    for (const Spring& p : pieces) {
+      if (out.empty() || out.back().a != p.a || out.back().b != p.b) out.push_back({p.a, p.b, (x[p.a] - x[p.b]).norm(), 0.0});
+      out.back().stiffness += p.stiffness;
+    }
+    for (Spring& s : out) {
+      if (!(s.rest_length > 0.0))
+        throw InputError(fmt::format("mass-spring: nodes {} and {} coincide: a spring needs a rest length", s.a, s.b));
+      s.stiffness /= s.rest_length * s.rest_length;
+    }
+    return out;
+  }
+
+  static double stiffest(const std::vector<Spring>& springs) {
+    double k = 0.0;
+    for (const Spring& s : springs) k = std::max(k, s.stiffness);
+    return k;
   }
 
   template <class Visit>

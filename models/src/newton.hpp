@@ -60,10 +60,8 @@ class NewtonSolver {
  private:
   bool newton(Model& model, Eigen::VectorXd& u, const std::vector<std::optional<double>>& prescribed,
               const Eigen::VectorXd& forces, SolveReport& report) {
-    for (std::size_t d = 0; d < prescribed.size(); ++d)
-      if (prescribed[d]) u[static_cast<Eigen::Index>(d)] = *prescribed[d];
     Eigen::VectorXd gradient;
-    double energy = model.evaluate(u, forces, &gradient);
+    double energy = predict(model, u, prescribed, forces, gradient);
     for (int iteration = 0;; ++iteration) {
       const double scale = load_scale(gradient, forces, prescribed);
       const double norm = free_norm(gradient, prescribed);
@@ -115,12 +113,48 @@ class NewtonSolver {
     }
   }
 
+  // Moves the prescribed components to their new values and the free ones along with them by
+  // one linear step from the current state, A_ff du_f = -(g + A dc)_f with the factored tangent
+  // A: moving only the prescribed nodes would crush the elements beside them (inverting them
+  // for a step longer than an element), a state Newton then has to climb out of. Keeps whichever
+  // of the two starts has the lower energy. Returns that energy and its gradient.
+  double predict(Model& model, Eigen::VectorXd& u, const std::vector<std::optional<double>>& prescribed,
+                 const Eigen::VectorXd& forces, Eigen::VectorXd& gradient) {
+    Eigen::VectorXd change = Eigen::VectorXd::Zero(u.size());
+    for (std::size_t d = 0; d < prescribed.size(); ++d)
+      if (prescribed[d]) change[static_cast<Eigen::Index>(d)] = *prescribed[d] - u[static_cast<Eigen::Index>(d)];
+    const Eigen::VectorXd plain = u + change;
+    Eigen::VectorXd step;
+    if (change.cwiseAbs().maxCoeff() > 0.0) {
+      const std::vector<bool> pattern = constrained_components(prescribed);
+      model.evaluate(u, forces, &gradient);
+      bool solved = m_tangent.valid() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
+      if (!solved) {
+        step = newton_step(model, gradient, pattern);  // factors the tangent at u
+        solved = step.allFinite() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
+      }
+      if (solved && step.allFinite()) {
+        Eigen::VectorXd plain_gradient;
+        const double plain_energy = model.evaluate(plain, forces, &plain_gradient);
+        u = plain + step;
+        const double predicted = model.evaluate(u, forces, &gradient);
+        if (std::isfinite(predicted) && (predicted <= plain_energy || !std::isfinite(plain_energy))) return predicted;
+      }
+    }
+    u = plain;
+    return model.evaluate(u, forces, &gradient);
+  }
+
+  Eigen::VectorXd tangent_times(const Eigen::VectorXd& v) const { return m_tangent_matrix.selfadjointView<Eigen::Lower>() * v; }
+
   // Factors the exact tangent at the last evaluated state (its positive semi-definite projection
   // if the exact one is not positive definite) and solves for the step.
   Eigen::VectorXd newton_step(Model& model, const Eigen::VectorXd& gradient, const std::vector<bool>& pattern) {
     Eigen::VectorXd step;
-    for (bool positive : {false, true})
-      if (m_tangent.factor(model.tangent(positive), pattern) && m_tangent.solve(-gradient, pattern, step)) return step;
+    for (bool positive : {false, true}) {
+      m_tangent_matrix = model.tangent(positive);
+      if (m_tangent.factor(m_tangent_matrix, pattern) && m_tangent.solve(-gradient, pattern, step)) return step;
+    }
     return Eigen::VectorXd::Constant(gradient.size(), std::numeric_limits<double>::quiet_NaN());
   }
 
@@ -137,6 +171,7 @@ class NewtonSolver {
   NewtonOptions m_options;
   double m_force_floor;
   TangentFactorization m_tangent;
+  SparseMatrix m_tangent_matrix;  // what m_tangent factored (lower triangle)
   bool m_refresh = false;
 };
 

@@ -49,7 +49,7 @@ bool SparseCholesky::has_supernodal() {
 
 bool SparseCholesky::factor(const SparseMatrix& lower) {
 #ifdef WARPSLICE_WITH_CHOLMOD
-  if (m->supernodal || (!m->simplicial && lower.rows() >= kSupernodalDofs)) {
+  if (m->supernodal || (!m->simplicial && lower.nonZeros() >= kSupernodalNonzeros)) {
     if (!m->supernodal) m->supernodal.emplace().analyzePattern(lower);
     m->supernodal->factorize(lower);
     return m->supernodal->info() == Eigen::Success && m->supernodal->pivot_ratio() > kPivotRatio;

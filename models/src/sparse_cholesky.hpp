@@ -1,8 +1,12 @@
 #pragma once
 // Private: the sparse Cholesky factorization every FEM model solves with. Small systems use
-// Eigen's simplicial LDL^T; from kSupernodalDofs up, CHOLMOD's supernodal LL^T (dense BLAS
-// kernels on the supernodes), when warpslice is built with it: 17x faster at 25 K unknowns on the
-// phantom, and what makes 50 K-node meshes practical (docs/models.md).
+// Eigen's simplicial LDL^T; from kSupernodalNonzeros stored entries up, CHOLMOD's supernodal
+// LL^T (dense BLAS kernels on the supernodes), when warpslice is built with it: 17x faster at
+// 25 K unknowns on the phantom, and what makes 50 K-node meshes practical (docs/models.md).
+// The switch counts entries, not unknowns: 10-node tets and hexahedra couple more nodes per
+// row, and their factorizations grow faster. Measured on structured boxes (one thread), the two
+// break even at 30-45 K entries: 2187 unknowns, 78 K entries of 10-node tets factor in 16 ms
+// against 23 ms; 6591 unknowns of linear tets (134 K) in 63 against 259 ms.
 #include <memory>
 
 #include <Eigen/Dense>
@@ -29,7 +33,7 @@ class SparseCholesky {
 
   /// Whether this build has the supernodal factorization.
   static bool has_supernodal();
-  static constexpr Eigen::Index kSupernodalDofs = 6000;
+  static constexpr Eigen::Index kSupernodalNonzeros = 60000;  ///< in the lower triangle
 
  private:
   struct Impl;

@@ -11,8 +11,6 @@
 namespace warpslice::models_detail {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
-using ElementMatrix = Eigen::Matrix<double, 12, 12>;
-using ElementVector = Eigen::Matrix<double, 12, 1>;
 
 /// Over every node of every element (3 DOFs per node, node-major), whatever the element type.
 class StiffnessAssembly {

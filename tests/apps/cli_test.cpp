@@ -178,15 +178,19 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
     ASSERT_EQ(made.status, 0) << made.output;
   }
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "hexes.vtu"), "hexes.vtu").num_elements(), 6u * 9 * 9);
-  for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}}) {
-    const auto out = dir / fmt::format("{}_deformed.vtu", name);
-    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model linear {} --out {}", (dir / fmt::format("{}.vtu", name)).string(),
-                                     (dir / "setup.json").string(), extra, out.string()));
+  for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}})
+  for (const char* model : {"linear", "corotational", "mass-spring"}) {
+    const auto out = dir / fmt::format("{}_{}_deformed.vtu", name, model);
+    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} {} --out {}", (dir / fmt::format("{}.vtu", name)).string(),
+                                     (dir / "setup.json").string(), model, std::string(model) == "mass-spring" ? "" : extra,
+                                     out.string()));
     ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find(element_type_plural(std::string(name) == "hexes" ? ElementType::Hex8 : ElementType::Tet10)),
+              std::string::npos) << r.output;
     const UnstructuredGrid g = read_mesh_file(out);
     double deepest = 0.0;
     for (std::size_t n = 0; n < g.points.size(); ++n) deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
-    EXPECT_NEAR(deepest, -6.0, 1e-9) << name;
+    EXPECT_NEAR(deepest, -6.0, 1e-9) << name << ", " << model;
     const CliRun slice = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} {}", out.string(),
                                          demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
                                          (dir / "frame.mha").string(), (dir / "ids.mha").string(),
@@ -195,12 +199,6 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
     EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
     EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
   }
-  // The nonlinear models take linear tets only so far, and say so.
-  const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model corotational --out {}", (dir / "hexes.vtu").string(),
-                                   (dir / "setup.json").string(), (dir / "bad.vtu").string()));
-  EXPECT_EQ(r.status, 1) << r.output;
-  EXPECT_NE(r.output.find("hexahedra"), std::string::npos) << r.output;
-  EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
   // Bad mesh requests: one line, exit 1, nothing written.
   for (const auto& [arguments, expected] : {std::pair{"--box 60 90 -1 --cells 2 2 2", "sizes must be positive"},
                                             std::pair{"--box 1 1 1 --phantom", "exactly one of"},

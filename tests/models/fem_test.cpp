@@ -19,9 +19,10 @@ namespace {
 const Material kGel{"gel", 15.0, 0.45};
 
 std::unique_ptr<DeformationSource> make(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
-                                        NewtonOptions options = {}) {
-  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials);
-  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, options);
+                                        NewtonOptions options = {},
+                                        VolumetricIntegration integration = VolumetricIntegration::Full) {
+  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials, integration);
+  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, options, integration);
   return std::make_unique<MassSpring>(mesh, materials, options);
 }
 
@@ -29,6 +30,23 @@ double max_error(std::span<const Vec3> a, const std::vector<Vec3>& b) {
   double worst = 0.0;
   for (std::size_t n = 0; n < a.size(); ++n) worst = std::max(worst, (a[n] - b[n]).norm());
   return worst;
+}
+
+// The same jittered block of side 4 as linear tets, 10-node tets and hexahedra.
+std::vector<Mesh> every_element_type(int cells, double jitter, std::uint64_t seed) {
+  std::vector<Mesh> meshes;
+  meshes.push_back(testing::box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
+  meshes.push_back(quadratic_tet_mesh(testing::box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed)));
+  meshes.push_back(testing::hex_box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
+  return meshes;
+}
+
+Vec3 corner_centroid(const Mesh& mesh, std::size_t e) {
+  const auto nodes = mesh.element_nodes(e);
+  const int corners = mesh.element_type() == ElementType::Hex8 ? 8 : 4;
+  Vec3 c = Vec3::Zero();
+  for (int k = 0; k < corners; ++k) c += mesh.rest_nodes()[nodes[k]] / corners;
+  return c;
 }
 
 double deformed_volume(const Mesh& mesh, const std::vector<Vec3>& x) {
@@ -139,19 +157,51 @@ TEST(Fem, PatchTestIsExactForHexahedraAndTenNodeTets) {
   const Mesh hexes = testing::hex_box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.25, 4);
   const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(2, 2, 2, 1.0, Vec3::Zero(), 0.25, 4));
   for (const Mesh* mesh : {&hexes, &quadratic})
-    for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation}) {
-      BoundaryConditions bc;
-      for (std::int32_t n : mesh->boundary_nodes()) {
-        const Vec3 u = map.displacement(mesh->rest_nodes()[n]);
-        bc.prescribed.push_back({n, {u.x(), u.y(), u.z()}});
+    for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation})
+      for (const char* model : {"linear", "corotational"}) {
+        BoundaryConditions bc;
+        for (std::int32_t n : mesh->boundary_nodes()) {
+          const Vec3 u = map.displacement(mesh->rest_nodes()[n]);
+          bc.prescribed.push_back({n, {u.x(), u.y(), u.z()}});
+        }
+        std::vector<Vec3> exact;
+        for (const Vec3& x : mesh->rest_nodes()) exact.push_back(map.displacement(x));
+        const NewtonOptions tight{100, 1e-12};  // so that the solver's tolerance stays below the test's
+        auto fem = make(model, *mesh, MaterialMap::uniform(*mesh, kGel), tight, integration);
+        fem->set_boundary_conditions(bc);
+        const SolveReport report = fem->solve();
+        ASSERT_TRUE(report.converged) << model << ": " << report.message;
+        EXPECT_LT(max_error(fem->displacements(), exact), 1e-10 * g.norm())
+            << model << " on " << element_type_plural(mesh->element_type());
       }
-      std::vector<Vec3> exact;
-      for (const Vec3& x : mesh->rest_nodes()) exact.push_back(map.displacement(x));
-      LinearFem fem(*mesh, MaterialMap::uniform(*mesh, kGel), integration);
-      fem.set_boundary_conditions(bc);
-      ASSERT_TRUE(fem.solve().converged);
-      EXPECT_LT(max_error(fem.displacements(), exact), 1e-10 * g.norm()) << element_type_name(mesh->element_type());
-    }
+}
+
+// At small loads the corotational model is the linear one: their difference shrinks with the
+// square of the load (here a tenth of the load: about a hundredth of the difference).
+TEST(Fem, CorotationalFemTendsToLinearFemAtSmallStrainForEveryElement) {
+  for (const Mesh& mesh : every_element_type(3, 0.2, 8)) {
+    auto difference = [&](double depth) {
+      BoundaryConditions bc;
+      for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+        const Vec3& x = mesh.rest_nodes()[n];
+        if (x.z() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
+        if (x.z() == 4.0 && x.x() < 2.5) bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.3 * depth, 0.0, -depth}});
+      }
+      LinearFem linear(mesh, MaterialMap::uniform(mesh, kGel));
+      CorotationalFem corotational(mesh, MaterialMap::uniform(mesh, kGel));
+      linear.set_boundary_conditions(bc);
+      corotational.set_boundary_conditions(bc);
+      EXPECT_TRUE(linear.solve().converged);
+      const SolveReport report = corotational.solve();
+      EXPECT_TRUE(report.converged) << report.message;
+      return max_error(corotational.displacements(), {linear.displacements().begin(), linear.displacements().end()});
+    };
+    const double large = difference(0.4), small = difference(0.04);
+    std::printf("%s: corotational - linear %.3g mm at 0.4 mm, %.3g mm at 0.04 mm\n",
+                element_type_plural(mesh.element_type()), large, small);
+    EXPECT_GT(large, 1e-4);
+    EXPECT_LT(small, 0.02 * large) << element_type_plural(mesh.element_type());
+  }
 }
 
 TEST(Fem, CantileverConvergesForEveryElementAndBBarHexahedraDoNotLockNearIncompressibility) {
@@ -213,6 +263,25 @@ TEST(Fem, RigidRotationIsExactForCorotationalAndGrowsLinearFem) {
   }
 }
 
+// The same for 10-node tets and hexahedra, whose corotational forces carry the polar rotation's
+// torque term, and for their spring networks.
+TEST(Fem, RigidRotationIsStrainFreeForEveryElement) {
+  const std::vector<Mesh> meshes = every_element_type(2, 0.15, 9);
+  for (const Mesh& mesh : meshes)
+    for (const char* model : {"corotational", "mass-spring"}) {
+      auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel));
+      for (double degrees : {45.0, 90.0}) {
+        const Mat3 r = Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+        std::vector<Vec3> exact;
+        fem->set_boundary_conditions(rotated_face(mesh, r, exact));
+        const SolveReport report = fem->solve();
+        ASSERT_TRUE(report.converged) << model << " on " << element_type_plural(mesh.element_type()) << ": " << report.message;
+        EXPECT_LT(max_error(fem->displacements(), exact), 1e-7 * 4.0)
+            << model << " on " << element_type_plural(mesh.element_type()) << ", " << degrees << " deg";
+      }
+    }
+}
+
 TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
   const Mesh mesh = testing::box_mesh(5, 5, 4, 1.0, Vec3::Zero(), 0.2, 2);
   const MaterialMap materials = MaterialMap::uniform(mesh, kGel);
@@ -264,60 +333,63 @@ TEST(MassSpring, RigidMotionIsStrainFree) {
   EXPECT_LT(max_error(springs.displacements(), exact), 1e-7);
 }
 
+// The hard cases of DESIGN.md, for every model on every element type.
 TEST(Fem, HardCasesConvergeOrReportAClearFailure) {
-  const Mesh mesh = testing::box_mesh(4, 4, 4, 1.0, Vec3::Zero(), 0.2, 6);
-  auto indent = [&](double depth) {
-    BoundaryConditions bc;
-    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-      const Vec3& x = mesh.rest_nodes()[n];
-      if (x.z() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
-      if (x.z() == 4.0 && std::abs(x.x() - 2) <= 1 && std::abs(x.y() - 2) <= 1)
-        bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, -depth}});
+  for (const Mesh& mesh : every_element_type(3, 0.2, 6)) {
+    const std::string type = element_type_plural(mesh.element_type());
+    auto indent = [&](double depth) {
+      BoundaryConditions bc;
+      for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+        const Vec3& x = mesh.rest_nodes()[n];
+        if (x.z() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
+        if (x.z() == 4.0 && std::abs(x.x() - 2) <= 1 && std::abs(x.y() - 2) <= 1)
+          bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, -depth}});
+      }
+      return bc;
+    };
+    // Nearly incompressible: every model solves (linear tets lock, but the solve is sound).
+    for (const char* model : {"linear", "corotational", "mass-spring"}) {
+      auto fem = make(model, mesh, MaterialMap::uniform(mesh, {"", 15.0, 0.499}));
+      fem->set_boundary_conditions(indent(0.5));
+      const SolveReport report = fem->solve();
+      EXPECT_TRUE(report.converged) << model << " on " << type << ": " << report.message << " after " << report.iterations;
     }
-    return bc;
-  };
-  // Nearly incompressible: every model solves (linear tets lock, but the solve is sound).
-  for (const char* model : {"linear", "corotational", "mass-spring"}) {
-    auto fem = make(model, mesh, MaterialMap::uniform(mesh, {"", 15.0, 0.499}));
-    fem->set_boundary_conditions(indent(0.5));
-    const SolveReport report = fem->solve();
-    EXPECT_TRUE(report.converged) << model << ": " << report.message << " after " << report.iterations;
-  }
-  // An inclusion 1000x softer than its surroundings.
-  MaterialMap soft = MaterialMap::uniform(mesh, kGel);
-  soft.materials.push_back({"soft", kGel.youngs_modulus / 1000, 0.45});
-  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
-    const auto& t = mesh.tets()[e];
-    const Vec3 c = 0.25 * (mesh.rest_nodes()[t[0]] + mesh.rest_nodes()[t[1]] + mesh.rest_nodes()[t[2]] + mesh.rest_nodes()[t[3]]);
-    if ((c - Vec3(2, 2, 2)).norm() < 1.2) soft.element_material[e] = 1;
-  }
-  for (const char* model : {"linear", "corotational", "mass-spring"}) {
-    auto fem = make(model, mesh, soft);
-    fem->set_boundary_conditions(indent(0.5));
-    EXPECT_TRUE(fem->solve().converged) << model;
-  }
-  // An indentation deep enough to invert elements: converge, or say why not; never loop.
-  NewtonOptions capped;
-  capped.max_iterations = 30;
-  for (const char* model : {"corotational", "mass-spring"}) {
-    auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
-    fem->set_boundary_conditions(indent(3.5));
-    const SolveReport report = fem->solve();
-    EXPECT_LE(report.iterations, 30 * 127) << model;  // the cap per substep, over at most 1 + 2 + ... + 64 substeps
-    if (!report.converged) {
-      EXPECT_FALSE(report.message.empty()) << model;
+    // An inclusion 1000x softer than its surroundings.
+    MaterialMap soft = MaterialMap::uniform(mesh, kGel);
+    soft.materials.push_back({"soft", kGel.youngs_modulus / 1000, 0.45});
+    for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+      if ((corner_centroid(mesh, e) - Vec3(2, 2, 2)).norm() < 1.2) soft.element_material[e] = 1;
+    for (const char* model : {"linear", "corotational", "mass-spring"}) {
+      auto fem = make(model, mesh, soft);
+      fem->set_boundary_conditions(indent(0.5));
+      EXPECT_TRUE(fem->solve().converged) << model << " on " << type;
     }
-    for (const Vec3& u : fem->displacements()) EXPECT_TRUE(u.allFinite()) << model;
-  }
-  // Too few constraints (a floating body under a force): a clear failure, not garbage.
-  BoundaryConditions floating;
-  floating.forces.push_back({0, Vec3(0, 0, 1)});
-  for (const char* model : {"linear", "corotational", "mass-spring"}) {
-    auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
-    fem->set_boundary_conditions(floating);
-    const SolveReport report = fem->solve();
-    EXPECT_FALSE(report.converged) << model;
-    EXPECT_FALSE(report.message.empty()) << model;
+    // An indentation deep enough to invert elements: converge, or say why not; never loop.
+    NewtonOptions capped;
+    capped.max_iterations = 30;
+    for (const char* model : {"corotational", "mass-spring"}) {
+      auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
+      fem->set_boundary_conditions(indent(3.5));
+      const SolveReport report = fem->solve();
+      std::printf("%s on %s, 3.5 mm into 4 mm: %s after %d iterations%s%s\n", model, type.c_str(),
+                  report.converged ? "converged" : "failed", report.iterations, report.message.empty() ? "" : ": ",
+                  report.message.c_str());
+      EXPECT_LE(report.iterations, 30 * 127) << model;  // the cap per substep, over at most 1 + 2 + ... + 64 substeps
+      if (!report.converged) {
+        EXPECT_FALSE(report.message.empty()) << model << " on " << type;
+      }
+      for (const Vec3& u : fem->displacements()) EXPECT_TRUE(u.allFinite()) << model << " on " << type;
+    }
+    // Too few constraints (a floating body under a force): a clear failure, not garbage.
+    BoundaryConditions floating;
+    floating.forces.push_back({0, Vec3(0, 0, 1)});
+    for (const char* model : {"linear", "corotational", "mass-spring"}) {
+      auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel), capped);
+      fem->set_boundary_conditions(floating);
+      const SolveReport report = fem->solve();
+      EXPECT_FALSE(report.converged) << model << " on " << type;
+      EXPECT_FALSE(report.message.empty()) << model << " on " << type;
+    }
   }
 }
 

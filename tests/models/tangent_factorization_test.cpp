@@ -18,7 +18,7 @@ SparseMatrix box_stiffness(const Mesh& mesh) {
   const auto x = mesh.rest_nodes();
   assembly.assemble([&](std::size_t e) {
     const auto& t = mesh.tets()[e];
-    return ElementMatrix(Tet4::linear_elastic_stiffness(x[t[0]], x[t[1]], x[t[2]], x[t[3]], 20.0, 5.0));
+    return Eigen::Matrix<double, 12, 12>(Tet4::linear_elastic_stiffness(x[t[0]], x[t[1]], x[t[2]], x[t[3]], 20.0, 5.0));
   });
   return assembly.matrix();
 }
@@ -72,12 +72,12 @@ TEST(TangentFactorization, RejectsASingularFreeBlock) {
                              std::vector<bool>(3 * mesh.num_nodes(), false), x));
 }
 
-// Above SparseCholesky::kSupernodalDofs the supernodal path (when built) must give the simplicial
+// Above SparseCholesky::kSupernodalNonzeros the supernodal path (when built) must give the simplicial
 // answer and apply the same pivot test.
 TEST(SparseCholesky, LargeSystemsSolveAsTheSimplicialFactorizationAndRejectFloatingBodies) {
   const Mesh mesh = testing::box_mesh(13, 13, 13, 1.0, Vec3::Zero(), 0.2, 9);
   const SparseMatrix k = box_stiffness(mesh);
-  ASSERT_GE(k.rows(), SparseCholesky::kSupernodalDofs);
+  ASSERT_GE(k.nonZeros(), SparseCholesky::kSupernodalNonzeros);
   std::vector<bool> bottom(static_cast<std::size_t>(k.rows()), false);
   for (std::size_t node = 0; node < mesh.num_nodes(); ++node)
     if (mesh.rest_nodes()[node].z() == 0.0)

@@ -1,6 +1,6 @@
 #pragma once
-// Quasi-static elasticity: small-strain linear FEM (every element type), corotational FEM and a
-// mass-spring network (linear tets), all behind DeformationSource. Units: mm, kPa (E), mN.
+// Quasi-static elasticity: small-strain linear FEM, corotational FEM and a mass-spring network,
+// each on every element type, all behind DeformationSource. Units: mm, kPa (E), mN.
 #include <memory>
 
 #include "warpslice/elements/element_stiffness.hpp"
@@ -57,27 +57,35 @@ class ProbeCondensation {
   std::unique_ptr<Impl> m;
 };
 
-/// Corotational FEM: each element's small-strain stiffness acts in a frame rotated by the
-/// rotation R of its deformation gradient (`polar_rotation`: the weakest axis flipped for inverted
-/// elements so that R stays a proper rotation). Quasi-static equilibrium by Newton on the exact
-/// tangent (R K R^T where that is not positive definite) with a backtracking line search on the
-/// energy, warm-started from the previous solve; the last factored tangent is reused across
-/// iterations, frames and new contact nodes while it converges fast.
+/// Corotational FEM on every element type: each element's small-strain stiffness (full or B-bar,
+/// as for LinearFem) acts in a frame turned by one rotation R per element. For linear tets R is
+/// the polar rotation of the deformation gradient (`polar_rotation`: the weakest axis flipped for
+/// inverted elements, so R stays proper); for 10-node tets and hexahedra, whose deformation
+/// gradient varies, R is the rotation at which the element's energy is stationary, found by
+/// Newton from the polar rotation at the centroid, so that the forces stay the exact gradient of
+/// the energy. Quasi-static equilibrium by Newton on the exact tangent (R K R^T where that is not
+/// positive definite) with a backtracking line search on the energy, warm-started from the
+/// previous solve; the last factored tangent is reused across iterations, frames and new contact
+/// nodes while it converges fast.
 class CorotationalFem final : public DeformationSource {
  public:
-  CorotationalFem(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {});
+  CorotationalFem(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {},
+                  VolumetricIntegration integration = VolumetricIntegration::Full);
   ~CorotationalFem() override;
   std::string name() const override { return "corotational"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
   SolveReport solve() override;
+  struct Impl;  // one per element type, in the source
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> m;
 };
 
-/// Springs on the mesh edges with rest length L0 and stiffness k = sum over the elements around
-/// the edge of E_e V_e / L0^2 (the volume-weighted rule of Van Gelder, 1998). Static equilibrium
+/// Springs on the edges of each element's linear sub-tets (a linear tet is its own; a 10-node tet
+/// splits into eight, so springs join its mid-edge nodes; a hexahedron's two five-tet splits at
+/// half weight put springs on its edges and face diagonals, without which it would shear
+/// freely), rest length L0, stiffness k = sum over the sub-tets around the spring of
+/// w E V / L0^2 (the volume-weighted rule of Van Gelder, 1998). Static equilibrium
 /// by minimizing the spring energy with Newton (spring Hessians projected to be positive
 /// semi-definite) and a backtracking line search on the energy, which cannot blow up. Poisson's
 /// ratio is not a parameter of a spring network: it is ignored, one of the model's known errors.

@@ -7,6 +7,8 @@ find_package(ZLIB REQUIRED)
 find_package(tinyxml2 CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+# Surface files (STL, OBJ, OFF, PLY). No version file is shipped: no version argument.
+find_package(OpenMesh CONFIG REQUIRED)
 
 # libnifti2-dev ships a broken CMake config: find the header and the libraries by hand.
 find_path(NIFTI2_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)

@@ -10,6 +10,7 @@ warpslice_add_library(core
     src/io/metaimage.cpp
     src/io/nifti.cpp
     src/io/plane_file.cpp
+    src/io/surface_file.cpp
     src/io/tetgen_files.cpp
     src/io/volume_file.cpp
     src/io/vtu.cpp
@@ -22,6 +23,6 @@ warpslice_add_library(core
     src/volume.cpp
   PUBLIC warpslice_elements Eigen3::Eigen
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX tinyxml2::tinyxml2 ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXR
-          nlohmann_json::nlohmann_json warpslice_nifti2)
+          nlohmann_json::nlohmann_json warpslice_nifti2 OpenMeshCore)
 # Shared edges must give bit-identical crossings wherever they are evaluated: no FMA contraction.
 target_compile_options(warpslice_core PRIVATE -ffp-contract=off)

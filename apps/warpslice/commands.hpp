@@ -40,13 +40,14 @@ std::unique_ptr<DeformationSource> make_model(const std::string& model, const Me
 
 struct MeshArgs {
   std::filesystem::path out;
-  std::string elements = "hex";  ///< hex, tet or tet10
+  std::string elements;  ///< hex, tet or tet10; empty: hex for --box and --labels, tet otherwise
   std::optional<std::array<double, 3>> box;  ///< mm
   std::array<int, 3> cells{10, 10, 10};
   std::optional<std::filesystem::path> labels;  ///< labelled voxel volume
   int block = 1;
   std::vector<std::int32_t> keep_labels;
   std::int32_t background = 0;
+  std::optional<std::filesystem::path> surface;  ///< closed triangle surface to fill
   bool phantom = false;
   double max_volume = 1500.0, quality = 2.0;
 };

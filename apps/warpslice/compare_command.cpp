@@ -134,8 +134,9 @@ int run_compare(const CompareArgs& args) {
         if (at_image(step)) slice(probe);
       }
     } else {
-      const bool b_bar = model == "linear-b-bar";
-    const std::string kind = model.rfind("linear", 0) == 0 ? "linear" : model;
+      // "linear-full", "linear-b-bar", "corotational", "corotational-b-bar", "mass-spring".
+      const bool b_bar = model.ends_with("-b-bar");
+      const std::string kind = model.starts_with("linear") ? "linear" : b_bar ? model.substr(0, model.size() - 6) : model;
       const auto start = Clock::now();
       auto fem = make_model(kind, mesh, materials, b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
       run.setup_ms = ms_since(start);
@@ -203,7 +204,7 @@ int run_compare(const CompareArgs& args) {
       }
     }
   }
-  // Element types: linear FEM on 10-node tets (the TetGen meshes with mid-edge nodes) and on
+  // Element types: every model on 10-node tets (the TetGen meshes with mid-edge nodes) and on
   // hexahedra (structured, labelled by their centres), against the same reference.
   {
     Progress progress("compare: element types");
@@ -217,7 +218,12 @@ int run_compare(const CompareArgs& args) {
         {"linear-full", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
         {"linear-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
         {"linear-full", [&] { return demo::phantom_hex_mesh(geometry, 2.5); }},
-        {"linear-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 2.5); }}};
+        {"linear-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 2.5); }},
+        {"corotational", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 1500.0)); }},
+        {"mass-spring", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 1500.0)); }},
+        {"corotational", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
+        {"corotational-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
+        {"mass-spring", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }}};
     if (args.quick) element_runs.resize(3);
     int done = 0;
     for (const ElementRun& er : element_runs) {

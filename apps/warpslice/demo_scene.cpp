@@ -14,7 +14,7 @@ constexpr int kCircleSegments = 12;
 
 }  // namespace
 
-Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius_edge_ratio) {
+Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius_edge_ratio, bool quadratic) {
   PiecewiseLinearComplex plc;
   // Box corners: index bit 0 -> x, bit 1 -> y, bit 2 -> z.
   for (int c = 0; c < 8; ++c) plc.points.emplace_back(c & 1 ? g.size.x() : 0.0, c & 2 ? g.size.y() : 0.0, c & 4 ? g.size.z() : 0.0);
@@ -50,6 +50,7 @@ Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius
   TetgenOptions options;
   options.max_volume = max_volume;
   options.max_radius_edge_ratio = max_radius_edge_ratio;
+  options.quadratic = quadratic;
   return tetrahedralize(plc, options);
 }
 

@@ -33,8 +33,10 @@ constexpr int kGelLabel = 1;
 constexpr int kInclusionLabel = 2;
 
 /// TetGen mesh of the phantom, labelled gel / inclusion. The defaults give about the paper's
-/// size (493 nodes, 1921 tets); smaller max_volume (mm^3) refines it.
-Mesh phantom_mesh(const PhantomGeometry& geometry, double max_volume = 1500.0, double max_radius_edge_ratio = 2.0);
+/// size (493 nodes, 1921 tets); smaller max_volume (mm^3) refines it. `quadratic`: 10-node tets
+/// (TetGen's -o2).
+Mesh phantom_mesh(const PhantomGeometry& geometry, double max_volume = 1500.0, double max_radius_edge_ratio = 2.0,
+                  bool quadratic = false);
 
 /// The phantom as hexahedra of side `cell` mm (structured), each labelled gel or inclusion by
 /// its centre: the inclusion's outline is a staircase at this resolution.

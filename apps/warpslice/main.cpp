@@ -46,19 +46,21 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
 
   MeshArgs mesh;
-  auto* mesh_cmd = app.add_subcommand("mesh", "make a mesh: a structured box, hexahedra from labelled voxels, or the demo phantom");
+  auto* mesh_cmd = app.add_subcommand(
+      "mesh", "make a mesh: a structured box, hexahedra from labelled voxels, tets inside a closed surface, or the demo phantom");
   mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk)")->required();
-  mesh_cmd->add_option("--elements", mesh.elements, "hex, tet or tet10")
-      ->check(CLI::IsMember({"hex", "tet", "tet10"}))->capture_default_str();
+  mesh_cmd->add_option("--elements", mesh.elements, "hex, tet or tet10 (default: hex for --box and --labels, tet otherwise)")
+      ->check(CLI::IsMember({"hex", "tet", "tet10"}));
   mesh_cmd->add_option("--box", mesh.box, "box of X Y Z mm from the origin");
   mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")->capture_default_str();
   mesh_cmd->add_option("--labels", mesh.labels, "labelled voxel volume (.mha, .mhd, .nii, .nii.gz): one hexahedron per voxel");
   mesh_cmd->add_option("--block", mesh.block, "voxels per hexahedron edge (with --labels)")->capture_default_str();
   mesh_cmd->add_option("--label", mesh.keep_labels, "labels to mesh (repeatable; default: all but the background)");
   mesh_cmd->add_option("--background", mesh.background, "label of empty voxels")->capture_default_str();
+  mesh_cmd->add_option("--surface", mesh.surface, "closed triangle surface (.stl, .obj, .off, .ply), filled with tets by TetGen");
   mesh_cmd->add_flag("--phantom", mesh.phantom, "the demo phantom, tetrahedralized by TetGen");
-  mesh_cmd->add_option("--max-volume", mesh.max_volume, "TetGen largest element volume, mm^3 (with --phantom)")->capture_default_str();
-  mesh_cmd->add_option("--quality", mesh.quality, "TetGen radius-edge ratio bound (with --phantom)")->capture_default_str();
+  mesh_cmd->add_option("--max-volume", mesh.max_volume, "TetGen largest element volume, mm^3 (with --surface, --phantom)")->capture_default_str();
+  mesh_cmd->add_option("--quality", mesh.quality, "TetGen radius-edge ratio bound (with --surface, --phantom)")->capture_default_str();
 
   DemoArgs demo;
   auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");

@@ -1,5 +1,6 @@
 // warpslice mesh: structured boxes (hexahedra, linear or 10-node tets), hexahedra from a
-// labelled voxel volume, and the demo phantom through TetGen.
+// labelled voxel volume, and closed surfaces (STL, OBJ, OFF, PLY) or the demo phantom through
+// TetGen.
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -8,15 +9,19 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/core/io/surface_file.hpp"
 #include "warpslice/core/voxel_mesh.hpp"
+#include "warpslice/tetgen/tetrahedralize.hpp"
 
 namespace warpslice::cli {
 
 int run_mesh(const MeshArgs& args) {
-  const int sources = int(args.box.has_value()) + int(args.labels.has_value()) + int(args.phantom);
-  if (sources != 1) throw InputError("mesh: give exactly one of --box, --labels and --phantom");
-  if (args.elements != "hex" && args.elements != "tet" && args.elements != "tet10")
-    throw InputError(fmt::format("mesh: --elements {}: use hex, tet or tet10", args.elements));
+  const int sources = int(args.box.has_value()) + int(args.labels.has_value()) + int(args.surface.has_value()) + int(args.phantom);
+  if (sources != 1) throw InputError("mesh: give exactly one of --box, --labels, --surface and --phantom");
+  const bool tetrahedralized = args.surface || args.phantom;
+  const std::string elements = !args.elements.empty() ? args.elements : tetrahedralized ? "tet" : "hex";
+  if (elements != "hex" && elements != "tet" && elements != "tet10")
+    throw InputError(fmt::format("mesh: --elements {}: use hex, tet or tet10", elements));
   Mesh mesh = [&] {
     if (args.box) {
       const auto& box = *args.box;
@@ -24,12 +29,12 @@ int run_mesh(const MeshArgs& args) {
       if (!(box[0] > 0 && box[1] > 0 && box[2] > 0))
         throw InputError(fmt::format("mesh: --box {} {} {}: sizes must be positive (mm)", box[0], box[1], box[2]));
       const Vec3 cell(box[0] / cells[0], box[1] / cells[1], box[2] / cells[2]);
-      if (args.elements == "hex") return structured_hex_mesh(cells, cell, Vec3::Zero());
+      if (elements == "hex") return structured_hex_mesh(cells, cell, Vec3::Zero());
       const Mesh tets = structured_tet_mesh(cells, cell, Vec3::Zero());
-      return args.elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
+      return elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
     }
     if (args.labels) {
-      if (args.elements != "hex") throw InputError("mesh: --labels makes hexahedra; --elements must be hex");
+      if (elements != "hex") throw InputError("mesh: --labels makes hexahedra; --elements must be hex");
       const Volume labels = read_volume(*args.labels);
       VoxelMeshOptions options;
       options.block = args.block;
@@ -38,11 +43,25 @@ int run_mesh(const MeshArgs& args) {
       Progress progress("mesh: voxels to hexahedra");
       return hex_mesh_from_labels(labels, options, args.labels->string(), [&](double f) { progress.update(f); });
     }
-    if (args.elements == "hex") throw InputError("mesh: --phantom is tetrahedralized; --elements must be tet or tet10");
-    notice(fmt::format("mesh: tetrahedralizing the demo phantom (TetGen, max volume {} mm^3, radius-edge ratio {})",
-                       args.max_volume, args.quality));
-    const Mesh tets = demo::phantom_mesh(demo::PhantomGeometry{}, args.max_volume, args.quality);
-    return args.elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
+    if (elements == "hex") throw InputError("mesh: --surface and --phantom are tetrahedralized; --elements must be tet or tet10");
+    const bool quadratic = elements == "tet10";
+    if (args.surface) {
+      const TriangleSurface surface = read_surface_file(*args.surface);
+      TetgenOptions options;
+      options.max_volume = args.max_volume;
+      options.max_radius_edge_ratio = args.quality;
+      options.quadratic = quadratic;
+      ElapsedTime elapsed("mesh: TetGen");
+      options.waiting = [&](double seconds) { elapsed.update(seconds); };
+      notice(fmt::format("mesh: tetrahedralizing {} ({} points, {} triangles, {:.6g} mm^3 inside; TetGen, max volume {} "
+                         "mm^3, radius-edge ratio {}{})",
+                         args.surface->string(), surface.points.size(), surface.triangles.size(),
+                         std::abs(enclosed_volume(surface)), args.max_volume, args.quality, quadratic ? ", -o2" : ""));
+      return tetrahedralize(surface, options);
+    }
+    notice(fmt::format("mesh: tetrahedralizing the demo phantom (TetGen, max volume {} mm^3, radius-edge ratio {}{})",
+                       args.max_volume, args.quality, quadratic ? ", -o2" : ""));
+    return demo::phantom_mesh(demo::PhantomGeometry{}, args.max_volume, args.quality, quadratic);
   }();
   write_mesh_file(args.out, to_unstructured_grid(mesh));
   std::size_t labelled = 0;

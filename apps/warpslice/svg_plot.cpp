@@ -9,7 +9,7 @@
 namespace warpslice::cli {
 
 std::string speed_error_svg(const nlohmann::json& report) {
-  constexpr double kWidth = 640, kHeight = 420, kLeft = 70, kRight = 160, kTop = 20, kBottom = 50;
+  constexpr double kWidth = 740, kHeight = 420, kLeft = 70, kRight = 240, kTop = 20, kBottom = 50;
   double t_lo = 1e300, t_hi = 0, e_lo = 1e300, e_hi = 0;
   for (const auto& r : report["runs"]) {
     const double t = std::max(1e-4, r["frame_ms"].get<double>()), e = std::max(1e-5, r["displacement_error"].get<double>());
@@ -32,20 +32,31 @@ std::string speed_error_svg(const nlohmann::json& report) {
                      (kTop + kHeight - kBottom) / 2, (kTop + kHeight - kBottom) / 2);
   const std::map<std::string, std::string> colours = {
       {"linear-fast", "#1b9e77"}, {"linear-full", "#7570b3"}, {"corotational", "#d95f02"}, {"mass-spring", "#e7298a"}};
-  std::map<std::string, std::string> paths;
+  struct Series {
+    std::string path, colour;
+    bool dashed = false;
+  };
+  std::map<std::string, Series> paths;
   for (const auto& r : report["runs"]) {
+    // One line per model and element type; other element types than linear tets dashed.
     const std::string model = r["model"].get<std::string>();
+    const std::string elements = r["elements"].get<std::string>();
+    const std::string series = elements == "linear tets" ? model : model + ", " + elements;
     const double x = px(std::max(1e-4, r["frame_ms"].get<double>())), y = py(std::max(1e-5, r["displacement_error"].get<double>()));
-    paths[model] += fmt::format("{}{:.1f},{:.1f}", paths[model].empty() ? "M" : " L", x, y);
+    auto& [path, colour, dashed] = paths[series];
+    path += fmt::format("{}{:.1f},{:.1f}", path.empty() ? "M" : " L", x, y);
+    const std::string base = model.starts_with("corotational") ? "corotational" : model;
+    colour = colours.count(base) ? colours.at(base) : "black";
+    dashed = elements != "linear tets";
     svg += fmt::format(R"svg(<circle cx="{:.1f}" cy="{:.1f}" r="4" fill="{}"><title>{} {} nodes</title></circle>)svg" "\n", x, y,
-                       colours.count(model) ? colours.at(model) : "black", model, r["nodes"].get<int>());
+                       colour, series, r["nodes"].get<int>());
   }
   int row = 0;
-  for (const auto& [model, path] : paths) {
-    const std::string colour = colours.count(model) ? colours.at(model) : "black";
-    svg += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}"/>)svg" "\n", path, colour);
+  for (const auto& [name, series] : paths) {
+    svg += fmt::format(R"svg(<path d="{}" fill="none" stroke="{}"{}/>)svg" "\n", series.path, series.colour,
+                       series.dashed ? R"( stroke-dasharray="5 3")" : "");
     svg += fmt::format(R"svg(<circle cx="{}" cy="{}" r="4" fill="{}"/><text x="{}" y="{}" dy="4">{}</text>)svg" "\n",
-                       kWidth - kRight + 16, kTop + 10 + 18 * row, colour, kWidth - kRight + 26, kTop + 10 + 18 * row, model);
+                       kWidth - kRight + 16, kTop + 10 + 18 * row, series.colour, kWidth - kRight + 26, kTop + 10 + 18 * row, name);
     ++row;
   }
   return svg + "</svg>\n";

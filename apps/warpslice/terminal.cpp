@@ -33,6 +33,28 @@ void Progress::update(double fraction) {
   std::fflush(stderr);
 }
 
+ElapsedTime::ElapsedTime(std::string label)
+    : m_label(std::move(label)), m_tty(::isatty(STDERR_FILENO) != 0), m_exceptions(std::uncaught_exceptions()) {}
+
+ElapsedTime::~ElapsedTime() {
+  if (m_last_shown < 0) return;  // too quick to have shown anything
+  if (std::uncaught_exceptions() > m_exceptions) {
+    if (m_tty) std::fputc('\n', stderr);
+    return;
+  }
+  std::fprintf(stderr, m_tty ? "\r%s: done in %.1f s\n" : "%s: done in %.1f s\n", m_label.c_str(), m_seconds);
+}
+
+void ElapsedTime::update(double seconds) {
+  m_seconds = seconds;
+  const int shown = static_cast<int>(seconds);
+  const int step = m_tty ? 1 : 10;
+  if (shown / step == m_last_shown / step && m_last_shown >= 0) return;
+  m_last_shown = shown;
+  std::fprintf(stderr, m_tty ? "\r%s: %d s" : "%s: %d s\n", m_label.c_str(), shown);
+  std::fflush(stderr);
+}
+
 void notice(const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); }
 
 }  // namespace warpslice::cli

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "io_test_support.hpp"
+#include "surface_fixtures.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/image_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
@@ -211,4 +212,27 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
 }
 
 }  // namespace
+// A closed surface in, tets out: the user's own anatomy instead of the phantom.
+TEST_F(Cli, MeshFillsAClosedSurfaceAndRefusesAnOpenOne) {
+  const auto dir = testing::scratch_dir("cli_surface");
+  testing::write_text(dir / "ball.stl", testing::stl_binary_bytes(testing::icosphere(2, 10.0, Vec3(30, 45, 45))));
+  for (const auto& [elements, type] : {std::pair{"", ElementType::Tet4}, std::pair{"--elements tet10", ElementType::Tet10}}) {
+    const CliRun r = run(fmt::format("mesh --surface {} {} --max-volume 20 --out {}", (dir / "ball.stl").string(), elements,
+                                     (dir / "ball.vtu").string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("tetrahedralizing"), std::string::npos) << r.output;
+    const Mesh mesh = Mesh::from_grid(read_mesh_file(dir / "ball.vtu"), "ball.vtu");
+    EXPECT_EQ(mesh.element_type(), type);
+    EXPECT_GT(mesh.num_elements(), 150u);  // 4.2 cm^3 in elements of at most 20 mm^3
+  }
+  testing::PolygonSoup open = testing::cube_soup(10.0);
+  open.faces.pop_back();
+  testing::write_text(dir / "open.obj", testing::obj_text(open));
+  const CliRun bad = run(fmt::format("mesh --surface {} --out {}", (dir / "open.obj").string(), (dir / "bad.vtu").string()));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("open.obj"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("not closed"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
+}
+
 }  // namespace warpslice

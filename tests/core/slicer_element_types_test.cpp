@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "test_meshes.hpp"
+#include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
@@ -159,38 +160,6 @@ TEST(SlicerHexahedra, AffineDeformationMapsEveryPixelToItsAffinePreimage) {
   EXPECT_GT(checked, 1000);
 }
 
-TEST(SlicerHexahedra, InvertedElementsAreFlaggedAndNothingIsSilentlyWrong) {
-  const Mesh mesh = structured_hex_mesh({3, 3, 3}, Vec3::Constant(1.0), Vec3::Zero());
-  std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
-  // Push the node at (1, 1, 1) through the opposite corner of its cell.
-  for (Vec3& p : x)
-    if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p = Vec3(2.3, 2.3, 1.9);
-  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
-  const Volume volume = volume_over(mesh);
-  Slicer slicer(mesh, volume);
-  SliceOptions options;
-  options.element_ids = true;
-  SliceImage image;
-  const SliceStats stats = slicer.slice(plane, x, options, image);
-  EXPECT_GT(stats.inverted_elements, 0);
-  // Folded elements overlap, so a pixel may be tried by several; whatever element a pixel is
-  // given must hold it, and the rest are flagged and counted.
-  std::int64_t flagged = 0, given = 0;
-  for (std::size_t k = 0; k < image.element_ids.size(); ++k) {
-    const std::int32_t id = image.element_ids[k];
-    flagged += id == -2;
-    if (id < 0) continue;
-    ++given;
-    const Vec3 p = plane.pixel_centre(double(k % 64), double(k / 64));
-    const InverseMapResult r = inverse_map<Hex8>(gather<Hex8>(mesh, x, static_cast<std::size_t>(id)), p, Hex8::centroid());
-    EXPECT_TRUE(r.converged && Hex8::contains(r.xi, 1e-8)) << "pixel " << k << " given element " << id;
-  }
-  EXPECT_GT(given, 1000);
-  EXPECT_LE(flagged, stats.unresolved_pixels);
-  std::cout << "folded hexahedra: " << stats.inverted_elements << " inverted cut elements, " << stats.unresolved_pixels
-            << " pixel tries unresolved, " << flagged << " pixels flagged -2\n";
-}
-
 TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatchesTheCurvedElement) {
   const Mesh linear = testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.15, 7);
   const Mesh quadratic = quadratic_tet_mesh(linear);
@@ -226,6 +195,129 @@ TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatches
             << sum / double(both) << " mean, " << worst << " max (cell size 1); Newton "
             << double(stats.newton_iterations) / double(stats.pixels_inside) << " iterations per pixel\n";
   EXPECT_GT(worst, 1e-4);  // the two rules really differ on a curved mesh
+}
+
+// The hard cases of DESIGN.md for hexahedra and for 10-node tets mapped through the curved
+// element (linear tets, and 10-node tets by their corners, which give the same image as their
+// corner tets: slicer_exactness_test.cpp and the test above).
+struct HexahedraCase {
+  using Element = Hex8;
+  static Mesh box(int nx, int ny, int nz, double h, double jitter, const std::function<bool(int, int, int)>& keep = {}) {
+    return testing::jittered(structured_hex_mesh({nx, ny, nz}, Vec3::Constant(h), Vec3::Zero(), keep), jitter * h, 5);
+  }
+  static SliceOptions options() { return {}; }
+};
+struct CurvedTet10Case {
+  using Element = Tet10;
+  static Mesh box(int nx, int ny, int nz, double h, double jitter, const std::function<bool(int, int, int)>& keep = {}) {
+    return quadratic_tet_mesh(testing::jittered(structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), Vec3::Zero(), keep), jitter * h, 5));
+  }
+  static SliceOptions options() {
+    SliceOptions o;
+    o.quadratic_undeforming = true;
+    return o;
+  }
+};
+
+template <class Case>
+class SlicerHardCases : public ::testing::Test {};
+using HardCaseTypes = ::testing::Types<HexahedraCase, CurvedTet10Case>;
+TYPED_TEST_SUITE(SlicerHardCases, HardCaseTypes);
+
+TYPED_TEST(SlicerHardCases, ElementsMuchSmallerAndMuchLargerThanPixels) {
+  using Element = typename TypeParam::Element;
+  const Mesh fine = TypeParam::box(8, 8, 8, 0.01, 0.1);
+  const std::vector<Vec3> xf(fine.rest_nodes().begin(), fine.rest_nodes().end());
+  EXPECT_GT(compare_with_brute_force<Element>(fine, xf, testing::plane_through(Vec3(0.04, 0.04, 0.041), Vec3(1, 0.2, 0.1),
+                                                                          Vec3(0, 1, 0.3), 0.02, 6),
+                                             TypeParam::options()).inside, 0);
+  const Mesh coarse = TypeParam::box(1, 1, 1, 10.0, 0.0);
+  const std::vector<Vec3> xc(coarse.rest_nodes().begin(), coarse.rest_nodes().end());
+  const Comparison c = compare_with_brute_force<Element>(
+      coarse, xc, testing::plane_through(Vec3(5, 5, 5.1), Vec3(1, 0.3, 0.2), Vec3(-0.2, 1, 0.4), 0.1, 64), TypeParam::options());
+  EXPECT_EQ(c.inside, 64 * 64);
+}
+
+TYPED_TEST(SlicerHardCases, PlaneCuttingAUShapeInTwoPieces) {
+  using Element = typename TypeParam::Element;
+  // A U: the middle column of cells is missing above z = 1.
+  const Mesh mesh = TypeParam::box(3, 1, 3, 1.0, 0.1, [](int i, int, int k) { return !(i == 1 && k >= 1); });
+  std::mt19937_64 rng(17);
+  const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.05, 1.5);
+  const ImagePlane plane = testing::plane_through(Vec3(1.5, 0.5, 2.2), Vec3(1, 0, 0.05), Vec3(0, 1, 0), 0.05, 72);
+  Slicer slicer(mesh, volume_over(mesh));
+  SliceOptions options = TypeParam::options();
+  options.element_ids = true;
+  SliceImage image;
+  slicer.slice(plane, x, options, image);
+  int left = 0, right = 0;
+  for (std::int64_t j = 0; j < 72; ++j)
+    for (std::int64_t i = 0; i < 72; ++i)
+      if (image.element_ids[j * 72 + i] >= 0) (i < 36 ? left : right)++;
+  EXPECT_GT(left, 100);
+  EXPECT_GT(right, 100);
+  EXPECT_EQ(compare_with_brute_force<Element>(mesh, x, plane, TypeParam::options()).inside, left + right);
+}
+
+TYPED_TEST(SlicerHardCases, PlaneMissingTheMeshGivesAnEmptyImage) {
+  const Mesh mesh = TypeParam::box(2, 2, 2, 1.0, 0.1);
+  const std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  Slicer slicer(mesh, volume_over(mesh));
+  SliceOptions options = TypeParam::options();
+  options.element_ids = options.rest_points = true;
+  options.background = -3.0f;
+  SliceImage image;
+  const SliceStats stats = slicer.slice(testing::plane_through(Vec3(0, 0, 5), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 16), x, options, image);
+  EXPECT_EQ(stats.cut_elements, 0);
+  EXPECT_EQ(stats.pixels_inside, 0);
+  for (float v : image.intensity) EXPECT_EQ(v, -3.0f);
+  for (auto id : image.element_ids) EXPECT_EQ(id, -1);
+  for (double r : image.rest_points) EXPECT_TRUE(std::isnan(r));
+}
+
+TYPED_TEST(SlicerHardCases, NonFiniteNodeIsAnError) {
+  const Mesh mesh = TypeParam::box(2, 2, 2, 1.0, 0.0);
+  std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  for (Vec3& p : x)
+    if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p.z() = std::numeric_limits<double>::infinity();
+  Slicer slicer(mesh, volume_over(mesh));
+  SliceImage image;
+  EXPECT_THROW(slicer.slice(testing::plane_through(Vec3(1, 1, 1.2), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 8), x,
+                            TypeParam::options(), image),
+               InputError);
+}
+
+TYPED_TEST(SlicerHardCases, InvertedElementsAreFlaggedAndNoPixelIsGivenAnElementThatDoesNotHoldIt) {
+  using Element = typename TypeParam::Element;
+  const Mesh mesh = TypeParam::box(3, 3, 3, 1.0, 0.0);
+  std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  for (Vec3& p : x)
+    if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p = Vec3(2.3, 2.3, 1.9);  // through the opposite corner of its cell
+  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
+  Slicer slicer(mesh, volume_over(mesh));
+  SliceOptions options = TypeParam::options();
+  options.element_ids = true;
+  SliceImage image;
+  const SliceStats stats = slicer.slice(plane, x, options, image);
+  EXPECT_GT(stats.inverted_elements, 0);
+  EXPECT_FALSE(stats.first_inverted.empty());
+  // Folded elements overlap, so a pixel may be tried by several; whatever element a pixel is
+  // given must hold it, and the rest are flagged (-2) and counted.
+  std::int64_t given = 0, flagged = 0;
+  for (std::size_t k = 0; k < image.element_ids.size(); ++k) {
+    const std::int32_t id = image.element_ids[k];
+    flagged += id == -2;
+    if (id < 0) continue;
+    ++given;
+    const Vec3 p = plane.pixel_centre(double(k % 64), double(k / 64));
+    const InverseMapResult r = inverse_map<Element>(gather<Element>(mesh, x, static_cast<std::size_t>(id)), p, Element::centroid());
+    EXPECT_TRUE(r.converged && Element::contains(r.xi, 1e-8)) << "pixel " << k << " given element " << id;
+  }
+  EXPECT_GT(given, 1000);
+  EXPECT_LE(flagged, stats.unresolved_pixels);
+  std::cout << element_type_plural(mesh.element_type()) << " with a folded cell: " << stats.inverted_elements
+            << " inverted cut elements, " << stats.unresolved_pixels << " pixel tries unresolved, " << flagged
+            << " pixels flagged -2\n";
 }
 
 }  // namespace

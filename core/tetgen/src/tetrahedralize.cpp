@@ -1,9 +1,13 @@
 #include "warpslice/tetgen/tetrahedralize.hpp"
 
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <set>
@@ -83,6 +87,7 @@ void write_all(int fd, const void* data, std::size_t bytes) {
   }
   std::string switches = fmt::format("pq{:.3f}", options.max_radius_edge_ratio);
   if (options.max_volume > 0.0) switches += fmt::format("a{:.6g}", options.max_volume);
+  if (options.quadratic) switches += "o2";
   if (!plc.regions.empty()) switches += "A";
   switches += "Q";
   try {
@@ -90,10 +95,12 @@ void write_all(int fd, const void* data, std::size_t bytes) {
   } catch (...) {
     _exit(2);
   }
-  const std::int64_t counts[3] = {out.numberofpoints, out.numberoftetrahedra, out.numberoftetrahedronattributes};
+  const std::int64_t counts[4] = {out.numberofpoints, out.numberoftetrahedra, out.numberoftetrahedronattributes,
+                                  out.numberofcorners};
   write_all(fd, counts, sizeof counts);
   write_all(fd, out.pointlist, sizeof(REAL) * 3 * static_cast<std::size_t>(out.numberofpoints));
-  write_all(fd, out.tetrahedronlist, sizeof(int) * 4 * static_cast<std::size_t>(out.numberoftetrahedra));
+  write_all(fd, out.tetrahedronlist,
+            sizeof(int) * static_cast<std::size_t>(out.numberofcorners) * static_cast<std::size_t>(out.numberoftetrahedra));
   for (int e = 0; e < out.numberoftetrahedra; ++e) {
     const std::int32_t label = counts[2] > 0
                                    ? static_cast<std::int32_t>(out.tetrahedronattributelist[e * counts[2]])
@@ -102,6 +109,33 @@ void write_all(int fd, const void* data, std::size_t bytes) {
   }
   ::close(fd);
   _exit(0);
+}
+
+// TetGen's -o2 puts the mid-edge nodes of edges (2,3), (0,3), (0,1), (1,2), (1,3), (0,2) in
+// positions 4 to 9; VTK wants (0,1), (1,2), (0,2), (0,3), (1,3), (2,3). Each is checked to sit at
+// the middle of its edge, so that a different TetGen cannot renumber silently.
+Mesh quadratic_mesh(std::vector<Vec3> nodes, const std::vector<int>& tets) {
+  constexpr std::array<int, 6> kTetgenSlotOfVtkEdge{6, 7, 9, 5, 8, 4};
+  constexpr std::array<std::array<int, 2>, 6> kVtkEdges{{{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}}};
+  const std::size_t count = tets.size() / 10;
+  std::vector<std::int32_t> connectivity(tets.size());
+  for (std::size_t e = 0; e < count; ++e) {
+    const int* t = &tets[10 * e];
+    std::int32_t* c = &connectivity[10 * e];
+    for (int k = 0; k < 4; ++k) c[k] = t[k];
+    for (int edge = 0; edge < 6; ++edge) c[4 + edge] = t[kTetgenSlotOfVtkEdge[edge]];
+    if (std::any_of(c, c + 10, [&](std::int32_t n) { return n < 0 || static_cast<std::size_t>(n) >= nodes.size(); }))
+      continue;  // the Mesh constructor names it
+    for (int edge = 0; edge < 6; ++edge) {
+      const Vec3& a = nodes[c[kVtkEdges[edge][0]]];
+      const Vec3& b = nodes[c[kVtkEdges[edge][1]]];
+      if ((nodes[c[4 + edge]] - 0.5 * (a + b)).norm() > 1e-9 * (a - b).norm())
+        throw InputError(fmt::format("tetrahedralize: TetGen's 10-node tet {} has a mid-edge node off the middle of "
+                                     "edge ({}, {}): its node order is not the one expected",
+                                     e, kVtkEdges[edge][0], kVtkEdges[edge][1]));
+    }
+  }
+  return Mesh(std::move(nodes), ElementType::Tet10, std::move(connectivity), "TetGen output");
 }
 
 bool read_all(int fd, void* data, std::size_t bytes) {
@@ -131,15 +165,24 @@ Mesh tetrahedralize(const PiecewiseLinearComplex& plc, const TetgenOptions& opti
     run_tetgen(plc, options, pipe_fds[1]);
   }
   ::close(pipe_fds[1]);
-  std::int64_t counts[3] = {0, 0, 0};
+  // The child writes nothing until TetGen is done: wait for its first bytes, reporting the time.
+  const auto start = std::chrono::steady_clock::now();
+  for (;;) {
+    pollfd ready{pipe_fds[0], POLLIN, 0};
+    const int n = ::poll(&ready, 1, 500);
+    if (n > 0 || (n < 0 && errno != EINTR)) break;
+    if (options.waiting) options.waiting(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::int64_t counts[4] = {0, 0, 0, 0};
   std::vector<double> points;
   std::vector<int> tets;
   std::vector<std::int32_t> labels;
+  const std::int64_t corners = options.quadratic ? 10 : 4;
   bool complete = read_all(pipe_fds[0], counts, sizeof counts) && counts[0] >= 4 && counts[1] >= 1 &&
-                  counts[0] < (std::int64_t{1} << 31) && counts[1] < (std::int64_t{1} << 29);
+                  counts[0] < (std::int64_t{1} << 31) && counts[1] < (std::int64_t{1} << 27) && counts[3] == corners;
   if (complete) {
     points.resize(3 * static_cast<std::size_t>(counts[0]));
-    tets.resize(4 * static_cast<std::size_t>(counts[1]));
+    tets.resize(static_cast<std::size_t>(corners * counts[1]));
     labels.resize(static_cast<std::size_t>(counts[1]));
     complete = read_all(pipe_fds[0], points.data(), sizeof(double) * points.size()) &&
                read_all(pipe_fds[0], tets.data(), sizeof(int) * tets.size()) &&
@@ -156,12 +199,26 @@ Mesh tetrahedralize(const PiecewiseLinearComplex& plc, const TetgenOptions& opti
   }
   std::vector<Vec3> nodes(static_cast<std::size_t>(counts[0]));
   for (std::size_t p = 0; p < nodes.size(); ++p) nodes[p] = {points[3 * p], points[3 * p + 1], points[3 * p + 2]};
-  std::vector<Mesh::Tet> elements(static_cast<std::size_t>(counts[1]));
-  for (std::size_t e = 0; e < elements.size(); ++e)
-    elements[e] = {tets[4 * e], tets[4 * e + 1], tets[4 * e + 2], tets[4 * e + 3]};
-  Mesh mesh(std::move(nodes), std::move(elements), "TetGen output");
+  Mesh mesh = options.quadratic ? quadratic_mesh(std::move(nodes), tets) : [&] {
+    std::vector<Mesh::Tet> elements(static_cast<std::size_t>(counts[1]));
+    for (std::size_t e = 0; e < elements.size(); ++e)
+      elements[e] = {tets[4 * e], tets[4 * e + 1], tets[4 * e + 2], tets[4 * e + 3]};
+    return Mesh(std::move(nodes), std::move(elements), "TetGen output");
+  }();
   if (!plc.regions.empty()) mesh.set_labels(std::move(labels), "TetGen output");
   return mesh;
+}
+
+Mesh tetrahedralize(const TriangleSurface& surface, const TetgenOptions& options) {
+  PiecewiseLinearComplex plc;
+  plc.points = surface.points;
+  plc.facets.reserve(surface.triangles.size());
+  for (const auto& t : surface.triangles) plc.facets.push_back({{{t[0], t[1], t[2]}}});
+  try {
+    return tetrahedralize(plc, options);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", surface.source, e.what()));
+  }
 }
 
 }  // namespace warpslice

@@ -222,8 +222,10 @@ int run_compare(const CompareArgs& args) {
         {"corotational", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 1500.0)); }},
         {"mass-spring", [&] { return quadratic_tet_mesh(demo::phantom_mesh(geometry, 1500.0)); }},
         {"corotational", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
-        {"corotational-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }},
-        {"mass-spring", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }}};
+        {"corotational-b-bar", [&] { return demo::phantom_hex_mesh(geometry, 5.0); }}};
+    // Not mass-spring on hexahedra: near 9 mm its compressed network is close to buckling, the
+    // projected tangent converges at 0.91 per iteration, and single steps take minutes
+    // (docs/models.md).
     if (args.quick) element_runs.resize(3);
     int done = 0;
     for (const ElementRun& er : element_runs) {

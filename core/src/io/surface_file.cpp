@@ -44,8 +44,8 @@ void check_closed(const TriangleSurface& s) {
     if (!s.points[p].allFinite()) throw InputError(fmt::format("{}: point {} is not finite", file, p));
   double extent = 0.0;
   for (const Vec3& p : s.points) extent = std::max(extent, p.cwiseAbs().maxCoeff());
-  // Directed edge (a, b) -> how often; a closed, consistently oriented surface has each exactly
-  // once, and its reverse exactly once.
+  // Directed edge (a, b) -> the triangle that has it. On a closed, consistently oriented surface
+  // each directed edge belongs to one triangle and its reverse to one other.
   std::map<std::pair<std::int32_t, std::int32_t>, std::size_t> directed;
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
     const auto& tri = s.triangles[t];

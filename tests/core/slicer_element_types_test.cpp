@@ -245,7 +245,8 @@ TYPED_TEST(SlicerHardCases, PlaneCuttingAUShapeInTwoPieces) {
   std::mt19937_64 rng(17);
   const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.05, 1.5);
   const ImagePlane plane = testing::plane_through(Vec3(1.5, 0.5, 2.2), Vec3(1, 0, 0.05), Vec3(0, 1, 0), 0.05, 72);
-  Slicer slicer(mesh, volume_over(mesh));
+  const Volume volume = volume_over(mesh);  // the slicer keeps a reference
+  Slicer slicer(mesh, volume);
   SliceOptions options = TypeParam::options();
   options.element_ids = true;
   SliceImage image;
@@ -262,7 +263,8 @@ TYPED_TEST(SlicerHardCases, PlaneCuttingAUShapeInTwoPieces) {
 TYPED_TEST(SlicerHardCases, PlaneMissingTheMeshGivesAnEmptyImage) {
   const Mesh mesh = TypeParam::box(2, 2, 2, 1.0, 0.1);
   const std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
-  Slicer slicer(mesh, volume_over(mesh));
+  const Volume volume = volume_over(mesh);  // the slicer keeps a reference
+  Slicer slicer(mesh, volume);
   SliceOptions options = TypeParam::options();
   options.element_ids = options.rest_points = true;
   options.background = -3.0f;
@@ -280,7 +282,8 @@ TYPED_TEST(SlicerHardCases, NonFiniteNodeIsAnError) {
   std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
   for (Vec3& p : x)
     if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p.z() = std::numeric_limits<double>::infinity();
-  Slicer slicer(mesh, volume_over(mesh));
+  const Volume volume = volume_over(mesh);  // the slicer keeps a reference
+  Slicer slicer(mesh, volume);
   SliceImage image;
   EXPECT_THROW(slicer.slice(testing::plane_through(Vec3(1, 1, 1.2), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 8), x,
                             TypeParam::options(), image),
@@ -294,7 +297,8 @@ TYPED_TEST(SlicerHardCases, InvertedElementsAreFlaggedAndNoPixelIsGivenAnElement
   for (Vec3& p : x)
     if ((p - Vec3(1, 1, 1)).norm() < 1e-12) p = Vec3(2.3, 2.3, 1.9);  // through the opposite corner of its cell
   const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.5, 1.5), Vec3(1, 0, 0), Vec3(0, 1, 0.2), 0.05, 64);
-  Slicer slicer(mesh, volume_over(mesh));
+  const Volume volume = volume_over(mesh);  // the slicer keeps a reference
+  Slicer slicer(mesh, volume);
   SliceOptions options = TypeParam::options();
   options.element_ids = true;
   SliceImage image;

@@ -86,6 +86,10 @@ class Slicer {
   /// Keeps references to mesh and volume, which must outlive the slicer. Precomputes each rest
   /// node's continuous voxel index (O(nodes), once).
   Slicer(const Mesh& mesh, const Volume& volume);
+  /// The slicer keeps references: a temporary mesh or volume would dangle.
+  Slicer(const Mesh&&, const Volume&) = delete;
+  Slicer(const Mesh&, const Volume&&) = delete;
+  Slicer(const Mesh&&, const Volume&&) = delete;
 
   /// Finds the cut elements and their cross-sections for `plane` and deformed node positions
   /// (one per mesh node). Work is proportional to the cut elements plus the boundary faces; only

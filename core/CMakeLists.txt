@@ -18,6 +18,8 @@ warpslice_add_library(core
     src/mesh.cpp
     src/voxel_mesh.cpp
     src/parallel.cpp
+    src/pixel_mask.cpp
+    src/probe_pose.cpp
     src/sampling.cpp
     src/slicer.cpp
     src/volume.cpp

@@ -1,5 +1,8 @@
-# Imaging modalities: synthetic B-mode reference volumes and phantoms.
+# Imaging modalities: probes and their fields of view, synthetic B-mode reference volumes.
 warpslice_add_library(modalities
-  SOURCES src/speckle_volume.cpp
-  PUBLIC warpslice_core
-  PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
+  SOURCES
+    src/probe.cpp
+    src/probe_file.cpp
+    src/speckle_volume.cpp
+  PUBLIC warpslice_core warpslice_models
+  PRIVATE fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

@@ -54,7 +54,7 @@ int run_bench(const BenchArgs& args) {
   const int all = resolve_thread_count(0);
   const demo::PhantomGeometry geometry;
   const IndentationParameters probe = demo::probe_indentation(geometry, 30.0, 5.0);
-  const ImagePlane plane = demo::probe_image_plane(demo::probe_face(geometry, 30.0, 5.0));
+  const ImagePlane plane = demo::probe(geometry, 30.0, 5.0).image_plane();
   notice("bench: building the demo scene");
   const Mesh mesh = demo::phantom_mesh(geometry);
   const Volume volume = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);
@@ -155,7 +155,7 @@ int run_bench(const BenchArgs& args) {
     int done = 0;
     for (const double depth : {5.0, 20.0}) {
       const IndentationParameters press = demo::probe_indentation(geometry, 30.0, depth);
-      const ImagePlane p = demo::probe_image_plane(demo::probe_face(geometry, 30.0, depth));
+      const ImagePlane p = demo::probe(geometry, 30.0, depth).image_plane();
       for (const Case& c : cases) {
         const std::vector<Vec3> x = indented(*c.mesh, press);
         Slicer s(*c.mesh, volume);

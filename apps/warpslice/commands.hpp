@@ -17,7 +17,9 @@
 namespace warpslice::cli {
 
 struct SliceArgs {
-  std::filesystem::path mesh, volume, plane, out;
+  std::filesystem::path mesh, volume, out;
+  std::optional<std::filesystem::path> plane, probe;  ///< exactly one of them
+  float probe_background = 0.0f;                      ///< outside the probe's field of view
   std::optional<std::filesystem::path> element_ids, rest_points;
   std::string displacement_array = "displacement";
   Interpolation interpolation = Interpolation::Linear;

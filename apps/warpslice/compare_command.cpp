@@ -110,12 +110,12 @@ int run_compare(const CompareArgs& args) {
     Slicer slicer(mesh, volume);
     std::vector<double> frame_ms;
     std::vector<Vec3> u(mesh.num_nodes());
-    auto slice = [&](const ProbeFace& probe) {
+    auto slice = [&](double depth) {
       for (const Vec3& d : u) run.largest_displacement = std::max(run.largest_displacement, d.norm());
       std::vector<Vec3> x(mesh.num_nodes());
       for (std::size_t n = 0; n < x.size(); ++n) x[n] = mesh.rest_nodes()[n] + u[n];
       run.frames.emplace_back();
-      slicer.slice(demo::probe_image_plane(probe), x, options, run.frames.back());
+      slicer.slice(demo::probe(geometry, tilt, depth).image_plane(), x, options, run.frames.back());
     };
     std::vector<double> path;
     for (std::size_t k = 0; k + 1 < depths.size(); ++k)
@@ -131,7 +131,7 @@ int run_compare(const CompareArgs& args) {
         const auto frame = Clock::now();
         fem.displacements(probe_contact(mesh, probe), {}, u);
         frame_ms.push_back(ms_since(frame));
-        if (at_image(step)) slice(probe);
+        if (at_image(step)) slice(path[step]);
       }
     } else {
       // "linear-full", "linear-b-bar", "corotational", "corotational-b-bar", "mass-spring".
@@ -152,7 +152,7 @@ int run_compare(const CompareArgs& args) {
         run.iterations += report.iterations;
         run.converged = run.converged && report.converged;
         std::copy(fem->displacements().begin(), fem->displacements().end(), u.begin());
-        if (at_image(step)) slice(probe);
+        if (at_image(step)) slice(path[step]);
         if (progress) progress->update(double(step + 1) / double(path.size()));
       }
     }

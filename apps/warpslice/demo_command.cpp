@@ -64,7 +64,10 @@ int run_demo(const DemoArgs& args) {
       fem.displacements(probe_contact(mesh, probe), {}, displacement);
       std::vector<Vec3> deformed(mesh.num_nodes());
       for (std::size_t n = 0; n < deformed.size(); ++n) deformed[n] = mesh.rest_nodes()[n] + displacement[n];
-      const ImagePlane plane = demo::probe_image_plane(probe);
+      const Probe imaging = demo::probe(geometry, tilt, depth);
+      const ImagePlane plane = imaging.image_plane();
+      const PixelMask field_of_view = imaging.field_of_view();
+      options.field_of_view = &field_of_view;
       const SliceStats stats = slicer.slice(plane, deformed, options, image);
       const std::string stem = fmt::format("tilt{:02.0f}_indent{:02.0f}mm", tilt, depth);
       write_image_file(args.out / (stem + ".png"), plane, image.intensity, display_window(volume));

@@ -93,16 +93,21 @@ std::vector<std::int32_t> bottom_nodes(const Mesh& mesh) {
   return nodes;
 }
 
-ProbeFace probe_face(const PhantomGeometry& g, double tilt_deg, double depth) {
+Probe probe(const PhantomGeometry& g, double tilt_deg, double depth) {
   const double tilt = tilt_deg * std::numbers::pi / 180.0;
-  ProbeFace p;
-  p.centre = {g.size.x() / 2, g.size.y() / 2, g.size.z()};
-  p.axis = {0.0, std::sin(tilt), -std::cos(tilt)};
-  p.lateral = {1.0, 0.0, 0.0};
-  p.half_length = 19.0;
-  p.half_width = 5.0;
-  p.depth = depth;
+  Probe p;
+  p.shape = LinearProbe{38.0};
+  p.depth_mm = 70.0;
+  p.spacing_mm = 0.17;
+  p.elevation_mm = 10.0;
+  p.pose.axis = {0.0, std::sin(tilt), -std::cos(tilt)};
+  p.pose.lateral = {1.0, 0.0, 0.0};
+  p.pose.centre = Vec3(g.size.x() / 2, g.size.y() / 2, g.size.z()) + depth * p.pose.axis;
   return p;
+}
+
+ProbeFace probe_face(const PhantomGeometry& g, double tilt_deg, double depth) {
+  return probe(g, tilt_deg, depth).contact_face(depth);
 }
 
 IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_deg, double depth) {
@@ -118,16 +123,4 @@ IndentationParameters probe_indentation(const PhantomGeometry& g, double tilt_de
   p.top_z = g.size.z();
   return p;
 }
-
-ImagePlane probe_image_plane(const ProbeFace& probe, std::int64_t width, std::int64_t height, double spacing) {
-  ImagePlane plane;
-  plane.u = probe.lateral.normalized();
-  plane.v = probe.axis.normalized();
-  plane.spacing = {spacing, spacing};
-  plane.size = {width, height};
-  // The probe face has moved `depth` along its axis; the image hangs from it, centred laterally.
-  plane.origin = probe.centre + probe.depth * plane.v - 0.5 * spacing * double(width - 1) * plane.u;
-  return plane;
-}
-
 }  // namespace warpslice::demo

@@ -7,6 +7,7 @@
 #include "warpslice/core/image_plane.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/volume.hpp"
+#include "warpslice/modalities/probe.hpp"
 #include "warpslice/models/analytic_field.hpp"
 #include "warpslice/models/material.hpp"
 #include "warpslice/models/probe_contact.hpp"
@@ -52,14 +53,13 @@ MaterialMap phantom_materials(const Mesh& mesh);
 /// Nodes on the bottom face (z = 0), held fixed.
 std::vector<std::int32_t> bottom_nodes(const Mesh& mesh);
 
-/// The linear probe (38 x 10 mm face) on the top surface at the block's centre, tilted by
-/// `tilt_deg` about its lateral axis and pressed `depth` mm along its own axis.
+/// The paper's linear probe (38 x 10 mm face; 70 mm deep, 0.17 mm pixels: 223 x 412) on the top
+/// surface at the block's centre, tilted by `tilt_deg` about its lateral axis and pressed `depth`
+/// mm along its own axis: its pose is where the pressed face is.
+Probe probe(const PhantomGeometry& geometry, double tilt_deg, double depth);
+/// That probe's face as a contact (probe(...).contact_face(depth)).
 ProbeFace probe_face(const PhantomGeometry& geometry, double tilt_deg, double depth);
 /// An analytic stand-in for the same indentation (no solver), used by the benchmarks.
 IndentationParameters probe_indentation(const PhantomGeometry& geometry, double tilt_deg, double depth);
-
-/// The paper's image (220 x 410 pixels, 0.17 mm: 37 x 70 mm) hanging from the probe face.
-ImagePlane probe_image_plane(const ProbeFace& probe, std::int64_t width = 220, std::int64_t height = 410,
-                             double spacing = 0.17);
 
 }  // namespace warpslice::demo

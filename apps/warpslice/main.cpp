@@ -17,13 +17,19 @@ int main(int argc, char** argv) {
   auto* slice_cmd = app.add_subcommand("slice", "synthesize one image of a deformed mesh over a reference volume");
   slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")->required();
   slice_cmd->add_option("--volume", slice.volume, "reference volume (.mha, .mhd, .nii, .nii.gz)")->required();
-  slice_cmd->add_option("--plane", slice.plane, "image plane JSON")->required();
+  auto* plane_option = slice_cmd->add_option("--plane", slice.plane, "image plane JSON");
+  auto* probe_option = slice_cmd->add_option(
+      "--probe", slice.probe, "ultrasound probe JSON (linear, curvilinear, phased): its plane and field of view");
+  plane_option->excludes(probe_option);
+  probe_option->excludes(plane_option);
+  slice_cmd->add_option("--probe-background", slice.probe_background,
+                        "intensity outside the probe's field of view (element id -3)");
   slice_cmd->add_option("--out", slice.out, "image out (.mha, .exr, .png)")->required();
   const std::map<std::string, Interpolation> interpolations{{"nearest", Interpolation::Nearest},
                                                              {"linear", Interpolation::Linear}};
   slice_cmd->add_option("--interp", slice.interpolation, "nearest or linear (trilinear)")
       ->transform(CLI::CheckedTransformer(interpolations, CLI::ignore_case));
-  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside, -2 unresolved)");
+  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
   slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
                       "10-node tets: map each pixel back through the curved element, not its corner tet");
   slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");

@@ -13,6 +13,7 @@
 #include "warpslice/core/io/plane_file.hpp"
 #include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/modalities/probe_file.hpp"
 
 namespace warpslice::cli {
 namespace {
@@ -39,6 +40,8 @@ int run_slice(const SliceArgs& args) {
   if (args.element_ids) require_extension(*args.element_ids, {".mha", ".mhd"}, "the element-id image");
   if (args.rest_points) require_extension(*args.rest_points, {".mha", ".mhd"}, "the rest-point image");
   if (args.repeat < 1) throw InputError(fmt::format("--repeat must be at least 1, got {}", args.repeat));
+  if (args.plane.has_value() == args.probe.has_value())
+    throw InputError("slice: give the image geometry with either --plane P.json or --probe P.json");
 
   const UnstructuredGrid grid = read_mesh_file(args.mesh);
   const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
@@ -54,7 +57,10 @@ int run_slice(const SliceArgs& args) {
   }
   const std::vector<Vec3> deformed = deformed_nodes(mesh, displacement->second, args.mesh.string());
   const Volume volume = read_volume(args.volume);
-  const ImagePlane plane = read_plane_file(args.plane);
+  std::optional<Probe> probe;
+  if (args.probe) probe = read_probe_file(*args.probe);
+  const ImagePlane plane = probe ? probe->image_plane() : read_plane_file(*args.plane);
+  const PixelMask field_of_view = probe ? probe->field_of_view() : PixelMask{};
 
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -64,6 +70,10 @@ int run_slice(const SliceArgs& args) {
   options.element_ids = args.element_ids.has_value();
   options.rest_points = args.rest_points.has_value();
   options.quadratic_undeforming = args.quadratic_undeforming;
+  if (probe) {
+    options.field_of_view = &field_of_view;
+    options.outside_field_value = args.probe_background;
+  }
   SliceImage image;
   SliceStats stats;
   std::vector<double> milliseconds;
@@ -77,11 +87,13 @@ int run_slice(const SliceArgs& args) {
   if (args.element_ids) write_element_ids(*args.element_ids, image);
   if (args.rest_points) write_rest_points(*args.rest_points, image);
 
-  fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh\n",
+  fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh{}\n",
              args.out.string(), plane.size[0], plane.size[1], interpolation_name(args.interpolation),
-             stats.cut_elements, stats.pixels_inside, plane.num_pixels());
+             stats.cut_elements, stats.pixels_inside, probe ? field_of_view.num_pixels() : plane.num_pixels(),
+             probe ? fmt::format(" and the {} probe's field of view", probe_type_name(probe->type())) : "");
   if (args.element_ids)
-    fmt::print("wrote {} (element id per pixel, -1 outside, -2 unresolved)\n", args.element_ids->string());
+    fmt::print("wrote {} (element id per pixel, -1 outside the mesh, -2 unresolved, -3 outside the field of view)\n",
+               args.element_ids->string());
   if (stats.newton_iterations > 0)
     fmt::print("per-pixel undeforming ({}): {:.2f} Newton iterations per pixel (max {}), {} pixels moved to the "
                "element that holds them\n",

@@ -391,13 +391,46 @@ void prepare_image(const ImagePlane& plane, const SliceOptions& options, SliceIm
   image.rest_points.resize(options.rest_points ? 3 * n : 0);
 }
 
-// Resets one row to "outside": background, no element, no rest position.
-void clear_row(const SliceOptions& options, std::int64_t width, std::int64_t row, SliceImage& image) {
-  const auto first = static_cast<std::size_t>(row * width);
-  std::fill_n(image.intensity.begin() + first, width, options.background);
-  if (options.element_ids) std::fill_n(image.element_ids.begin() + first, width, -1);
+// Marks pixels [begin, end) of a row as imaged by no element, with `value` and element id `id`.
+void clear_pixels(const SliceOptions& options, std::int64_t width, std::int64_t row, std::int64_t begin,
+                  std::int64_t end, float value, std::int32_t id, SliceImage& image) {
+  const auto first = static_cast<std::size_t>(row * width + begin);
+  const auto count = static_cast<std::size_t>(end - begin);
+  std::fill_n(image.intensity.begin() + first, count, value);
+  if (options.element_ids) std::fill_n(image.element_ids.begin() + first, count, id);
   if (options.rest_points)
-    std::fill_n(image.rest_points.begin() + 3 * first, 3 * width, std::numeric_limits<double>::quiet_NaN());
+    std::fill_n(image.rest_points.begin() + 3 * first, 3 * count, std::numeric_limits<double>::quiet_NaN());
+}
+
+// Resets one row to "outside the mesh" inside the field of view and "outside the field" beyond it.
+void clear_row(const SliceOptions& options, std::int64_t width, std::int64_t row, SliceImage& image) {
+  if (options.field_of_view == nullptr) {
+    clear_pixels(options, width, row, 0, width, options.background, kOutsideMesh, image);
+    return;
+  }
+  clear_pixels(options, width, row, 0, width, options.outside_field_value, kOutsideFieldOfView, image);
+  for (const PixelMask::Span& s : options.field_of_view->row(row))
+    clear_pixels(options, width, row, s.begin, s.end, options.background, kOutsideMesh, image);
+}
+
+// Calls visit(begin, end) for the parts of [begin, end) inside the row's field of view.
+template <class Visit>
+void within_field(const SliceOptions& options, std::int64_t row, std::int64_t begin, std::int64_t end, Visit&& visit) {
+  if (options.field_of_view == nullptr) {
+    visit(begin, end);
+    return;
+  }
+  for (const PixelMask::Span& s : options.field_of_view->row(row)) {
+    const std::int64_t b = std::max<std::int64_t>(begin, s.begin), e = std::min<std::int64_t>(end, s.end);
+    if (b < e) visit(b, e);
+  }
+}
+
+void check_field_of_view(const ImagePlane& plane, const SliceOptions& options) {
+  const PixelMask* mask = options.field_of_view;
+  if (mask != nullptr && (mask->width() != plane.size[0] || mask->height() != plane.size[1]))
+    throw InputError(fmt::format("field of view: a {} x {} pixel mask does not fit a {} x {} pixel image",
+                                 mask->width(), mask->height(), plane.size[0], plane.size[1]));
 }
 
 }  // namespace
@@ -459,7 +492,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       ++stats.unresolved_pixels;
       if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
       image.intensity[pixel] = options.background;
-      if (options.element_ids) image.element_ids[pixel] = -2;
+      if (options.element_ids) image.element_ids[pixel] = kUnresolvedPixel;
       if (options.rest_points)
         Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel).setConstant(std::numeric_limits<double>::quiet_NaN());
     }
@@ -468,6 +501,8 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
 
 SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image) {
+  plane.validate("image plane");
+  check_field_of_view(plane, options);
   cut(plane, deformed_nodes);
   prepare_image(plane, options, image);
   const std::int64_t width = plane.size[0];
@@ -485,8 +520,7 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         clear_row(options, width, row, image);
         float* intensity = image.intensity.data() + row * width;
-        for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
-          const CrossSection& s = m_sections[section];
+        const auto fill = [&](const CrossSection& s, std::int64_t begin, std::int64_t end) {
           if (per_pixel) {
             if (type == ElementType::Hex8) fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats);
             else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats);
@@ -504,6 +538,9 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
               Eigen::Map<Vec3>(rest + 3 * i) = geometry.origin + world_from_index * q;
             }
           }
+        };
+        for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
+          within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(m_sections[section], b, e); });
         });
       }
     });
@@ -522,6 +559,7 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
 
 void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
   plane.validate("image plane");
+  check_field_of_view(plane, options);
   prepare_image(plane, options, image);
   const VolumeGeometry& g = volume.geometry();
   const Mat3 index_from_world = g.index_from_world_linear();
@@ -534,13 +572,16 @@ void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOp
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         float* intensity = image.intensity.data() + row * width;
         const Vec3 row_index = at_origin + static_cast<double>(row) * per_j;
-        fill_span(sampler, row_index, per_i, 0, width, intensity);
-        if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width, width, -1);
-        if (options.rest_points) {
-          double* rest = image.rest_points.data() + 3 * (row * width);
-          for (std::int64_t i = 0; i < width; ++i)
-            Eigen::Map<Vec3>(rest + 3 * i) = plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
-        }
+        if (options.field_of_view != nullptr) clear_row(options, width, row, image);
+        within_field(options, row, 0, width, [&](std::int64_t begin, std::int64_t end) {
+          fill_span(sampler, row_index, per_i, begin, end, intensity);
+          if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, kOutsideMesh);
+          if (options.rest_points) {
+            double* rest = image.rest_points.data() + 3 * (row * width);
+            for (std::int64_t i = begin; i < end; ++i)
+              Eigen::Map<Vec3>(rest + 3 * i) = plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
+          }
+        });
       }
     });
   });

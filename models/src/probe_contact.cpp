@@ -52,6 +52,11 @@ void ProbeFace::validate(const std::string& source) const {
                                  source, radius, half_length));
 }
 
+ProbePose ProbeFace::pressed_pose() const {
+  const FaceFrame f = frame_of(*this);
+  return {centre + depth * f.axis, f.axis, f.lateral};
+}
+
 std::vector<PrescribedDisplacement> probe_contact(const Mesh& mesh, const ProbeFace& probe) {
   std::vector<PrescribedDisplacement> contact;
   for_each_touched(mesh, probe, probe.depth, [&](std::int32_t n, const Vec3& u) {

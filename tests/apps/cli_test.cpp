@@ -61,8 +61,8 @@ TEST_F(Cli, DemoWritesTwelveFramesAndTheirInputs) {
       const auto png = demo(fmt::format("tilt{}_indent{}mm.png", tilt, depth));
       ASSERT_TRUE(std::filesystem::exists(png)) << png;
       const GreyImage image = read_png(png);
-      EXPECT_EQ(image.width, 220);
-      EXPECT_EQ(image.height, 410);
+      EXPECT_EQ(image.width, 223);
+      EXPECT_EQ(image.height, 412);
     }
   EXPECT_TRUE(std::filesystem::exists(demo("reference_volume.mha")));
   EXPECT_NE(s_demo_run->output.find("linear FEM condensed onto"), std::string::npos) << s_demo_run->output;
@@ -90,6 +90,33 @@ TEST_F(Cli, PlaneMissingTheMeshGivesABackgroundImage) {
   EXPECT_EQ(read_exr(dir / "far.exr").pixels, std::vector<float>(32, 7.0f));
 }
 
+TEST_F(Cli, SliceThroughAConvexProbeImagesItsFanOnly) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli");
+  write_file_atomically(dir / "convex.json", R"({"preset":"convex-c5-2","centre":[30,45,90],"axis":[0,0,-1],)"
+                                             R"("lateral":[1,0,0],"depth_mm":80,"spacing_mm":0.5})");
+  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --probe {} --out {} --element-ids {} --probe-background 9",
+                                demo("tilt00_indent05mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                                (dir / "convex.json").string(), (dir / "fan.exr").string(), (dir / "ids.mha").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("curvilinear probe's field of view"), std::string::npos) << r.output;
+  const FloatImage fan = read_exr(dir / "fan.exr");
+  // (49.6 + 80) sin 37.5 deg = 78.9 mm: 157 columns each side of the axis; rows from
+  // -49.6 (1 - cos 37.5 deg) = -10.25 mm to 80 mm.
+  EXPECT_EQ(fan.width, 2 * 157 + 1);
+  EXPECT_EQ(fan.height, 20 + 160 + 1);
+  // Top corners lie outside the fan; the axis just below the face sees the phantom.
+  EXPECT_EQ(fan.pixels[0], 9.0f);
+  EXPECT_EQ(fan.pixels[fan.width - 1], 9.0f);
+  EXPECT_NE(fan.pixels[(20 + 30) * fan.width + 157], 9.0f);
+  const CliRun bad = run(fmt::format("slice --mesh {} --volume {} --probe {} --plane {} --out {}",
+                                     demo("tilt00_indent05mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                                     (dir / "convex.json").string(), demo("tilt00_indent05mm_plane.json").string(),
+                                     (dir / "both.png").string()));
+  EXPECT_NE(bad.status, 0);
+  EXPECT_FALSE(std::filesystem::exists(dir / "both.png"));
+}
+
 TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli");
@@ -104,6 +131,8 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
   const std::string volume = demo("reference_volume.mha").string();
   const std::string plane = demo("tilt00_indent05mm_plane.json").string();
   const std::string out = (dir / "out.png").string();
+  write_file_atomically(dir / "wide.json", R"({"type":"phased","centre":[30,45,90],"axis":[0,0,-1],"lateral":[1,0,0],)"
+                                           R"("depth_mm":80,"spacing_mm":0.5,"fov_deg":200})");
   const struct {
     std::string arguments;
     std::string expected;
@@ -117,6 +146,8 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/no/out.png", mesh, volume, plane, dir.string()), "does not exist"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {}/ids.png", mesh, volume, plane, out, dir.string()), "ids.png"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 0", mesh, volume, plane, out), "--repeat"},
+      {fmt::format("slice --mesh {} --volume {} --probe {}/wide.json --out {}", mesh, volume, dir.string(), out), "wide.json: fov_deg must lie strictly between 0 and 180"},
+      {fmt::format("slice --mesh {} --volume {} --out {}", mesh, volume, out), "either --plane P.json or --probe P.json"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.arguments);

@@ -62,8 +62,10 @@ TEST(Tetrahedralize, BadInputIsAnErrorNotACrash) {
 TEST(DemoScene, ProbePlaneHangsFromTheIndentedProbeFace) {
   const demo::PhantomGeometry g;
   const auto probe = demo::probe_face(g, 30.0, 10.0);
-  const ImagePlane p = demo::probe_image_plane(probe);
-  const Vec3 top_centre = p.pixel_centre(109.5, 0);
+  const ImagePlane p = demo::probe(g, 30.0, 10.0).image_plane();
+  EXPECT_EQ(p.size[0], 223);
+  EXPECT_EQ(p.size[1], 412);
+  const Vec3 top_centre = p.pixel_centre(111, 0);
   EXPECT_LT((top_centre - (probe.centre + 10.0 * probe.axis)).norm(), 1e-9);
   EXPECT_NEAR(p.v.dot(Vec3(0, 0, -1)), std::cos(std::numbers::pi / 6), 1e-12);
 }

@@ -26,7 +26,7 @@ TEST(ProbeContact, FlatProbeMovesTheTopNodesUnderItsFaceOntoTheFace) {
     EXPECT_EQ(*c.u[2], -0.5);
     EXPECT_EQ(*c.u[0], 0.0);
   }
-  EXPECT_TRUE(probe_contact(mesh, ProbeFace{p.centre, p.axis, p.lateral, 2.0, 1.0, 0.0, 0.0}).empty());
+  EXPECT_TRUE(probe_contact(mesh, ProbeFace{{p.centre, p.axis, p.lateral}, 2.0, 1.0, 0.0, 0.0}).empty());
   EXPECT_EQ(probe_candidates(mesh, p, 0.5).size(), contact.size());
 }
 

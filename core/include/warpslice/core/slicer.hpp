@@ -8,6 +8,7 @@
 
 #include "warpslice/core/image_plane.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/core/pixel_mask.hpp"
 #include "warpslice/core/sampling.hpp"
 #include "warpslice/core/volume.hpp"
 
@@ -43,9 +44,19 @@ struct PixelSpan {
   std::int32_t section;
 };
 
+/// Element ids of pixels that no element images.
+constexpr std::int32_t kOutsideMesh = -1;
+constexpr std::int32_t kUnresolvedPixel = -2;        ///< no element could map it back
+constexpr std::int32_t kOutsideFieldOfView = -3;     ///< outside SliceOptions::field_of_view: never sampled
+
 struct SliceOptions {
   Interpolation interpolation = Interpolation::Linear;
   float background = 0.0f;   ///< intensity outside the mesh or outside the volume
+  /// Only these pixels are computed (a probe's field of view); the others get
+  /// outside_field_value, element id kOutsideFieldOfView and no rest position. Null: every pixel.
+  /// Must match the plane's size; the slicer keeps no reference to it past the call.
+  const PixelMask* field_of_view = nullptr;
+  float outside_field_value = 0.0f;
   bool element_ids = false;  ///< fill SliceImage::element_ids
   bool rest_points = false;  ///< fill SliceImage::rest_points
   int threads = 0;           ///< 0: all hardware threads; the image is identical for any count
@@ -58,8 +69,8 @@ struct SliceOptions {
 struct SliceImage {
   ImagePlane plane;
   std::vector<float> intensity;
-  /// -1 outside the mesh, -2 where the pixel could not be mapped back (SliceStats::unresolved_pixels);
-  /// empty unless asked for
+  /// -1 outside the mesh, -2 where the pixel could not be mapped back (SliceStats::unresolved_pixels),
+  /// -3 outside the field of view; empty unless asked for
   std::vector<std::int32_t> element_ids;
   std::vector<double> rest_points;        ///< 3 per pixel, rest position in mm, NaN outside; empty unless asked for
 };
@@ -70,7 +81,7 @@ struct SliceStats {
   /// cut elements whose deformed volume (or, for hexahedra, a corner Jacobian) is not positive, or
   /// whose corners are cut in a pattern no convex element has
   std::int64_t inverted_elements = 0;
-  std::int64_t pixels_inside = 0;      ///< pixels given an element
+  std::int64_t pixels_inside = 0;      ///< pixels given an element (and sampled): inside the field of view
   std::int64_t section_rows = 0;       ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
   // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):

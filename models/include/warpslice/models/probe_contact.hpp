@@ -5,14 +5,15 @@
 #include <vector>
 
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/core/probe_pose.hpp"
 #include "warpslice/models/boundary_conditions.hpp"
 
 namespace warpslice {
 
-struct ProbeFace {
-  Vec3 centre{0, 0, 0};   ///< centre of the face where it first touches the undeformed surface (mm)
-  Vec3 axis{0, 0, -1};    ///< direction the probe pushes along
-  Vec3 lateral{1, 0, 0};  ///< the face's long side (the transducer array)
+/// The probe's face as a contact: its pose (centre where the face first touches the undeformed
+/// surface, `axis` the direction it pushes along, `lateral` its long side: the transducer array)
+/// and how far it is pressed in. The imaging probe of modalities/ builds one from its own pose.
+struct ProbeFace : ProbePose {
   double half_length = 19.0;  ///< along `lateral` (mm)
   double half_width = 5.0;    ///< across it (mm)
   /// 0 for a flat (linear) probe; otherwise the radius of a convex face curved along `lateral`,
@@ -21,8 +22,11 @@ struct ProbeFace {
   double depth = 0.0;  ///< indentation along `axis` (mm)
 
   /// Throws InputError unless axes are non-zero and not parallel, sizes positive, radius zero or
-  /// at least the half length, all finite.
+  /// at least the half length, all finite. (Setup files may give axes of any length: they are
+  /// normalized here, unlike an imaging probe's pose.)
   void validate(const std::string& source) const;
+  /// Where the face is once pressed `depth` along its axis, with axis and lateral orthonormalized.
+  ProbePose pressed_pose() const;
 };
 
 /// Boundary nodes in front of the face at its depth, each moved along the axis onto the face.

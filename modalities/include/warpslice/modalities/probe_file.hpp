@@ -1,0 +1,19 @@
+#pragma once
+// Probes as JSON:
+//   {"type": "linear" | "curvilinear" | "phased", "centre": [x,y,z], "axis": [..], "lateral": [..],
+//    "depth_mm": D, "spacing_mm": s, "width_mm": W | "radius_mm": R, "fov_deg": F | "fov_deg": F}
+// with optional "elevation_mm" (face extent across the array, for contact), "aperture_mm"
+// (phased), and "preset" (a name from probe_preset_names(), whose sizes the other keys override).
+#include <filesystem>
+#include <string>
+
+#include "warpslice/modalities/probe.hpp"
+
+namespace warpslice {
+
+/// Parses and validates; errors name `source` and the key.
+Probe parse_probe_json(const std::string& text, const std::string& source);
+Probe read_probe_file(const std::filesystem::path& path);
+std::string probe_to_json(const Probe& probe);
+
+}  // namespace warpslice

@@ -15,13 +15,14 @@ warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_m
                    elements/element_interface_test.cpp)
 warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp
-                   core/voxel_mesh_test.cpp)
+                   core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
                    models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
                    models/corotated_element_test.cpp)
 # The solver internals are tested through their private headers.
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
-warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities/probe_test.cpp)
+warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities/probe_test.cpp
+                   modalities/window_level_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -17,7 +17,9 @@
 namespace warpslice::cli {
 
 struct SliceArgs {
-  std::filesystem::path mesh, volume, out;
+  std::filesystem::path mesh;
+  /// One image per volume, all sampled through one mapping (co-registered volumes).
+  std::vector<std::filesystem::path> volumes, outs;
   std::optional<std::filesystem::path> plane, probe;  ///< exactly one of them
   float probe_background = 0.0f;                      ///< outside the probe's field of view
   std::optional<std::filesystem::path> element_ids, rest_points;
@@ -27,6 +29,11 @@ struct SliceArgs {
   int threads = 0;
   float background = 0.0f;
   bool quadratic_undeforming = false;  ///< 10-node tets: map pixels through the curved element
+  double slab_mm = 0.0;                ///< thick slab along the plane normal
+  std::string slab_mode = "mean";
+  int slab_samples = 0;                ///< 0: enough for half the smallest voxel spacing between samples
+  std::optional<double> window, level;
+  std::string window_preset;           ///< ct-brain, ct-soft-tissue, ct-lung, ct-bone, mr
 };
 int run_slice(const SliceArgs& args);
 

@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
   SliceArgs slice;
   auto* slice_cmd = app.add_subcommand("slice", "synthesize one image of a deformed mesh over a reference volume");
   slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")->required();
-  slice_cmd->add_option("--volume", slice.volume, "reference volume (.mha, .mhd, .nii, .nii.gz)")->required();
+  slice_cmd->add_option("--volume", slice.volumes,
+                        "reference volume (.mha, .mhd, .nii, .nii.gz, or a DICOM series folder); repeat for co-registered "
+                        "volumes sampled through one mapping, one --out each")
+      ->required();
   auto* plane_option = slice_cmd->add_option("--plane", slice.plane, "image plane JSON");
   auto* probe_option = slice_cmd->add_option(
       "--probe", slice.probe, "ultrasound probe JSON (linear, curvilinear, phased): its plane and field of view");
@@ -24,10 +27,11 @@ int main(int argc, char** argv) {
   probe_option->excludes(plane_option);
   slice_cmd->add_option("--probe-background", slice.probe_background,
                         "intensity outside the probe's field of view (element id -3)");
-  slice_cmd->add_option("--out", slice.out, "image out (.mha, .exr, .png)")->required();
+  slice_cmd->add_option("--out", slice.outs, "image out (.mha, .exr, .png), one per --volume")->required();
   const std::map<std::string, Interpolation> interpolations{{"nearest", Interpolation::Nearest},
-                                                             {"linear", Interpolation::Linear}};
-  slice_cmd->add_option("--interp", slice.interpolation, "nearest or linear (trilinear)")
+                                                             {"linear", Interpolation::Linear},
+                                                             {"cubic", Interpolation::Cubic}};
+  slice_cmd->add_option("--interp", slice.interpolation, "nearest, linear (trilinear) or cubic (Catmull-Rom)")
       ->transform(CLI::CheckedTransformer(interpolations, CLI::ignore_case));
   slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
   slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
@@ -37,6 +41,18 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame");
   slice_cmd->add_option("--threads", slice.threads, "threads (0: all)");
   slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
+  slice_cmd->add_option("--slab-mm", slice.slab_mm, "thick slab: thickness along the plane normal (mm)");
+  slice_cmd->add_option("--slab-mode", slice.slab_mode, "mean, max (MIP) or min (MinIP)")
+      ->check(CLI::IsMember({"mean", "max", "min"}))
+      ->capture_default_str();
+  slice_cmd->add_option("--slab-samples", slice.slab_samples,
+                        "parallel planes across the slab (default: half the smallest voxel spacing apart)");
+  slice_cmd->add_option("--window", slice.window, "PNG display window width (e.g. HU)");
+  slice_cmd->add_option("--level", slice.level, "PNG display window centre (e.g. HU)");
+  slice_cmd->add_option("--window-preset", slice.window_preset,
+                        "PNG display: ct-brain (W80 L40), ct-soft-tissue (W400 L40), ct-lung (W1500 L-600), ct-bone "
+                        "(W2500 L480), or mr (the volume's 1-99 % percentiles)")
+      ->check(CLI::IsMember({"ct-brain", "ct-soft-tissue", "ct-lung", "ct-bone", "mr"}));
 
   DeformArgs deform;
   auto* deform_cmd = app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");

@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <chrono>
 
 #include <fmt/format.h>
@@ -14,6 +16,7 @@
 #include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/modalities/probe_file.hpp"
+#include "warpslice/modalities/window_level.hpp"
 
 namespace warpslice::cli {
 namespace {
@@ -36,7 +39,21 @@ void require_extension(const std::filesystem::path& path, std::initializer_list<
 
 int run_slice(const SliceArgs& args) {
   // Check every output first, so that no work is wasted and no partial set of files is written.
-  require_extension(args.out, {".mha", ".mhd", ".exr", ".png"}, "the image");
+  if (args.outs.size() != args.volumes.size())
+    throw InputError(fmt::format("slice: give one --out per --volume ({} volumes, {} outputs)", args.volumes.size(),
+                                 args.outs.size()));
+  for (const auto& out : args.outs) require_extension(out, {".mha", ".mhd", ".exr", ".png"}, "the image");
+  if (args.window.has_value() != args.level.has_value())
+    throw InputError("slice: give --window and --level together");
+  if (args.window && !args.window_preset.empty())
+    throw InputError("slice: give either --window/--level or --window-preset");
+  const bool windowed = args.window.has_value() || !args.window_preset.empty();
+  if (windowed)
+    for (const auto& out : args.outs)
+      if (file_extension(out) != ".png")
+        throw InputError(fmt::format("{}: window/level sets the 8-bit display of .png output; .mha and .exr keep the "
+                                     "physical values",
+                                     out.string()));
   if (args.element_ids) require_extension(*args.element_ids, {".mha", ".mhd"}, "the element-id image");
   if (args.rest_points) require_extension(*args.rest_points, {".mha", ".mhd"}, "the rest-point image");
   if (args.repeat < 1) throw InputError(fmt::format("--repeat must be at least 1, got {}", args.repeat));
@@ -56,13 +73,16 @@ int run_slice(const SliceArgs& args) {
                                  args.mesh.string(), args.displacement_array, names.empty() ? "none" : names));
   }
   const std::vector<Vec3> deformed = deformed_nodes(mesh, displacement->second, args.mesh.string());
-  const Volume volume = read_volume(args.volume);
+  std::vector<Volume> volumes;
+  for (const auto& path : args.volumes) volumes.push_back(read_volume(path));
   std::optional<Probe> probe;
   if (args.probe) probe = read_probe_file(*args.probe);
   const ImagePlane plane = probe ? probe->image_plane() : read_plane_file(*args.plane);
   const PixelMask field_of_view = probe ? probe->field_of_view() : PixelMask{};
 
-  Slicer slicer(mesh, volume);
+  std::vector<const Volume*> volume_list;
+  for (const Volume& v : volumes) volume_list.push_back(&v);
+  Slicer slicer(mesh, volume_list);
   SliceOptions options;
   options.interpolation = args.interpolation;
   options.background = args.background;
@@ -74,6 +94,20 @@ int run_slice(const SliceArgs& args) {
     options.field_of_view = &field_of_view;
     options.outside_field_value = args.probe_background;
   }
+  if (args.slab_mm != 0.0 || args.slab_samples != 0) {
+    double finest = std::numeric_limits<double>::infinity();
+    for (const Volume& v : volumes) finest = std::min(finest, v.geometry().spacing.minCoeff());
+    options.slab.thickness_mm = args.slab_mm;
+    options.slab.samples =
+        args.slab_samples != 0 ? args.slab_samples
+                               : std::max(2, static_cast<int>(std::ceil(args.slab_mm / (0.5 * finest) - 1e-9)) + 1);
+    options.slab.mode = args.slab_mode == "max" ? SlabMode::Max : args.slab_mode == "min" ? SlabMode::Min : SlabMode::Mean;
+    try {
+      options.slab.validate();
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--slab-mm/--slab-samples: {}", e.what()));
+    }
+  }
   SliceImage image;
   SliceStats stats;
   std::vector<double> milliseconds;
@@ -83,12 +117,29 @@ int run_slice(const SliceArgs& args) {
     milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
 
-  write_image_file(args.out, plane, image.intensity, display_window(volume));
+  for (std::size_t v = 0; v < volumes.size(); ++v) {
+    DisplayWindow window = display_window(volumes[v]);
+    if (args.window) {
+      const WindowLevel wl{*args.window, *args.level};
+      wl.validate("--window/--level");
+      window = wl.display();
+    } else if (args.window_preset == "mr") {
+      window = percentile_window(volumes[v]).display();
+    } else if (!args.window_preset.empty()) {
+      window = ct_window_preset(args.window_preset).display();
+    }
+    write_image_file(args.outs[v], plane, v == 0 ? image.intensity : image.further_intensities[v - 1], window);
+  }
   if (args.element_ids) write_element_ids(*args.element_ids, image);
   if (args.rest_points) write_rest_points(*args.rest_points, image);
 
+  std::string outs;
+  for (const auto& out : args.outs) outs += (outs.empty() ? "" : ", ") + out.string();
+  if (options.slab.samples > 1)
+    fmt::print("{} mm {} slab of {} samples\n", options.slab.thickness_mm, slab_mode_name(options.slab.mode),
+               options.slab.samples);
   fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh{}\n",
-             args.out.string(), plane.size[0], plane.size[1], interpolation_name(args.interpolation),
+             outs, plane.size[0], plane.size[1], interpolation_name(args.interpolation),
              stats.cut_elements, stats.pixels_inside, probe ? field_of_view.num_pixels() : plane.num_pixels(),
              probe ? fmt::format(" and the {} probe's field of view", probe_type_name(probe->type())) : "");
   if (args.element_ids)

@@ -3,7 +3,12 @@
 namespace warpslice {
 
 const char* interpolation_name(Interpolation interpolation) {
-  return interpolation == Interpolation::Nearest ? "nearest" : "linear";
+  switch (interpolation) {
+    case Interpolation::Nearest: return "nearest";
+    case Interpolation::Linear: return "linear";
+    case Interpolation::Cubic: return "cubic";
+  }
+  return "?";
 }
 
 }  // namespace warpslice

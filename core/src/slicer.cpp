@@ -33,46 +33,56 @@ std::int64_t clamped_ceil(double x, std::int64_t lo, std::int64_t hi) {
   return static_cast<std::int64_t>(std::ceil(x));
 }
 
-// Affine map pixel -> continuous voxel index through three vertices of the polygon: the triple of
-// largest area, so that slivers cut near a corner stay well conditioned.
-void fit_index_map(CrossSection& s, const std::array<Vec3, CrossSection::kMaxVertices>& index) {
+// The three vertices of the polygon an affine map pixel -> index is fitted through: the triple of
+// largest area, so that slivers cut near a corner stay well conditioned. It depends only on the
+// polygon, so every volume's map of a section goes through the same vertices.
+struct FitVertices {
+  int a = 0, b = 0, c = 0;
+  double area = 0.0;  // zero: no triple spans an area; b is then the vertex farthest from a
+};
+
+FitVertices fit_vertices(const CrossSection& s) {
   const int n = s.num_vertices;
-  double best_area = 0.0;
-  int best[3] = {0, 0, 0};
+  FitVertices best;
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
       for (int c = b + 1; c < n; ++c) {
         const Vec2 e1 = s.vertices[b] - s.vertices[a];
         const Vec2 e2 = s.vertices[c] - s.vertices[a];
         const double area = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
-        if (area > best_area) {
-          best_area = area;
-          best[0] = a, best[1] = b, best[2] = c;
-        }
+        if (area > best.area) best = {a, b, c, area};
       }
-  const Vec2 x0 = s.vertices[best[0]];
-  const Vec3 q0 = index[best[0]];
-  if (best_area > 0.0) {
-    Eigen::Matrix2d pixel_edges;
-    pixel_edges << s.vertices[best[1]] - x0, s.vertices[best[2]] - x0;
-    Eigen::Matrix<double, 3, 2> index_edges;
-    index_edges << index[best[1]] - q0, index[best[2]] - q0;
-    const Eigen::Matrix<double, 3, 2> gradient = index_edges * pixel_edges.inverse();
-    s.index_per_i = gradient.col(0);
-    s.index_per_j = gradient.col(1);
-  } else {
+  if (best.area == 0.0) {
     // A zero-area section covers no pixel centre except by a tie on its own outline; map along
     // its longest extent so such a pixel still gets its exact rest position.
-    int far = 0;
+    const Vec2 x0 = s.vertices[0];
     for (int k = 1; k < n; ++k)
-      if ((s.vertices[k] - x0).squaredNorm() > (s.vertices[far] - x0).squaredNorm()) far = k;
-    const Vec2 d = s.vertices[far] - x0;
-    const double d2 = d.squaredNorm();
-    const Vec3 dq = index[far] - q0;
-    s.index_per_i = d2 > 0 ? Vec3(dq * (d.x() / d2)) : Vec3::Zero();
-    s.index_per_j = d2 > 0 ? Vec3(dq * (d.y() / d2)) : Vec3::Zero();
+      if ((s.vertices[k] - x0).squaredNorm() > (s.vertices[best.b] - x0).squaredNorm()) best.b = k;
   }
-  s.index_at_origin = q0 - x0.x() * s.index_per_i - x0.y() * s.index_per_j;
+  return best;
+}
+
+IndexMap fit_index_map(const CrossSection& s, const FitVertices& f, const std::array<Vec3, CrossSection::kMaxVertices>& index) {
+  IndexMap m;
+  const Vec2 x0 = s.vertices[f.a];
+  const Vec3 q0 = index[f.a];
+  if (f.area > 0.0) {
+    Eigen::Matrix2d pixel_edges;
+    pixel_edges << s.vertices[f.b] - x0, s.vertices[f.c] - x0;
+    Eigen::Matrix<double, 3, 2> index_edges;
+    index_edges << index[f.b] - q0, index[f.c] - q0;
+    const Eigen::Matrix<double, 3, 2> gradient = index_edges * pixel_edges.inverse();
+    m.per_i = gradient.col(0);
+    m.per_j = gradient.col(1);
+  } else {
+    const Vec2 d = s.vertices[f.b] - x0;
+    const double d2 = d.squaredNorm();
+    const Vec3 dq = index[f.b] - q0;
+    m.per_i = d2 > 0 ? Vec3(dq * (d.x() / d2)) : Vec3::Zero();
+    m.per_j = d2 > 0 ? Vec3(dq * (d.y() / d2)) : Vec3::Zero();
+  }
+  m.at_origin = q0 - x0.x() * m.per_i - x0.y() * m.per_j;
+  return m;
 }
 
 // The outline edges of a section, from their lower ends; horizontal edges cross no row.
@@ -135,16 +145,33 @@ void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit)
 
 }  // namespace
 
-Slicer::Slicer(const Mesh& mesh, const Volume& volume)
+Slicer::Slicer(const Mesh& mesh, const Volume& volume) : Slicer(mesh, std::vector<const Volume*>{&volume}) {}
+
+Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
     : m_mesh(mesh),
-      m_volume(volume),
+      m_volumes(std::move(volumes)),
       m_node_frame(mesh.num_nodes(), 0),
       m_node_on_plane(mesh.num_nodes()),
       m_element_frame(mesh.num_elements(), 0) {
-  const VolumeGeometry& g = volume.geometry();
-  m_index_from_world = g.index_from_world_linear();
-  m_rest_index.reserve(mesh.num_nodes());
-  for (const Vec3& x : mesh.rest_nodes()) m_rest_index.push_back(m_index_from_world * (x - g.origin));
+  if (m_volumes.empty() || std::find(m_volumes.begin(), m_volumes.end(), nullptr) != m_volumes.end())
+    throw InputError("slicer: give at least one volume, and no null one");
+  // Volumes on the same grid frame share one set of rest indices and one map per section, so a
+  // label volume on the CT's grid costs one more sample per pixel and nothing else.
+  for (const Volume* v : m_volumes) {
+    const VolumeGeometry& g = v->geometry();
+    const Mat3 index_from_world = g.index_from_world_linear();
+    auto same = std::find_if(m_frames.begin(), m_frames.end(), [&](const VolumeFrame& f) {
+      return f.origin == g.origin && f.index_from_world == index_from_world;
+    });
+    if (same == m_frames.end()) {
+      VolumeFrame f{g.origin, index_from_world, {}};
+      f.rest_index.reserve(mesh.num_nodes());
+      for (const Vec3& x : mesh.rest_nodes()) f.rest_index.push_back(index_from_world * (x - g.origin));
+      m_frames.push_back(std::move(f));
+      same = m_frames.end() - 1;
+    }
+    m_frame_of_volume.push_back(static_cast<int>(same - m_frames.begin()));
+  }
   const auto boundary_nodes = mesh.boundary_nodes();
   m_boundary_distance.resize(boundary_nodes.size());
   for (const BoundaryFace& bf : mesh.boundary_faces()) {
@@ -198,7 +225,10 @@ void Slicer::add_cross_section(std::int32_t element) {
 
   CrossSection s;
   s.element = element;
-  std::array<Vec3, CrossSection::kMaxVertices> index;
+  // Each vertex as the pair of nodes it interpolates and the weight of the second, so that every
+  // volume frame's rest index is interpolated with the same numbers.
+  std::array<std::int32_t, CrossSection::kMaxVertices> from{}, to{};
+  std::array<double, CrossSection::kMaxVertices> weight{};
   const auto& cycle = CrossSectionMarker<Element>::cycle(above);
   if (cycle.size > 0) {
     for (int c = 0; c < cycle.size; ++c) {
@@ -210,13 +240,13 @@ void Slicer::add_cross_section(std::int32_t element) {
       const NodeOnPlane& na = node(a);
       const NodeOnPlane& nb = node(b);
       if (na.distance == 0.0) {
-        s.vertices[c] = na.pixel, index[c] = m_rest_index[a];
+        s.vertices[c] = na.pixel, from[c] = to[c] = a;
       } else if (nb.distance == 0.0) {
-        s.vertices[c] = nb.pixel, index[c] = m_rest_index[b];
+        s.vertices[c] = nb.pixel, from[c] = to[c] = b;
       } else {
         const double t = na.distance / (na.distance - nb.distance);
         s.vertices[c] = na.pixel + t * (nb.pixel - na.pixel);
-        index[c] = m_rest_index[a] + t * (m_rest_index[b] - m_rest_index[a]);
+        from[c] = a, to[c] = b, weight[c] = t;
       }
     }
     s.num_vertices = cycle.size;
@@ -231,13 +261,22 @@ void Slicer::add_cross_section(std::int32_t element) {
       if (!in_plane) continue;
       for (int c = 0; c < Element::kNodesPerFace; ++c) {
         s.vertices[c] = node(tet[face[c]]).pixel;
-        index[c] = m_rest_index[tet[face[c]]];
+        from[c] = to[c] = tet[face[c]];
       }
       s.num_vertices = Element::kNodesPerFace;
     }
     if (s.num_vertices == 0) return;
   }
-  fit_index_map(s, index);
+  const FitVertices fit = fit_vertices(s);
+  for (std::size_t f = 0; f < m_frames.size(); ++f) {
+    const std::vector<Vec3>& rest = m_frames[f].rest_index;
+    std::array<Vec3, CrossSection::kMaxVertices> index;
+    for (int c = 0; c < s.num_vertices; ++c)
+      index[c] = from[c] == to[c] ? rest[from[c]] : Vec3(rest[from[c]] + weight[c] * (rest[to[c]] - rest[from[c]]));
+    const IndexMap map = fit_index_map(s, fit, index);
+    if (f == 0) s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
+    else m_further_maps.push_back(map);
+  }
   build_edges(s);
   m_sections.push_back(s);
 
@@ -275,6 +314,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     m_frame = 1;
   }
   m_sections.clear();
+  m_further_maps.clear();
   m_stats = {};
   m_bad_node = -1;
 
@@ -383,10 +423,12 @@ void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel, s
   }
 }
 
-void prepare_image(const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
+void prepare_image(const ImagePlane& plane, const SliceOptions& options, std::size_t num_volumes, SliceImage& image) {
   const auto n = static_cast<std::size_t>(plane.num_pixels());
   image.plane = plane;
   image.intensity.resize(n);
+  image.further_intensities.resize(num_volumes - 1);
+  for (auto& further : image.further_intensities) further.resize(n);
   image.element_ids.resize(options.element_ids ? n : 0);
   image.rest_points.resize(options.rest_points ? 3 * n : 0);
 }
@@ -397,6 +439,7 @@ void clear_pixels(const SliceOptions& options, std::int64_t width, std::int64_t 
   const auto first = static_cast<std::size_t>(row * width + begin);
   const auto count = static_cast<std::size_t>(end - begin);
   std::fill_n(image.intensity.begin() + first, count, value);
+  for (auto& further : image.further_intensities) std::fill_n(further.begin() + first, count, value);
   if (options.element_ids) std::fill_n(image.element_ids.begin() + first, count, id);
   if (options.rest_points)
     std::fill_n(image.rest_points.begin() + 3 * first, 3 * count, std::numeric_limits<double>::quiet_NaN());
@@ -437,9 +480,10 @@ void check_field_of_view(const ImagePlane& plane, const SliceOptions& options) {
 
 template <class Element, class Sampler>
 void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
-                              std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats) const {
+                              std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
+                              Vec3* rest_positions) const {
   const std::int64_t width = m_plane.size[0];
-  const VolumeGeometry& geometry = m_volume.geometry();
+  const VolumeFrame& frame = m_frames[0];
   ElementNodes<Element> deformed, rest;
   std::int32_t loaded = -1;
   auto load = [&](std::int32_t e) {
@@ -481,17 +525,21 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       if (element != s.element) ++stats.reassigned_pixels;
       warm_element = element, warm_xi = xi;
       const Vec3 x_rest = map_point<Element>(rest, xi);
-      const Vec3 q = m_index_from_world * (x_rest - geometry.origin);
+      rest_positions[i] = x_rest;
+      const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
       image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
       ++stats.pixels_inside;
       if (options.element_ids) image.element_ids[pixel] = element;
       if (options.rest_points) Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel) = x_rest;
     } else if (outside) {
+      rest_positions[i].setConstant(std::numeric_limits<double>::quiet_NaN());
       ++stats.reassigned_pixels;  // beyond the curved boundary face: outside the mesh
     } else {
+      rest_positions[i].setConstant(std::numeric_limits<double>::quiet_NaN());
       ++stats.unresolved_pixels;
       if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
       image.intensity[pixel] = options.background;
+      for (auto& further : image.further_intensities) further[pixel] = options.background;
       if (options.element_ids) image.element_ids[pixel] = kUnresolvedPixel;
       if (options.rest_points)
         Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel).setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -503,44 +551,99 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
                          SliceImage& image) {
   plane.validate("image plane");
   check_field_of_view(plane, options);
+  options.slab.validate();
+  if (options.slab.samples > 1) reduce_slab(plane, deformed_nodes, options, image);
+  else slice_plane(plane, deformed_nodes, options, image);
+  return m_stats;
+}
+
+std::vector<SliceStats> Slicer::slice_planes(std::span<const ImagePlane> planes, std::span<const Vec3> deformed_nodes,
+                                             const SliceOptions& options, std::span<SliceImage> images,
+                                             std::span<const PixelMask* const> fields_of_view) {
+  if (images.size() != planes.size())
+    throw InputError(fmt::format("slice_planes: {} images for {} planes", images.size(), planes.size()));
+  if (!fields_of_view.empty() && fields_of_view.size() != planes.size())
+    throw InputError(fmt::format("slice_planes: {} fields of view for {} planes", fields_of_view.size(), planes.size()));
+  std::vector<SliceStats> stats;
+  SliceOptions o = options;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (!fields_of_view.empty()) o.field_of_view = fields_of_view[k];
+    stats.push_back(slice(planes[k], deformed_nodes, o, images[k]));
+  }
+  return stats;
+}
+
+void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                         SliceImage& image) {
   cut(plane, deformed_nodes);
-  prepare_image(plane, options, image);
+  prepare_image(plane, options, m_volumes.size(), image);
   const std::int64_t width = plane.size[0];
   const std::int64_t height = plane.size[1];
-  const VolumeGeometry& geometry = m_volume.geometry();
-  const Mat3 world_from_index = geometry.world_from_index_linear();
+  const Mat3 world_from_index = m_volumes[0]->geometry().world_from_index_linear();
+  const Vec3 volume_origin = m_volumes[0]->geometry().origin;
   const ElementType type = m_mesh.element_type();
   const bool per_pixel = type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+  const std::size_t further_frames = m_frames.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   std::vector<SliceStats> chunk_stats(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
 
-  with_sampler(m_volume, options.interpolation, options.background, [&](const auto sampler) {
+  // Volumes 1.. sample the same pixels through their own frame's map (or, per pixel, the same
+  // rest position), dispatched once per span.
+  const auto fill_further = [&](std::size_t section, std::int64_t row, std::int64_t begin, std::int64_t end,
+                                const Vec3* rest_positions) {
+    for (std::size_t v = 1; v < m_volumes.size(); ++v) {
+      float* out = image.further_intensities[v - 1].data() + row * width;
+      const int f = m_frame_of_volume[v];
+      with_sampler(*m_volumes[v], options.interpolation, options.background, [&](const auto sampler) {
+        if (rest_positions != nullptr) {
+          const VolumeFrame& frame = m_frames[f];
+          for (std::int64_t i = begin; i < end; ++i) {
+            if (std::isnan(rest_positions[i].x())) continue;  // left as cleared: outside or unresolved
+            const Vec3 q = frame.index_from_world * (rest_positions[i] - frame.origin);
+            out[i] = sampler(q.x(), q.y(), q.z());
+          }
+          return;
+        }
+        const CrossSection& s = m_sections[section];
+        const IndexMap map = f == 0 ? IndexMap{s.index_at_origin, s.index_per_i, s.index_per_j}
+                                    : m_further_maps[section * further_frames + static_cast<std::size_t>(f) - 1];
+        fill_span(sampler, Vec3(map.at_origin + static_cast<double>(row) * map.per_j), map.per_i, begin, end, out);
+      });
+    }
+  };
+
+  with_sampler(*m_volumes[0], options.interpolation, options.background, [&](const auto sampler) {
     parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
       SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)];
+      std::vector<Vec3> rest_positions(per_pixel ? static_cast<std::size_t>(width) : 0);
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         clear_row(options, width, row, image);
         float* intensity = image.intensity.data() + row * width;
-        const auto fill = [&](const CrossSection& s, std::int64_t begin, std::int64_t end) {
+        const auto fill = [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
+          const CrossSection& s = m_sections[section];
           if (per_pixel) {
-            if (type == ElementType::Hex8) fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats);
-            else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats);
+            if (type == ElementType::Hex8)
+              fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
+            else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
+            if (m_volumes.size() > 1) fill_further(section, row, begin, end, rest_positions.data());
             return;
           }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
           fill_span(sampler, row_index, step, begin, end, intensity);
+          if (m_volumes.size() > 1) fill_further(static_cast<std::size_t>(section), row, begin, end, nullptr);
           stats.pixels_inside += end - begin;
           if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
           if (options.rest_points) {
             double* rest = image.rest_points.data() + 3 * (row * width);
             for (std::int64_t i = begin; i < end; ++i) {
               const Vec3 q = row_index + static_cast<double>(i) * step;
-              Eigen::Map<Vec3>(rest + 3 * i) = geometry.origin + world_from_index * q;
+              Eigen::Map<Vec3>(rest + 3 * i) = volume_origin + world_from_index * q;
             }
           }
         };
         for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
-          within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(m_sections[section], b, e); });
+          within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(section, b, e); });
         });
       }
     });
@@ -554,13 +657,132 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
     for (std::int64_t p : c.first_unresolved)
       if (m_stats.first_unresolved.size() < 16) m_stats.first_unresolved.push_back(p);
   }
-  return m_stats;
+}
+
+void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                         SliceImage& image) {
+  const Slab& slab = options.slab;
+  const int central = slab.samples / 2;
+  const std::int64_t n = plane.num_pixels();
+  const std::size_t layers = m_volumes.size();
+  prepare_image(plane, options, layers, image);
+  const auto layer = [](SliceImage& im, std::size_t v) -> std::vector<float>& {
+    return v == 0 ? im.intensity : im.further_intensities[v - 1];
+  };
+  m_slab_id.assign(static_cast<std::size_t>(n), std::numeric_limits<std::int32_t>::max());
+  if (slab.mode == SlabMode::Mean) m_slab_sum.assign(static_cast<std::size_t>(n) * layers, 0.0);
+  double weight_sum = 0.0;
+  bool first_taken = false;
+  SliceStats total;
+  SliceOptions sample_options = options;
+  sample_options.slab = {};
+  sample_options.element_ids = true;
+  const Vec3 normal = plane.normal();
+  for (int k = 0; k < slab.samples; ++k) {
+    const double w = slab.weights.empty() ? 1.0 : slab.weights[static_cast<std::size_t>(k)];
+    const bool counts = slab.mode == SlabMode::Mean || w > 0.0;
+    sample_options.rest_points = options.rest_points && k == central;
+    ImagePlane sample_plane = plane;
+    sample_plane.origin = plane.origin + slab.offset(k) * normal;
+    slice_plane(sample_plane, deformed_nodes, sample_options, m_slab_sample);
+    total.cut_elements += m_stats.cut_elements;
+    total.visited_elements += m_stats.visited_elements;
+    total.inverted_elements += m_stats.inverted_elements;
+    total.section_rows += m_stats.section_rows;
+    total.newton_iterations += m_stats.newton_iterations;
+    total.max_newton_iterations = std::max(total.max_newton_iterations, m_stats.max_newton_iterations);
+    total.reassigned_pixels += m_stats.reassigned_pixels;
+    total.unresolved_pixels += m_stats.unresolved_pixels;
+    for (std::int32_t e : m_stats.first_inverted)
+      if (total.first_inverted.size() < 16) total.first_inverted.push_back(e);
+    for (std::int64_t p : m_stats.first_unresolved)
+      if (total.first_unresolved.size() < 16) total.first_unresolved.push_back(p);
+    weight_sum += w;
+    // Ids: the central sample's where every sample is inside, else the most telling reason
+    // (-3 outside the field, then -2 unresolved, then -1 outside the mesh) as the minimum.
+    const std::int32_t* ids = m_slab_sample.element_ids.data();
+    parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+      const std::int64_t begin = row_begin * plane.size[0], end = row_end * plane.size[0];
+      std::int32_t* id = m_slab_id.data();
+      for (std::int64_t p = begin; p < end; ++p) {
+        if (ids[p] < 0) id[p] = std::min(id[p], ids[p]);
+        else if (k == central && id[p] >= 0) id[p] = ids[p];
+      }
+      for (std::size_t v = 0; v < layers; ++v) {
+        const float* in = layer(m_slab_sample, v).data();
+        float* out = layer(image, v).data();
+        if (slab.mode == SlabMode::Mean) {
+          double* sum = m_slab_sum.data() + v * static_cast<std::size_t>(n);
+          for (std::int64_t p = begin; p < end; ++p) sum[p] += w * in[p];
+        } else if (counts && !first_taken) {
+          std::copy(in + begin, in + end, out + begin);
+        } else if (counts && slab.mode == SlabMode::Max) {
+          for (std::int64_t p = begin; p < end; ++p) out[p] = std::max(out[p], in[p]);
+        } else if (counts) {
+          for (std::int64_t p = begin; p < end; ++p) out[p] = std::min(out[p], in[p]);
+        }
+      }
+    });
+    first_taken = first_taken || counts;
+    if (options.rest_points && k == central) image.rest_points = m_slab_sample.rest_points;
+  }
+  // Pixels some sample missed get what a plain slice gives there; the others their reduction.
+  parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+    for (std::int64_t p = row_begin * plane.size[0]; p < row_end * plane.size[0]; ++p) {
+      const std::int32_t id = m_slab_id[static_cast<std::size_t>(p)];
+      const float missed = id == kOutsideFieldOfView ? options.outside_field_value : options.background;
+      for (std::size_t v = 0; v < layers; ++v) {
+        float& out = layer(image, v)[static_cast<std::size_t>(p)];
+        if (id < 0) out = missed;
+        else if (slab.mode == SlabMode::Mean)
+          out = static_cast<float>(m_slab_sum[v * static_cast<std::size_t>(n) + static_cast<std::size_t>(p)] / weight_sum);
+      }
+      if (options.element_ids) image.element_ids[static_cast<std::size_t>(p)] = id;
+      if (options.rest_points && id < 0)
+        Eigen::Map<Vec3>(image.rest_points.data() + 3 * p).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  });
+  total.pixels_inside = std::count_if(m_slab_id.begin(), m_slab_id.end(), [](std::int32_t id) { return id >= 0; });
+  m_stats = std::move(total);
+}
+
+const char* slab_mode_name(SlabMode mode) {
+  switch (mode) {
+    case SlabMode::Mean: return "mean";
+    case SlabMode::Max: return "max";
+    case SlabMode::Min: return "min";
+  }
+  return "?";
+}
+
+void Slab::validate() const {
+  constexpr int kMaxSamples = 4096;
+  if (samples < 1 || samples > kMaxSamples)
+    throw InputError(fmt::format("slab: samples must lie in [1, {}], got {}", kMaxSamples, samples));
+  if (!std::isfinite(thickness_mm) || thickness_mm < 0.0)
+    throw InputError(fmt::format("slab: thickness must be a finite number >= 0 mm, got {}", thickness_mm));
+  if (thickness_mm > 0.0 && samples < 2)
+    throw InputError(fmt::format("slab: a {} mm slab needs at least 2 samples", thickness_mm));
+  if (weights.empty()) return;
+  if (weights.size() != static_cast<std::size_t>(samples))
+    throw InputError(fmt::format("slab: {} weights for {} samples", weights.size(), samples));
+  double sum = 0.0;
+  for (double w : weights) {
+    if (!std::isfinite(w) || w < 0.0) throw InputError(fmt::format("slab: weights must be finite and >= 0, got {}", w));
+    sum += w;
+  }
+  if (!(sum > 0.0)) throw InputError("slab: the weights must not all be zero");
+}
+
+double Slab::offset(int k) const {
+  return samples > 1 ? thickness_mm * (static_cast<double>(k) / static_cast<double>(samples - 1) - 0.5) : 0.0;
 }
 
 void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOptions& options, SliceImage& image) {
   plane.validate("image plane");
   check_field_of_view(plane, options);
-  prepare_image(plane, options, image);
+  if (options.slab.samples > 1) throw InputError("affine_reslice: slabs are not supported; use Slicer");
+  prepare_image(plane, options, 1, image);
   const VolumeGeometry& g = volume.geometry();
   const Mat3 index_from_world = g.index_from_world_linear();
   const Vec3 at_origin = index_from_world * (plane.origin - g.origin);

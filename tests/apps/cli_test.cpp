@@ -117,6 +117,51 @@ TEST_F(Cli, SliceThroughAConvexProbeImagesItsFanOnly) {
   EXPECT_FALSE(std::filesystem::exists(dir / "both.png"));
 }
 
+TEST_F(Cli, SlabsCubicWindowsAndSeveralVolumesFromTheCommandLine) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli");
+  const std::string base = fmt::format("slice --mesh {} --plane {} ", demo("tilt30_indent10mm_mesh.vtu").string(),
+                                       demo("tilt30_indent10mm_plane.json").string());
+  const std::string volume = demo("reference_volume.mha").string();
+  // Two co-registered volumes (here the same one twice) through one mapping: identical images.
+  CliRun r = run(base + fmt::format("--volume {} --volume {} --out {} --out {} --interp cubic", volume, volume,
+                                    (dir / "a.exr").string(), (dir / "b.exr").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("cubic interpolation"), std::string::npos) << r.output;
+  EXPECT_EQ(read_exr(dir / "a.exr").pixels, read_exr(dir / "b.exr").pixels);
+  // A maximum-intensity slab is at least as bright as the plain slice wherever both are inside.
+  r = run(base + fmt::format("--volume {} --out {} --slab-mm 2 --slab-mode max --slab-samples 5", volume,
+                             (dir / "mip.exr").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("2 mm max slab of 5 samples"), std::string::npos) << r.output;
+  r = run(base + fmt::format("--volume {} --out {}", volume, (dir / "plain.exr").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto mip = read_exr(dir / "mip.exr").pixels, plain = read_exr(dir / "plain.exr").pixels;
+  std::size_t brighter = 0;
+  for (std::size_t p = 0; p < mip.size(); ++p)
+    if (mip[p] != 0.0f && plain[p] != 0.0f) {
+      EXPECT_GE(mip[p], plain[p] - 1e-3f) << p;
+      brighter += mip[p] > plain[p] + 1.0f;
+    }
+  EXPECT_GT(brighter, mip.size() / 4);
+  // Window/level: a display setting for PNG only.
+  r = run(base + fmt::format("--volume {} --out {} --window 100 --level 128", volume, (dir / "w.png").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run(base + fmt::format("--volume {} --out {} --window-preset mr", volume, (dir / "mr.png").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run(base + fmt::format("--volume {} --out {} --window-preset ct-bone", volume, (dir / "w.mha").string()));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("keep the physical values"), std::string::npos) << r.output;
+  r = run(base + fmt::format("--volume {} --out {} --window 100", volume, (dir / "w2.png").string()));
+  EXPECT_NE(r.output.find("--window and --level together"), std::string::npos) << r.output;
+  r = run(base + fmt::format("--volume {} --volume {} --out {}", volume, volume, (dir / "one.png").string()));
+  EXPECT_NE(r.output.find("one --out per --volume"), std::string::npos) << r.output;
+  r = run(base + fmt::format("--volume {} --out {} --slab-mm -1", volume, (dir / "neg.png").string()));
+  EXPECT_NE(r.output.find("thickness"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "w.mha") || std::filesystem::exists(dir / "one.png") ||
+               std::filesystem::exists(dir / "neg.png") || std::filesystem::exists(dir / "w2.png"));
+}
+
 TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli");
@@ -159,7 +204,7 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
   for (const auto& entry : std::filesystem::directory_iterator(dir))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
-  EXPECT_NE(run("slice --mesh a --volume b --plane c --out d.png --interp cubic").status, 0);
+  EXPECT_NE(run("slice --mesh a --volume b --plane c --out d.png --interp quintic").status, 0);
   EXPECT_NE(run("").status, 0);
 }
 

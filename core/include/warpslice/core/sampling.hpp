@@ -1,6 +1,8 @@
 #pragma once
-// Nearest and trilinear samplers over a voxel grid, addressed by continuous voxel index.
+// Nearest, trilinear and tricubic (Catmull-Rom) samplers over a voxel grid, addressed by
+// continuous voxel index.
 // A continuous index outside [0, n-1] on any axis (or NaN) samples the background value.
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <variant>
@@ -9,9 +11,9 @@
 
 namespace warpslice {
 
-enum class Interpolation { Nearest, Linear };
+enum class Interpolation { Nearest, Linear, Cubic };
 
-/// "nearest" or "linear".
+/// "nearest", "linear" or "cubic".
 const char* interpolation_name(Interpolation interpolation);
 
 namespace detail {
@@ -83,6 +85,53 @@ struct TrilinearSampler {
   }
 };
 
+/// Tricubic convolution with the Catmull-Rom kernel (Keys' a = -1/2): interpolating (exact at voxel
+/// centres, no prefilter), exact for quadratic intensities away from the border, C1. Like every
+/// cubic it overshoots at steps (a CT bone edge rings by up to about 7 % of the step). The 4^3
+/// neighbourhood is clamped to the grid (the border voxel repeats) where it leaves it; past the
+/// hull of voxel centres the background is sampled, as for the other samplers.
+template <class Voxel>
+struct CatmullRomSampler {
+  const Voxel* data;
+  detail::GridAxes axes;
+  float background;
+
+  static void weights(double t, double w[4]) {
+    w[0] = t * (-0.5 + t * (1.0 - 0.5 * t));
+    w[1] = 1.0 + t * t * (-2.5 + 1.5 * t);
+    w[2] = t * (0.5 + t * (2.0 - 1.5 * t));
+    w[3] = t * t * (-0.5 + 0.5 * t);
+  }
+
+  float operator()(double x, double y, double z) const {
+    if (!axes.inside(x, y, z)) return background;
+    const double c[3] = {x, y, z};
+    double w[3][4];
+    std::int64_t offset[3][4];
+    for (int a = 0; a < 3; ++a) {
+      auto i = static_cast<std::int64_t>(c[a]);  // c >= 0, so truncation is floor
+      if (i >= axes.n[a] - 1) i = axes.n[a] > 1 ? axes.n[a] - 2 : 0;
+      weights(c[a] - static_cast<double>(i), w[a]);
+      for (int k = 0; k < 4; ++k) {
+        const std::int64_t at = std::clamp<std::int64_t>(i - 1 + k, 0, axes.n[a] - 1);
+        offset[a][k] = at * axes.stride[a];
+      }
+    }
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      double plane = 0.0;
+      for (int j = 0; j < 4; ++j) {
+        const Voxel* row = data + offset[2][k] + offset[1][j];
+        const double line = w[0][0] * double(row[offset[0][0]]) + w[0][1] * double(row[offset[0][1]]) +
+                            w[0][2] * double(row[offset[0][2]]) + w[0][3] * double(row[offset[0][3]]);
+        plane += w[1][j] * line;
+      }
+      sum += w[2][k] * plane;
+    }
+    return static_cast<float>(sum);
+  }
+};
+
 /// Calls f(sampler) with the concrete sampler for the volume's voxel type and the interpolation:
 /// the per-pixel loop inside f is compiled once per combination, with no virtual call.
 template <class F>
@@ -93,6 +142,8 @@ decltype(auto) with_sampler(const Volume& volume, Interpolation interpolation, f
         using Voxel = typename std::decay_t<decltype(buffer)>::value_type;
         if (interpolation == Interpolation::Nearest)
           return f(NearestSampler<Voxel>{buffer.data(), axes, background});
+        if (interpolation == Interpolation::Cubic)
+          return f(CatmullRomSampler<Voxel>{buffer.data(), axes, background});
         return f(TrilinearSampler<Voxel>{buffer.data(), axes, background});
       },
       volume.voxels());

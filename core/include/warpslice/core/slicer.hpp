@@ -36,6 +36,11 @@ struct CrossSection {
   std::array<Edge, kMaxVertices> edges;
 };
 
+/// An affine map from pixel coordinates to one volume's continuous voxel index.
+struct IndexMap {
+  Vec3 at_origin, per_i, per_j;
+};
+
 /// Pixels [begin, end) of row `row` belong to cross-section `section`.
 struct PixelSpan {
   std::int32_t row;
@@ -48,6 +53,29 @@ struct PixelSpan {
 constexpr std::int32_t kOutsideMesh = -1;
 constexpr std::int32_t kUnresolvedPixel = -2;        ///< no element could map it back
 constexpr std::int32_t kOutsideFieldOfView = -3;     ///< outside SliceOptions::field_of_view: never sampled
+
+enum class SlabMode { Mean, Max, Min };
+/// "mean", "max" or "min".
+const char* slab_mode_name(SlabMode mode);
+
+/// A thick slice: `samples` parallel planes at equal steps from -thickness/2 to +thickness/2
+/// along the plane's normal, all through the same deformation, reduced per pixel (as
+/// vtkImageReslice's slab modes: mean, maximum intensity projection, minimum). A pixel is inside
+/// only where every sample is inside; its element id and rest position are those of sample
+/// samples / 2. Mean weights each sample by `weights` (the ultrasound beam's elevational profile);
+/// empty weights are equal. Max and min take the samples of positive weight.
+struct Slab {
+  double thickness_mm = 0.0;
+  int samples = 1;  ///< 1: a plain slice
+  SlabMode mode = SlabMode::Mean;
+  std::vector<double> weights;
+
+  /// Throws InputError unless samples >= 1 (and >= 2 for a positive thickness, at most 4096),
+  /// thickness finite and >= 0, weights empty or one per sample, finite, >= 0, with a positive sum.
+  void validate() const;
+  /// Offset of sample k along the normal (mm).
+  double offset(int k) const;
+};
 
 struct SliceOptions {
   Interpolation interpolation = Interpolation::Linear;
@@ -63,12 +91,15 @@ struct SliceOptions {
   /// 10-node tets: map each pixel back through the curved element (Newton on its quadratic map)
   /// instead of its corner tet's affine map. Hexahedra always map per pixel (trilinear).
   bool quadratic_undeforming = false;
+  Slab slab;
 };
 
 /// Images are row-major: pixel (i, j) is entry j * width + i.
 struct SliceImage {
   ImagePlane plane;
   std::vector<float> intensity;
+  /// Volumes 1, 2, ... of a multi-volume slicer, each laid out like `intensity`.
+  std::vector<std::vector<float>> further_intensities;
   /// -1 outside the mesh, -2 where the pixel could not be mapped back (SliceStats::unresolved_pixels),
   /// -3 outside the field of view; empty unless asked for
   std::vector<std::int32_t> element_ids;
@@ -97,6 +128,11 @@ class Slicer {
   /// Keeps references to mesh and volume, which must outlive the slicer. Precomputes each rest
   /// node's continuous voxel index (O(nodes), once).
   Slicer(const Mesh& mesh, const Volume& volume);
+  /// Several co-registered rest volumes sampled through one mapping (e.g. speckle and labels, or
+  /// CT and MR): one cut, one walk, one rest position per pixel, and each volume's image
+  /// bit-identical to slicing it alone. volumes[0] fills SliceImage::intensity, the others
+  /// SliceImage::further_intensities in order. Volumes on the same grid frame share their maps.
+  Slicer(const Mesh& mesh, std::vector<const Volume*> volumes);
   /// The slicer keeps references: a temporary mesh or volume would dangle.
   Slicer(const Mesh&&, const Volume&) = delete;
   Slicer(const Mesh&, const Volume&&) = delete;
@@ -112,9 +148,20 @@ class Slicer {
   /// Every covered pixel span of the last cut(), row by row (for inspection and tests).
   std::vector<PixelSpan> pixel_spans() const;
 
-  /// cut() then fill `image` (resized to the plane). Returns the frame's statistics.
+  /// cut() then fill `image` (resized to the plane). Returns the frame's statistics. With a slab,
+  /// cuts and fills each sample plane and reduces them into `image`.
   SliceStats slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                    SliceImage& image);
+
+  /// Several planes of one deformed state (a biplane probe, orthogonal MPR views), each image
+  /// bit-identical to slicing its plane alone. `fields_of_view` is empty or holds one mask (or
+  /// null) per plane, replacing options.field_of_view.
+  std::vector<SliceStats> slice_planes(std::span<const ImagePlane> planes, std::span<const Vec3> deformed_nodes,
+                                       const SliceOptions& options, std::span<SliceImage> images,
+                                       std::span<const PixelMask* const> fields_of_view = {});
+
+  /// The volumes this slicer samples, in order.
+  std::span<const Volume* const> volumes() const { return m_volumes; }
 
   /// Statistics of the last cut() (pixels_inside is filled by slice()).
   const SliceStats& stats() const { return m_stats; }
@@ -129,17 +176,30 @@ class Slicer {
   bool touches_plane(std::int32_t element);
   template <class Element>
   void add_cross_section(std::int32_t element);
+  void slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                   SliceImage& image);
+  void reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                   SliceImage& image);
   template <class Element, class Sampler>
   void fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
-                        std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats) const;
+                        std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
+                        Vec3* rest_positions) const;
   void bin_rows();
   template <class Visit>
   void for_each_span_in_row(std::int64_t row, Visit&& visit) const;
 
+  // One grid frame of the volumes: the linear world -> index map and each rest node's
+  // continuous voxel index in it.
+  struct VolumeFrame {
+    Vec3 origin;
+    Mat3 index_from_world;
+    std::vector<Vec3> rest_index;
+  };
+
   const Mesh& m_mesh;
-  const Volume& m_volume;
-  Mat3 m_index_from_world;         // the volume's linear world -> index map
-  std::vector<Vec3> m_rest_index;  // continuous voxel index of each rest node
+  std::vector<const Volume*> m_volumes;
+  std::vector<VolumeFrame> m_frames;     // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
+  std::vector<int> m_frame_of_volume;
   // Boundary faces as corners numbered within the boundary nodes (-1 past a triangle's three),
   // so that the per-frame seed scan reads one dense array of distances.
   std::vector<std::array<std::int32_t, 4>> m_boundary_face_corners;
@@ -155,6 +215,12 @@ class Slicer {
   std::vector<std::uint32_t> m_element_frame;
   std::vector<std::int32_t> m_stack;
   std::vector<CrossSection> m_sections;
+  // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
+  std::vector<IndexMap> m_further_maps;
+  // Slab state: one sample's image, the running sums (mean) and the worst element id so far.
+  SliceImage m_slab_sample;
+  std::vector<double> m_slab_sum;
+  std::vector<std::int32_t> m_slab_id;
   std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
   std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
   std::vector<std::int64_t> m_row_cursor;

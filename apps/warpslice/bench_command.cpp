@@ -94,7 +94,8 @@ int run_bench(const BenchArgs& args) {
     for (const double f : fractions) {
       ImagePlane p = plane;
       const double s = std::sqrt(f);
-      p.size = {std::max<std::int64_t>(1, std::llround(220 * s)), std::max<std::int64_t>(1, std::llround(410 * s))};
+      p.size = {std::max<std::int64_t>(1, std::llround(double(plane.size[0]) * s)),
+                std::max<std::int64_t>(1, std::llround(double(plane.size[1]) * s))};
       p.spacing = {plane.spacing[0] * double(plane.size[0] - 1) / double(p.size[0] - 1),
                    plane.spacing[1] * double(plane.size[1] - 1) / double(p.size[1] - 1)};
       const double slicer_ms = median_ms(frames, [&] { slicer.slice(p, deformed, linear, image); });
@@ -196,6 +197,95 @@ int run_bench(const BenchArgs& args) {
     }
   }
 
+  // 6. Modalities: a convex fan against its unmasked rectangle, biplane frames, slabs, several
+  // volumes through one mapping, cubic against trilinear. One thread, so that ratios are work.
+  {
+    Progress progress("bench: modalities (fans, biplane, slabs, volumes, cubic)");
+    // A tet block and a random uint8 volume covering the whole C5-2 rectangle, so that every
+    // pixel of the rectangle is inside the mesh and the fan's saving is all in the mask.
+    Probe convex = probe_preset("convex-c5-2");
+    convex.depth_mm = 90.0, convex.spacing_mm = 0.2;
+    convex.pose = {Vec3(30.0, 45.0, 94.0), Vec3(0, 0, -1), Vec3(1, 0, 0)};
+    const Mesh block = structured_tet_mesh({20, 3, 12}, Vec3(10.0, 10.0, 10.0), Vec3(-70.0, 30.0, -15.0));
+    VolumeGeometry g;
+    g.spacing = Vec3::Constant(0.5);
+    g.origin = Vec3(-70.0, 30.0, -15.0);
+    g.size = {401, 61, 241};
+    std::vector<std::uint8_t> voxels(static_cast<std::size_t>(g.num_voxels()));
+    std::uint32_t state = 12345;
+    for (auto& v : voxels) v = static_cast<std::uint8_t>((state = state * 1664525u + 1013904223u) >> 24);
+    const Volume noise(g, std::move(voxels), "benchmark noise volume");
+    const std::vector<Vec3> x(block.rest_nodes().begin(), block.rest_nodes().end());
+    Slicer fan_slicer(block, noise);
+    const ImagePlane fan_plane = convex.image_plane();
+    const PixelMask fan = convex.field_of_view();
+    SliceOptions masked = linear;
+    masked.field_of_view = &fan;
+    const double rect_ms = median_ms(frames, [&] { fan_slicer.slice(fan_plane, x, linear, image); });
+    const std::int64_t rect_inside = fan_slicer.stats().pixels_inside;
+    const double fan_ms = median_ms(frames, [&] { fan_slicer.slice(fan_plane, x, masked, image); });
+    const std::int64_t fan_inside = fan_slicer.stats().pixels_inside;
+    const double rect_floor_ms = median_ms(frames, [&] { affine_reslice(noise, fan_plane, linear, image); });
+    const double fan_floor_ms = median_ms(frames, [&] { affine_reslice(noise, fan_plane, masked, image); });
+    report["modalities"]["fan"] = {{"image", {fan_plane.size[0], fan_plane.size[1]}},
+                                   {"rect_pixels_inside", rect_inside}, {"fan_pixels_inside", fan_inside},
+                                   {"area_fraction", double(fan.num_pixels()) / double(fan_plane.num_pixels())},
+                                   {"rect_ms", rect_ms}, {"fan_ms", fan_ms}, {"rect_floor_ms", rect_floor_ms},
+                                   {"fan_floor_ms", fan_floor_ms}};
+    progress.update(0.2);
+
+    // Biplane: the demo plane and the plane through its axis at right angles.
+    ImagePlane across = plane;
+    across.u = plane.v.cross(plane.u).normalized();
+    across.origin = plane.origin + 0.5 * plane.spacing[0] * double(plane.size[0] - 1) * (plane.u - across.u);
+    const ImagePlane planes[] = {plane, across};
+    std::vector<SliceImage> two(2);
+    const double biplane_ms = median_ms(frames, [&] { slicer.slice_planes(planes, deformed, linear, two); });
+    const double singles_ms = median_ms(frames, [&] {
+      slicer.slice(planes[0], deformed, linear, two[0]);
+      slicer.slice(planes[1], deformed, linear, two[1]);
+    });
+    report["modalities"]["biplane"] = {{"biplane_ms", biplane_ms}, {"two_singles_ms", singles_ms}};
+    progress.update(0.4);
+
+    // A slab of 8 samples over 4 mm against 8 single frames at the same offsets.
+    SliceOptions slab = linear;
+    slab.slab.thickness_mm = 4.0, slab.slab.samples = 8;
+    const double slab_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, slab, image); });
+    const double eight_ms = median_ms(frames, [&] {
+      for (int k = 0; k < 8; ++k) {
+        ImagePlane p = plane;
+        p.origin += slab.slab.offset(k) * plane.normal();
+        slicer.slice(p, deformed, linear, image);
+      }
+    });
+    const double one_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, linear, image); });
+    report["modalities"]["slab"] = {{"samples", 8}, {"thickness_mm", 4.0}, {"slab_ms", slab_ms},
+                                    {"eight_singles_ms", eight_ms}, {"single_ms", one_ms}};
+    progress.update(0.6);
+
+    // Two volumes on one grid through one mapping, against two slicers.
+    const Volume second = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);
+    Slicer both(mesh, std::vector<const Volume*>{&volume, &second});
+    Slicer other(mesh, second);
+    const double both_ms = median_ms(frames, [&] { both.slice(plane, deformed, linear, image); });
+    const double separate_ms = median_ms(frames, [&] {
+      slicer.slice(plane, deformed, linear, image);
+      other.slice(plane, deformed, linear, image);
+    });
+    report["modalities"]["volumes"] = {{"two_volumes_one_mapping_ms", both_ms}, {"two_slicers_ms", separate_ms}};
+    progress.update(0.8);
+
+    for (const auto interp : {Interpolation::Linear, Interpolation::Cubic}) {
+      SliceOptions o = linear;
+      o.interpolation = interp;
+      const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
+      const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
+      report["modalities"]["interpolation"].push_back(
+          {{"interpolation", interpolation_name(interp)}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms}});
+    }
+  }
+
   if (args.json) {
     fmt::print("{}\n", report.dump(2));
     return 0;
@@ -235,6 +325,31 @@ int run_bench(const BenchArgs& args) {
                r["corner_rule_gap_max_mm"].get<double>() > 0
                    ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
                    : std::string("-"));
+  const json& m = report["modalities"];
+  const json& fan = m["fan"];
+  const double fraction = fan["area_fraction"].get<double>();
+  fmt::print("\n| convex C5-2 fan, {} x {} pixels | slicer ms | floor ms | pixels sampled |\n|---|---|---|---|\n"
+             "| whole rectangle | {:.3f} | {:.3f} | {} |\n| field of view ({:.1f} % of it) | {:.3f} | {:.3f} | {} |\n"
+             "| fan / rectangle | {:.3f} | {:.3f} | |\n",
+             fan["image"][0].get<int>(), fan["image"][1].get<int>(), fan["rect_ms"].get<double>(),
+             fan["rect_floor_ms"].get<double>(), fan["rect_pixels_inside"].get<std::int64_t>(), 100 * fraction,
+             fan["fan_ms"].get<double>(), fan["fan_floor_ms"].get<double>(), fan["fan_pixels_inside"].get<std::int64_t>(),
+             fan["fan_ms"].get<double>() / fan["rect_ms"].get<double>(),
+             fan["fan_floor_ms"].get<double>() / fan["rect_floor_ms"].get<double>());
+  fmt::print("\n| frame | ms | against separate frames |\n|---|---|---|\n"
+             "| biplane (2 planes, one call) | {:.3f} | {:.3f} of 2 single frames |\n"
+             "| slab, 8 samples over 4 mm | {:.3f} | {:.3f} of 8 single frames ({:.2f} single frames) |\n"
+             "| 2 volumes through one mapping | {:.3f} | {:.3f} of 2 slicers |\n",
+             m["biplane"]["biplane_ms"].get<double>(),
+             m["biplane"]["biplane_ms"].get<double>() / m["biplane"]["two_singles_ms"].get<double>(),
+             m["slab"]["slab_ms"].get<double>(), m["slab"]["slab_ms"].get<double>() / m["slab"]["eight_singles_ms"].get<double>(),
+             m["slab"]["slab_ms"].get<double>() / m["slab"]["single_ms"].get<double>(),
+             m["volumes"]["two_volumes_one_mapping_ms"].get<double>(),
+             m["volumes"]["two_volumes_one_mapping_ms"].get<double>() / m["volumes"]["two_slicers_ms"].get<double>());
+  fmt::print("\n| interpolation | slicer ms | floor ms |\n|---|---|---|\n");
+  for (const json& r : m["interpolation"])
+    fmt::print("| {} | {:.3f} | {:.3f} |\n", r["interpolation"].get<std::string>(), r["slicer_ms"].get<double>(),
+               r["floor_ms"].get<double>());
   return 0;
 }
 

@@ -39,6 +39,10 @@ int run_slice(const SliceArgs& args);
 
 struct DeformArgs {
   std::filesystem::path mesh, setup, out;
+  /// An imaging probe (as for slice --probe) whose face presses the tissue `indentation` mm along
+  /// its axis; its pose is where the pressed face is.
+  std::optional<std::filesystem::path> probe;
+  double indentation = 0.0;
   std::string model = "linear";
   VolumetricIntegration integration = VolumetricIntegration::Full;
 };
@@ -51,6 +55,7 @@ struct MeshArgs {
   std::filesystem::path out;
   std::string elements;  ///< hex, tet or tet10; empty: hex for --box and --labels, tet otherwise
   std::optional<std::array<double, 3>> box;  ///< mm
+  std::array<double, 3> origin{0, 0, 0};      ///< the box's lowest corner (mm)
   std::array<int, 3> cells{10, 10, 10};
   std::optional<std::filesystem::path> labels;  ///< labelled voxel volume
   int block = 1;
@@ -61,6 +66,13 @@ struct MeshArgs {
   double max_volume = 1500.0, quality = 2.0;
 };
 int run_mesh(const MeshArgs& args);
+
+struct InfoArgs {
+  std::filesystem::path file;
+};
+/// Prints a volume's or a mesh's geometry as JSON (sizes, spacing, LPS origin and direction,
+/// world bounds, value range; nodes, elements, bounds), for scripts and checks.
+int run_info(const InfoArgs& args);
 
 struct DemoArgs {
   std::filesystem::path out = "demo_out";

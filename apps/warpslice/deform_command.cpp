@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 
@@ -9,6 +10,7 @@
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/models/fem.hpp"
 #include "warpslice/models/setup_file.hpp"
+#include "warpslice/modalities/probe_file.hpp"
 
 namespace warpslice::cli {
 
@@ -31,7 +33,24 @@ int run_deform(const DeformArgs& args) {
     throw InputError(fmt::format("{}: {} points belong to no element; the deformation models need every point in "
                                  "an element (nothing would hold it)",
                                  args.mesh.string(), unused));
-  const DeformationSetup setup = read_setup_file(args.setup, mesh, grid);
+  DeformationSetup setup = read_setup_file(args.setup, mesh, grid);
+  if (args.probe) {
+    if (setup.probe)
+      throw InputError(fmt::format("{}: has a \"probe\" and --probe {} is given too: use one", args.setup.string(),
+                                   args.probe->string()));
+    if (!std::isfinite(args.indentation) || args.indentation < 0.0)
+      throw InputError(fmt::format("--indentation must be a finite number >= 0 mm, got {}", args.indentation));
+    const ProbeFace face = read_probe_file(*args.probe).contact_face(args.indentation);
+    const auto contact = probe_contact(mesh, face);
+    if (contact.empty() && args.indentation > 0.0)
+      throw InputError(fmt::format("{}: the probe's face touches no boundary node of {} at {} mm indentation",
+                                   args.probe->string(), args.mesh.string(), args.indentation));
+    setup.conditions.prescribed.insert(setup.conditions.prescribed.end(), contact.begin(), contact.end());
+    setup.conditions.validate(mesh.num_nodes(), args.probe->string());
+    setup.probe = face;
+  } else if (args.indentation != 0.0) {
+    throw InputError("--indentation needs --probe");
+  }
   auto model = make_model(args.model, mesh, setup.materials, args.integration);
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();

@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   deform_cmd->add_option("--model", deform.model, "linear, corotational or mass-spring")
       ->check(CLI::IsMember({"linear", "corotational", "mass-spring"}))->capture_default_str();
   deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
+  deform_cmd->add_option("--probe", deform.probe,
+                         "imaging probe JSON (as slice --probe) whose face presses the tissue; its centre is where the "
+                         "pressed face is");
+  deform_cmd->add_option("--indentation", deform.indentation, "how far the --probe face has pressed in along its axis (mm)");
   const std::map<std::string, VolumetricIntegration> integrations{
       {"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}};
   deform_cmd->add_option("--integration", deform.integration,
@@ -75,6 +79,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"hex", "tet", "tet10"}));
   mesh_cmd->add_option("--box", mesh.box, "box of X Y Z mm from the origin");
   mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")->capture_default_str();
+  mesh_cmd->add_option("--origin", mesh.origin, "the box's lowest corner X Y Z mm (with --box)");
   mesh_cmd->add_option("--labels", mesh.labels, "labelled voxel volume (.mha, .mhd, .nii, .nii.gz): one hexahedron per voxel");
   mesh_cmd->add_option("--block", mesh.block, "voxels per hexahedron edge (with --labels)")->capture_default_str();
   mesh_cmd->add_option("--label", mesh.keep_labels, "labels to mesh (repeatable; default: all but the background)");
@@ -83,6 +88,11 @@ int main(int argc, char** argv) {
   mesh_cmd->add_flag("--phantom", mesh.phantom, "the demo phantom, tetrahedralized by TetGen");
   mesh_cmd->add_option("--max-volume", mesh.max_volume, "TetGen largest element volume, mm^3 (with --surface, --phantom)")->capture_default_str();
   mesh_cmd->add_option("--quality", mesh.quality, "TetGen radius-edge ratio bound (with --surface, --phantom)")->capture_default_str();
+
+  InfoArgs info;
+  auto* info_cmd = app.add_subcommand("info", "print a volume's or a mesh's geometry as JSON");
+  info_cmd->add_option("file", info.file, "volume (.mha, .mhd, .nii, .nii.gz, DICOM folder) or mesh (.vtu, .vtk, .node)")
+      ->required();
 
   DemoArgs demo;
   auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");
@@ -111,6 +121,7 @@ int main(int argc, char** argv) {
     if (*slice_cmd) return run_slice(slice);
     if (*deform_cmd) return run_deform(deform);
     if (*mesh_cmd) return run_mesh(mesh);
+    if (*info_cmd) return run_info(info);
     if (*demo_cmd) return run_demo(demo);
     if (*compare_cmd) return run_compare(compare);
     if (*bench_cmd) return run_bench(bench);

@@ -29,8 +29,10 @@ int run_mesh(const MeshArgs& args) {
       if (!(box[0] > 0 && box[1] > 0 && box[2] > 0))
         throw InputError(fmt::format("mesh: --box {} {} {}: sizes must be positive (mm)", box[0], box[1], box[2]));
       const Vec3 cell(box[0] / cells[0], box[1] / cells[1], box[2] / cells[2]);
-      if (elements == "hex") return structured_hex_mesh(cells, cell, Vec3::Zero());
-      const Mesh tets = structured_tet_mesh(cells, cell, Vec3::Zero());
+      const Vec3 origin(args.origin[0], args.origin[1], args.origin[2]);
+      if (!origin.allFinite()) throw InputError("mesh: --origin must be finite (mm)");
+      if (elements == "hex") return structured_hex_mesh(cells, cell, origin);
+      const Mesh tets = structured_tet_mesh(cells, cell, origin);
       return elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
     }
     if (args.labels) {

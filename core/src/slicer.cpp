@@ -413,7 +413,7 @@ namespace {
 // The per-pixel loop: rest index by three multiply-adds, then the sampler. The sampler and the
 // map are taken by value so that they live in registers, not behind the output's pointer.
 template <class Sampler>
-void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel, std::int64_t begin, std::int64_t end,
+[[gnu::always_inline]] inline void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel, std::int64_t begin, std::int64_t end,
                float* out) {
   const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
   const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
@@ -547,13 +547,25 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
   }
 }
 
+// One sample of a fused slab: how its values combine into the output layers.
+struct Slicer::SlabPass {
+  SlabMode mode;
+  double weight;      // mean: the sample's weight; max/min: > 0 if the sample takes part
+  bool central;       // writes the element ids and rest positions
+  double* sums;       // mean: running weighted sums, layer-major (layers x pixels)
+  std::uint16_t* covered;
+};
+
 SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image) {
   plane.validate("image plane");
   check_field_of_view(plane, options);
   options.slab.validate();
-  if (options.slab.samples > 1) reduce_slab(plane, deformed_nodes, options, image);
-  else slice_plane(plane, deformed_nodes, options, image);
+  const ElementType type = m_mesh.element_type();
+  const bool per_pixel = type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+  if (options.slab.samples == 1) slice_plane(plane, deformed_nodes, options, image);
+  else if (per_pixel) reduce_slab(plane, deformed_nodes, options, image);
+  else fuse_slab(plane, deformed_nodes, options, image);
   return m_stats;
 }
 
@@ -574,9 +586,10 @@ std::vector<SliceStats> Slicer::slice_planes(std::span<const ImagePlane> planes,
 }
 
 void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
-                         SliceImage& image) {
+                         SliceImage& image, const SlabPass* pass) {
   cut(plane, deformed_nodes);
-  prepare_image(plane, options, m_volumes.size(), image);
+  if (pass == nullptr) prepare_image(plane, options, m_volumes.size(), image);
+  const bool write_ids = pass == nullptr || pass->central;
   const std::int64_t width = plane.size[0];
   const std::int64_t height = plane.size[1];
   const Mat3 world_from_index = m_volumes[0]->geometry().world_from_index_linear();
@@ -589,10 +602,28 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
 
   // Volumes 1.. sample the same pixels through their own frame's map (or, per pixel, the same
   // rest position), dispatched once per span.
+  // A slab pass samples each layer's span into a scratch row, then combines it into the output.
+  const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end, const float* values) {
+    // Locals and restrict: the loops must not reload the weight or fear that the outputs alias.
+    const std::int64_t first = row * width;
+    const double weight = pass->weight;
+    const float* __restrict in = values;
+    if (pass->mode == SlabMode::Mean) {
+      double* __restrict sum = pass->sums + layer * static_cast<std::size_t>(width * height) + first;
+      for (std::int64_t i = begin; i < end; ++i) sum[i] += weight * in[i];
+      return;
+    }
+    if (!(weight > 0.0)) return;
+    float* __restrict out = (layer == 0 ? image.intensity : image.further_intensities[layer - 1]).data() + first;
+    if (pass->mode == SlabMode::Max)
+      for (std::int64_t i = begin; i < end; ++i) out[i] = std::max(out[i], in[i]);
+    else
+      for (std::int64_t i = begin; i < end; ++i) out[i] = std::min(out[i], in[i]);
+  };
   const auto fill_further = [&](std::size_t section, std::int64_t row, std::int64_t begin, std::int64_t end,
-                                const Vec3* rest_positions) {
+                                const Vec3* rest_positions, float* scratch) {
     for (std::size_t v = 1; v < m_volumes.size(); ++v) {
-      float* out = image.further_intensities[v - 1].data() + row * width;
+      float* out = pass != nullptr ? scratch : image.further_intensities[v - 1].data() + row * width;
       const int f = m_frame_of_volume[v];
       with_sampler(*m_volumes[v], options.interpolation, options.background, [&](const auto sampler) {
         if (rest_positions != nullptr) {
@@ -609,6 +640,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
                                     : m_further_maps[section * further_frames + static_cast<std::size_t>(f) - 1];
         fill_span(sampler, Vec3(map.at_origin + static_cast<double>(row) * map.per_j), map.per_i, begin, end, out);
       });
+      if (pass != nullptr) combine(v, row, begin, end, scratch);
     }
   };
 
@@ -616,23 +648,30 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
     parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
       SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)];
       std::vector<Vec3> rest_positions(per_pixel ? static_cast<std::size_t>(width) : 0);
+      std::vector<float> scratch(pass != nullptr ? static_cast<std::size_t>(width) : 0);
       for (std::int64_t row = row_begin; row < row_end; ++row) {
-        clear_row(options, width, row, image);
-        float* intensity = image.intensity.data() + row * width;
+        if (pass == nullptr) clear_row(options, width, row, image);
+        float* intensity = pass != nullptr ? scratch.data() : image.intensity.data() + row * width;
         const auto fill = [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
           const CrossSection& s = m_sections[section];
           if (per_pixel) {
             if (type == ElementType::Hex8)
               fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
             else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
-            if (m_volumes.size() > 1) fill_further(section, row, begin, end, rest_positions.data());
+            if (m_volumes.size() > 1) fill_further(section, row, begin, end, rest_positions.data(), nullptr);
             return;
           }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
           fill_span(sampler, row_index, step, begin, end, intensity);
-          if (m_volumes.size() > 1) fill_further(static_cast<std::size_t>(section), row, begin, end, nullptr);
+          if (pass != nullptr) {
+            combine(0, row, begin, end, intensity);
+            std::uint16_t* __restrict covered = pass->covered + row * width;
+            for (std::int64_t i = begin; i < end; ++i) ++covered[i];
+          }
+          if (m_volumes.size() > 1) fill_further(static_cast<std::size_t>(section), row, begin, end, nullptr, scratch.data());
           stats.pixels_inside += end - begin;
+          if (!write_ids) return;
           if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
           if (options.rest_points) {
             double* rest = image.rest_points.data() + 3 * (row * width);
@@ -657,6 +696,78 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
     for (std::int64_t p : c.first_unresolved)
       if (m_stats.first_unresolved.size() < 16) m_stats.first_unresolved.push_back(p);
   }
+}
+
+void Slicer::add_sample_stats(SliceStats& total) const {
+  total.cut_elements += m_stats.cut_elements;
+  total.visited_elements += m_stats.visited_elements;
+  total.inverted_elements += m_stats.inverted_elements;
+  total.section_rows += m_stats.section_rows;
+  total.newton_iterations += m_stats.newton_iterations;
+  total.max_newton_iterations = std::max(total.max_newton_iterations, m_stats.max_newton_iterations);
+  total.reassigned_pixels += m_stats.reassigned_pixels;
+  total.unresolved_pixels += m_stats.unresolved_pixels;
+  for (std::int32_t e : m_stats.first_inverted)
+    if (total.first_inverted.size() < 16) total.first_inverted.push_back(e);
+  for (std::int64_t p : m_stats.first_unresolved)
+    if (total.first_unresolved.size() < 16) total.first_unresolved.push_back(p);
+}
+
+void Slicer::fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                       SliceImage& image) {
+  const Slab& slab = options.slab;
+  const std::int64_t n = plane.num_pixels(), width = plane.size[0];
+  const std::size_t layers = m_volumes.size();
+  prepare_image(plane, options, layers, image);
+  // Start from "outside" everywhere; max and min start from the identity of their reduction.
+  SliceOptions start = options;
+  if (slab.mode != SlabMode::Mean)
+    start.background = slab.mode == SlabMode::Max ? -std::numeric_limits<float>::infinity()
+                                                  : std::numeric_limits<float>::infinity();
+  parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+    for (std::int64_t row = row_begin; row < row_end; ++row) clear_row(start, width, row, image);
+  });
+  m_slab_covered.assign(static_cast<std::size_t>(n), 0);
+  if (slab.mode == SlabMode::Mean) m_slab_sum.assign(static_cast<std::size_t>(n) * layers, 0.0);
+  double weight_sum = 0.0;
+  SliceStats total;
+  const Vec3 normal = plane.normal();
+  for (int k = 0; k < slab.samples; ++k) {
+    const double w = slab.weights.empty() ? 1.0 : slab.weights[static_cast<std::size_t>(k)];
+    weight_sum += w;
+    const SlabPass pass{slab.mode, w, k == slab.samples / 2, m_slab_sum.data(), m_slab_covered.data()};
+    ImagePlane sample_plane = plane;
+    sample_plane.origin = plane.origin + slab.offset(k) * normal;
+    slice_plane(sample_plane, deformed_nodes, options, image, &pass);
+    add_sample_stats(total);
+  }
+  // A pixel is inside only where every sample covered it; the others get what a plain slice
+  // gives outside the mesh (those outside the field of view kept theirs from the start).
+  const auto samples = static_cast<std::uint16_t>(slab.samples);
+  std::int64_t inside = 0;
+  std::vector<std::int64_t> inside_per_chunk(static_cast<std::size_t>((plane.size[1] + kRowChunk - 1) / kRowChunk), 0);
+  parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+    std::int64_t& count = inside_per_chunk[static_cast<std::size_t>(row_begin / kRowChunk)];
+    for (std::int64_t p = row_begin * width; p < row_end * width; ++p) {
+      const auto q = static_cast<std::size_t>(p);
+      if (m_slab_covered[q] == samples) {
+        ++count;
+        if (slab.mode == SlabMode::Mean)
+          for (std::size_t v = 0; v < layers; ++v)
+            (v == 0 ? image.intensity : image.further_intensities[v - 1])[q] =
+                static_cast<float>(m_slab_sum[v * static_cast<std::size_t>(n) + q] / weight_sum);
+        continue;
+      }
+      if (options.field_of_view != nullptr && !options.field_of_view->contains(p % width, p / width)) continue;
+      for (std::size_t v = 0; v < layers; ++v) (v == 0 ? image.intensity : image.further_intensities[v - 1])[q] = options.background;
+      if (options.element_ids) image.element_ids[q] = kOutsideMesh;
+      if (options.rest_points)
+        Eigen::Map<Vec3>(image.rest_points.data() + 3 * p).setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+  });
+  for (std::int64_t c : inside_per_chunk) inside += c;
+  total.pixels_inside = inside;
+  m_stats = std::move(total);
 }
 
 void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
@@ -685,18 +796,7 @@ void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed
     ImagePlane sample_plane = plane;
     sample_plane.origin = plane.origin + slab.offset(k) * normal;
     slice_plane(sample_plane, deformed_nodes, sample_options, m_slab_sample);
-    total.cut_elements += m_stats.cut_elements;
-    total.visited_elements += m_stats.visited_elements;
-    total.inverted_elements += m_stats.inverted_elements;
-    total.section_rows += m_stats.section_rows;
-    total.newton_iterations += m_stats.newton_iterations;
-    total.max_newton_iterations = std::max(total.max_newton_iterations, m_stats.max_newton_iterations);
-    total.reassigned_pixels += m_stats.reassigned_pixels;
-    total.unresolved_pixels += m_stats.unresolved_pixels;
-    for (std::int32_t e : m_stats.first_inverted)
-      if (total.first_inverted.size() < 16) total.first_inverted.push_back(e);
-    for (std::int64_t p : m_stats.first_unresolved)
-      if (total.first_unresolved.size() < 16) total.first_unresolved.push_back(p);
+    add_sample_stats(total);
     weight_sum += w;
     // Ids: the central sample's where every sample is inside, else the most telling reason
     // (-3 outside the field, then -2 unresolved, then -1 outside the mesh) as the minimum.

@@ -141,6 +141,45 @@ TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) {
     }
 }
 
+TEST_P(SlicerMulti, SlabsThroughSeveralVolumesAndAFieldOfViewEqualSingleVolumeSlabs) {
+  const Scene s = make_scene(GetParam());
+  const Volume a = testing::random_volume_over(s.mesh, 9, 1);
+  const Volume c = oblique_int16_volume();
+  Slicer together(s.mesh, std::vector<const Volume*>{&a, &c});
+  Slicer alone_a(s.mesh, a), alone_c(s.mesh, c);
+  const PixelMask disc = PixelMask::from_predicate(110, 110, [](std::int64_t i, std::int64_t j) {
+    return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 45 * 45;
+  });
+  for (const SlabMode mode : {SlabMode::Mean, SlabMode::Max, SlabMode::Min}) {
+    SliceOptions options;
+    options.element_ids = options.rest_points = true;
+    options.field_of_view = &disc;
+    options.outside_field_value = 42.0f;
+    options.slab.thickness_mm = 0.9;
+    options.slab.samples = 4;
+    options.slab.mode = mode;
+    options.slab.weights = {0.5, 1.0, 1.0, 0.0};
+    SliceImage both, single_a, single_c;
+    together.slice(s.plane, s.x, options, both);
+    alone_a.slice(s.plane, s.x, options, single_a);
+    alone_c.slice(s.plane, s.x, options, single_c);
+    EXPECT_EQ(both.intensity, single_a.intensity) << slab_mode_name(mode);
+    ASSERT_EQ(both.further_intensities.size(), 1u);
+    EXPECT_EQ(both.further_intensities[0], single_c.intensity) << slab_mode_name(mode);
+    EXPECT_EQ(both.element_ids, single_a.element_ids);
+    std::int64_t outside = 0;
+    for (std::int64_t j = 0; j < 110; ++j)
+      for (std::int64_t i = 0; i < 110; ++i)
+        if (!disc.contains(i, j)) {
+          ++outside;
+          EXPECT_EQ(both.element_ids[j * 110 + i], kOutsideFieldOfView);
+          EXPECT_EQ(both.intensity[j * 110 + i], 42.0f);
+          EXPECT_EQ(both.further_intensities[0][j * 110 + i], 42.0f);
+        }
+    EXPECT_GT(outside, 0);
+  }
+}
+
 TEST_P(SlicerMulti, SeveralPlanesPerFrameEqualSinglePlanes) {
   const Scene s = make_scene(GetParam());
   const Volume volume = testing::random_volume_over(s.mesh, 9, 6);

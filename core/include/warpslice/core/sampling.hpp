@@ -44,7 +44,7 @@ struct NearestSampler {
   detail::GridAxes axes;
   float background;
 
-  float operator()(double x, double y, double z) const {
+  [[gnu::always_inline]] float operator()(double x, double y, double z) const {
     if (!axes.inside(x, y, z)) return background;
     // Halves round up; indices are non-negative here, so truncation after +0.5 is floor(x + 0.5).
     const auto i = static_cast<std::int64_t>(x + 0.5);
@@ -60,7 +60,7 @@ struct TrilinearSampler {
   detail::GridAxes axes;
   float background;
 
-  float operator()(double x, double y, double z) const {
+  [[gnu::always_inline]] float operator()(double x, double y, double z) const {
     if (!axes.inside(x, y, z)) return background;
     std::int64_t base[3];
     double frac[3];
@@ -103,7 +103,7 @@ struct CatmullRomSampler {
     w[3] = t * t * (-0.5 + 0.5 * t);
   }
 
-  float operator()(double x, double y, double z) const {
+  [[gnu::always_inline]] float operator()(double x, double y, double z) const {
     if (!axes.inside(x, y, z)) return background;
     const double c[3] = {x, y, z};
     double w[3][4];

@@ -176,10 +176,16 @@ class Slicer {
   bool touches_plane(std::int32_t element);
   template <class Element>
   void add_cross_section(std::int32_t element);
+  struct SlabPass;
   void slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
-                   SliceImage& image);
+                   SliceImage& image, const SlabPass* pass = nullptr);
+  // Slabs through affine-mapped elements: each sample combined into the output as it is sampled.
+  void fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
+                 SliceImage& image);
+  // Slabs through per-pixel-mapped elements: each sample sliced whole, then reduced.
   void reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                    SliceImage& image);
+  void add_sample_stats(SliceStats& total) const;
   template <class Element, class Sampler>
   void fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
                         std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
@@ -221,6 +227,7 @@ class Slicer {
   SliceImage m_slab_sample;
   std::vector<double> m_slab_sum;
   std::vector<std::int32_t> m_slab_id;
+  std::vector<std::uint16_t> m_slab_covered;  // samples that covered each pixel
   std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
   std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
   std::vector<std::int64_t> m_row_cursor;

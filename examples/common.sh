@@ -1,0 +1,13 @@
+# Shared by the example scripts: build warpslice if needed, and give each example a folder.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+warpslice="$root/build/release/apps/warpslice/warpslice"
+if [ ! -x "$warpslice" ]; then
+  "$root/scripts/setup.sh"
+  cmake --preset release -S "$root" >/dev/null
+  cmake --build --preset release --target warpslice_cli
+fi
+here="$(cd "$(dirname "${BASH_SOURCE[1]}")" && pwd)"
+out="${EXAMPLES_OUT:-$root/examples_out}/$(basename "${BASH_SOURCE[1]}" .sh)"
+mkdir -p "$out"
+run() { echo "+ warpslice $*" >&2; "$warpslice" "$@"; }

@@ -413,8 +413,8 @@ namespace {
 // The per-pixel loop: rest index by three multiply-adds, then the sampler. The sampler and the
 // map are taken by value so that they live in registers, not behind the output's pointer.
 template <class Sampler>
-[[gnu::always_inline]] inline void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel, std::int64_t begin, std::int64_t end,
-               float* out) {
+[[gnu::always_inline]] inline void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel,
+                                             std::int64_t begin, std::int64_t end, float* out) {
   const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
   const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
   for (std::int64_t i = begin; i < end; ++i) {
@@ -600,8 +600,6 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   std::vector<SliceStats> chunk_stats(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
 
-  // Volumes 1.. sample the same pixels through their own frame's map (or, per pixel, the same
-  // rest position), dispatched once per span.
   // A slab pass samples each layer's span into a scratch row, then combines it into the output.
   const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end, const float* values) {
     // Locals and restrict: the loops must not reload the weight or fear that the outputs alias.
@@ -620,6 +618,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
     else
       for (std::int64_t i = begin; i < end; ++i) out[i] = std::min(out[i], in[i]);
   };
+  // Volumes 1.. sample the same pixels through their own frame's map (or, per pixel, the same
+  // rest position), dispatched once per span.
   const auto fill_further = [&](std::size_t section, std::int64_t row, std::int64_t begin, std::int64_t end,
                                 const Vec3* rest_positions, float* scratch) {
     for (std::size_t v = 1; v < m_volumes.size(); ++v) {

@@ -9,6 +9,14 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 # Surface files (STL, OBJ, OFF, PLY). No version file is shipped: no version argument.
 find_package(OpenMesh CONFIG REQUIRED)
+# DICOM series. The config defines plain targets (gdcmMSFF and the libraries under it) that carry
+# their include directory, so GDCM_USE_FILE (global include and link directories, a VTK lookup) is
+# not needed. It also lists the gdcm command-line tools, which libgdcm-dev does not install, and
+# says so once per tool: those status lines are hidden, nothing else it reports is a status line.
+set(warpslice_saved_log_level "${CMAKE_MESSAGE_LOG_LEVEL}")
+set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+find_package(GDCM 3.0 CONFIG REQUIRED)
+set(CMAKE_MESSAGE_LOG_LEVEL "${warpslice_saved_log_level}")
 
 # libnifti2-dev ships a broken CMake config: find the header and the libraries by hand.
 find_path(NIFTI2_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)

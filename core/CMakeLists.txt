@@ -4,6 +4,8 @@ warpslice_add_library(core
     src/image_plane.cpp
     src/io/atomic_file.cpp
     src/io/base64.cpp
+    src/io/dicom_file_layout.cpp
+    src/io/dicom_series.cpp
     src/io/image_file.cpp
     src/io/legacy_vtk.cpp
     src/io/mesh_file.cpp
@@ -23,6 +25,6 @@ warpslice_add_library(core
     src/volume.cpp
   PUBLIC warpslice_elements Eigen3::Eigen
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX tinyxml2::tinyxml2 ZLIB::ZLIB PNG::PNG OpenEXR::OpenEXR
-          nlohmann_json::nlohmann_json warpslice_nifti2 OpenMeshCore)
+          nlohmann_json::nlohmann_json warpslice_nifti2 OpenMeshCore gdcmMSFF)
 # Shared edges must give bit-identical crossings wherever they are evaluated: no FMA contraction.
 target_compile_options(warpslice_core PRIVATE -ffp-contract=off)

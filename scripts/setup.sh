@@ -6,7 +6,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libfmt-dev libopenexr-dev libpng-dev zlib1g-dev libnifti2-dev
   libtinyxml2-dev nlohmann-json3-dev libcli11-dev libtet1.5-dev mricron-data
-  libsuitesparse-dev libopenblas-dev libopenmesh-dev
+  libsuitesparse-dev libopenblas-dev libopenmesh-dev libgdcm-dev
   libgtest-dev libbenchmark-dev
 )
 

@@ -23,9 +23,10 @@ warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cp
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
-                   io/image_file_test.cpp)
+                   io/image_file_test.cpp io/dicom_series_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-target_link_libraries(io_test PRIVATE ZLIB::ZLIB)
+# The DICOM tests write their series with GDCM's writer.
+target_link_libraries(io_test PRIVATE ZLIB::ZLIB gdcmMSFF)
 if(WARPSLICE_WITH_TETGEN)
   warpslice_add_test(tetgen_test tetgen/tetrahedralize_surface_test.cpp)
   target_link_libraries(tetgen_test PRIVATE warpslice_tetgen)

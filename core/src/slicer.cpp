@@ -375,7 +375,9 @@ void Slicer::bin_rows() {
     if (!(xhi > 0.0) || !(xlo <= static_cast<double>(width - 1))) return {0, 0};
     return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
   };
-  for (const CrossSection& s : m_sections) {
+  for (CrossSection& s : m_sections) {
+    s.x_min = s.vertices[0].x(), s.x_max = s.x_min;
+    for (int k = 1; k < s.num_vertices; ++k) s.x_min = std::min(s.x_min, s.vertices[k].x()), s.x_max = std::max(s.x_max, s.vertices[k].x());
     const auto [r0, r1] = row_range(s);
     for (std::int64_t r = r0; r < r1; ++r) ++m_row_start[r + 1];
   }
@@ -390,10 +392,13 @@ void Slicer::bin_rows() {
 }
 
 template <class Visit>
-void Slicer::for_each_span_in_row(std::int64_t row, Visit&& visit) const {
+void Slicer::for_each_span_in_row(std::int64_t row, Visit&& visit, double x_begin, double x_end) const {
   for (std::int64_t k = m_row_start[row]; k < m_row_start[row + 1]; ++k) {
     const std::int32_t section = m_row_sections[k];
-    row_spans(m_sections[section], static_cast<double>(row), m_plane.size[0],
+    const CrossSection& s = m_sections[section];
+    // Its pixels are the columns in [ceil(x_min), ceil(x_max)) at most.
+    if (s.x_max < x_begin || s.x_min >= x_end) continue;
+    row_spans(s, static_cast<double>(row), m_plane.size[0],
               [&](std::int64_t begin, std::int64_t end) { visit(section, begin, end); });
   }
 }
@@ -681,9 +686,18 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
             }
           }
         };
-        for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
-          within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(section, b, e); });
-        });
+        double field_begin = -1.0, field_end = std::numeric_limits<double>::infinity();
+        if (options.field_of_view != nullptr) {
+          const auto spans = options.field_of_view->row(row);
+          if (spans.empty()) continue;
+          field_begin = spans.front().begin, field_end = spans.back().end;
+        }
+        for_each_span_in_row(
+            row,
+            [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
+              within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(section, b, e); });
+            },
+            field_begin, field_end);
       }
     });
   });

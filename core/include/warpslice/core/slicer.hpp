@@ -3,6 +3,7 @@
 // that contains it, the rest position it maps back to, and the reference intensity there.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -34,6 +35,7 @@ struct CrossSection {
   };
   int num_edges = 0;
   std::array<Edge, kMaxVertices> edges;
+  double x_min = 0, x_max = 0;  ///< the outline's extent along the rows (pixel columns)
 };
 
 /// An affine map from pixel coordinates to one volume's continuous voxel index.
@@ -191,8 +193,11 @@ class Slicer {
                         std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
                         Vec3* rest_positions) const;
   void bin_rows();
+  /// Spans of the sections in `row`, skipping sections whose outline lies wholly outside the
+  /// columns [x_begin, x_end) (a field of view's extent in this row).
   template <class Visit>
-  void for_each_span_in_row(std::int64_t row, Visit&& visit) const;
+  void for_each_span_in_row(std::int64_t row, Visit&& visit, double x_begin = -1.0,
+                            double x_end = std::numeric_limits<double>::infinity()) const;
 
   // One grid frame of the volumes: the linear world -> index map and each rest node's
   // continuous voxel index in it.

@@ -34,6 +34,23 @@ double median_ms(int frames, F&& f) {
   return ms[ms.size() / 2];
 }
 
+// Medians of two workloads timed in alternation, frame by frame, so that a shared machine's
+// changes of speed fall on both alike and their ratio stays meaningful.
+template <class A, class B>
+std::pair<double, double> alternating_medians(int frames, A&& a, B&& b) {
+  for (int w = 0; w < 3; ++w) a(), b();
+  std::vector<double> ta, tb;
+  const auto time = [](auto&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  };
+  for (int k = 0; k < frames; ++k) ta.push_back(time(a)), tb.push_back(time(b));
+  std::nth_element(ta.begin(), ta.begin() + ta.size() / 2, ta.end());
+  std::nth_element(tb.begin(), tb.begin() + tb.size() / 2, tb.end());
+  return {ta[ta.size() / 2], tb[tb.size() / 2]};
+}
+
 std::vector<Vec3> indented(const Mesh& mesh, const IndentationParameters& probe) {
   return indentation_field(mesh, probe).deformed_nodes();
 }
@@ -224,12 +241,14 @@ int run_bench(const BenchArgs& args) {
     const PixelMask fan = convex.field_of_view();
     SliceOptions masked = linear;
     masked.field_of_view = &fan;
-    const double rect_ms = median_ms(frames, [&] { fan_slicer.slice(fan_plane, x, linear, image); });
+    fan_slicer.slice(fan_plane, x, linear, image);
     const std::int64_t rect_inside = fan_slicer.stats().pixels_inside;
-    const double fan_ms = median_ms(frames, [&] { fan_slicer.slice(fan_plane, x, masked, image); });
+    fan_slicer.slice(fan_plane, x, masked, image);
     const std::int64_t fan_inside = fan_slicer.stats().pixels_inside;
-    const double rect_floor_ms = median_ms(frames, [&] { affine_reslice(noise, fan_plane, linear, image); });
-    const double fan_floor_ms = median_ms(frames, [&] { affine_reslice(noise, fan_plane, masked, image); });
+    const auto [rect_ms, fan_ms] = alternating_medians(
+        frames, [&] { fan_slicer.slice(fan_plane, x, linear, image); }, [&] { fan_slicer.slice(fan_plane, x, masked, image); });
+    const auto [rect_floor_ms, fan_floor_ms] = alternating_medians(
+        frames, [&] { affine_reslice(noise, fan_plane, linear, image); }, [&] { affine_reslice(noise, fan_plane, masked, image); });
     report["modalities"]["fan"] = {{"image", {fan_plane.size[0], fan_plane.size[1]}},
                                    {"rect_pixels_inside", rect_inside}, {"fan_pixels_inside", fan_inside},
                                    {"area_fraction", double(fan.num_pixels()) / double(fan_plane.num_pixels())},
@@ -243,47 +262,51 @@ int run_bench(const BenchArgs& args) {
     across.origin = plane.origin + 0.5 * plane.spacing[0] * double(plane.size[0] - 1) * (plane.u - across.u);
     const ImagePlane planes[] = {plane, across};
     std::vector<SliceImage> two(2);
-    const double biplane_ms = median_ms(frames, [&] { slicer.slice_planes(planes, deformed, linear, two); });
-    const double singles_ms = median_ms(frames, [&] {
-      slicer.slice(planes[0], deformed, linear, two[0]);
-      slicer.slice(planes[1], deformed, linear, two[1]);
-    });
+    const auto [biplane_ms, singles_ms] = alternating_medians(
+        frames, [&] { slicer.slice_planes(planes, deformed, linear, two); },
+        [&] {
+          slicer.slice(planes[0], deformed, linear, two[0]);
+          slicer.slice(planes[1], deformed, linear, two[1]);
+        });
     report["modalities"]["biplane"] = {{"biplane_ms", biplane_ms}, {"two_singles_ms", singles_ms}};
     progress.update(0.4);
 
     // A slab of 8 samples over 4 mm against 8 single frames at the same offsets.
     SliceOptions slab = linear;
     slab.slab.thickness_mm = 4.0, slab.slab.samples = 8;
-    const double slab_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, slab, image); });
-    const double eight_ms = median_ms(frames, [&] {
-      for (int k = 0; k < 8; ++k) {
-        ImagePlane p = plane;
-        p.origin += slab.slab.offset(k) * plane.normal();
-        slicer.slice(p, deformed, linear, image);
-      }
-    });
-    const double one_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, linear, image); });
+    const auto [slab_ms, eight_ms] = alternating_medians(
+        frames, [&] { slicer.slice(plane, deformed, slab, image); },
+        [&] {
+          for (int k = 0; k < 8; ++k) {
+            ImagePlane p = plane;
+            p.origin += slab.slab.offset(k) * plane.normal();
+            slicer.slice(p, deformed, linear, image);
+          }
+        });
+    const auto [one_ms, floor_one_ms] = alternating_medians(
+        frames, [&] { slicer.slice(plane, deformed, linear, image); }, [&] { affine_reslice(volume, plane, linear, image); });
     report["modalities"]["slab"] = {{"samples", 8}, {"thickness_mm", 4.0}, {"slab_ms", slab_ms},
-                                    {"eight_singles_ms", eight_ms}, {"single_ms", one_ms}};
+                                    {"eight_singles_ms", eight_ms}, {"single_ms", one_ms}, {"single_floor_ms", floor_one_ms}};
     progress.update(0.6);
 
     // Two volumes on one grid through one mapping, against two slicers.
     const Volume second = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);
     Slicer both(mesh, std::vector<const Volume*>{&volume, &second});
     Slicer other(mesh, second);
-    const double both_ms = median_ms(frames, [&] { both.slice(plane, deformed, linear, image); });
-    const double separate_ms = median_ms(frames, [&] {
-      slicer.slice(plane, deformed, linear, image);
-      other.slice(plane, deformed, linear, image);
-    });
+    const auto [both_ms, separate_ms] = alternating_medians(
+        frames, [&] { both.slice(plane, deformed, linear, image); },
+        [&] {
+          slicer.slice(plane, deformed, linear, image);
+          other.slice(plane, deformed, linear, image);
+        });
     report["modalities"]["volumes"] = {{"two_volumes_one_mapping_ms", both_ms}, {"two_slicers_ms", separate_ms}};
     progress.update(0.8);
 
     for (const auto interp : {Interpolation::Linear, Interpolation::Cubic}) {
       SliceOptions o = linear;
       o.interpolation = interp;
-      const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
-      const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
+      const auto [slicer_ms, floor_ms] = alternating_medians(
+          frames, [&] { slicer.slice(plane, deformed, o, image); }, [&] { affine_reslice(volume, plane, o, image); });
       report["modalities"]["interpolation"].push_back(
           {{"interpolation", interpolation_name(interp)}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms}});
     }
@@ -449,12 +472,14 @@ int run_bench(const BenchArgs& args) {
              fan["fan_floor_ms"].get<double>() / fan["rect_floor_ms"].get<double>());
   fmt::print("\n| frame | ms | against separate frames |\n|---|---|---|\n"
              "| biplane (2 planes, one call) | {:.3f} | {:.3f} of 2 single frames |\n"
-             "| slab, 8 samples over 4 mm | {:.3f} | {:.3f} of 8 single frames ({:.2f} single frames) |\n"
+             "| slab, 8 samples over 4 mm | {:.3f} | {:.3f} of 8 single frames ({:.2f} single frames; a single frame is "
+             "{:.2f} floors) |\n"
              "| 2 volumes through one mapping | {:.3f} | {:.3f} of 2 slicers |\n",
              m["biplane"]["biplane_ms"].get<double>(),
              m["biplane"]["biplane_ms"].get<double>() / m["biplane"]["two_singles_ms"].get<double>(),
              m["slab"]["slab_ms"].get<double>(), m["slab"]["slab_ms"].get<double>() / m["slab"]["eight_singles_ms"].get<double>(),
              m["slab"]["slab_ms"].get<double>() / m["slab"]["single_ms"].get<double>(),
+             m["slab"]["single_ms"].get<double>() / m["slab"]["single_floor_ms"].get<double>(),
              m["volumes"]["two_volumes_one_mapping_ms"].get<double>(),
              m["volumes"]["two_volumes_one_mapping_ms"].get<double>() / m["volumes"]["two_slicers_ms"].get<double>());
   fmt::print("\n| interpolation | slicer ms | floor ms |\n|---|---|---|\n");

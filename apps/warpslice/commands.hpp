@@ -21,7 +21,7 @@ struct SliceArgs {
   /// One image per volume, all sampled through one mapping (co-registered volumes).
   std::vector<std::filesystem::path> volumes, outs;
   std::optional<std::filesystem::path> plane, probe;  ///< exactly one of them
-  float probe_background = 0.0f;                      ///< outside the probe's field of view
+  std::optional<float> probe_background;              ///< outside the probe's field of view (default 0)
   std::optional<std::filesystem::path> element_ids, rest_points;
   std::string displacement_array = "displacement";
   Interpolation interpolation = Interpolation::Linear;
@@ -30,8 +30,8 @@ struct SliceArgs {
   float background = 0.0f;
   bool quadratic_undeforming = false;  ///< 10-node tets: map pixels through the curved element
   double slab_mm = 0.0;                ///< thick slab along the plane normal
-  std::string slab_mode = "mean";
-  int slab_samples = 0;                ///< 0: enough for half the smallest voxel spacing between samples
+  std::optional<std::string> slab_mode;  ///< mean (default), max, min
+  int slab_samples = 0;                  ///< 0: odd, and enough for half the finest voxel spacing between samples
   std::optional<double> window, level;
   std::string window_preset;           ///< ct-brain, ct-soft-tissue, ct-lung, ct-bone, mr
 };

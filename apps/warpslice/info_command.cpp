@@ -48,7 +48,7 @@ int run_info(const InfoArgs& args) {
   const std::string ext = file_extension(args.file);
   json j;
   if (std::filesystem::is_directory(args.file) || ext == ".mha" || ext == ".mhd" || ext == ".nii" || ext == ".nii.gz" ||
-      ext == ".hdr") {
+      ext == ".hdr" || ext == ".hdr.gz") {
     j = volume_info(read_volume(args.file));
   } else {
     const UnstructuredGrid grid = read_mesh_file(args.file);

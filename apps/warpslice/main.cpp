@@ -43,8 +43,7 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
   slice_cmd->add_option("--slab-mm", slice.slab_mm, "thick slab: thickness along the plane normal (mm)");
   slice_cmd->add_option("--slab-mode", slice.slab_mode, "mean, max (MIP) or min (MinIP)")
-      ->check(CLI::IsMember({"mean", "max", "min"}))
-      ->capture_default_str();
+      ->check(CLI::IsMember({"mean", "max", "min"}));
   slice_cmd->add_option("--slab-samples", slice.slab_samples,
                         "parallel planes across the slab (default: half the smallest voxel spacing apart)");
   slice_cmd->add_option("--window", slice.window, "PNG display window width (e.g. HU)");

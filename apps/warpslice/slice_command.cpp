@@ -59,6 +59,9 @@ int run_slice(const SliceArgs& args) {
   if (args.repeat < 1) throw InputError(fmt::format("--repeat must be at least 1, got {}", args.repeat));
   if (args.plane.has_value() == args.probe.has_value())
     throw InputError("slice: give the image geometry with either --plane P.json or --probe P.json");
+  if (args.probe_background && !args.probe) throw InputError("slice: --probe-background needs --probe");
+  if ((args.slab_mode || args.slab_samples != 0) && args.slab_mm == 0.0)
+    throw InputError("slice: --slab-mode and --slab-samples need --slab-mm (the slab's thickness)");
 
   const UnstructuredGrid grid = read_mesh_file(args.mesh);
   const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
@@ -92,21 +95,41 @@ int run_slice(const SliceArgs& args) {
   options.quadratic_undeforming = args.quadratic_undeforming;
   if (probe) {
     options.field_of_view = &field_of_view;
-    options.outside_field_value = args.probe_background;
+    options.outside_field_value = args.probe_background.value_or(0.0f);
   }
-  if (args.slab_mm != 0.0 || args.slab_samples != 0) {
+  if (args.slab_mm != 0.0) {
+    if (!std::isfinite(args.slab_mm) || args.slab_mm < 0.0)
+      throw InputError(fmt::format("--slab-mm: the slab thickness must be a finite number >= 0 mm, got {}", args.slab_mm));
     double finest = std::numeric_limits<double>::infinity();
     for (const Volume& v : volumes) finest = std::min(finest, v.geometry().spacing.minCoeff());
+    // Odd, so that the middle sample (whose element ids and rest points the slab reports) lies
+    // on the plane itself.
+    const double needed = std::ceil(args.slab_mm / (0.5 * finest) - 1e-9) + 1.0;
     options.slab.thickness_mm = args.slab_mm;
-    options.slab.samples =
-        args.slab_samples != 0 ? args.slab_samples
-                               : std::max(2, static_cast<int>(std::ceil(args.slab_mm / (0.5 * finest) - 1e-9)) + 1);
+    options.slab.samples = args.slab_samples != 0 ? args.slab_samples
+                           : needed > 4095.0      ? 4095
+                                                  : std::max(3, static_cast<int>(needed) | 1);
     options.slab.mode = args.slab_mode == "max" ? SlabMode::Max : args.slab_mode == "min" ? SlabMode::Min : SlabMode::Mean;
     try {
       options.slab.validate();
     } catch (const InputError& e) {
       throw InputError(fmt::format("--slab-mm/--slab-samples: {}", e.what()));
     }
+  }
+  // The display windows, before any work: a bad window must not cost the slicing.
+  std::vector<DisplayWindow> windows;
+  for (const Volume& v : volumes) {
+    DisplayWindow window = display_window(v);
+    if (args.window) {
+      const WindowLevel wl{*args.window, *args.level};
+      wl.validate("--window/--level");
+      window = wl.display();
+    } else if (args.window_preset == "mr") {
+      window = percentile_window(v).display();
+    } else if (!args.window_preset.empty()) {
+      window = ct_window_preset(args.window_preset).display();
+    }
+    windows.push_back(window);
   }
   SliceImage image;
   SliceStats stats;
@@ -117,19 +140,8 @@ int run_slice(const SliceArgs& args) {
     milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
 
-  for (std::size_t v = 0; v < volumes.size(); ++v) {
-    DisplayWindow window = display_window(volumes[v]);
-    if (args.window) {
-      const WindowLevel wl{*args.window, *args.level};
-      wl.validate("--window/--level");
-      window = wl.display();
-    } else if (args.window_preset == "mr") {
-      window = percentile_window(volumes[v]).display();
-    } else if (!args.window_preset.empty()) {
-      window = ct_window_preset(args.window_preset).display();
-    }
-    write_image_file(args.outs[v], plane, v == 0 ? image.intensity : image.further_intensities[v - 1], window);
-  }
+  for (std::size_t v = 0; v < volumes.size(); ++v)
+    write_image_file(args.outs[v], plane, v == 0 ? image.intensity : image.further_intensities[v - 1], windows[v]);
   if (args.element_ids) write_element_ids(*args.element_ids, image);
   if (args.rest_points) write_rest_points(*args.rest_points, image);
 

@@ -753,6 +753,12 @@ void Slicer::fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_n
     ImagePlane sample_plane = plane;
     sample_plane.origin = plane.origin + slab.offset(k) * normal;
     slice_plane(sample_plane, deformed_nodes, options, image, &pass);
+    // Folded elements overlap, so one sample could cover a pixel twice: slice such a slab sample
+    // by sample instead, which keeps it equal to separate slices reduced by hand.
+    if (m_stats.inverted_elements > 0) {
+      reduce_slab(plane, deformed_nodes, options, image);
+      return;
+    }
     add_sample_stats(total);
   }
   // A pixel is inside only where every sample covered it; the others get what a plain slice

@@ -63,8 +63,10 @@ WindowLevel percentile_window(const Volume& volume, double low_percent, double h
   const float high = values[hi];
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(lo), values.begin() + static_cast<std::ptrdiff_t>(hi));
   const float low = values[lo];
-  const double window = std::max(static_cast<double>(high) - static_cast<double>(low), 1e-6);
-  return {window, (static_cast<double>(low) + static_cast<double>(high)) / 2.0};
+  // A volume of one value (a mask, a flat phantom) still needs a window that float can hold.
+  const double level = (static_cast<double>(low) + static_cast<double>(high)) / 2.0;
+  const double window = std::max(static_cast<double>(high) - static_cast<double>(low), 1e-3 * std::max(1.0, std::abs(level)));
+  return {window, level};
 }
 
 }  // namespace warpslice

@@ -193,6 +193,9 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 0", mesh, volume, plane, out), "--repeat"},
       {fmt::format("slice --mesh {} --volume {} --probe {}/wide.json --out {}", mesh, volume, dir.string(), out), "wide.json: fov_deg must lie strictly between 0 and 180"},
       {fmt::format("slice --mesh {} --volume {} --out {}", mesh, volume, out), "either --plane P.json or --probe P.json"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --probe-background 3", mesh, volume, plane, out), "--probe-background needs --probe"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --slab-samples 8", mesh, volume, plane, out), "need --slab-mm"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --window -5 --level 40", mesh, volume, plane, out), "window must be a positive number"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.arguments);

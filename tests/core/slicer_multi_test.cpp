@@ -79,8 +79,31 @@ TEST_P(SlicerMulti, SeveralVolumesThroughOneMappingEqualSeparateSlices) {
     }
 }
 
-TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) {
-  const Scene s = make_scene(GetParam());
+// Slabs against separate slices reduced by hand, for the scene `s` (the samples must cover
+// `min_inside` pixels).
+void expect_slab_equals_reduction_by_hand(const Scene& s, std::int64_t min_inside);
+
+TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) { expect_slab_equals_reduction_by_hand(make_scene(GetParam()), 1000); }
+
+TEST_P(SlicerMulti, SlabThroughFoldedElementsEqualsSeparateSlicesReducedByHand) {
+  Scene s = make_scene(GetParam());
+  // Fold the mesh: one interior node pushed through its neighbours, across the plane's slab.
+  std::size_t node = 0;
+  double best = 1e9;
+  for (std::size_t n = 0; n < s.mesh.num_nodes(); ++n) {
+    const double d = (s.mesh.rest_nodes()[n] - Vec3(3, 3, 3)).norm();
+    if (d < best) best = d, node = n;
+  }
+  s.x[node] += Vec3(1.6, -1.2, 1.3);
+  const Volume volume = testing::random_volume_over(s.mesh, 4);
+  Slicer slicer(s.mesh, volume);
+  SliceOptions o;
+  SliceImage image;
+  ASSERT_GT(slicer.slice(s.plane, s.x, o, image).inverted_elements, 0);
+  expect_slab_equals_reduction_by_hand(s, 500);
+}
+
+void expect_slab_equals_reduction_by_hand(const Scene& s, std::int64_t min_inside) {
   const Volume volume = testing::random_volume_over(s.mesh, 10, 4);
   Slicer slicer(s.mesh, volume);
   const Vec3 normal = s.plane.normal();
@@ -136,7 +159,7 @@ TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) {
           ASSERT_EQ(slab.intensity[p], expected) << slab_mode_name(mode) << " pixel " << p;
         }
         EXPECT_EQ(stats.pixels_inside, inside);
-        EXPECT_GT(inside, 1000);
+        EXPECT_GT(inside, min_inside);
       }
     }
 }

@@ -52,8 +52,8 @@ struct Probe {
 
   ProbeType type() const { return static_cast<ProbeType>(shape.index()); }
   /// Throws InputError (naming `source`) for a pose that is not orthonormal, non-positive or
-  /// non-finite sizes, a field of view outside (0, 180) degrees, a convex probe whose array spans
-  /// more than its circle allows, or an image over ImagePlane::kMaxPixels.
+  /// non-finite sizes, a field of view outside (0, 180) degrees, or an image over
+  /// ImagePlane::kMaxPixels.
   void validate(const std::string& source) const;
 
   /// The membership test of the field of view, at `lateral` mm from the axis and `depth` mm

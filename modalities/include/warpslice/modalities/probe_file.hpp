@@ -2,8 +2,10 @@
 // Probes as JSON:
 //   {"type": "linear" | "curvilinear" | "phased", "centre": [x,y,z], "axis": [..], "lateral": [..],
 //    "depth_mm": D, "spacing_mm": s, "width_mm": W | "radius_mm": R, "fov_deg": F | "fov_deg": F}
-// with optional "elevation_mm" (face extent across the array, for contact), "aperture_mm"
-// (phased), and "preset" (a name from probe_preset_names(), whose sizes the other keys override).
+// with optional "elevation_mm" (face extent across the array, for contact; default 10 mm),
+// "aperture_mm" (a phased array's face length, for contact; default 20 mm), and "preset" (a name
+// from probe_preset_names(), whose sizes the other keys override). Only the contact face has
+// defaults: the imaging geometry must be given in full or by a preset.
 #include <filesystem>
 #include <string>
 

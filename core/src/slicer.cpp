@@ -85,8 +85,12 @@ IndexMap fit_index_map(const CrossSection& s, const FitVertices& f, const std::a
   return m;
 }
 
-// The outline edges of a section, from their lower ends; horizontal edges cross no row.
+// The outline edges of a section, from their lower ends (horizontal edges cross no row), and
+// its extent along the rows.
 void build_edges(CrossSection& s) {
+  s.x_min = s.x_max = s.vertices[0].x();
+  for (int k = 1; k < s.num_vertices; ++k)
+    s.x_min = std::min(s.x_min, s.vertices[k].x()), s.x_max = std::max(s.x_max, s.vertices[k].x());
   s.num_edges = 0;
   for (int k = 0; k < s.num_vertices; ++k) {
     const Vec2& p = s.vertices[k];
@@ -367,17 +371,12 @@ void Slicer::bin_rows() {
   const std::int64_t width = m_plane.size[0];
   m_row_start.assign(height + 1, 0);
   auto row_range = [&](const CrossSection& s) -> std::pair<std::int64_t, std::int64_t> {
-    double ylo = s.vertices[0].y(), yhi = ylo, xlo = s.vertices[0].x(), xhi = xlo;
-    for (int k = 1; k < s.num_vertices; ++k) {
-      ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
-      xlo = std::min(xlo, s.vertices[k].x()), xhi = std::max(xhi, s.vertices[k].x());
-    }
-    if (!(xhi > 0.0) || !(xlo <= static_cast<double>(width - 1))) return {0, 0};
+    double ylo = s.vertices[0].y(), yhi = ylo;
+    for (int k = 1; k < s.num_vertices; ++k) ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
+    if (!(s.x_max > 0.0) || !(s.x_min <= static_cast<double>(width - 1))) return {0, 0};
     return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
   };
-  for (CrossSection& s : m_sections) {
-    s.x_min = s.vertices[0].x(), s.x_max = s.x_min;
-    for (int k = 1; k < s.num_vertices; ++k) s.x_min = std::min(s.x_min, s.vertices[k].x()), s.x_max = std::max(s.x_max, s.vertices[k].x());
+  for (const CrossSection& s : m_sections) {
     const auto [r0, r1] = row_range(s);
     for (std::int64_t r = r0; r < r1; ++r) ++m_row_start[r + 1];
   }
@@ -566,10 +565,8 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
   plane.validate("image plane");
   check_field_of_view(plane, options);
   options.slab.validate();
-  const ElementType type = m_mesh.element_type();
-  const bool per_pixel = type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
   if (options.slab.samples == 1) slice_plane(plane, deformed_nodes, options, image);
-  else if (per_pixel) reduce_slab(plane, deformed_nodes, options, image);
+  else if (maps_per_pixel(options)) reduce_slab(plane, deformed_nodes, options, image);
   else fuse_slab(plane, deformed_nodes, options, image);
   return m_stats;
 }
@@ -590,6 +587,11 @@ std::vector<SliceStats> Slicer::slice_planes(std::span<const ImagePlane> planes,
   return stats;
 }
 
+bool Slicer::maps_per_pixel(const SliceOptions& options) const {
+  const ElementType type = m_mesh.element_type();
+  return type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+}
+
 void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image, const SlabPass* pass) {
   cut(plane, deformed_nodes);
@@ -600,7 +602,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const Mat3 world_from_index = m_volumes[0]->geometry().world_from_index_linear();
   const Vec3 volume_origin = m_volumes[0]->geometry().origin;
   const ElementType type = m_mesh.element_type();
-  const bool per_pixel = type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+  const bool per_pixel = maps_per_pixel(options);
   const std::size_t further_frames = m_frames.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   std::vector<SliceStats> chunk_stats(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));

@@ -113,10 +113,16 @@ Probe::Grid Probe::grid() const {
   return g;
 }
 
-Vec2 Probe::pixel_position(std::int64_t i, std::int64_t j) const {
-  const Grid g = grid();
-  return {static_cast<double>(i - g.centre_column) * spacing_mm, static_cast<double>(j + g.first_row) * spacing_mm};
+namespace {
+
+// Lateral offset and depth of pixel (i, j) on grid g with pixels of s mm.
+Vec2 position_on(const Probe::Grid& g, double s, std::int64_t i, std::int64_t j) {
+  return {static_cast<double>(i - g.centre_column) * s, static_cast<double>(j + g.first_row) * s};
 }
+
+}  // namespace
+
+Vec2 Probe::pixel_position(std::int64_t i, std::int64_t j) const { return position_on(grid(), spacing_mm, i, j); }
 
 ImagePlane Probe::image_plane() const {
   validate("probe");
@@ -136,8 +142,8 @@ PixelMask Probe::field_of_view() const {
   validate("probe");
   const Grid g = grid();
   return PixelMask::from_predicate(g.width, g.height, [&](std::int64_t i, std::int64_t j) {
-    return in_field_of_view(static_cast<double>(i - g.centre_column) * spacing_mm,
-                            static_cast<double>(j + g.first_row) * spacing_mm);
+    const Vec2 p = position_on(g, spacing_mm, i, j);
+    return in_field_of_view(p.x(), p.y());
   });
 }
 

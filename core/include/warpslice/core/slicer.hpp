@@ -179,6 +179,8 @@ class Slicer {
   template <class Element>
   void add_cross_section(std::int32_t element);
   struct SlabPass;
+  /// Hexahedra, and 10-node tets with quadratic undeforming, map each pixel by Newton.
+  bool maps_per_pixel(const SliceOptions& options) const;
   void slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                    SliceImage& image, const SlabPass* pass = nullptr);
   // Slabs through affine-mapped elements: each sample combined into the output as it is sampled.

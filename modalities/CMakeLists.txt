@@ -3,6 +3,7 @@ warpslice_add_library(modalities
   SOURCES
     src/probe.cpp
     src/probe_file.cpp
+    src/probe_trajectory.cpp
     src/window_level.cpp
     src/speckle_volume.cpp
   PUBLIC warpslice_core warpslice_models

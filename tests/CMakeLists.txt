@@ -22,7 +22,7 @@ warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cp
 # The solver internals are tested through their private headers.
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities/probe_test.cpp
-                   modalities/window_level_test.cpp)
+                   modalities/window_level_test.cpp modalities/probe_trajectory_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -6,5 +6,10 @@ warpslice_add_library(modalities
     src/probe_trajectory.cpp
     src/window_level.cpp
     src/speckle_volume.cpp
+    src/scan_geometry.cpp
+    src/display_chain.cpp
+    src/elevational_beam.cpp
+    src/tissue_table.cpp
+    src/ultrasound_simulator.cpp
   PUBLIC warpslice_core warpslice_models
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

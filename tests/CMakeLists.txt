@@ -22,6 +22,8 @@ warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cp
 # The solver internals are tested through their private headers.
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
 warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities/probe_test.cpp
+                   modalities/scan_geometry_test.cpp modalities/display_chain_test.cpp modalities/tissue_table_test.cpp
+                   modalities/ultrasound_simulator_test.cpp
                    modalities/window_level_test.cpp modalities/probe_trajectory_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp)

@@ -56,45 +56,55 @@ void convolve_axis(std::vector<std::complex<float>>& data, const Index3& size, i
 
 }  // namespace
 
-Volume make_speckle_volume(const SpeckleVolumeOptions& options) {
+Volume make_speckle_envelope(const SpeckleVolumeOptions& options) {
   const VolumeGeometry& g = options.geometry;
   g.validate("speckle volume");
   for (int a = 0; a < 3; ++a)
     if (!(options.psf_sigma[a] > 0.0))
       throw InputError(fmt::format("speckle volume: PSF sigma must be positive, got ({}, {}, {})",
                                    options.psf_sigma[0], options.psf_sigma[1], options.psf_sigma[2]));
-  if (!(options.dynamic_range_db > 0.0) || !(options.median_grey > 0.0 && options.median_grey < 1.0))
-    throw InputError("speckle volume: the dynamic range must be positive and median_grey inside (0, 1)");
   auto report = [&](double f) {
     if (options.progress) options.progress(f);
   };
 
-  // Scatterers: one per voxel, circular complex Gaussian amplitude (fully developed speckle),
-  // scaled by the echogenicity there. Each z-slab draws from its own seeded stream, so the result
-  // does not depend on the thread count.
+  // Scatterers: circular complex Gaussian amplitudes (fully developed speckle) in a fraction
+  // `density` of the voxels, scaled by the echogenicity there. Each z-slab draws from its own
+  // seeded stream, so the result does not depend on the thread count.
   const std::int64_t slab = g.size[0] * g.size[1];
   std::vector<std::complex<float>> field(static_cast<std::size_t>(g.num_voxels()));
+  std::vector<std::string> bad(static_cast<std::size_t>(g.size[2]));
   parallel_for(g.size[2], 0, 1, [&](std::int64_t k0, std::int64_t k1) {
     for (std::int64_t k = k0; k < k1; ++k) {
       std::mt19937_64 rng(options.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(k));
       std::normal_distribution<float> normal(0.0f, 1.0f);
+      std::uniform_real_distribution<double> uniform(0.0, 1.0);
       for (std::int64_t j = 0; j < g.size[1]; ++j)
         for (std::int64_t i = 0; i < g.size[0]; ++i) {
           const Vec3 x = g.world_from_index(Vec3(double(i), double(j), double(k)));
-          const auto amplitude = static_cast<float>(options.echogenicity(x));
+          const double echo = options.echogenicity(x), density = options.scatterer_density(x);
+          if (!(echo >= 0.0 && std::isfinite(echo)) || !(density > 0.0 && density <= 1.0)) {
+            if (bad[k].empty())
+              bad[k] = fmt::format("speckle volume: at voxel ({}, {}, {}) the echogenicity is {} and the scatterer "
+                                   "density {}: need echogenicity >= 0 and density in (0, 1]",
+                                   i, j, k, echo, density);
+            continue;
+          }
           const float re = normal(rng), im = normal(rng);
+          const bool scatters = density >= 1.0 || uniform(rng) < density;
+          const auto amplitude = static_cast<float>(scatters ? echo / std::sqrt(density) : 0.0);
           field[k * slab + j * g.size[0] + i] = amplitude * std::complex<float>(re, im);
         }
     }
   });
+  for (const std::string& message : bad)
+    if (!message.empty()) throw InputError(message);
   report(0.25);
   for (int a = 0; a < 3; ++a) {
     convolve_axis(field, g.size, a, gaussian_kernel(options.psf_sigma[a] / g.spacing[a]));
     report(0.25 + 0.2 * (a + 1));
   }
 
-  // Envelope and log compression. The median envelope (robust to the echogenicity mix) is
-  // placed at `median_grey` of the display range, as a scanner's gain control would.
+  // The median envelope (robust to the echogenicity mix) becomes 1.
   std::vector<float> envelope(field.size());
   for (std::size_t n = 0; n < field.size(); ++n) envelope[n] = std::abs(field[n]);
   field = {};
@@ -102,16 +112,25 @@ Volume make_speckle_volume(const SpeckleVolumeOptions& options) {
   const std::size_t step = std::max<std::size_t>(1, envelope.size() / 200000);
   for (std::size_t n = 0; n < envelope.size(); n += step) sample.push_back(envelope[n]);
   std::nth_element(sample.begin(), sample.begin() + sample.size() / 2, sample.end());
-  const double median = std::max(1e-30, double(sample[sample.size() / 2]));
-  const double reference = median * std::pow(10.0, (1.0 - options.median_grey) * options.dynamic_range_db / 20.0);
-  std::vector<std::uint8_t> voxels(envelope.size());
-  for (std::size_t n = 0; n < envelope.size(); ++n) {
-    const double db = 20.0 * std::log10(std::max(1e-30, double(envelope[n])) / reference);
-    const double level = std::clamp((db + options.dynamic_range_db) / options.dynamic_range_db, 0.0, 1.0);
-    voxels[n] = static_cast<std::uint8_t>(std::lround(255.0 * level));
-  }
+  const double median = double(sample[sample.size() / 2]);
+  const float scale = median > 0 ? static_cast<float>(1.0 / median) : 1.0f;
+  for (float& e : envelope) e *= scale;
   report(1.0);
-  return Volume(g, std::move(voxels), "speckle volume");
+  return Volume(g, std::move(envelope), "speckle volume");
+}
+
+DisplayChain speckle_volume_display() {
+  return DisplayChain({OverallGain{0.45 * 50.0 - 50.0}, LogCompression{50.0}, GreyMap{}}, 0, "speckle volume display");
+}
+
+Volume make_speckle_volume(const SpeckleVolumeOptions& options, const DisplayChain& display) {
+  const Volume envelope = make_speckle_envelope(options);
+  const auto& e = std::get<std::vector<float>>(envelope.voxels());
+  std::vector<std::uint8_t> voxels(e.size());
+  parallel_for(static_cast<std::int64_t>(e.size()), 0, 1 << 16, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t n = begin; n < end; ++n) voxels[n] = display.grey(e[n], 0.0);
+  });
+  return Volume(envelope.geometry(), std::move(voxels), "speckle volume");
 }
 
 }  // namespace warpslice

@@ -1,5 +1,8 @@
 #include "warpslice/modalities/speckle_volume.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "warpslice/core/error.hpp"
@@ -37,6 +40,34 @@ TEST(SpeckleVolume, EchogenicityShowsAsBrightnessAndTheSeedFixesTheResult) {
   auto other = options;
   other.seed = 99;
   EXPECT_NE(std::get<0>(make_speckle_volume(other).voxels()), std::get<0>(a.voxels()));
+}
+
+TEST(SpeckleVolume, TheEnvelopeIsFloatWithMedianOneAndTheUint8VolumeIsItThroughTheDisplayChain) {
+  const auto options = small_options();
+  const Volume envelope = make_speckle_envelope(options);
+  ASSERT_EQ(envelope.type(), VoxelType::Float32);
+  std::vector<float> e = std::get<std::vector<float>>(envelope.voxels());
+  const Volume grey = make_speckle_volume(options);
+  const DisplayChain chain = speckle_volume_display();
+  for (std::size_t n = 0; n < e.size(); n += 97) EXPECT_EQ(std::get<0>(grey.voxels())[n], chain.grey(e[n], 0.0));
+  std::nth_element(e.begin(), e.begin() + e.size() / 2, e.end());
+  EXPECT_NEAR(e[e.size() / 2], 1.0, 0.02);
+  // Sparse scatterers: the same mean power, more spread (higher contrast speckle).
+  auto sparse = options;
+  sparse.echogenicity = [](const Vec3&) { return 1.0; };
+  sparse.scatterer_density = [](const Vec3&) { return 0.05; };
+  auto dense = sparse;
+  dense.scatterer_density = [](const Vec3&) { return 1.0; };
+  const auto contrast = [](const Volume& v) {
+    double sum = 0, sum2 = 0;
+    const auto& x = std::get<std::vector<float>>(v.voxels());
+    for (float f : x) sum += double(f) * f, sum2 += double(f) * f * f * f;
+    const double mean = sum / double(x.size());
+    return std::sqrt(sum2 / double(x.size()) - mean * mean) / mean;  // of the intensity
+  };
+  EXPECT_GT(contrast(make_speckle_envelope(sparse)), 1.1 * contrast(make_speckle_envelope(dense)));
+  sparse.scatterer_density = [](const Vec3&) { return 1.5; };
+  EXPECT_THROW(make_speckle_envelope(sparse), InputError);
 }
 
 TEST(SpeckleVolume, RejectsBadOptions) {

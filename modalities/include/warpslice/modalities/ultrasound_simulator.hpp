@@ -1,0 +1,115 @@
+#pragma once
+// B-mode frames through the deformation. Two sources:
+//  - an echo volume (an envelope or B-mode volume at rest, the paper's way): each pixel's rest
+//    position is sampled, averaged over the elevational beam, and sent through the display chain;
+//  - anatomy (CT in HU, or a label volume with a tissue table) with a speckle envelope volume
+//    sampled through the same mapping, after Wein et al. (MICCAI 2007): along every scan line the
+//    impedance changes reflect (amplitude coefficient r = (Z2 - Z1) / (Z2 + Z1)), each interface
+//    passes 1 - r^2 of the amplitude on the round trip, and tissue attenuates it by
+//    exp(-2 alpha f z) (alpha in Np, linear in frequency), so that bone and air cast acoustic
+//    shadows. The received envelope is
+//        e = A(z) (scatter_gain * echogenicity * speckle) + reflection_gain * A(z-) |r(z)|
+//    with A the transmitted amplitude; the display chain turns it into grey.
+// The speckle moves with the tissue because every volume is sampled at the pixel's rest position.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "warpslice/core/mesh.hpp"
+#include "warpslice/core/pixel_mask.hpp"
+#include "warpslice/core/slicer.hpp"
+#include "warpslice/core/volume.hpp"
+#include "warpslice/modalities/display_chain.hpp"
+#include "warpslice/modalities/elevational_beam.hpp"
+#include "warpslice/modalities/probe.hpp"
+#include "warpslice/modalities/scan_geometry.hpp"
+#include "warpslice/modalities/tissue_table.hpp"
+
+namespace warpslice {
+
+struct AcousticSettings {
+  double frequency_mhz = 3.5;     ///< centre frequency: attenuation is alpha * f
+  double reflection_gain = 20.0;  ///< weight of specular reflections against speckle
+  double scatter_gain = 1.0;      ///< weight of the diffuse speckle
+};
+
+struct UltrasoundSettings {
+  ElevationalBeam beam;  ///< samples = 1: a plain slice
+  DisplayChain display;
+  AcousticSettings acoustic;            ///< anatomy sources only
+  Interpolation interpolation = Interpolation::Linear;  ///< of the echo, speckle and CT volumes (labels: nearest)
+  int scan_lines = 0;                   ///< 0: ScanGeometry's default
+  bool quadratic_undeforming = false;
+  int threads = 0;
+};
+
+enum class AnatomyKind { Ct, Labels };
+
+struct UltrasoundFrame {
+  ImagePlane plane;
+  std::vector<float> envelope;           ///< before the display chain; 0 outside the field of view
+  std::vector<std::uint8_t> grey;        ///< after it; the chain's background outside
+  std::vector<std::int32_t> element_ids; ///< the central sample's (kOutsideFieldOfView outside)
+  SliceStats stats;                      ///< the central sample's
+  double slice_seconds = 0, acoustic_seconds = 0, display_seconds = 0;
+};
+
+class UltrasoundSimulator {
+ public:
+  /// From an echo volume. Keeps references to mesh and volume.
+  UltrasoundSimulator(const Mesh& mesh, const Volume& echo, const Probe& probe, UltrasoundSettings settings);
+  /// From anatomy and a speckle envelope volume (which may lie on another grid). A label volume's
+  /// every value must be in the table (InputError naming the label otherwise).
+  UltrasoundSimulator(const Mesh& mesh, const Volume& anatomy, AnatomyKind kind, const Volume& speckle,
+                      TissueTable tissues, const Probe& probe, UltrasoundSettings settings);
+  ~UltrasoundSimulator();
+  UltrasoundSimulator(const UltrasoundSimulator&) = delete;
+  UltrasoundSimulator& operator=(const UltrasoundSimulator&) = delete;
+
+  /// One frame with the probe at `pose` (its shape and sizes fixed at construction) and the mesh
+  /// at `deformed_nodes`. The returned frame is reused by the next call.
+  const UltrasoundFrame& render(const ProbePose& pose, std::span<const Vec3> deformed_nodes);
+
+  const Probe& probe() const { return m_probe; }
+  const ScanGeometry& scan() const { return m_scan; }
+  const PixelMask& field_of_view() const { return m_fov; }
+  /// The sample planes' offsets along the image plane's normal (mm).
+  std::span<const double> sample_offsets() const { return m_offsets; }
+  /// Pixels each sample plane samples (the beam's reach at each depth).
+  std::int64_t sampled_pixels(int sample) const { return m_sample_masks[static_cast<std::size_t>(sample)].num_pixels(); }
+
+ private:
+  enum class Source { Echo, Ct, Labels };
+  UltrasoundSimulator(const Mesh& mesh, Source source, std::vector<const Volume*> volumes, const Volume* labels,
+                      TissueTable tissues, const Probe& probe, UltrasoundSettings settings);
+  void accumulate_sample(int k, const SliceImage& image, const SliceImage* labels);
+  void march_scan_lines();
+
+  const Mesh& m_mesh;
+  Source m_source;
+  Probe m_probe;
+  UltrasoundSettings m_settings;
+  TissueTable m_tissues;
+  ScanGeometry m_scan;
+  PixelMask m_fov;       // output pixels
+  PixelMask m_sampled;   // pixels sampled: the field of view, grown by one pixel for anatomy sources
+  std::vector<float> m_depth;  // beam depth of every sampled pixel (NaN elsewhere)
+  std::vector<float> m_line;   // and its scan-line coordinate
+  std::vector<double> m_offsets;
+  std::vector<PixelMask> m_sample_masks;
+  std::vector<std::vector<float>> m_weights;  // per sample, per pixel
+  std::vector<float> m_weight_sum;
+  std::unique_ptr<Slicer> m_slicer, m_label_slicer;
+  SliceImage m_image, m_label_image;
+  // CT: properties per HU from kHuMin, one entry per HU; labels: per label value from m_label_min.
+  std::vector<TissueProperties> m_lut;
+  int m_label_min = 0;
+  // Weighted sums over the samples: the echo, or impedance, attenuation and echogenicity x speckle.
+  std::vector<float> m_sum[3];
+  std::vector<float> m_transmitted, m_reflected;  // per scan line and depth sample
+  std::int64_t m_depth_samples = 0;
+  UltrasoundFrame m_frame;
+};
+
+}  // namespace warpslice

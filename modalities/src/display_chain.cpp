@@ -1,0 +1,144 @@
+#include "warpslice/modalities/display_chain.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/parallel.hpp"
+
+namespace warpslice {
+namespace {
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+
+// Piecewise linear through `points` (x ascending), constant beyond the ends.
+double piecewise_linear(std::span<const Vec2> points, double x) {
+  if (points.empty()) return 0.0;
+  if (x <= points.front().x()) return points.front().y();
+  if (x >= points.back().x()) return points.back().y();
+  const auto upper = std::upper_bound(points.begin(), points.end(), x, [](double v, const Vec2& p) { return v < p.x(); });
+  const Vec2& b = *upper;
+  const Vec2& a = *(upper - 1);
+  if (b.x() == a.x()) return b.y();
+  return a.y() + (x - a.x()) * (b.y() - a.y()) / (b.x() - a.x());
+}
+
+void require(bool ok, const std::string& source, const std::string& what) {
+  if (!ok) throw InputError(fmt::format("{}: {}", source, what));
+}
+
+void check_points(std::span<const Vec2> points, const std::string& source, const char* step, double x_lo, double x_hi,
+                  double y_lo, double y_hi) {
+  require(!points.empty(), source, fmt::format("{}: needs at least one point", step));
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Vec2& p = points[k];
+    require(std::isfinite(p.x()) && std::isfinite(p.y()), source, fmt::format("{}: point {} is not finite", step, k));
+    require(p.x() >= x_lo && p.x() <= x_hi && p.y() >= y_lo && p.y() <= y_hi, source,
+            fmt::format("{}: point {} ({}, {}) is outside [{}, {}] x [{}, {}]", step, k, p.x(), p.y(), x_lo, x_hi, y_lo, y_hi));
+    require(k == 0 || p.x() >= points[k - 1].x(), source, fmt::format("{}: points must be sorted, point {} is not", step, k));
+  }
+}
+
+}  // namespace
+
+double TimeGainCompensation::gain_db(double depth_mm) const { return piecewise_linear(depth_gain_db, depth_mm); }
+
+double GreyMap::grey(double level) const { return piecewise_linear(level_grey, level); }
+
+const char* display_step_name(const DisplayStep& step) {
+  return std::visit(Overloaded{[](const LogDecompression&) { return "decompress"; },
+                               [](const TimeGainCompensation&) { return "tgc"; }, [](const OverallGain&) { return "gain"; },
+                               [](const LogCompression&) { return "log"; }, [](const GreyMap&) { return "grey_map"; }},
+                    step);
+}
+
+DisplayChain::DisplayChain() : DisplayChain({OverallGain{0.0}, LogCompression{60.0}, GreyMap{}}) {}
+
+DisplayChain::DisplayChain(std::vector<DisplayStep> steps, std::uint8_t background, const std::string& source)
+    : m_steps(std::move(steps)), m_background(background) {
+  bool compressed = false, mapped = false;
+  for (std::size_t k = 0; k < m_steps.size(); ++k) {
+    const DisplayStep& step = m_steps[k];
+    const std::string at = fmt::format("step {} (\"{}\")", k, display_step_name(step));
+    require(!mapped, source, fmt::format("{} comes after the grey map, which must be last", at));
+    std::visit(Overloaded{[&](const LogDecompression& s) {
+                            require(k == 0, source, at + " must be the first step");
+                            require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0, source,
+                                    at + ": dynamic_range_db must be a positive number");
+                          },
+                          [&](const TimeGainCompensation& s) {
+                            require(!compressed, source, at + ": gains act on the envelope, before the log compression");
+                            check_points(s.depth_gain_db, source, "tgc", 0.0, 1e6, -200.0, 200.0);
+                          },
+                          [&](const OverallGain& s) {
+                            require(!compressed, source, at + ": gains act on the envelope, before the log compression");
+                            require(std::isfinite(s.gain_db) && std::abs(s.gain_db) <= 200.0, source,
+                                    at + ": gain_db must be a number within +-200 dB");
+                          },
+                          [&](const LogCompression& s) {
+                            require(!compressed, source, at + ": there can be only one log compression");
+                            require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0 && s.dynamic_range_db <= 400,
+                                    source, at + ": dynamic_range_db must lie in (0, 400] dB");
+                            compressed = true;
+                          },
+                          [&](const GreyMap& s) {
+                            require(compressed, source, at + ": the grey map maps display levels, after the log compression");
+                            check_points(s.level_grey, source, "grey_map", 0.0, 1.0, 0.0, 255.0);
+                            mapped = true;
+                          }},
+               step);
+  }
+  require(compressed, source, "the chain needs a log compression (\"log\") step");
+  fold();
+}
+
+void DisplayChain::fold() {
+  for (const DisplayStep& step : m_steps) {
+    if (const auto* d = std::get_if<LogDecompression>(&step)) m_decompress_range_db = d->dynamic_range_db;
+    if (const auto* t = std::get_if<TimeGainCompensation>(&step)) m_tgc.push_back(*t);
+    if (const auto* g = std::get_if<OverallGain>(&step)) m_gain_db += g->gain_db;
+    if (const auto* c = std::get_if<LogCompression>(&step)) m_range_db = c->dynamic_range_db;
+    if (const auto* m = std::get_if<GreyMap>(&step)) m_grey_map = *m;
+  }
+}
+
+double DisplayChain::level(double value, double depth_mm) const {
+  double db;
+  if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
+  else db = value > 0 ? 20.0 * std::log10(value) : -1e300;
+  db += m_gain_db;
+  for (const TimeGainCompensation& t : m_tgc) db += t.gain_db(depth_mm);
+  return std::clamp((db + m_range_db) / m_range_db, 0.0, 1.0);
+}
+
+std::uint8_t DisplayChain::grey(double value, double depth_mm) const {
+  const double g = std::clamp(m_grey_map.grey(level(value, depth_mm)), 0.0, 255.0);
+  return static_cast<std::uint8_t>(std::lround(g));
+}
+
+void DisplayChain::apply(std::span<const float> values, std::span<const float> depth_mm, const PixelMask& field_of_view,
+                         std::span<std::uint8_t> out, int threads) const {
+  const std::int64_t width = field_of_view.width(), height = field_of_view.height();
+  const auto n = static_cast<std::size_t>(width * height);
+  if (values.size() != n || depth_mm.size() != n || out.size() != n)
+    throw InputError(fmt::format("display chain: {} values, {} depths and {} outputs for a {} x {} field of view",
+                                 values.size(), depth_mm.size(), out.size(), width, height));
+  parallel_for(height, threads, 16, [&](std::int64_t row_begin, std::int64_t row_end) {
+    for (std::int64_t j = row_begin; j < row_end; ++j) {
+      std::uint8_t* row = out.data() + j * width;
+      std::fill_n(row, width, m_background);
+      for (const PixelMask::Span span : field_of_view.row(j))
+        for (std::int64_t i = span.begin; i < span.end; ++i) {
+          const auto p = static_cast<std::size_t>(j * width + i);
+          row[i] = grey(values[p], depth_mm[p]);
+        }
+    }
+  });
+}
+
+}  // namespace warpslice

@@ -1,0 +1,307 @@
+#include "warpslice/modalities/ultrasound_simulator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/parallel.hpp"
+
+namespace warpslice {
+namespace {
+
+constexpr int kHuMin = -1024, kHuMax = 3071;  // CT's 12-bit range
+constexpr std::int64_t kRowChunk = 16;
+constexpr double kDbPerNeper = 8.685889638065036;  // 20 / ln 10
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The mask grown by one pixel in every direction (8-neighbourhood), so that bilinear lookups
+// along scan lines at the field of view's edges read sampled pixels.
+PixelMask grown_by_one(const PixelMask& mask) {
+  return PixelMask::from_predicate(mask.width(), mask.height(), [&](std::int64_t i, std::int64_t j) {
+    for (std::int64_t dj = -1; dj <= 1; ++dj)
+      for (std::int64_t di = -1; di <= 1; ++di)
+        if (mask.contains(i + di, j + dj)) return true;
+    return false;
+  });
+}
+
+template <class Visit>
+void for_each_pixel(const PixelMask& mask, int threads, Visit&& visit) {
+  parallel_for(mask.height(), threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+    for (std::int64_t j = row_begin; j < row_end; ++j)
+      for (const PixelMask::Span span : mask.row(j))
+        for (std::int64_t i = span.begin; i < span.end; ++i) visit(static_cast<std::size_t>(j * mask.width() + i));
+  });
+}
+
+}  // namespace
+
+UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& echo, const Probe& probe,
+                                         UltrasoundSettings settings)
+    : UltrasoundSimulator(mesh, Source::Echo, {&echo}, nullptr, TissueTable::defaults(), probe, std::move(settings)) {}
+
+UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& anatomy, AnatomyKind kind, const Volume& speckle,
+                                         TissueTable tissues, const Probe& probe, UltrasoundSettings settings)
+    : UltrasoundSimulator(mesh, kind == AnatomyKind::Ct ? Source::Ct : Source::Labels,
+                          kind == AnatomyKind::Ct ? std::vector<const Volume*>{&speckle, &anatomy}
+                                                  : std::vector<const Volume*>{&speckle},
+                          kind == AnatomyKind::Labels ? &anatomy : nullptr, std::move(tissues), probe, std::move(settings)) {}
+
+UltrasoundSimulator::~UltrasoundSimulator() = default;
+
+UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::vector<const Volume*> volumes,
+                                         const Volume* labels, TissueTable tissues, const Probe& probe,
+                                         UltrasoundSettings settings)
+    : m_mesh(mesh),
+      m_source(source),
+      m_probe(probe),
+      m_settings(std::move(settings)),
+      m_tissues(std::move(tissues)),
+      m_scan(probe, m_settings.scan_lines) {
+  m_settings.beam.validate("ultrasound");
+  m_tissues.validate("tissue table");
+  const AcousticSettings& a = m_settings.acoustic;
+  if (!std::isfinite(a.frequency_mhz) || !(a.frequency_mhz > 0) || !std::isfinite(a.reflection_gain) ||
+      a.reflection_gain < 0 || !std::isfinite(a.scatter_gain) || a.scatter_gain < 0)
+    throw InputError(fmt::format("ultrasound: frequency_mhz must be positive and the gains >= 0, got {} MHz, "
+                                 "reflection {}, scatter {}",
+                                 a.frequency_mhz, a.reflection_gain, a.scatter_gain));
+  m_fov = m_probe.field_of_view();
+  m_sampled = source == Source::Echo ? m_fov : grown_by_one(m_fov);
+  const std::int64_t width = m_fov.width(), height = m_fov.height();
+  const auto n = static_cast<std::size_t>(width * height);
+  const Probe::Grid grid = m_probe.grid();
+  const double s = m_probe.spacing_mm;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  m_depth.assign(n, nan);
+  std::vector<float> line(n, nan);
+  for (std::int64_t j = 0; j < height; ++j)
+    for (const PixelMask::Span span : m_sampled.row(j))
+      for (std::int64_t i = span.begin; i < span.end; ++i) {
+        const Vec2 b = m_scan.beam_coordinates(static_cast<double>(i - grid.centre_column) * s,
+                                               static_cast<double>(j + grid.first_row) * s);
+        line[static_cast<std::size_t>(j * width + i)] = static_cast<float>(b.x());
+        m_depth[static_cast<std::size_t>(j * width + i)] = static_cast<float>(std::max(0.0, b.y()));
+      }
+  m_line = std::move(line);
+
+  // Samples: the central one first (it covers every sampled pixel and starts the sums).
+  const std::vector<double> offsets = m_settings.beam.offsets(m_probe.depth_mm);
+  m_offsets.push_back(0.0);
+  for (double o : offsets)
+    if (o != 0.0) m_offsets.push_back(o);
+  m_weight_sum.assign(n, 0.0f);
+  for (double offset : m_offsets) {
+    std::vector<float> w(n, 0.0f);
+    for_each_pixel(m_sampled, 1, [&](std::size_t p) {
+      w[p] = static_cast<float>(m_settings.beam.weight(offset, m_depth[p]));
+      m_weight_sum[p] += w[p];
+    });
+    m_sample_masks.push_back(offset == 0.0 ? m_sampled
+                                           : PixelMask::from_predicate(width, height, [&](std::int64_t i, std::int64_t j) {
+                                               return w[static_cast<std::size_t>(j * width + i)] > 0.0f;
+                                             }));
+    m_weights.push_back(std::move(w));
+  }
+
+  m_slicer = std::make_unique<Slicer>(mesh, std::move(volumes));
+  if (source == Source::Ct) {
+    for (int hu = kHuMin; hu <= kHuMax; ++hu) m_lut.push_back(m_tissues.at_hu(hu));
+  }
+  if (source == Source::Labels) {
+    // Every label value present must be an integer the table knows.
+    const auto [lo, hi] = labels->value_range();
+    if (!(hi - lo <= 65535.0))
+      throw InputError(fmt::format("label volume: values span {} to {}; a label volume holds small integers", lo, hi));
+    m_label_min = static_cast<int>(std::floor(lo));
+    std::vector<bool> present(static_cast<std::size_t>(static_cast<int>(std::floor(hi)) - m_label_min + 1), false);
+    const VolumeGeometry& g = labels->geometry();
+    for (std::int64_t k = 0; k < g.size[2]; ++k)
+      for (std::int64_t j = 0; j < g.size[1]; ++j)
+        for (std::int64_t i = 0; i < g.size[0]; ++i) {
+          const float v = labels->value(i, j, k);
+          if (v != std::floor(v))
+            throw InputError(fmt::format("label volume: voxel ({}, {}, {}) holds {}, not an integer label", i, j, k, v));
+          present[static_cast<std::size_t>(static_cast<int>(v) - m_label_min)] = true;
+        }
+    for (std::size_t l = 0; l < present.size(); ++l)
+      m_lut.push_back(present[l] ? m_tissues.label(static_cast<int>(l) + m_label_min, "label volume") : m_tissues.outside);
+    m_label_slicer = std::make_unique<Slicer>(mesh, *labels);
+  }
+  if (source != Source::Echo) {
+    // Pixels never sampled read as what lies outside the mesh.
+    m_sum[0].assign(n, static_cast<float>(m_tissues.outside.impedance_mrayl));
+    m_sum[1].assign(n, static_cast<float>(m_tissues.outside.attenuation_db_cm_mhz));
+    m_sum[2].assign(n, 0.0f);
+    m_depth_samples = static_cast<std::int64_t>(std::floor(m_probe.depth_mm / s + 1e-9)) + 1;
+    const auto polar = static_cast<std::size_t>(m_scan.num_lines() * m_depth_samples);
+    m_transmitted.assign(polar, 0.0f);
+    m_reflected.assign(polar, 0.0f);
+  } else {
+    m_sum[0].assign(n, 0.0f);
+  }
+  m_frame.envelope.assign(n, 0.0f);
+  m_frame.grey.assign(n, m_settings.display.background());
+}
+
+void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, const SliceImage* labels) {
+  const std::vector<float>& w = m_weights[static_cast<std::size_t>(k)];
+  const bool first = k == 0;
+  const std::int32_t* ids = image.element_ids.data();
+  if (m_source == Source::Echo) {
+    float* sum = m_sum[0].data();
+    const float* v = image.intensity.data();
+    for_each_pixel(m_sample_masks[static_cast<std::size_t>(k)], m_settings.threads, [&](std::size_t p) {
+      const float value = ids[p] >= 0 ? w[p] * v[p] : 0.0f;
+      sum[p] = first ? value : sum[p] + value;
+    });
+    return;
+  }
+  float* impedance = m_sum[0].data();
+  float* attenuation = m_sum[1].data();
+  float* scatter = m_sum[2].data();
+  const float* speckle = image.intensity.data();
+  const float* anatomy = m_source == Source::Ct ? image.further_intensities[0].data() : labels->intensity.data();
+  const TissueProperties& outside = m_tissues.outside;
+  const auto lut_size = static_cast<long>(m_lut.size());
+  const long lut_offset = m_source == Source::Ct ? -kHuMin : -m_label_min;
+  for_each_pixel(m_sample_masks[static_cast<std::size_t>(k)], m_settings.threads, [&](std::size_t p) {
+    const TissueProperties* t = &outside;
+    float sp = 0.0f;
+    if (ids[p] >= 0) {
+      const long index = std::clamp(std::lround(anatomy[p]) + lut_offset, 0L, lut_size - 1);
+      t = &m_lut[static_cast<std::size_t>(index)];
+      sp = speckle[p];
+    }
+    const float z = w[p] * static_cast<float>(t->impedance_mrayl);
+    const float alpha = w[p] * static_cast<float>(t->attenuation_db_cm_mhz);
+    const float e = w[p] * static_cast<float>(t->echogenicity) * sp;
+    if (first) impedance[p] = z, attenuation[p] = alpha, scatter[p] = e;
+    else impedance[p] += z, attenuation[p] += alpha, scatter[p] += e;
+  });
+}
+
+void UltrasoundSimulator::march_scan_lines() {
+  const std::int64_t width = m_fov.width(), height = m_fov.height();
+  const Probe::Grid grid = m_probe.grid();
+  const double s = m_probe.spacing_mm;
+  const std::int64_t depth_samples = m_depth_samples;
+  // Round trip, Np per mm per (dB/cm/MHz): 2 f / (8.686 dB/Np) / (10 mm/cm).
+  const double round_trip = 2.0 * m_settings.acoustic.frequency_mhz / kDbPerNeper / 10.0 * s;
+  const float* impedance = m_sum[0].data();
+  const float* attenuation = m_sum[1].data();
+  const auto bilinear = [&](const float* f, double x, double y) {
+    const double cx = std::clamp(x, 0.0, static_cast<double>(width - 1));
+    const double cy = std::clamp(y, 0.0, static_cast<double>(height - 1));
+    const std::int64_t i = std::min<std::int64_t>(static_cast<std::int64_t>(cx), std::max<std::int64_t>(0, width - 2));
+    const std::int64_t j = std::min<std::int64_t>(static_cast<std::int64_t>(cy), std::max<std::int64_t>(0, height - 2));
+    const std::int64_t i1 = std::min(i + 1, width - 1), j1 = std::min(j + 1, height - 1);
+    const double tx = cx - static_cast<double>(i), ty = cy - static_cast<double>(j);
+    const double top = f[j * width + i] + tx * (f[j * width + i1] - f[j * width + i]);
+    const double bottom = f[j1 * width + i] + tx * (f[j1 * width + i1] - f[j1 * width + i]);
+    return top + ty * (bottom - top);
+  };
+  parallel_for(m_scan.num_lines(), m_settings.threads, 8, [&](std::int64_t line_begin, std::int64_t line_end) {
+    for (std::int64_t l = line_begin; l < line_end; ++l) {
+      double amplitude = 1.0, previous_z = 0.0, previous_alpha = 0.0;
+      float* transmitted = m_transmitted.data() + l * depth_samples;
+      float* reflected = m_reflected.data() + l * depth_samples;
+      for (std::int64_t k = 0; k < depth_samples; ++k) {
+        const Vec2 p = m_scan.point_on_line(static_cast<double>(l), static_cast<double>(k) * s);
+        const double x = p.x() / s + static_cast<double>(grid.centre_column);
+        const double y = p.y() / s - static_cast<double>(grid.first_row);
+        const double z = bilinear(impedance, x, y), alpha = bilinear(attenuation, x, y);
+        double r = 0.0, passed = 1.0;
+        if (k > 0) {
+          r = (z - previous_z) / (z + previous_z);
+          passed = std::exp(-round_trip * 0.5 * (alpha + previous_alpha));
+        }
+        reflected[k] = static_cast<float>(amplitude * passed * std::abs(r));
+        amplitude *= passed * (1.0 - r * r);
+        transmitted[k] = static_cast<float>(amplitude);
+        previous_z = z, previous_alpha = alpha;
+      }
+    }
+  });
+}
+
+const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::span<const Vec3> deformed_nodes) {
+  m_probe.pose = pose;
+  const ImagePlane plane = m_probe.image_plane();
+  const Vec3 normal = plane.normal();
+  SliceOptions options;
+  options.interpolation = m_settings.interpolation;
+  options.element_ids = true;
+  options.threads = m_settings.threads;
+  options.quadratic_undeforming = m_settings.quadratic_undeforming;
+  double slice_seconds = 0.0;
+  for (std::size_t k = 0; k < m_offsets.size(); ++k) {
+    const auto slice_start = std::chrono::steady_clock::now();
+    ImagePlane sample = plane;
+    sample.origin = plane.origin + m_offsets[k] * normal;
+    options.field_of_view = &m_sample_masks[k];
+    const SliceStats stats = m_slicer->slice(sample, deformed_nodes, options, m_image);
+    if (m_label_slicer) {
+      SliceOptions nearest = options;
+      nearest.interpolation = Interpolation::Nearest;
+      nearest.element_ids = false;
+      m_label_slicer->slice(sample, deformed_nodes, nearest, m_label_image);
+    }
+    if (k == 0) {
+      m_frame.stats = stats;
+      m_frame.element_ids = m_image.element_ids;
+    }
+    slice_seconds += seconds_since(slice_start);
+    accumulate_sample(static_cast<int>(k), m_image, m_label_slicer ? &m_label_image : nullptr);
+  }
+  const auto acoustic_start = std::chrono::steady_clock::now();
+  float* envelope = m_frame.envelope.data();
+  const float* weight_sum = m_weight_sum.data();
+  if (m_source == Source::Echo) {
+    const float* sum = m_sum[0].data();
+    for_each_pixel(m_fov, m_settings.threads, [&](std::size_t p) { envelope[p] = sum[p] / weight_sum[p]; });
+  } else {
+    for (auto& sum : m_sum) {
+      if (sum.empty()) continue;
+      float* f = sum.data();
+      for_each_pixel(m_sampled, m_settings.threads, [&](std::size_t p) { f[p] /= weight_sum[p]; });
+    }
+    march_scan_lines();
+    const double dz = m_probe.spacing_mm;
+    const std::int64_t lines = m_scan.num_lines(), samples = m_depth_samples;
+    const double scatter_gain = m_settings.acoustic.scatter_gain, reflection_gain = m_settings.acoustic.reflection_gain;
+    const float* scatter = m_sum[2].data();
+    for_each_pixel(m_fov, m_settings.threads, [&](std::size_t p) {
+      const double lq = std::clamp(static_cast<double>(m_line[p]), 0.0, static_cast<double>(lines - 1));
+      const double kq = std::clamp(static_cast<double>(m_depth[p]) / dz, 0.0, static_cast<double>(samples - 1));
+      const std::int64_t l0 = std::min<std::int64_t>(static_cast<std::int64_t>(lq), lines - 2);
+      const std::int64_t k0 = std::min<std::int64_t>(static_cast<std::int64_t>(kq), std::max<std::int64_t>(0, samples - 2));
+      const std::int64_t k1 = std::min(k0 + 1, samples - 1);
+      const double tl = lq - static_cast<double>(l0), tk = kq - static_cast<double>(k0);
+      const auto polar = [&](const std::vector<float>& f) {
+        const float* a = f.data() + l0 * samples;
+        const float* b = a + samples;
+        const double near = a[k0] + tl * (b[k0] - a[k0]);
+        const double far = a[k1] + tl * (b[k1] - a[k1]);
+        return near + tk * (far - near);
+      };
+      envelope[p] = static_cast<float>(polar(m_transmitted) * scatter_gain * scatter[p] + reflection_gain * polar(m_reflected));
+    });
+  }
+  m_frame.acoustic_seconds = seconds_since(acoustic_start);
+  const auto display_start = std::chrono::steady_clock::now();
+  m_settings.display.apply(m_frame.envelope, m_depth, m_fov, m_frame.grey, m_settings.threads);
+  m_frame.display_seconds = seconds_since(display_start);
+  m_frame.slice_seconds = slice_seconds;
+  m_frame.plane = plane;
+  return m_frame;
+}
+
+}  // namespace warpslice

@@ -1,1 +1,2 @@
 add_subdirectory(warpslice)
+add_subdirectory(scene)

@@ -2,6 +2,7 @@
 warpslice_add_library(models
   SOURCES
     src/analytic_field.cpp
+    src/model_factory.cpp
     src/boundary_conditions.cpp
     src/corotational_fem.cpp
     src/deformation_source.cpp

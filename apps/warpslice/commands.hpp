@@ -47,9 +47,6 @@ struct DeformArgs {
   VolumetricIntegration integration = VolumetricIntegration::Full;
 };
 int run_deform(const DeformArgs& args);
-/// The deformation model called `model` (linear, corotational, mass-spring); InputError otherwise.
-std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
-                                              VolumetricIntegration integration);
 
 struct MeshArgs {
   std::filesystem::path out;
@@ -80,6 +77,15 @@ struct DemoArgs {
   int threads = 0;
 };
 int run_demo(const DemoArgs& args);
+
+struct RunArgs {
+  std::filesystem::path scene;
+  std::optional<std::filesystem::path> out;  ///< replaces the scene's output folder
+  std::optional<int> threads;
+  int frames = 0;  ///< 0: all; else the first N (for quick checks)
+};
+/// Plays a scene file: every frame of its trajectory deformed, imaged and written.
+int run_scene(const RunArgs& args);
 
 struct CompareArgs {
   bool json = false;

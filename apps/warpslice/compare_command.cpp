@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "warpslice/models/model_factory.hpp"
 #include "demo_scene.hpp"
 #include "svg_plot.hpp"
 #include "terminal.hpp"
@@ -138,7 +139,7 @@ int run_compare(const CompareArgs& args) {
       const bool b_bar = model.ends_with("-b-bar");
       const std::string kind = model.starts_with("linear") ? "linear" : b_bar ? model.substr(0, model.size() - 6) : model;
       const auto start = Clock::now();
-      auto fem = make_model(kind, mesh, materials, b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
+      auto fem = make_deformation_model(kind, mesh, materials, b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
       run.setup_ms = ms_since(start);
       for (std::size_t step = 0; step < path.size(); ++step) {
         const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);

@@ -8,19 +8,11 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/setup_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
 
 namespace warpslice::cli {
-
-std::unique_ptr<DeformationSource> make_model(const std::string& model, const Mesh& mesh, const MaterialMap& materials,
-                                              VolumetricIntegration integration) {
-  if (model == "linear") return std::make_unique<LinearFem>(mesh, materials, integration);
-  if (model == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, NewtonOptions{}, integration);
-  if (model == "mass-spring") return std::make_unique<MassSpring>(mesh, materials);
-  throw InputError(fmt::format("--model {}: use linear, corotational or mass-spring", model));
-}
 
 int run_deform(const DeformArgs& args) {
   const std::string ext = file_extension(args.out);
@@ -51,7 +43,7 @@ int run_deform(const DeformArgs& args) {
   } else if (args.indentation != 0.0) {
     throw InputError("--indentation needs --probe");
   }
-  auto model = make_model(args.model, mesh, setup.materials, args.integration);
+  auto model = make_deformation_model(args.model, mesh, setup.materials, args.integration);
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();
   fmt::print("{}: {} nodes, {} {}; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),

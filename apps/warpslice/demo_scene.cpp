@@ -54,14 +54,26 @@ Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius
   return tetrahedralize(plc, options);
 }
 
-Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
-                            const std::function<void(double)>& progress) {
+namespace {
+
+SpeckleVolumeOptions phantom_speckle_options(const PhantomGeometry& g, double lateral_spacing,
+                                             const std::function<void(double)>& progress) {
   SpeckleVolumeOptions o;
   o.geometry.spacing = {lateral_spacing, 2.0 * lateral_spacing, lateral_spacing};
   for (int a = 0; a < 3; ++a) o.geometry.size[a] = static_cast<std::int64_t>(std::floor(g.size[a] / o.geometry.spacing[a])) + 1;
   o.echogenicity = [g](const Vec3& p) { return g.in_inclusion(p) ? 0.35 : 1.0; };
   o.progress = progress;
-  return make_speckle_volume(o);
+  return o;
+}
+
+}  // namespace
+
+Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing, const std::function<void(double)>& progress) {
+  return make_speckle_volume(phantom_speckle_options(g, lateral_spacing, progress));
+}
+
+Volume phantom_envelope_volume(const PhantomGeometry& g, double lateral_spacing, const std::function<void(double)>& progress) {
+  return make_speckle_envelope(phantom_speckle_options(g, lateral_spacing, progress));
 }
 
 Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell) {

@@ -48,6 +48,10 @@ Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell);
 Volume phantom_bmode_volume(const PhantomGeometry& geometry, double lateral_spacing,
                             const std::function<void(double)>& progress = {});
 
+/// The same phantom's speckle envelope (float32, median 1), for the ultrasound display chain.
+Volume phantom_envelope_volume(const PhantomGeometry& geometry, double lateral_spacing,
+                               const std::function<void(double)>& progress = {});
+
 /// The paper's materials: gel 15 kPa, inclusion 5 kPa, Poisson's ratio 0.48 for both.
 MaterialMap phantom_materials(const Mesh& mesh);
 /// Nodes on the bottom face (z = 0), held fixed.

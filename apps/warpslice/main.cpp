@@ -99,6 +99,14 @@ int main(int argc, char** argv) {
   demo_cmd->add_flag("--coarse", demo.coarse, "0.5 mm reference volume instead of 0.25 mm");
   demo_cmd->add_option("--threads", demo.threads, "threads (0: all)");
 
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "play a scene file: a probe moving along its trajectory over deforming tissue, "
+                                            "every frame imaged (B-mode, or ultrasound from CT or labels) and written");
+  run_cmd->add_option("scene", run.scene, "scene JSON (mesh, volumes, model, probe, trajectory, display, outputs)")->required();
+  run_cmd->add_option("--out", run.out, "output folder (replaces the scene's)");
+  run_cmd->add_option("--threads", run.threads, "threads (0: all)");
+  run_cmd->add_option("--frames", run.frames, "only the first N frames")->check(CLI::NonNegativeNumber);
+
   CompareArgs compare;
   auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");
   compare_cmd->add_flag("--json", compare.json, "print the results as JSON");
@@ -122,6 +130,7 @@ int main(int argc, char** argv) {
     if (*mesh_cmd) return run_mesh(mesh);
     if (*info_cmd) return run_info(info);
     if (*demo_cmd) return run_demo(demo);
+    if (*run_cmd) return run_scene(run);
     if (*compare_cmd) return run_compare(compare);
     if (*bench_cmd) return run_bench(bench);
   } catch (const std::exception& e) {

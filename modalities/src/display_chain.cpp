@@ -1,7 +1,11 @@
 #include "warpslice/modalities/display_chain.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -27,6 +31,22 @@ double piecewise_linear(std::span<const Vec2> points, double x) {
   if (b.x() == a.x()) return b.y();
   return a.y() + (x - a.x()) * (b.y() - a.y()) / (b.x() - a.x());
 }
+
+// log2 to about 1e-12 (the atanh series on a mantissa in [sqrt(1/2), sqrt(2))), a few times
+// faster than std::log10 and exact enough for 8-bit output: 20 log10 x = 6.02 log2 x dB.
+double fast_log2(double x) {
+  if (!(x >= std::numeric_limits<double>::min())) return -std::numeric_limits<double>::infinity();
+  if (x == std::numeric_limits<double>::infinity()) return x;
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  auto exponent = static_cast<std::int64_t>((bits >> 52) & 0x7ff) - 1023;
+  double m = std::bit_cast<double>((bits & 0x000f'ffff'ffff'ffffull) | 0x3ff0'0000'0000'0000ull);  // [1, 2)
+  if (m > std::numbers::sqrt2) m *= 0.5, ++exponent;
+  const double s = (m - 1.0) / (m + 1.0), s2 = s * s;
+  const double series = 1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 + s2 * (1.0 / 11 + s2 / 13)))));
+  return static_cast<double>(exponent) + 2.0 * s * series / std::numbers::ln2;
+}
+
+constexpr double kDbPerLog2 = 20.0 * 0.30102999566398119521;  // 20 log10(2)
 
 void require(bool ok, const std::string& source, const std::string& what) {
   if (!ok) throw InputError(fmt::format("{}: {}", source, what));
@@ -105,29 +125,55 @@ void DisplayChain::fold() {
     if (const auto* c = std::get_if<LogCompression>(&step)) m_range_db = c->dynamic_range_db;
     if (const auto* m = std::get_if<GreyMap>(&step)) m_grey_map = *m;
   }
+  const auto& curve = m_grey_map.level_grey;
+  m_straight_grey_map = curve.size() == 2 && curve[0] == Vec2(0.0, 0.0) && curve[1] == Vec2(1.0, 255.0);
+}
+
+double DisplayChain::gains_db(double depth_mm) const {
+  double db = m_gain_db;
+  for (const TimeGainCompensation& t : m_tgc) db += t.gain_db(depth_mm);
+  return db;
 }
 
 double DisplayChain::level(double value, double depth_mm) const {
   double db;
   if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
-  else db = value > 0 ? 20.0 * std::log10(value) : -1e300;
-  db += m_gain_db;
-  for (const TimeGainCompensation& t : m_tgc) db += t.gain_db(depth_mm);
-  return std::clamp((db + m_range_db) / m_range_db, 0.0, 1.0);
+  else db = kDbPerLog2 * fast_log2(value);
+  return std::clamp((db + gains_db(depth_mm) + m_range_db) / m_range_db, 0.0, 1.0);
+}
+
+std::uint8_t DisplayChain::grey_at(double value, double gain_db) const {
+  double db;
+  if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
+  else db = kDbPerLog2 * fast_log2(value);
+  const double level = std::clamp((db + gain_db + m_range_db) / m_range_db, 0.0, 1.0);
+  const double g = m_straight_grey_map ? 255.0 * level : std::clamp(m_grey_map.grey(level), 0.0, 255.0);
+  return static_cast<std::uint8_t>(g + 0.5);
 }
 
 std::uint8_t DisplayChain::grey(double value, double depth_mm) const {
-  const double g = std::clamp(m_grey_map.grey(level(value, depth_mm)), 0.0, 255.0);
-  return static_cast<std::uint8_t>(std::lround(g));
+  return grey_at(value, static_cast<float>(gains_db(depth_mm)));
+}
+
+std::vector<float> DisplayChain::gain_map(std::span<const float> depth_mm) const {
+  std::vector<float> gains(depth_mm.size());
+  for (std::size_t p = 0; p < gains.size(); ++p)
+    gains[p] = std::isnan(depth_mm[p]) ? 0.0f : static_cast<float>(gains_db(depth_mm[p]));
+  return gains;
 }
 
 void DisplayChain::apply(std::span<const float> values, std::span<const float> depth_mm, const PixelMask& field_of_view,
                          std::span<std::uint8_t> out, int threads) const {
+  apply_with_gains(values, gain_map(depth_mm), field_of_view, out, threads);
+}
+
+void DisplayChain::apply_with_gains(std::span<const float> values, std::span<const float> gain_db,
+                                    const PixelMask& field_of_view, std::span<std::uint8_t> out, int threads) const {
   const std::int64_t width = field_of_view.width(), height = field_of_view.height();
   const auto n = static_cast<std::size_t>(width * height);
-  if (values.size() != n || depth_mm.size() != n || out.size() != n)
-    throw InputError(fmt::format("display chain: {} values, {} depths and {} outputs for a {} x {} field of view",
-                                 values.size(), depth_mm.size(), out.size(), width, height));
+  if (values.size() != n || gain_db.size() != n || out.size() != n)
+    throw InputError(fmt::format("display chain: {} values, {} gains and {} outputs for a {} x {} field of view",
+                                 values.size(), gain_db.size(), out.size(), width, height));
   parallel_for(height, threads, 16, [&](std::int64_t row_begin, std::int64_t row_end) {
     for (std::int64_t j = row_begin; j < row_end; ++j) {
       std::uint8_t* row = out.data() + j * width;
@@ -135,7 +181,7 @@ void DisplayChain::apply(std::span<const float> values, std::span<const float> d
       for (const PixelMask::Span span : field_of_view.row(j))
         for (std::int64_t i = span.begin; i < span.end; ++i) {
           const auto p = static_cast<std::size_t>(j * width + i);
-          row[i] = grey(values[p], depth_mm[p]);
+          row[i] = grey_at(values[p], gain_db[p]);
         }
     }
   });

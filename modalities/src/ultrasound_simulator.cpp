@@ -140,6 +140,7 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
     m_sum[0].assign(n, static_cast<float>(m_tissues.outside.impedance_mrayl));
     m_sum[1].assign(n, static_cast<float>(m_tissues.outside.attenuation_db_cm_mhz));
     m_sum[2].assign(n, 0.0f);
+    m_central_speckle.assign(n, 0.0f);
     m_depth_samples = static_cast<std::int64_t>(std::floor(m_probe.depth_mm / s + 1e-9)) + 1;
     const auto polar = static_cast<std::size_t>(m_scan.num_lines() * m_depth_samples);
     m_transmitted.assign(polar, 0.0f);
@@ -147,6 +148,7 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
   } else {
     m_sum[0].assign(n, 0.0f);
   }
+  m_gains = m_settings.display.gain_map(m_depth);
   m_frame.envelope.assign(n, 0.0f);
   m_frame.grey.assign(n, m_settings.display.background());
 }
@@ -167,6 +169,7 @@ void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, cons
   float* impedance = m_sum[0].data();
   float* attenuation = m_sum[1].data();
   float* scatter = m_sum[2].data();
+  float* central_speckle = m_central_speckle.data();
   const float* speckle = image.intensity.data();
   const float* anatomy = m_source == Source::Ct ? image.further_intensities[0].data() : labels->intensity.data();
   const TissueProperties& outside = m_tissues.outside;
@@ -182,8 +185,8 @@ void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, cons
     }
     const float z = w[p] * static_cast<float>(t->impedance_mrayl);
     const float alpha = w[p] * static_cast<float>(t->attenuation_db_cm_mhz);
-    const float e = w[p] * static_cast<float>(t->echogenicity) * sp;
-    if (first) impedance[p] = z, attenuation[p] = alpha, scatter[p] = e;
+    const float e = w[p] * static_cast<float>(t->echogenicity);
+    if (first) impedance[p] = z, attenuation[p] = alpha, scatter[p] = e, central_speckle[p] = sp;
     else impedance[p] += z, attenuation[p] += alpha, scatter[p] += e;
   });
 }
@@ -277,7 +280,8 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
     const double dz = m_probe.spacing_mm;
     const std::int64_t lines = m_scan.num_lines(), samples = m_depth_samples;
     const double scatter_gain = m_settings.acoustic.scatter_gain, reflection_gain = m_settings.acoustic.reflection_gain;
-    const float* scatter = m_sum[2].data();
+    const float* echogenicity = m_sum[2].data();
+    const float* speckle = m_central_speckle.data();
     for_each_pixel(m_fov, m_settings.threads, [&](std::size_t p) {
       const double lq = std::clamp(static_cast<double>(m_line[p]), 0.0, static_cast<double>(lines - 1));
       const double kq = std::clamp(static_cast<double>(m_depth[p]) / dz, 0.0, static_cast<double>(samples - 1));
@@ -292,12 +296,13 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
         const double far = a[k1] + tl * (b[k1] - a[k1]);
         return near + tk * (far - near);
       };
-      envelope[p] = static_cast<float>(polar(m_transmitted) * scatter_gain * scatter[p] + reflection_gain * polar(m_reflected));
+      envelope[p] = static_cast<float>(polar(m_transmitted) * scatter_gain * echogenicity[p] * speckle[p] +
+                                       reflection_gain * polar(m_reflected));
     });
   }
   m_frame.acoustic_seconds = seconds_since(acoustic_start);
   const auto display_start = std::chrono::steady_clock::now();
-  m_settings.display.apply(m_frame.envelope, m_depth, m_fov, m_frame.grey, m_settings.threads);
+  m_settings.display.apply_with_gains(m_frame.envelope, m_gains, m_fov, m_frame.grey, m_settings.threads);
   m_frame.display_seconds = seconds_since(display_start);
   m_frame.slice_seconds = slice_seconds;
   m_frame.plane = plane;

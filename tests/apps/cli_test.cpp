@@ -315,3 +315,102 @@ TEST_F(Cli, MeshFillsAClosedSurfaceAndRefusesAnOpenOne) {
 }
 
 }  // namespace warpslice
+
+namespace warpslice {
+namespace {
+
+// A scene on the demo phantom (coarse), with the given trajectory keys and extra top-level keys.
+std::string phantom_scene(const std::string& keys, const std::string& extra = "") {
+  return R"({"mesh": {"demo_phantom": {"max_volume": 3000}},
+             "source": {"demo_phantom": {"spacing_mm": 0.6}},
+             "model": {"type": "condensed-linear"},
+             "probe": {"preset": "linear-38", "depth_mm": 50, "spacing_mm": 0.4},
+             "ultrasound": {"beam": {"focus_depth_mm": 25, "focal_width_mm": 2, "samples": 3}},
+             "display": {"tgc": [[0, 0], [50, 6]], "dynamic_range_db": 50},
+             "trajectory": {"fps": 2, "keys": )" +
+         keys + "}" + extra + "}";
+}
+
+const char* const kPressingSweep = R"([
+  {"t": 0, "centre": [30, 35, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+  {"t": 1, "centre": [30, 45, 84], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+  {"t": 2, "centre": [30, 55, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])";
+
+TEST(CliRun, PlaysASceneAlongItsTrajectoryAndWritesEveryOutput) {
+  const auto dir = testing::scratch_dir("cli_run");
+  std::filesystem::remove_all(dir / "frames");
+  write_file_atomically(dir / "sweep.json",
+                        phantom_scene(kPressingSweep, R"(, "output": {"folder": "frames", "mha": "sweep.mha", "exr": true,
+                                                          "element_ids": true, "contact_sheet": "sheet.png"})"));
+  const CliRun r = run("run " + (dir / "sweep.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("run: 5 frames in"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("condensing linear FEM onto"), std::string::npos) << r.output;
+  std::vector<GreyImage> frames;
+  for (int k = 0; k < 5; ++k) {
+    const auto stem = dir / "frames" / fmt::format("frame_{:04d}", k);
+    frames.push_back(read_png(stem.string() + ".png"));
+    EXPECT_EQ(frames.back().width, 95);   // 38 mm at 0.4 mm
+    EXPECT_EQ(frames.back().height, 126);  // 50 mm
+    EXPECT_EQ(read_exr(stem.string() + ".exr").width, 95);
+    EXPECT_TRUE(std::filesystem::exists(stem.string() + "_ids.mha"));
+  }
+  // The probe moves and presses: frames differ, and the pressed one is not the first.
+  EXPECT_NE(frames[0].pixels, frames[1].pixels);
+  EXPECT_NE(frames[2].pixels, frames[0].pixels);
+  const std::string sequence = read_file(dir / "frames" / "sweep.mha");
+  EXPECT_NE(sequence.find("DimSize = 95 126 5\n"), std::string::npos);
+  EXPECT_NE(sequence.find("Seq_Frame0004_ImageToReferenceTransform = "), std::string::npos);
+  EXPECT_NE(sequence.find("Seq_Frame0002_Timestamp = 1\n"), std::string::npos);
+  const auto header_end = sequence.find("ElementDataFile = LOCAL\n");
+  ASSERT_NE(header_end, std::string::npos);
+  EXPECT_EQ(sequence.size() - header_end - 24, 95u * 126u * 5u);
+  EXPECT_EQ(read_png(dir / "frames" / "sheet.png").width, 4 + 5 * (95 + 4) - 95 - 4);  // 4 columns
+}
+
+TEST(CliRun, ATrajectoryOfOnePoseIsOneFrame) {
+  const auto dir = testing::scratch_dir("cli_run_one");
+  std::filesystem::remove_all(dir / "frames");
+  write_file_atomically(dir / "still.json",
+                        phantom_scene(R"([{"t": 3, "centre": [30, 45, 87], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])"));
+  const CliRun r = run("run " + (dir / "still.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_0000.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "frames" / "frame_0001.png"));
+}
+
+TEST(CliRun, BadScenesAreErrorsNamingTheKeyOrTheFrameAndWriteNothing) {
+  const auto dir = testing::scratch_dir("cli_run_bad");
+  std::filesystem::remove_all(dir / "frames");
+  const std::string sweep = kPressingSweep;
+  const struct {
+    std::string scene;
+    std::string expected;
+  } cases[] = {
+      {phantom_scene(sweep, R"(, "output": {"pngs": true})"), "output: unknown key \"pngs\""},
+      {phantom_scene(sweep, R"(, "display": {"gain": 3})"), "display: unknown key \"gain\""},
+      {phantom_scene(R"([{"t": 0, "centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+                          {"t": 1, "centre": [300, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])"),
+       "trajectory frame 1 (t = 0.5 s): the probe at (165, 45, 90)"},
+      {phantom_scene(R"([{"t": 0, "centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+                          {"t": 0, "centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])"),
+       "key 1"},
+      {phantom_scene(sweep, R"(, "model": {"type": "fem"})"), "model.type: \"fem\" is not a model"},
+      {phantom_scene(sweep, R"(, "ultrasound": {"beam": {"samples": 4}})"), "samples must be odd"},
+      {R"({"mesh": "nowhere.vtu"})", "\"source\" is missing"},
+      {"{", "not valid JSON"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const auto file = dir / fmt::format("bad{}.json", k++);
+    write_file_atomically(file, c.scene);
+    const CliRun r = run("run " + file.string());
+    EXPECT_EQ(r.status, 1) << c.scene << "\n" << r.output;
+    EXPECT_NE(r.output.find("warpslice: error: " + file.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << "expected \"" << c.expected << "\" in: " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "frames"));
+}
+
+}  // namespace
+}  // namespace warpslice

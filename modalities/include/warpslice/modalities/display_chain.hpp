@@ -68,11 +68,18 @@ class DisplayChain {
   /// The grey of that level.
   std::uint8_t grey(double value, double depth_mm) const;
 
+  /// The summed gains (overall and TGC) at each depth (dB): what apply_with_gains() takes, so
+  /// that a fixed probe computes them once rather than every frame.
+  std::vector<float> gain_map(std::span<const float> depth_mm) const;
+
   /// Every pixel of a width x height image (row-major): inside `field_of_view` the grey of
   /// values[p] at depth_mm[p], outside the background. The same result as grey() per pixel,
   /// for any thread count (0: all hardware threads).
   void apply(std::span<const float> values, std::span<const float> depth_mm, const PixelMask& field_of_view,
              std::span<std::uint8_t> out, int threads = 0) const;
+  /// The same with the gains given per pixel (from gain_map()).
+  void apply_with_gains(std::span<const float> values, std::span<const float> gain_db, const PixelMask& field_of_view,
+                        std::span<std::uint8_t> out, int threads = 0) const;
 
  private:
   std::vector<DisplayStep> m_steps;
@@ -84,7 +91,10 @@ class DisplayChain {
   std::vector<TimeGainCompensation> m_tgc;
   double m_range_db = 60.0;
   GreyMap m_grey_map;
+  bool m_straight_grey_map = true;  // level * 255: no search per pixel
   void fold();
+  double gains_db(double depth_mm) const;
+  std::uint8_t grey_at(double value, double gain_db) const;
 };
 
 }  // namespace warpslice

@@ -10,6 +10,11 @@
 //    shadows. The received envelope is
 //        e = A(z) (scatter_gain * echogenicity * speckle) + reflection_gain * A(z-) |r(z)|
 //    with A the transmitted amplitude; the display chain turns it into grey.
+// The elevational beam averages what the sample planes see: the echo volume; or impedance,
+// attenuation and echogenicity, so that structures off the plane show where the beam is wide,
+// while the speckle comes from the central plane alone (a synthetic speckle volume's point-spread
+// function already holds the elevational resolution, and averaging independent speckle patterns
+// would smooth it as no coherent beam does).
 // The speckle moves with the tissue because every volume is sampled at the pixel's rest position.
 #include <cstdint>
 #include <memory>
@@ -105,8 +110,11 @@ class UltrasoundSimulator {
   // CT: properties per HU from kHuMin, one entry per HU; labels: per label value from m_label_min.
   std::vector<TissueProperties> m_lut;
   int m_label_min = 0;
-  // Weighted sums over the samples: the echo, or impedance, attenuation and echogenicity x speckle.
+  // Weighted sums over the samples: the echo, or impedance, attenuation and echogenicity; and
+  // the central plane's speckle.
   std::vector<float> m_sum[3];
+  std::vector<float> m_central_speckle;
+  std::vector<float> m_gains;  // the display chain's gains at each pixel's depth
   std::vector<float> m_transmitted, m_reflected;  // per scan line and depth sample
   std::int64_t m_depth_samples = 0;
   UltrasoundFrame m_frame;

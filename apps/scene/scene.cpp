@@ -1,0 +1,295 @@
+#include "scene.hpp"
+
+#include <cmath>
+#include <initializer_list>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/modalities/probe_file.hpp"
+
+namespace warpslice {
+namespace {
+
+using nlohmann::json;
+
+// A JSON object being read: every key must be one the reader knows, and errors name the key's
+// path from the top of the file.
+class Section {
+ public:
+  Section(const json& j, std::string path, const std::string& file, std::initializer_list<const char*> keys)
+      : m_j(j), m_path(std::move(path)), m_file(file) {
+    if (!j.is_object()) fail(fmt::format("must be an object, found {}", j.dump()));
+    for (const auto& [key, value] : j.items()) {
+      bool known = false;
+      std::string list;
+      for (const char* k : keys) {
+        known = known || key == k;
+        list += (list.empty() ? "" : ", ") + std::string(k);
+      }
+      if (!known) throw InputError(fmt::format("{}: {}: unknown key \"{}\" (expected {})", m_file, where(), key, list));
+    }
+  }
+  bool has(const char* key) const { return m_j.contains(key); }
+  const json& at(const char* key) const { return m_j.at(key); }
+  std::string key_path(const char* key) const { return m_path.empty() ? key : m_path + "." + key; }
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(fmt::format("{}: {}: {}", m_file, where(), what)); }
+  [[noreturn]] void fail(const char* key, const std::string& what) const {
+    throw InputError(fmt::format("{}: {}: {}", m_file, key_path(key), what));
+  }
+  double number(const char* key, double fallback, double lo = -1e300, double hi = 1e300) const {
+    if (!has(key)) return fallback;
+    const json& v = at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, fmt::format("must be a finite number, found {}", v.dump()));
+    const double x = v.get<double>();
+    if (x < lo || x > hi) fail(key, fmt::format("must lie in [{}, {}], found {}", lo, hi, x));
+    return x;
+  }
+  int integer(const char* key, int fallback, int lo, int hi) const {
+    if (!has(key)) return fallback;
+    const json& v = at(key);
+    if (!v.is_number_integer()) fail(key, fmt::format("must be an integer, found {}", v.dump()));
+    const auto x = v.get<std::int64_t>();
+    if (x < lo || x > hi) fail(key, fmt::format("must lie in [{}, {}], found {}", lo, hi, x));
+    return static_cast<int>(x);
+  }
+  bool boolean(const char* key, bool fallback) const {
+    if (!has(key)) return fallback;
+    if (!at(key).is_boolean()) fail(key, fmt::format("must be true or false, found {}", at(key).dump()));
+    return at(key).get<bool>();
+  }
+  std::string string(const char* key) const {
+    if (!at(key).is_string()) fail(key, fmt::format("must be a string, found {}", at(key).dump()));
+    return at(key).get<std::string>();
+  }
+  Section object(const char* key, std::initializer_list<const char*> keys) const {
+    return Section(at(key), key_path(key), m_file, keys);
+  }
+  // A list of [x, y] pairs.
+  std::vector<Vec2> pairs(const char* key) const {
+    const json& a = at(key);
+    if (!a.is_array() || a.empty()) fail(key, "must be a non-empty array of [x, y] pairs");
+    std::vector<Vec2> out;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const json& p = a[k];
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+        fail(key, fmt::format("entry {} must be a pair of numbers, found {}", k, p.dump()));
+      out.emplace_back(p[0].get<double>(), p[1].get<double>());
+    }
+    return out;
+  }
+
+ private:
+  std::string where() const { return m_path.empty() ? "the scene" : m_path; }
+  const json& m_j;
+  std::string m_path;
+  const std::string& m_file;
+};
+
+std::filesystem::path relative_to(const std::filesystem::path& file, const std::string& name) {
+  const std::filesystem::path p(name);
+  return p.is_absolute() ? p : file.parent_path() / p;
+}
+
+void read_mesh(const Section& top, Scene& scene) {
+  if (!top.has("mesh")) top.fail("\"mesh\" is missing (a mesh file, or {\"demo_phantom\": {}})");
+  if (top.at("mesh").is_string()) {
+    scene.mesh = relative_to(scene.file, top.string("mesh"));
+    return;
+  }
+  const Section mesh = top.object("mesh", {"demo_phantom"});
+  if (!mesh.has("demo_phantom")) mesh.fail("give a file name or {\"demo_phantom\": {...}}");
+  const Section phantom = mesh.object("demo_phantom", {"max_volume"});
+  scene.phantom_max_volume = phantom.number("max_volume", 1500.0, 1.0, 1e6);
+}
+
+void read_source(const Section& top, Scene& scene) {
+  if (!top.has("source")) top.fail("\"source\" is missing ({\"echo\": ...}, {\"ct\": ...}, {\"labels\": ...} or {\"demo_phantom\": {}})");
+  const Section source = top.object("source", {"echo", "ct", "labels", "speckle", "demo_phantom"});
+  int kinds = 0;
+  for (const char* k : {"echo", "ct", "labels", "demo_phantom"}) kinds += source.has(k) ? 1 : 0;
+  if (kinds != 1) source.fail("needs exactly one of echo, ct, labels, demo_phantom");
+  if (source.has("demo_phantom")) {
+    scene.source = SceneSource::DemoPhantom;
+    const Section phantom = source.object("demo_phantom", {"spacing_mm", "seed"});
+    scene.speckle_spacing_mm = phantom.number("spacing_mm", 0.5, 0.05, 10.0);
+    scene.speckle_seed = static_cast<std::uint64_t>(phantom.integer("seed", 1, 0, 1 << 30));
+  } else if (source.has("echo")) {
+    scene.source = SceneSource::Echo;
+    scene.volume = relative_to(scene.file, source.string("echo"));
+  } else {
+    scene.source = source.has("ct") ? SceneSource::Ct : SceneSource::Labels;
+    scene.volume = relative_to(scene.file, source.string(source.has("ct") ? "ct" : "labels"));
+  }
+  if (!source.has("speckle")) return;
+  if (scene.source == SceneSource::Echo || scene.source == SceneSource::DemoPhantom)
+    source.fail("speckle", "applies to ct and labels sources only (an echo volume has its own speckle)");
+  if (source.at("speckle").is_string()) {
+    scene.speckle = relative_to(scene.file, source.string("speckle"));
+  } else {
+    const Section speckle = source.object("speckle", {"spacing_mm", "seed"});
+    scene.speckle_spacing_mm = speckle.number("spacing_mm", 0.4, 0.05, 10.0);
+    scene.speckle_seed = static_cast<std::uint64_t>(speckle.integer("seed", 1, 0, 1 << 30));
+  }
+}
+
+void read_model(const Section& top, Scene& scene) {
+  if (!top.has("model")) return;
+  const Section model = top.object("model", {"type", "setup", "integration"});
+  if (model.has("type")) scene.model = model.string("type");
+  static const char* const kModels[] = {"none", "condensed-linear", "linear", "corotational", "mass-spring"};
+  bool known = false;
+  for (const char* m : kModels) known = known || scene.model == m;
+  if (!known)
+    model.fail("type", fmt::format("\"{}\" is not a model: use none, condensed-linear, linear, corotational or mass-spring",
+                                   scene.model));
+  if (model.has("setup")) {
+    if (model.at("setup").is_string()) {
+      scene.setup_file = relative_to(scene.file, model.string("setup"));
+      scene.setup_text = read_file(*scene.setup_file);
+    } else if (model.at("setup").is_object()) {
+      scene.setup_text = model.at("setup").dump();
+    } else {
+      model.fail("setup", "must be a setup file name or an inline setup object");
+    }
+  } else if (scene.model != "none" && scene.mesh) {
+    model.fail("the model needs a \"setup\" (materials and fixed nodes) for a mesh file");
+  }
+  if (model.has("integration")) {
+    const std::string i = model.string("integration");
+    if (i == "full") scene.integration = VolumetricIntegration::Full;
+    else if (i == "b-bar") scene.integration = VolumetricIntegration::MeanDilatation;
+    else model.fail("integration", fmt::format("\"{}\": use full or b-bar", i));
+  }
+}
+
+void read_probe(const Section& top, Scene& scene) {
+  if (!top.has("probe")) top.fail("\"probe\" is missing");
+  json probe = top.at("probe");
+  if (!probe.is_object()) top.fail("probe", "must be a probe object");
+  for (const char* k : {"centre", "axis", "lateral"})
+    if (probe.contains(k)) top.fail("probe", fmt::format("\"{}\": the trajectory gives the pose, not the probe", k));
+  probe["centre"] = {0.0, 0.0, 0.0};
+  probe["axis"] = {0.0, 0.0, -1.0};
+  probe["lateral"] = {1.0, 0.0, 0.0};
+  scene.probe = parse_probe_json(probe.dump(), scene.file.string() + ": probe");
+}
+
+void read_trajectory(const Section& top, Scene& scene) {
+  if (!top.has("trajectory")) top.fail("\"trajectory\" is missing (\"keys\" or a \"csv\" of tracked poses)");
+  const Section t = top.object("trajectory", {"keys", "csv", "fps"});
+  if (t.has("keys") == t.has("csv")) t.fail("needs exactly one of \"keys\" and \"csv\"");
+  scene.fps = t.number("fps", 10.0, 1e-3, 1000.0);
+  if (t.has("keys")) {
+    if (!t.at("keys").is_array()) t.fail("keys", "must be an array of key poses");
+    scene.trajectory = parse_key_poses_json(t.at("keys").dump(), scene.file.string() + ": trajectory.keys");
+  } else {
+    scene.trajectory = read_tracked_poses_csv(relative_to(scene.file, t.string("csv")));
+  }
+}
+
+void read_ultrasound(const Section& top, Scene& scene) {
+  UltrasoundSettings& u = scene.ultrasound;
+  // A probe's own elevation is its beam's aperture unless the scene says otherwise.
+  u.beam.aperture_mm = scene.probe.elevation_mm;
+  u.beam.focal_width_mm = std::min(u.beam.focal_width_mm, u.beam.aperture_mm);
+  u.acoustic.frequency_mhz = scene.probe.type() == ProbeType::Linear ? 7.5 : 3.5;
+  if (!top.has("ultrasound")) return;
+  const Section s = top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "interpolation",
+                                              "scan_lines", "beam", "threads"});
+  u.acoustic.frequency_mhz = s.number("frequency_mhz", u.acoustic.frequency_mhz, 0.1, 100.0);
+  u.acoustic.reflection_gain = s.number("reflection_gain", u.acoustic.reflection_gain, 0.0, 1e6);
+  u.acoustic.scatter_gain = s.number("scatter_gain", u.acoustic.scatter_gain, 0.0, 1e6);
+  u.scan_lines = s.integer("scan_lines", 0, 0, 65536);
+  u.threads = s.integer("threads", 0, 0, 1024);
+  if (s.has("interpolation")) {
+    const std::string i = s.string("interpolation");
+    if (i == "nearest") u.interpolation = Interpolation::Nearest;
+    else if (i == "linear") u.interpolation = Interpolation::Linear;
+    else if (i == "cubic") u.interpolation = Interpolation::Cubic;
+    else s.fail("interpolation", fmt::format("\"{}\": use nearest, linear or cubic", i));
+  }
+  if (s.has("beam")) {
+    const Section b = s.object("beam", {"aperture_mm", "focus_depth_mm", "focal_width_mm", "samples"});
+    u.beam.aperture_mm = b.number("aperture_mm", u.beam.aperture_mm);
+    u.beam.focus_depth_mm = b.number("focus_depth_mm", u.beam.focus_depth_mm);
+    u.beam.focal_width_mm = b.number("focal_width_mm", u.beam.focal_width_mm);
+    u.beam.samples = b.integer("samples", u.beam.samples, -1000, 1000);
+    u.beam.validate(scene.file.string() + ": ultrasound.beam");
+  }
+}
+
+void read_display(const Section& top, Scene& scene) {
+  std::vector<DisplayStep> steps;
+  std::uint8_t background = 0;
+  if (!top.has("display")) {
+    steps = {OverallGain{-30.0}, LogCompression{60.0}, GreyMap{}};
+  } else {
+    const Section d = top.object("display", {"decompress_db", "tgc", "gain_db", "dynamic_range_db", "grey_map", "background"});
+    if (d.has("decompress_db")) steps.emplace_back(LogDecompression{d.number("decompress_db", 50.0)});
+    if (d.has("tgc")) steps.emplace_back(TimeGainCompensation{d.pairs("tgc")});
+    const double range = d.number("dynamic_range_db", 60.0);
+    steps.emplace_back(OverallGain{d.number("gain_db", -range / 2)});
+    steps.emplace_back(LogCompression{range});
+    if (d.has("grey_map")) steps.emplace_back(GreyMap{d.pairs("grey_map")});
+    background = static_cast<std::uint8_t>(d.integer("background", 0, 0, 255));
+  }
+  scene.ultrasound.display = DisplayChain(std::move(steps), background, scene.file.string() + ": display");
+}
+
+void read_output(const Section& top, Scene& scene) {
+  scene.output_folder = relative_to(scene.file, "frames");
+  if (!top.has("output")) return;
+  const Section o = top.object("output", {"folder", "png", "mha", "exr", "element_ids", "contact_sheet"});
+  if (o.has("folder")) scene.output_folder = relative_to(scene.file, o.string("folder"));
+  scene.png = o.boolean("png", true);
+  scene.exr = o.boolean("exr", false);
+  scene.element_ids = o.boolean("element_ids", false);
+  const auto file_name = [&](const char* key, const char* extension) {
+    const std::string name = o.string(key);
+    if (name.empty() || name.find('/') != std::string::npos || file_extension(name) != extension)
+      o.fail(key, fmt::format("\"{}\" must be a plain {} file name (written in the output folder)", name, extension));
+    return name;
+  };
+  if (o.has("mha")) scene.mha = file_name("mha", ".mha");
+  if (o.has("contact_sheet")) scene.contact_sheet = file_name("contact_sheet", ".png");
+  if (!scene.png && !scene.exr && !scene.mha && !scene.element_ids && !scene.contact_sheet)
+    o.fail("asks for no output at all");
+}
+
+}  // namespace
+
+Scene parse_scene_json(const std::string& text, const std::filesystem::path& file) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
+  }
+  Scene scene;
+  scene.file = file;
+  const std::string name = file.string();
+  const Section top(j, "", name,
+                    {"mesh", "source", "tissues", "model", "probe", "trajectory", "ultrasound", "display", "output"});
+  read_mesh(top, scene);
+  read_source(top, scene);
+  if (top.has("tissues")) {
+    if (scene.source != SceneSource::Ct && scene.source != SceneSource::Labels)
+      top.fail("tissues", "applies to ct and labels sources only");
+    if (top.at("tissues").is_string()) scene.tissues = read_tissue_table(relative_to(file, top.string("tissues")));
+    else scene.tissues = parse_tissue_table_json(top.at("tissues").dump(), name + ": tissues");
+  }
+  read_model(top, scene);
+  read_probe(top, scene);
+  read_trajectory(top, scene);
+  read_ultrasound(top, scene);
+  read_display(top, scene);
+  read_output(top, scene);
+  return scene;
+}
+
+Scene read_scene_file(const std::filesystem::path& path) { return parse_scene_json(read_file(path), path); }
+
+}  // namespace warpslice

@@ -1,0 +1,79 @@
+#pragma once
+// Scene files: one JSON file that says everything a simulated ultrasound sequence needs, so that
+// a sequence is reproducible from the file alone and the CLI (`warpslice run`) and the probe demo
+// app play the same scenes. Paths are relative to the scene file's folder.
+//   {"mesh": "tissue.vtu" | {"demo_phantom": {"max_volume": 1500}},
+//    "source": {"echo": "bmode.mha"}                                  (an echo volume: the paper's way)
+//            | {"ct": "head.mha", "speckle": "speckle.mha" | {"spacing_mm": 0.4, "seed": 1}}
+//            | {"labels": "labels.mha", "speckle": ...}               (ultrasound from anatomy)
+//            | {"demo_phantom": {"spacing_mm": 0.25}},                (the phantom's speckle envelope)
+//    "tissues": "tissues.json" | {...},                              (labels and CT; default table)
+//    "model": {"type": "none" | "condensed-linear" | "linear" | "corotational" | "mass-spring",
+//              "setup": "setup.json" | {...}, "integration": "full" | "b-bar"},
+//    "probe": {probe JSON, the pose left out: the trajectory gives it},
+//    "trajectory": {"keys": [{"t": 0, "centre": [..], "axis": [..], "lateral": [..]}, ...]
+//                  | "csv": "tracked.csv", "fps": 10},
+//    "ultrasound": {"frequency_mhz": 3.5, "reflection_gain": 20, "scatter_gain": 1,
+//                   "interpolation": "linear", "scan_lines": 0,
+//                   "beam": {"aperture_mm": .., "focus_depth_mm": .., "focal_width_mm": .., "samples": 5}},
+//    "display": {"decompress_db": 50, "tgc": [[depth_mm, dB], ...], "gain_db": -30,
+//                "dynamic_range_db": 60, "grey_map": [[level, grey], ...], "background": 0},
+//               (gain_db defaults to -dynamic_range_db / 2, which shows soft tissue's median
+//                speckle envelope, 1 in a synthetic envelope volume, at mid grey)
+//    "output": {"folder": "frames", "png": true, "mha": "sequence.mha", "exr": false,
+//               "element_ids": false, "contact_sheet": "contact_sheet.png"}}
+// Every key is checked: an unknown or mistyped one is an error naming it.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "warpslice/elements/element_stiffness.hpp"
+#include "warpslice/modalities/probe.hpp"
+#include "warpslice/modalities/probe_trajectory.hpp"
+#include "warpslice/modalities/tissue_table.hpp"
+#include "warpslice/modalities/ultrasound_simulator.hpp"
+
+namespace warpslice {
+
+enum class SceneSource { Echo, Ct, Labels, DemoPhantom };
+
+struct Scene {
+  std::filesystem::path file;  ///< the scene file (for messages and relative paths)
+
+  std::optional<std::filesystem::path> mesh;  ///< empty: the demo phantom
+  double phantom_max_volume = 1500.0;
+
+  SceneSource source = SceneSource::Echo;
+  std::filesystem::path volume;                  ///< echo, CT or label volume
+  std::optional<std::filesystem::path> speckle;  ///< empty: synthesized
+  double speckle_spacing_mm = 0.4;               ///< synthesized speckle (and the demo phantom's)
+  std::uint64_t speckle_seed = 1;
+  TissueTable tissues = TissueTable::defaults();
+
+  std::string model = "none";
+  std::optional<std::filesystem::path> setup_file;
+  std::string setup_text;  ///< the setup JSON (from the file or inline); empty: the model needs none
+  VolumetricIntegration integration = VolumetricIntegration::Full;
+
+  Probe probe;
+  ProbeTrajectory trajectory{{TimedPose{}}, "scene"};
+  double fps = 10.0;
+
+  UltrasoundSettings ultrasound;
+
+  std::filesystem::path output_folder = "frames";
+  bool png = true;
+  std::optional<std::string> mha;            ///< a multi-frame sequence file in the output folder
+  bool exr = false;
+  bool element_ids = false;
+  std::optional<std::string> contact_sheet;  ///< one PNG of up to 12 frames
+};
+
+/// Parses and checks a scene; InputError naming the file and the key (e.g. "scene.json:
+/// display.tgc[2]: ...") for anything wrong. Files named in it are read later, by the player.
+Scene parse_scene_json(const std::string& text, const std::filesystem::path& file);
+Scene read_scene_file(const std::filesystem::path& path);
+
+}  // namespace warpslice

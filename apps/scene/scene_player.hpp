@@ -1,0 +1,67 @@
+#pragma once
+// Plays a scene: loads its mesh, volumes and model once, then renders any frame of its
+// trajectory: the probe's pose at that time, its face pressing the tissue (contact as in
+// probe_contact), the model solved for that contact, and the ultrasound frame through it.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scene.hpp"
+#include "warpslice/core/unstructured_grid.hpp"
+#include "warpslice/core/mesh.hpp"
+#include "warpslice/core/volume.hpp"
+#include "warpslice/models/deformation_source.hpp"
+#include "warpslice/models/material.hpp"
+#include "warpslice/modalities/ultrasound_simulator.hpp"
+
+namespace warpslice {
+
+class ProbeCondensation;
+
+struct SceneFrame {
+  std::size_t index = 0;
+  double time_s = 0;
+  ProbePose pose;
+  const UltrasoundFrame* image = nullptr;  ///< valid until the next render
+  std::size_t contact_nodes = 0;
+  double deform_seconds = 0;
+  SolveReport solve;
+};
+
+class ScenePlayer {
+ public:
+  /// Reads and prepares everything, checking every frame's pose against the mesh (InputError
+  /// naming the scene file and the frame for a probe whose image plane misses the mesh).
+  /// `progress(label, fraction)` reports long steps (speckle synthesis, the model's
+  /// precomputation); `notice` one-line messages.
+  ScenePlayer(const Scene& scene, std::function<void(const std::string&, double)> progress = {},
+              std::function<void(const std::string&)> notice = {});
+  ~ScenePlayer();
+
+  const Scene& scene() const { return m_scene; }
+  const Mesh& mesh() const { return *m_mesh; }
+  std::size_t num_frames() const { return m_times.size(); }
+  double frame_time(std::size_t k) const { return m_times[k]; }
+
+  /// Deforms and renders frame k. Throws InputError if the model fails to converge.
+  SceneFrame render(std::size_t k);
+
+ private:
+  ProbeFace face_at(const ProbePose& pose) const;
+  std::vector<Vec3> deform(const ProbePose& pose, SceneFrame& frame);
+
+  Scene m_scene;
+  std::unique_ptr<Mesh> m_mesh;
+  UnstructuredGrid m_grid;
+  std::vector<double> m_times;
+  Volume m_volume, m_speckle;
+  BoundaryConditions m_conditions;
+  MaterialMap m_materials;
+  std::unique_ptr<DeformationSource> m_model;
+  std::unique_ptr<ProbeCondensation> m_condensation;
+  std::unique_ptr<UltrasoundSimulator> m_simulator;
+};
+
+}  // namespace warpslice

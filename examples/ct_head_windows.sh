@@ -4,12 +4,7 @@
 # coronal reformat in the soft-tissue (W400/L40) and bone (W2500/L480) windows, plus the float
 # images in HU.
 source "$(dirname "$0")/common.sh"
-project=/usr/share/doc/invesalius-examples/examples/Cranium.inv3
-if [ ! -f "$project" ]; then
-  sudo=""; [ "$(id -u)" -eq 0 ] || sudo=sudo
-  $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends invesalius-examples
-fi
-/usr/bin/python3 "$here/inv3_to_mhd.py" "$project" "$out/cranium.mhd"
+cranium_ct "$out/cranium.mhd"
 run info "$out/cranium.mhd" > "$out/volume_info.json"
 # Hexahedra just around the voxel centres (0..244 x 0..244 x 0..160.5 mm).
 run mesh --box 248 248 164 --origin -2 -2 -2 --cells 16 16 10 --elements hex --out "$out/box.vtu"

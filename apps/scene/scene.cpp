@@ -197,8 +197,9 @@ void read_ultrasound(const Section& top, Scene& scene) {
   u.beam.focal_width_mm = std::min(u.beam.focal_width_mm, u.beam.aperture_mm);
   u.acoustic.frequency_mhz = scene.probe.type() == ProbeType::Linear ? 7.5 : 3.5;
   if (!top.has("ultrasound")) return;
-  const Section s = top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "interpolation",
-                                              "scan_lines", "beam", "threads"});
+  const Section s = top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "pulse_length_mm",
+                                              "interpolation", "scan_lines", "beam", "threads"});
+  u.acoustic.pulse_length_mm = s.number("pulse_length_mm", u.acoustic.pulse_length_mm, 0.0, 20.0);
   u.acoustic.frequency_mhz = s.number("frequency_mhz", u.acoustic.frequency_mhz, 0.1, 100.0);
   u.acoustic.reflection_gain = s.number("reflection_gain", u.acoustic.reflection_gain, 0.0, 1e6);
   u.acoustic.scatter_gain = s.number("scatter_gain", u.acoustic.scatter_gain, 0.0, 1e6);

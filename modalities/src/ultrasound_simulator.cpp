@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -69,10 +70,11 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
   m_tissues.validate("tissue table");
   const AcousticSettings& a = m_settings.acoustic;
   if (!std::isfinite(a.frequency_mhz) || !(a.frequency_mhz > 0) || !std::isfinite(a.reflection_gain) ||
-      a.reflection_gain < 0 || !std::isfinite(a.scatter_gain) || a.scatter_gain < 0)
-    throw InputError(fmt::format("ultrasound: frequency_mhz must be positive and the gains >= 0, got {} MHz, "
-                                 "reflection {}, scatter {}",
-                                 a.frequency_mhz, a.reflection_gain, a.scatter_gain));
+      a.reflection_gain < 0 || !std::isfinite(a.scatter_gain) || a.scatter_gain < 0 || !std::isfinite(a.pulse_length_mm) ||
+      a.pulse_length_mm < 0 || a.pulse_length_mm > 20)
+    throw InputError(fmt::format("ultrasound: frequency_mhz must be positive, the gains >= 0 and the pulse length in "
+                                 "[0, 20] mm, got {} MHz, reflection {}, scatter {}, pulse {} mm",
+                                 a.frequency_mhz, a.reflection_gain, a.scatter_gain, a.pulse_length_mm));
   m_fov = m_probe.field_of_view();
   m_sampled = source == Source::Echo ? m_fov : grown_by_one(m_fov);
   const std::int64_t width = m_fov.width(), height = m_fov.height();
@@ -211,7 +213,14 @@ void UltrasoundSimulator::march_scan_lines() {
     const double bottom = f[j1 * width + i] + tx * (f[j1 * width + i1] - f[j1 * width + i]);
     return top + ty * (bottom - top);
   };
+  // The pulse's envelope in depth samples, peak 1 (a lone interface keeps its |r|).
+  const double sigma = m_settings.acoustic.pulse_length_mm / (2.0 * std::sqrt(2.0 * std::numbers::ln2)) / s;
+  const std::int64_t radius = sigma > 0 ? static_cast<std::int64_t>(std::ceil(3.0 * sigma)) : 0;
+  std::vector<double> pulse(static_cast<std::size_t>(2 * radius + 1), 1.0);
+  for (std::int64_t t = -radius; t <= radius; ++t)
+    pulse[static_cast<std::size_t>(t + radius)] = sigma > 0 ? std::exp(-0.5 * double(t * t) / (sigma * sigma)) : 1.0;
   parallel_for(m_scan.num_lines(), m_settings.threads, 8, [&](std::int64_t line_begin, std::int64_t line_end) {
+    std::vector<double> echo(static_cast<std::size_t>(depth_samples));
     for (std::int64_t l = line_begin; l < line_end; ++l) {
       double amplitude = 1.0, previous_z = 0.0, previous_alpha = 0.0;
       float* transmitted = m_transmitted.data() + l * depth_samples;
@@ -226,10 +235,17 @@ void UltrasoundSimulator::march_scan_lines() {
           r = (z - previous_z) / (z + previous_z);
           passed = std::exp(-round_trip * 0.5 * (alpha + previous_alpha));
         }
-        reflected[k] = static_cast<float>(amplitude * passed * std::abs(r));
+        echo[static_cast<std::size_t>(k)] = amplitude * passed * std::abs(r);
         amplitude *= passed * (1.0 - r * r);
         transmitted[k] = static_cast<float>(amplitude);
         previous_z = z, previous_alpha = alpha;
+      }
+      // Each echo as long as the pulse: a peak-1 Gaussian along the line.
+      for (std::int64_t k = 0; k < depth_samples; ++k) {
+        double sum = 0.0;
+        const std::int64_t lo = std::max<std::int64_t>(0, k - radius), hi = std::min(depth_samples - 1, k + radius);
+        for (std::int64_t q = lo; q <= hi; ++q) sum += pulse[static_cast<std::size_t>(q - k + radius)] * echo[static_cast<std::size_t>(q)];
+        reflected[k] = static_cast<float>(sum);
       }
     }
   });

@@ -65,7 +65,9 @@ TEST(UltrasoundFromAnatomy, AnInterfacePassesOneMinusRSquaredAndAPerfectReflecto
   for (double z2 : {7.8, 0.0004}) {
     TissueTable table;
     table.labels = {{1, tissue(1.63, 0.0, 1.0)}, {7, tissue(z2, 0.0, 0.5)}};
-    UltrasoundSimulator sim(b.mesh, labels, AnatomyKind::Labels, speckle, table, b.probe, {});
+    UltrasoundSettings settings;
+    settings.acoustic.pulse_length_mm = 0.0;  // the echo on one sample only
+    UltrasoundSimulator sim(b.mesh, labels, AnatomyKind::Labels, speckle, table, b.probe, settings);
     const UltrasoundFrame& f = sim.render(b.probe.pose, b.rest());
     const double r = (z2 - 1.63) / (z2 + 1.63);
     // Rows 0..29 lie in label 1 (z >= 25), 30.. in label 7: the echo behind the interface is the
@@ -78,6 +80,15 @@ TEST(UltrasoundFromAnatomy, AnInterfacePassesOneMinusRSquaredAndAPerfectReflecto
     if (z2 < 0.01) {
       EXPECT_LT(at(f, 20, 40), 1e-3);  // air: a shadow
     }
+    // With a pulse of 1 mm (two samples) the echo spreads over the rows around the interface with
+    // the pulse's Gaussian, peak |r| on the interface.
+    settings.acoustic.pulse_length_mm = 1.0;
+    UltrasoundSimulator pulsed(b.mesh, labels, AnatomyKind::Labels, speckle, table, b.probe, settings);
+    const UltrasoundFrame& g = pulsed.render(b.probe.pose, b.rest());
+    const double sigma = 1.0 / 2.3548200450309493 / 0.5;
+    EXPECT_NEAR(at(g, 7, 30), (1 - r * r) * 0.5 + 20.0 * std::abs(r), 1e-5);
+    EXPECT_NEAR(at(g, 7, 32), (1 - r * r) * 0.5 + 20.0 * std::abs(r) * std::exp(-2.0 / (sigma * sigma)), 1e-5);
+    EXPECT_NEAR(at(g, 7, 28), 1.0 + 20.0 * std::abs(r) * std::exp(-2.0 / (sigma * sigma)), 1e-5);
   }
 }
 

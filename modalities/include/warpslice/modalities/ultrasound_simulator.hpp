@@ -37,6 +37,9 @@ struct AcousticSettings {
   double frequency_mhz = 3.5;     ///< centre frequency: attenuation is alpha * f
   double reflection_gain = 20.0;  ///< weight of specular reflections against speckle
   double scatter_gain = 1.0;      ///< weight of the diffuse speckle
+  /// Axial length (FWHM) of the transmitted pulse: each reflection is spread along its scan line
+  /// by a Gaussian of this width and peak 1, as a real echo is as long as its pulse. 0: one sample.
+  double pulse_length_mm = 0.6;
 };
 
 struct UltrasoundSettings {

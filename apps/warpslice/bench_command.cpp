@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench_ultrasound.hpp"
 #include "commands.hpp"
 #include "demo_scene.hpp"
 #include "terminal.hpp"
@@ -72,6 +73,13 @@ Mesh with_far_block(const Mesh& phantom, int cubes) {
 int run_bench(const BenchArgs& args) {
   const int frames = args.quick ? 5 : args.frames;
   const int all = resolve_thread_count(0);
+  const auto alternate = [](int n, std::function<void()> a, std::function<void()> b) { return alternating_medians(n, a, b); };
+  if (args.only == "ultrasound") {
+    const json report{{"ultrasound", bench_ultrasound(frames, args.quick, alternate)}};
+    if (args.json) fmt::print("{}\n", report.dump(2));
+    else print_ultrasound(report["ultrasound"]);
+    return 0;
+  }
   const demo::PhantomGeometry geometry;
   const IndentationParameters probe = demo::probe_indentation(geometry, 30.0, 5.0);
   const ImagePlane plane = demo::probe(geometry, 30.0, 5.0).image_plane();
@@ -420,6 +428,7 @@ int run_bench(const BenchArgs& args) {
     }
   }
 
+  report["ultrasound"] = bench_ultrasound(frames, args.quick, alternate);
   if (args.json) {
     fmt::print("{}\n", report.dump(2));
     return 0;
@@ -498,6 +507,7 @@ int run_bench(const BenchArgs& args) {
   for (const json& r : acc["slab"])
     fmt::print("| 4 mm mean slab, against 129 samples | {} samples | {:.3f} | {:.4f} | {:.4f} |\n", r["samples"].get<int>(),
                r["ms"].get<double>(), r["rms"].get<double>(), r["max"].get<double>());
+  print_ultrasound(report["ultrasound"]);
   return 0;
 }
 

@@ -114,10 +114,12 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--svg", compare.svg, "write a time-against-error plot (.svg)");
 
   BenchArgs bench;
-  auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene");
+  auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene, and the ultrasound chain");
   bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
   bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(CLI::Range(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
+  bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run)")
+      ->check(CLI::IsMember({"ultrasound"}));
 
   try {
     app.parse(argc, argv);

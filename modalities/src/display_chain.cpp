@@ -48,6 +48,26 @@ double fast_log2(double x) {
 
 constexpr double kDbPerLog2 = 20.0 * 0.30102999566398119521;  // 20 log10(2)
 
+// 20 log10(x) in float, branch-free so that loops over pixels vectorize: the atanh series on the
+// mantissa in [1, 2) (error below 1e-6 dB, a ten-thousandth of a grey level on a 60 dB display).
+// Zero, negative and denormal envelopes are clamped to 1e-30 (-600 dB: black on any display).
+inline float fast_db(float x) {
+  x = std::max(x, 1e-30f);
+  const auto bits = std::bit_cast<std::int32_t>(x);
+  const auto exponent = static_cast<float>((bits >> 23) - 127);
+  const float m = std::bit_cast<float>((bits & 0x007fffff) | 0x3f800000);
+  const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+  const float ln_m = 2.0f * s * (1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9 + s2 / 11)))));
+  return static_cast<float>(kDbPerLog2) * (exponent + ln_m * static_cast<float>(1.0 / std::numbers::ln2));
+}
+
+// One pixel of a straight-map chain; the same arithmetic in grey() and apply().
+inline std::uint8_t straight_grey(float value, float gain_db, float decompress_db, float range_db) {
+  const float db = decompress_db > 0 ? (value * (1.0f / 255) - 1.0f) * decompress_db : fast_db(value);
+  const float level = std::clamp((db + gain_db + range_db) / range_db, 0.0f, 1.0f);
+  return static_cast<std::uint8_t>(level * 255.0f + 0.5f);
+}
+
 void require(bool ok, const std::string& source, const std::string& what) {
   if (!ok) throw InputError(fmt::format("{}: {}", source, what));
 }
@@ -143,12 +163,14 @@ double DisplayChain::level(double value, double depth_mm) const {
 }
 
 std::uint8_t DisplayChain::grey_at(double value, double gain_db) const {
+  if (m_straight_grey_map)
+    return straight_grey(static_cast<float>(value), static_cast<float>(gain_db), static_cast<float>(m_decompress_range_db),
+                         static_cast<float>(m_range_db));
   double db;
   if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
   else db = kDbPerLog2 * fast_log2(value);
   const double level = std::clamp((db + gain_db + m_range_db) / m_range_db, 0.0, 1.0);
-  const double g = m_straight_grey_map ? 255.0 * level : std::clamp(m_grey_map.grey(level), 0.0, 255.0);
-  return static_cast<std::uint8_t>(g + 0.5);
+  return static_cast<std::uint8_t>(std::clamp(m_grey_map.grey(level), 0.0, 255.0) + 0.5);
 }
 
 std::uint8_t DisplayChain::grey(double value, double depth_mm) const {
@@ -178,11 +200,17 @@ void DisplayChain::apply_with_gains(std::span<const float> values, std::span<con
     for (std::int64_t j = row_begin; j < row_end; ++j) {
       std::uint8_t* row = out.data() + j * width;
       std::fill_n(row, width, m_background);
-      for (const PixelMask::Span span : field_of_view.row(j))
-        for (std::int64_t i = span.begin; i < span.end; ++i) {
-          const auto p = static_cast<std::size_t>(j * width + i);
-          row[i] = grey_at(values[p], gain_db[p]);
-        }
+      const float* v = values.data() + j * width;
+      const float* g = gain_db.data() + j * width;
+      const auto decompress = static_cast<float>(m_decompress_range_db), range = static_cast<float>(m_range_db);
+      for (const PixelMask::Span span : field_of_view.row(j)) {
+        if (m_straight_grey_map && decompress > 0)
+          for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = straight_grey(v[i], g[i], decompress, range);
+        else if (m_straight_grey_map)
+          for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = straight_grey(v[i], g[i], 0.0f, range);
+        else
+          for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = grey_at(v[i], g[i]);
+      }
     }
   });
 }

@@ -18,6 +18,13 @@ constexpr int kHuMin = -1024, kHuMax = 3071;  // CT's 12-bit range
 constexpr std::int64_t kRowChunk = 16;
 constexpr double kDbPerNeper = 8.685889638065036;  // 20 / ln 10
 
+// exp(-x) for the small x of one depth step (x <= 0.5: Horner on the series, relative error
+// below 2e-8), std::exp beyond: the march takes one per sample, and most are tiny.
+inline double exp_minus(double x) {
+  if (x > 0.5) return std::exp(-x);
+  return 1.0 - x * (1.0 - x / 2 * (1.0 - x / 3 * (1.0 - x / 4 * (1.0 - x / 5 * (1.0 - x / 6 * (1.0 - x / 7 * (1.0 - x / 8)))))));
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -225,15 +232,18 @@ void UltrasoundSimulator::march_scan_lines() {
       double amplitude = 1.0, previous_z = 0.0, previous_alpha = 0.0;
       float* transmitted = m_transmitted.data() + l * depth_samples;
       float* reflected = m_reflected.data() + l * depth_samples;
+      // Points along the line are its start plus depth times its direction: no trigonometry per sample.
+      const Vec2 start = m_scan.point_on_line(static_cast<double>(l), 0.0);
+      const Vec2 step = s * m_scan.direction(static_cast<double>(l));
       for (std::int64_t k = 0; k < depth_samples; ++k) {
-        const Vec2 p = m_scan.point_on_line(static_cast<double>(l), static_cast<double>(k) * s);
+        const Vec2 p = start + static_cast<double>(k) * step;
         const double x = p.x() / s + static_cast<double>(grid.centre_column);
         const double y = p.y() / s - static_cast<double>(grid.first_row);
         const double z = bilinear(impedance, x, y), alpha = bilinear(attenuation, x, y);
         double r = 0.0, passed = 1.0;
         if (k > 0) {
           r = (z - previous_z) / (z + previous_z);
-          passed = std::exp(-round_trip * 0.5 * (alpha + previous_alpha));
+          passed = exp_minus(round_trip * 0.5 * (alpha + previous_alpha));
         }
         echo[static_cast<std::size_t>(k)] = amplitude * passed * std::abs(r);
         amplitude *= passed * (1.0 - r * r);

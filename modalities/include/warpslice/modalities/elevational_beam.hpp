@@ -27,10 +27,11 @@ struct ElevationalBeam {
   /// widest beam over depths [0, max_depth_mm], centred on the plane.
   std::vector<double> offsets(double max_depth_mm) const;
   /// Relative weight of the sample at `offset_mm` for a pixel at `depth_mm`: the Gaussian profile
-  /// of that depth's FWHM, exp(-4 ln 2 (offset / width)^2), and 0 below kNegligible, so that a
-  /// sample is sampled only where the beam reaches it. The central sample's weight is 1.
+  /// of that depth's FWHM, exp(-4 ln 2 (offset / width)^2), and 0 below kNegligible (1 % of the
+  /// centre's), so that a sample plane is sampled only where the beam reaches it. The central
+  /// sample's weight is 1.
   double weight(double offset_mm, double depth_mm) const;
-  static constexpr double kNegligible = 1e-3;
+  static constexpr double kNegligible = 0.01;
 };
 
 }  // namespace warpslice

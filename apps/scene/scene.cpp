@@ -198,20 +198,23 @@ void read_ultrasound(const Section& top, Scene& scene) {
   u.acoustic.frequency_mhz = scene.probe.type() == ProbeType::Linear ? 7.5 : 3.5;
   if (!top.has("ultrasound")) return;
   const Section s = top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "pulse_length_mm",
-                                              "interpolation", "scan_lines", "beam", "threads"});
+                                              "interpolation", "off_plane_interpolation", "scan_lines", "beam", "threads"});
   u.acoustic.pulse_length_mm = s.number("pulse_length_mm", u.acoustic.pulse_length_mm, 0.0, 20.0);
   u.acoustic.frequency_mhz = s.number("frequency_mhz", u.acoustic.frequency_mhz, 0.1, 100.0);
   u.acoustic.reflection_gain = s.number("reflection_gain", u.acoustic.reflection_gain, 0.0, 1e6);
   u.acoustic.scatter_gain = s.number("scatter_gain", u.acoustic.scatter_gain, 0.0, 1e6);
   u.scan_lines = s.integer("scan_lines", 0, 0, 65536);
   u.threads = s.integer("threads", 0, 0, 1024);
-  if (s.has("interpolation")) {
-    const std::string i = s.string("interpolation");
-    if (i == "nearest") u.interpolation = Interpolation::Nearest;
-    else if (i == "linear") u.interpolation = Interpolation::Linear;
-    else if (i == "cubic") u.interpolation = Interpolation::Cubic;
-    else s.fail("interpolation", fmt::format("\"{}\": use nearest, linear or cubic", i));
-  }
+  const auto interpolation = [&](const char* key, Interpolation& target) {
+    if (!s.has(key)) return;
+    const std::string i = s.string(key);
+    if (i == "nearest") target = Interpolation::Nearest;
+    else if (i == "linear") target = Interpolation::Linear;
+    else if (i == "cubic") target = Interpolation::Cubic;
+    else s.fail(key, fmt::format("\"{}\": use nearest, linear or cubic", i));
+  };
+  interpolation("interpolation", u.interpolation);
+  interpolation("off_plane_interpolation", u.off_plane_interpolation);
   if (s.has("beam")) {
     const Section b = s.object("beam", {"aperture_mm", "focus_depth_mm", "focal_width_mm", "samples"});
     u.beam.aperture_mm = b.number("aperture_mm", u.beam.aperture_mm);

@@ -14,7 +14,7 @@
 //    "trajectory": {"keys": [{"t": 0, "centre": [..], "axis": [..], "lateral": [..]}, ...]
 //                  | "csv": "tracked.csv", "fps": 10},
 //    "ultrasound": {"frequency_mhz": 3.5, "reflection_gain": 20, "scatter_gain": 1, "pulse_length_mm": 0.6,
-//                   "interpolation": "linear", "scan_lines": 0,
+//                   "interpolation": "linear", "off_plane_interpolation": "nearest", "scan_lines": 0,
 //                   "beam": {"aperture_mm": .., "focus_depth_mm": .., "focal_width_mm": .., "samples": 5}},
 //    "display": {"decompress_db": 50, "tgc": [[depth_mm, dB], ...], "gain_db": -30,
 //                "dynamic_range_db": 60, "grey_map": [[level, grey], ...], "background": 0},

@@ -276,6 +276,7 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
     ImagePlane sample = plane;
     sample.origin = plane.origin + m_offsets[k] * normal;
     options.field_of_view = &m_sample_masks[k];
+    options.interpolation = k == 0 ? m_settings.interpolation : m_settings.off_plane_interpolation;
     const SliceStats stats = m_slicer->slice(sample, deformed_nodes, options, m_image);
     if (m_label_slicer) {
       SliceOptions nearest = options;

@@ -146,6 +146,7 @@ TEST(UltrasoundFromEcho, ElevationalSamplesAreTheWeightedAverageOfSlices) {
   for (std::size_t k = 0; k < 5; ++k) {
     ImagePlane p = plane;
     p.origin += sim.sample_offsets()[k] * plane.normal();
+    options.interpolation = k == 0 ? Interpolation::Linear : Interpolation::Nearest;  // off-plane: nearest
     slicer.slice(p, deformed, options, images[k]);
   }
   std::int64_t compared = 0, narrow = 0;

@@ -47,6 +47,10 @@ struct UltrasoundSettings {
   DisplayChain display;
   AcousticSettings acoustic;            ///< anatomy sources only
   Interpolation interpolation = Interpolation::Linear;  ///< of the echo, speckle and CT volumes (labels: nearest)
+  /// Of the sample planes off the image plane: their values are averaged over the beam's width
+  /// (millimetres), so nearest-neighbour's half-voxel position error is far below what the
+  /// average smooths, at a third of trilinear's cost. Give the main interpolation for exactness.
+  Interpolation off_plane_interpolation = Interpolation::Nearest;
   int scan_lines = 0;                   ///< 0: ScanGeometry's default
   bool quadratic_undeforming = false;
   int threads = 0;

@@ -16,12 +16,15 @@ namespace {
 
 using nlohmann::json;
 
-// A block of tets around a convex probe at the origin looking along -z, lightly bent.
+// A block of tets (cubes of `cube` mm, six tets each) around a convex probe at the origin looking
+// along -z, lightly bent.
 struct ConvexScene {
-  Mesh mesh = structured_tet_mesh({30, 8, 26}, Vec3(5.0, 5.0, 5.0), Vec3(-75.0, -20.0, -125.0));
+  Mesh mesh;
   Probe probe;
   std::vector<Vec3> deformed;
-  ConvexScene() {
+  explicit ConvexScene(double cube)
+      : mesh(structured_tet_mesh({int(150 / cube), int(40 / cube), int(130 / cube)}, Vec3::Constant(cube),
+                                 Vec3(-75.0, -20.0, -125.0))) {
     probe.shape = CurvilinearProbe{40.0, 50.0};
     probe.depth_mm = 120.0;
     probe.spacing_mm = 0.26;
@@ -44,18 +47,21 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-json bench_ultrasound(int frames, bool quick,
-                      const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate) {
+namespace {
+
+json bench_ultrasound_on(double cube, int frames, bool quick,
+                         const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate,
+                         Progress& progress, double at, double share) {
   json r;
-  Progress progress("bench: ultrasound chain (convex probe, elevational beam, CT to ultrasound, a whole run)");
-  const ConvexScene s;
+  const ConvexScene s(cube);
+  const auto report = [&](double f) { progress.update(at + share * f); };
   const double spacing = quick ? 0.8 : 0.4;
   SpeckleVolumeOptions so;
   so.geometry = s.grid(spacing);
   const Volume envelope = make_speckle_envelope(so);
   // The paper's way: an 8-bit B-mode volume, decompressed by the chain's first step.
   const Volume bmode = make_speckle_volume(so, speckle_volume_display());
-  progress.update(0.2);
+  report(0.2);
   const VolumeGeometry ct_grid = s.grid(quick ? 1.0 : 0.5);
   std::vector<float> hu;
   for (std::int64_t k = 0; k < ct_grid.size[2]; ++k)
@@ -67,7 +73,7 @@ json bench_ultrasound(int frames, bool quick,
         hu.push_back(bone ? 1400.0f : fluid ? 5.0f : static_cast<float>(40.0 + 10.0 * std::sin(0.2 * x.x())));
       }
   const Volume ct(ct_grid, std::move(hu), "bench CT");
-  progress.update(0.3);
+  report(0.3);
 
   UltrasoundSettings settings;
   settings.display = DisplayChain({LogDecompression{50.0}, TimeGainCompensation{{{0.0, 0.0}, {120.0, 20.0}}},
@@ -75,7 +81,13 @@ json bench_ultrasound(int frames, bool quick,
   settings.beam = {10.0, 50.0, 2.5, 1};
   const Probe::Grid grid = s.probe.grid();
   const PixelMask fov = s.probe.field_of_view();
+  SliceImage cut_image;
+  Slicer counter(s.mesh, bmode);
+  SliceOptions counted;
+  counted.field_of_view = &fov;
+  counter.slice(s.probe.image_plane(), s.deformed, counted, cut_image);
   r["scene"] = {{"image", {grid.width, grid.height}}, {"fov_pixels", fov.num_pixels()}, {"tets", s.mesh.num_elements()},
+                {"cube_mm", cube}, {"cut_elements", counter.stats().cut_elements},
                 {"echo_voxels", bmode.geometry().num_voxels()}, {"threads", resolve_thread_count(0)}};
 
   // The chain against the slice alone.
@@ -92,7 +104,7 @@ json bench_ultrasound(int frames, bool quick,
     r["chain"] = {{"slice_ms", slice_ms}, {"frame_ms", frame_ms}, {"display_ms", 1e3 * f.display_seconds},
                   {"overhead", frame_ms / slice_ms - 1.0}};
   }
-  progress.update(0.45);
+  report(0.45);
   // Elevational samples.
   {
     UltrasoundSimulator one(s.mesh, bmode, s.probe, settings);
@@ -108,7 +120,7 @@ json bench_ultrasound(int frames, bool quick,
                                 {"pixels_sampled", sampled}, {"pixels_one", one.sampled_pixels(0)}});
     }
   }
-  progress.update(0.65);
+  report(0.65);
   // Ultrasound from CT (speckle envelope through the same mapping), 1 and 5 samples.
   for (const int n : {1, 5}) {
     UltrasoundSettings from_ct = settings;
@@ -127,7 +139,19 @@ json bench_ultrasound(int frames, bool quick,
                        {"slice_ms", 1e3 * slice / n_frames}, {"acoustic_ms", 1e3 * acoustic / n_frames},
                        {"display_ms", 1e3 * display / n_frames}});
   }
-  progress.update(0.85);
+  report(0.85);
+  return r;
+}
+
+}  // namespace
+
+json bench_ultrasound(int frames, bool quick,
+                      const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate) {
+  json r;
+  Progress progress("bench: ultrasound chain (convex probe, elevational beam, CT to ultrasound, a whole run)");
+  // Elements of 10 mm (about the paper's phantom's) and of 5 mm: the per-section cost shows.
+  r["meshes"].push_back(bench_ultrasound_on(10.0, frames, quick, alternate, progress, 0.0, 0.4));
+  r["meshes"].push_back(bench_ultrasound_on(5.0, frames, quick, alternate, progress, 0.4, 0.4));
   // A whole run: the phantom sweep of examples/bmode_phantom_sweep.sh, deformation included.
   {
     const std::string text = fmt::format(R"({{"mesh": {{"demo_phantom": {{}}}},
@@ -152,11 +176,14 @@ json bench_ultrasound(int frames, bool quick,
   return r;
 }
 
-void print_ultrasound(const json& u) {
+void print_ultrasound(const json& report) {
+  for (const json& u : report["meshes"]) {
   const json& sc = u["scene"];
-  fmt::print("\nultrasound: convex R 40 mm, 50 deg, 120 mm deep, {} x {} pixels ({} in the fan), {} tets, {} threads\n",
+  fmt::print("\nultrasound: convex R 40 mm, 50 deg, 120 mm deep, {} x {} pixels ({} in the fan), {} tets ({} mm cubes, {} "
+             "cut), {} threads\n",
              sc["image"][0].get<int>(), sc["image"][1].get<int>(), sc["fov_pixels"].get<std::int64_t>(),
-             sc["tets"].get<int>(), sc["threads"].get<int>());
+             sc["tets"].get<int>(), sc["cube_mm"].get<double>(), sc["cut_elements"].get<std::int64_t>(),
+             sc["threads"].get<int>());
   const json& c = u["chain"];
   fmt::print("\n| B-mode frame (8-bit echo volume) | ms |\n|---|---|\n| slice alone | {:.3f} |\n"
              "| slice + display chain (decompress, TGC, gain, log, grey) | {:.3f} |\n| chain overhead | {:.1f} % |\n",
@@ -171,7 +198,8 @@ void print_ultrasound(const json& u) {
     fmt::print("| {} elevational samples | {:.3f} | {:.0f} | {:.3f} | {:.3f} | {:.3f} |\n", e["samples"].get<int>(),
                e["ms"].get<double>(), e["fps"].get<double>(), e["slice_ms"].get<double>(), e["acoustic_ms"].get<double>(),
                e["display_ms"].get<double>());
-  const json& run = u["run"];
+  }
+  const json& run = report["run"];
   fmt::print("\nwhole run (phantom sweep, condensed linear FEM, 5 samples): {} frames in {:.3f} s, {:.0f} frames per "
              "second, {:.3f} ms deformation per frame\n",
              run["frames"].get<std::size_t>(), run["seconds"].get<double>(), run["fps"].get<double>(),

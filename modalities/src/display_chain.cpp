@@ -52,7 +52,7 @@ constexpr double kDbPerLog2 = 20.0 * 0.30102999566398119521;  // 20 log10(2)
 // mantissa in [1, 2) (error below 1e-6 dB, a ten-thousandth of a grey level on a 60 dB display).
 // Zero, negative and denormal envelopes are clamped to 1e-30 (-600 dB: black on any display).
 inline float fast_db(float x) {
-  x = std::max(x, 1e-30f);
+  x = x > 1e-30f ? x : 1e-30f;
   const auto bits = std::bit_cast<std::int32_t>(x);
   const auto exponent = static_cast<float>((bits >> 23) - 127);
   const float m = std::bit_cast<float>((bits & 0x007fffff) | 0x3f800000);
@@ -61,11 +61,24 @@ inline float fast_db(float x) {
   return static_cast<float>(kDbPerLog2) * (exponent + ln_m * static_cast<float>(1.0 / std::numbers::ln2));
 }
 
-// One pixel of a straight-map chain; the same arithmetic in grey() and apply().
-inline std::uint8_t straight_grey(float value, float gain_db, float decompress_db, float range_db) {
-  const float db = decompress_db > 0 ? (value * (1.0f / 255) - 1.0f) * decompress_db : fast_db(value);
-  const float level = std::clamp((db + gain_db + range_db) / range_db, 0.0f, 1.0f);
-  return static_cast<std::uint8_t>(level * 255.0f + 0.5f);
+// One pixel of a straight-map chain; the same arithmetic in grey() and apply(): the level from
+// the signal in dB, clamped to [0, 1], times 255, rounded.
+inline std::uint8_t straight_grey_db(float db, float gain_db, float range_db) {
+  float level = (db + gain_db + range_db) / range_db;
+  level = level > 0.0f ? level : 0.0f;
+  level = level < 1.0f ? level : 1.0f;
+  return static_cast<std::uint8_t>(static_cast<std::int32_t>(level * 255.0f + 0.5f));
+}
+inline float decompressed_db(float grey, float decompress_db) { return (grey * (1.0f / 255) - 1.0f) * decompress_db; }
+
+// Spans of pixels, written as plain loops over restrict pointers so that they vectorize.
+void grey_span_log(const float* __restrict v, const float* __restrict g, std::uint8_t* __restrict out, std::int64_t n,
+                   float range_db) {
+  for (std::int64_t i = 0; i < n; ++i) out[i] = straight_grey_db(fast_db(v[i]), g[i], range_db);
+}
+void grey_span_decompressed(const float* __restrict v, const float* __restrict g, std::uint8_t* __restrict out,
+                            std::int64_t n, float decompress_db, float range_db) {
+  for (std::int64_t i = 0; i < n; ++i) out[i] = straight_grey_db(decompressed_db(v[i], decompress_db), g[i], range_db);
 }
 
 void require(bool ok, const std::string& source, const std::string& what) {
@@ -163,9 +176,11 @@ double DisplayChain::level(double value, double depth_mm) const {
 }
 
 std::uint8_t DisplayChain::grey_at(double value, double gain_db) const {
-  if (m_straight_grey_map)
-    return straight_grey(static_cast<float>(value), static_cast<float>(gain_db), static_cast<float>(m_decompress_range_db),
-                         static_cast<float>(m_range_db));
+  if (m_straight_grey_map) {
+    const auto v = static_cast<float>(value);
+    const float db = m_decompress_range_db > 0 ? decompressed_db(v, static_cast<float>(m_decompress_range_db)) : fast_db(v);
+    return straight_grey_db(db, static_cast<float>(gain_db), static_cast<float>(m_range_db));
+  }
   double db;
   if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
   else db = kDbPerLog2 * fast_log2(value);
@@ -204,10 +219,11 @@ void DisplayChain::apply_with_gains(std::span<const float> values, std::span<con
       const float* g = gain_db.data() + j * width;
       const auto decompress = static_cast<float>(m_decompress_range_db), range = static_cast<float>(m_range_db);
       for (const PixelMask::Span span : field_of_view.row(j)) {
+        const std::int64_t count = span.end - span.begin;
         if (m_straight_grey_map && decompress > 0)
-          for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = straight_grey(v[i], g[i], decompress, range);
+          grey_span_decompressed(v + span.begin, g + span.begin, row + span.begin, count, decompress, range);
         else if (m_straight_grey_map)
-          for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = straight_grey(v[i], g[i], 0.0f, range);
+          grey_span_log(v + span.begin, g + span.begin, row + span.begin, count, range);
         else
           for (std::int64_t i = span.begin; i < span.end; ++i) row[i] = grey_at(v[i], g[i]);
       }

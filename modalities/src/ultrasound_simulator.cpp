@@ -51,6 +51,21 @@ void for_each_pixel(const PixelMask& mask, int threads, Visit&& visit) {
 
 }  // namespace
 
+UltrasoundSimulator::Lookup UltrasoundSimulator::Lookup::bilinear(double x, double y, std::int64_t width, std::int64_t height,
+                                                                  std::int64_t column, std::int64_t row) {
+  const double cx = std::clamp(x, 0.0, static_cast<double>(width - 1));
+  const double cy = std::clamp(y, 0.0, static_cast<double>(height - 1));
+  const std::int64_t i = std::min<std::int64_t>(static_cast<std::int64_t>(cx), std::max<std::int64_t>(0, width - 2));
+  const std::int64_t j = std::min<std::int64_t>(static_cast<std::int64_t>(cy), std::max<std::int64_t>(0, height - 2));
+  Lookup l;
+  l.index = static_cast<std::int32_t>(j * row + i * column);
+  l.step_x = i + 1 < width ? static_cast<std::int32_t>(column) : 0;
+  l.step_y = j + 1 < height ? static_cast<std::int32_t>(row) : 0;
+  l.tx = static_cast<float>(cx - static_cast<double>(i));
+  l.ty = static_cast<float>(cy - static_cast<double>(j));
+  return l;
+}
+
 UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& echo, const Probe& probe,
                                          UltrasoundSettings settings)
     : UltrasoundSimulator(mesh, Source::Echo, {&echo}, nullptr, TissueTable::defaults(), probe, std::move(settings)) {}
@@ -154,6 +169,25 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
     const auto polar = static_cast<std::size_t>(m_scan.num_lines() * m_depth_samples);
     m_transmitted.assign(polar, 0.0f);
     m_reflected.assign(polar, 0.0f);
+    // The geometry is fixed: where each scan-line sample falls among the pixels, and each pixel
+    // among the scan-line samples, is found once.
+    m_march_lookup.resize(polar);
+    for (std::int64_t l = 0; l < m_scan.num_lines(); ++l) {
+      const Vec2 start = m_scan.point_on_line(static_cast<double>(l), 0.0);
+      const Vec2 step = s * m_scan.direction(static_cast<double>(l));
+      for (std::int64_t k = 0; k < m_depth_samples; ++k) {
+        const Vec2 q = start + static_cast<double>(k) * step;
+        m_march_lookup[static_cast<std::size_t>(l * m_depth_samples + k)] =
+            Lookup::bilinear(q.x() / s + static_cast<double>(grid.centre_column),
+                             q.y() / s - static_cast<double>(grid.first_row), width, height, 1, width);
+      }
+    }
+    m_scan_conversion.resize(n);
+    for_each_pixel(m_fov, 1, [&](std::size_t p) {
+      // Rows of the polar arrays are lines, columns depth samples.
+      m_scan_conversion[p] = Lookup::bilinear(static_cast<double>(m_depth[p]) / s, static_cast<double>(m_line[p]),
+                                              m_depth_samples, m_scan.num_lines(), 1, m_depth_samples);
+    });
   } else {
     m_sum[0].assign(n, 0.0f);
   }
@@ -201,25 +235,12 @@ void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, cons
 }
 
 void UltrasoundSimulator::march_scan_lines() {
-  const std::int64_t width = m_fov.width(), height = m_fov.height();
-  const Probe::Grid grid = m_probe.grid();
   const double s = m_probe.spacing_mm;
   const std::int64_t depth_samples = m_depth_samples;
   // Round trip, Np per mm per (dB/cm/MHz): 2 f / (8.686 dB/Np) / (10 mm/cm).
   const double round_trip = 2.0 * m_settings.acoustic.frequency_mhz / kDbPerNeper / 10.0 * s;
   const float* impedance = m_sum[0].data();
   const float* attenuation = m_sum[1].data();
-  const auto bilinear = [&](const float* f, double x, double y) {
-    const double cx = std::clamp(x, 0.0, static_cast<double>(width - 1));
-    const double cy = std::clamp(y, 0.0, static_cast<double>(height - 1));
-    const std::int64_t i = std::min<std::int64_t>(static_cast<std::int64_t>(cx), std::max<std::int64_t>(0, width - 2));
-    const std::int64_t j = std::min<std::int64_t>(static_cast<std::int64_t>(cy), std::max<std::int64_t>(0, height - 2));
-    const std::int64_t i1 = std::min(i + 1, width - 1), j1 = std::min(j + 1, height - 1);
-    const double tx = cx - static_cast<double>(i), ty = cy - static_cast<double>(j);
-    const double top = f[j * width + i] + tx * (f[j * width + i1] - f[j * width + i]);
-    const double bottom = f[j1 * width + i] + tx * (f[j1 * width + i1] - f[j1 * width + i]);
-    return top + ty * (bottom - top);
-  };
   // The pulse's envelope in depth samples, peak 1 (a lone interface keeps its |r|).
   const double sigma = m_settings.acoustic.pulse_length_mm / (2.0 * std::sqrt(2.0 * std::numbers::ln2)) / s;
   const std::int64_t radius = sigma > 0 ? static_cast<std::int64_t>(std::ceil(3.0 * sigma)) : 0;
@@ -232,14 +253,9 @@ void UltrasoundSimulator::march_scan_lines() {
       double amplitude = 1.0, previous_z = 0.0, previous_alpha = 0.0;
       float* transmitted = m_transmitted.data() + l * depth_samples;
       float* reflected = m_reflected.data() + l * depth_samples;
-      // Points along the line are its start plus depth times its direction: no trigonometry per sample.
-      const Vec2 start = m_scan.point_on_line(static_cast<double>(l), 0.0);
-      const Vec2 step = s * m_scan.direction(static_cast<double>(l));
+      const Lookup* lookup = m_march_lookup.data() + l * depth_samples;
       for (std::int64_t k = 0; k < depth_samples; ++k) {
-        const Vec2 p = start + static_cast<double>(k) * step;
-        const double x = p.x() / s + static_cast<double>(grid.centre_column);
-        const double y = p.y() / s - static_cast<double>(grid.first_row);
-        const double z = bilinear(impedance, x, y), alpha = bilinear(attenuation, x, y);
+        const double z = lookup[k].interpolate(impedance), alpha = lookup[k].interpolate(attenuation);
         double r = 0.0, passed = 1.0;
         if (k > 0) {
           r = (z - previous_z) / (z + previous_z);
@@ -284,17 +300,22 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
       nearest.element_ids = false;
       m_label_slicer->slice(sample, deformed_nodes, nearest, m_label_image);
     }
+    slice_seconds += seconds_since(slice_start);
+    // One plane of an echo volume is the slice itself: the slicer already gives 0 outside the mesh
+    // and outside the field of view.
+    if (m_source == Source::Echo && m_offsets.size() == 1) m_frame.envelope.swap(m_image.intensity);
+    else accumulate_sample(static_cast<int>(k), m_image, m_label_slicer ? &m_label_image : nullptr);
     if (k == 0) {
       m_frame.stats = stats;
-      m_frame.element_ids = m_image.element_ids;
+      m_frame.element_ids.swap(m_image.element_ids);  // the slicer refills its buffer next time
     }
-    slice_seconds += seconds_since(slice_start);
-    accumulate_sample(static_cast<int>(k), m_image, m_label_slicer ? &m_label_image : nullptr);
   }
   const auto acoustic_start = std::chrono::steady_clock::now();
   float* envelope = m_frame.envelope.data();
   const float* weight_sum = m_weight_sum.data();
-  if (m_source == Source::Echo) {
+  if (m_source == Source::Echo && m_offsets.size() == 1) {
+    // Already in the envelope.
+  } else if (m_source == Source::Echo) {
     const float* sum = m_sum[0].data();
     for_each_pixel(m_fov, m_settings.threads, [&](std::size_t p) { envelope[p] = sum[p] / weight_sum[p]; });
   } else {
@@ -304,27 +325,15 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
       for_each_pixel(m_sampled, m_settings.threads, [&](std::size_t p) { f[p] /= weight_sum[p]; });
     }
     march_scan_lines();
-    const double dz = m_probe.spacing_mm;
-    const std::int64_t lines = m_scan.num_lines(), samples = m_depth_samples;
     const double scatter_gain = m_settings.acoustic.scatter_gain, reflection_gain = m_settings.acoustic.reflection_gain;
     const float* echogenicity = m_sum[2].data();
     const float* speckle = m_central_speckle.data();
+    const float* transmitted = m_transmitted.data();
+    const float* reflected = m_reflected.data();
     for_each_pixel(m_fov, m_settings.threads, [&](std::size_t p) {
-      const double lq = std::clamp(static_cast<double>(m_line[p]), 0.0, static_cast<double>(lines - 1));
-      const double kq = std::clamp(static_cast<double>(m_depth[p]) / dz, 0.0, static_cast<double>(samples - 1));
-      const std::int64_t l0 = std::min<std::int64_t>(static_cast<std::int64_t>(lq), lines - 2);
-      const std::int64_t k0 = std::min<std::int64_t>(static_cast<std::int64_t>(kq), std::max<std::int64_t>(0, samples - 2));
-      const std::int64_t k1 = std::min(k0 + 1, samples - 1);
-      const double tl = lq - static_cast<double>(l0), tk = kq - static_cast<double>(k0);
-      const auto polar = [&](const std::vector<float>& f) {
-        const float* a = f.data() + l0 * samples;
-        const float* b = a + samples;
-        const double near = a[k0] + tl * (b[k0] - a[k0]);
-        const double far = a[k1] + tl * (b[k1] - a[k1]);
-        return near + tk * (far - near);
-      };
-      envelope[p] = static_cast<float>(polar(m_transmitted) * scatter_gain * echogenicity[p] * speckle[p] +
-                                       reflection_gain * polar(m_reflected));
+      const Lookup& polar = m_scan_conversion[p];
+      envelope[p] = static_cast<float>(polar.interpolate(transmitted) * scatter_gain * echogenicity[p] * speckle[p] +
+                                       reflection_gain * polar.interpolate(reflected));
     });
   }
   m_frame.acoustic_seconds = seconds_since(acoustic_start);

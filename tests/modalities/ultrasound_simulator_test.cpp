@@ -169,6 +169,33 @@ TEST(UltrasoundFromEcho, ElevationalSamplesAreTheWeightedAverageOfSlices) {
   EXPECT_LT(sim.sampled_pixels(1), sim.sampled_pixels(0));  // off-plane samples only where the beam reaches
 }
 
+TEST(UltrasoundFromEcho, OnePlaneIsTheSliceThroughTheDisplayChain) {
+  const Block b;
+  std::mt19937_64 rng(8);
+  const std::vector<Vec3> deformed = testing::smooth_deformation(b.mesh, rng, 0.4, 0.2);
+  const Volume echo = testing::random_volume(Block::grid(), 2);
+  UltrasoundSettings settings;
+  settings.display = DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {30.0, 12.0}}}, OverallGain{-20.0}, LogCompression{50.0}}, 9);
+  UltrasoundSimulator sim(b.mesh, echo, b.probe, settings);
+  for (int repeat = 0; repeat < 2; ++repeat) {  // the second frame reuses the swapped buffers
+    const UltrasoundFrame& f = sim.render(b.probe.pose, deformed);
+    Slicer slicer(b.mesh, echo);
+    SliceOptions options;
+    const PixelMask fov = b.probe.field_of_view();
+    options.field_of_view = &fov;
+    options.element_ids = true;
+    SliceImage image;
+    slicer.slice(b.probe.image_plane(), deformed, options, image);
+    ASSERT_EQ(f.envelope, image.intensity);
+    EXPECT_EQ(f.element_ids, image.element_ids);
+    for (std::int64_t j = 0; j < f.plane.size[1]; ++j)
+      for (std::int64_t i = 0; i < f.plane.size[0]; ++i) {
+        const auto q = static_cast<std::size_t>(j * f.plane.size[0] + i);
+        EXPECT_EQ(f.grey[q], fov.contains(i, j) ? settings.display.grey(image.intensity[q], 0.5 * double(j)) : 9);
+      }
+  }
+}
+
 TEST(UltrasoundFromEcho, ATargetOffThePlaneShowsOnlyWhereTheBeamIsWiderThanItsOffset) {
   const Block b;
   // Aperture 10 mm, focus 20 mm deep at 1.5 mm: 10 mm wide at the face, 7 samples 1.67 mm apart.

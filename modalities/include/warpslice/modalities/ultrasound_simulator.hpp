@@ -123,6 +123,22 @@ class UltrasoundSimulator {
   std::vector<float> m_central_speckle;
   std::vector<float> m_gains;  // the display chain's gains at each pixel's depth
   std::vector<float> m_transmitted, m_reflected;  // per scan line and depth sample
+  // A bilinear lookup into a row-major grid, its corner and weights found once.
+  struct Lookup {
+    std::int32_t index = 0, step_x = 0, step_y = 0;  // corner; the next column and row (0 on the border)
+    float tx = 0, ty = 0;
+    /// At (x, y) clamped to a width x height grid whose columns are `column` and rows `row` apart.
+    static Lookup bilinear(double x, double y, std::int64_t width, std::int64_t height, std::int64_t column,
+                           std::int64_t row);
+    double interpolate(const float* f) const {
+      const float* a = f + index;
+      const double top = a[0] + tx * (a[step_x] - a[0]);
+      const double bottom = a[step_y] + tx * (a[step_y + step_x] - a[step_y]);
+      return top + ty * (bottom - top);
+    }
+  };
+  std::vector<Lookup> m_march_lookup;     // per scan-line sample: into the pixels
+  std::vector<Lookup> m_scan_conversion;  // per pixel of the field of view: into the scan-line samples
   std::int64_t m_depth_samples = 0;
   UltrasoundFrame m_frame;
 };

@@ -246,7 +246,7 @@ void read_display(const Section& top, Scene& scene) {
 void read_output(const Section& top, Scene& scene) {
   scene.output_folder = relative_to(scene.file, "frames");
   if (!top.has("output")) return;
-  const Section o = top.object("output", {"folder", "png", "mha", "exr", "element_ids", "contact_sheet"});
+  const Section o = top.object("output", {"folder", "png", "mha", "exr", "element_ids", "contact_sheet", "speckle_volume"});
   if (o.has("folder")) scene.output_folder = relative_to(scene.file, o.string("folder"));
   scene.png = o.boolean("png", true);
   scene.exr = o.boolean("exr", false);
@@ -259,6 +259,11 @@ void read_output(const Section& top, Scene& scene) {
   };
   if (o.has("mha")) scene.mha = file_name("mha", ".mha");
   if (o.has("contact_sheet")) scene.contact_sheet = file_name("contact_sheet", ".png");
+  if (o.has("speckle_volume")) {
+    if (scene.speckle || (scene.source != SceneSource::Ct && scene.source != SceneSource::Labels))
+      o.fail("speckle_volume", "applies only when a ct or labels source synthesizes its speckle");
+    scene.speckle_volume = file_name("speckle_volume", ".mha");
+  }
   if (!scene.png && !scene.exr && !scene.mha && !scene.element_ids && !scene.contact_sheet)
     o.fail("asks for no output at all");
 }

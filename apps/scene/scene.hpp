@@ -21,7 +21,9 @@
 //               (gain_db defaults to -dynamic_range_db / 2, which shows soft tissue's median
 //                speckle envelope, 1 in a synthetic envelope volume, at mid grey)
 //    "output": {"folder": "frames", "png": true, "mha": "sequence.mha", "exr": false,
-//               "element_ids": false, "contact_sheet": "contact_sheet.png"}}
+//               "element_ids": false, "contact_sheet": "contact_sheet.png",
+//               "speckle_volume": "speckle.mha"}}      (the synthesized speckle envelope, float32,
+//                                                       to give as source.speckle next time)
 // Every key is checked: an unknown or mistyped one is an error naming it.
 #include <cstdint>
 #include <filesystem>
@@ -69,6 +71,7 @@ struct Scene {
   bool exr = false;
   bool element_ids = false;
   std::optional<std::string> contact_sheet;  ///< one PNG of up to 12 frames
+  std::optional<std::string> speckle_volume; ///< where to keep a synthesized speckle envelope (.mha)
 };
 
 /// Parses and checks a scene; InputError naming the file and the key (e.g. "scene.json:

@@ -43,6 +43,8 @@ class ScenePlayer {
   const Scene& scene() const { return m_scene; }
   const Mesh& mesh() const { return *m_mesh; }
   std::size_t num_frames() const { return m_times.size(); }
+  /// The speckle envelope volume of a ct or labels source (synthesized or read); empty otherwise.
+  const Volume& speckle() const { return m_speckle; }
   double frame_time(std::size_t k) const { return m_times[k]; }
 
   /// Deforms and renders frame k. Throws InputError if the model fails to converge.

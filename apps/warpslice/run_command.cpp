@@ -171,6 +171,7 @@ int run_scene(const RunArgs& args) {
     }
   }
   if (scene.mha) sequence.write(scene.output_folder / *scene.mha);
+  if (scene.speckle_volume) write_metaimage(scene.output_folder / *scene.speckle_volume, player.speckle(), true);
   if (scene.contact_sheet) sheet.write(scene.output_folder / *scene.contact_sheet);
   const double n = double(frames), total = deform + slice + acoustic + display;
   fmt::print("run: {} frames in {} ({:.1f} frames per second: per frame {:.2f} ms deformation ({}, up to {} contact "

@@ -14,6 +14,7 @@
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/image_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/metaimage.hpp"
 #include "warpslice/core/mesh.hpp"
 
 namespace warpslice {
@@ -397,6 +398,7 @@ TEST(CliRun, BadScenesAreErrorsNamingTheKeyOrTheFrameAndWriteNothing) {
        "key 1"},
       {phantom_scene(sweep, R"(, "model": {"type": "fem"})"), "model.type: \"fem\" is not a model"},
       {phantom_scene(sweep, R"(, "ultrasound": {"beam": {"samples": 4}})"), "samples must be odd"},
+      {phantom_scene(sweep, R"(, "output": {"speckle_volume": "s.mha"})"), "output.speckle_volume: applies only when"},
       {R"({"mesh": "nowhere.vtu"})", "\"source\" is missing"},
       {"{", "not valid JSON"},
   };
@@ -410,6 +412,57 @@ TEST(CliRun, BadScenesAreErrorsNamingTheKeyOrTheFrameAndWriteNothing) {
     EXPECT_NE(r.output.find(c.expected), std::string::npos) << "expected \"" << c.expected << "\" in: " << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(dir / "frames"));
+}
+
+}  // namespace
+}  // namespace warpslice
+
+namespace warpslice {
+namespace {
+
+TEST(CliRun, UltrasoundFromCtWithALinearModelAndItsSpeckleKeptForTheNextRun) {
+  const auto dir = testing::scratch_dir("cli_run_ct");
+  std::filesystem::remove_all(dir / "first");
+  std::filesystem::remove_all(dir / "second");
+  // A 40 x 20 x 40 mm block of soft tissue (40 HU) with a bone plate (1200 HU) 20 mm down.
+  VolumeGeometry g;
+  g.size = {41, 21, 41};
+  std::vector<std::int16_t> hu;
+  for (std::int64_t k = 0; k < g.size[2]; ++k)
+    for (std::int64_t j = 0; j < g.size[1]; ++j)
+      for (std::int64_t i = 0; i < g.size[0]; ++i) hu.push_back(k >= 18 && k <= 19 && i < 20 ? 1200 : 40);
+  write_metaimage(dir / "ct.mha", Volume(g, std::move(hu)));
+  write_mesh_file(dir / "block.vtu", to_unstructured_grid(structured_tet_mesh({4, 2, 4}, Vec3::Constant(10.0), Vec3::Zero())));
+  const auto scene = [&](const std::string& speckle, const std::string& folder, const std::string& keep) {
+    return R"({"mesh": "block.vtu", "source": {"ct": "ct.mha", "speckle": )" + speckle + R"(},
+      "model": {"type": "linear", "setup": {"materials": [{"name": "tissue", "E": 10, "nu": 0.45}], "fixed": {"z_max": 0}}},
+      "probe": {"type": "curvilinear", "radius_mm": 15, "fov_deg": 60, "depth_mm": 30, "spacing_mm": 0.5},
+      "trajectory": {"fps": 1, "keys": [{"t": 0, "centre": [20, 10, 40], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+                                        {"t": 1, "centre": [20, 10, 38], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
+      "ultrasound": {"beam": {"aperture_mm": 6, "focus_depth_mm": 15, "focal_width_mm": 2, "samples": 3}},
+      "output": {"folder": ")" + folder + R"(", "exr": true)" + keep + "}}";
+  };
+  write_file_atomically(dir / "first.json", scene(R"({"spacing_mm": 0.5})", "first", R"(, "speckle_volume": "speckle.mha")"));
+  const CliRun first = run("run " + (dir / "first.json").string());
+  ASSERT_EQ(first.status, 0) << first.output;
+  EXPECT_NE(first.output.find("run: 2 frames in"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("synthesizing speckle"), std::string::npos) << first.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "first" / "speckle.mha"));
+  // The plate shadows what lies under it (x < 20), not beside it; the pressed frame differs.
+  const FloatImage pressed = read_exr(dir / "first" / "frame_0001.exr");
+  const auto at = [&](int i, int j) { return pressed.pixels[static_cast<std::size_t>(j * pressed.width + i)]; };
+  const int centre = pressed.width / 2, below = pressed.height - 8;
+  double under = 0, beside = 0;
+  for (int i = centre - 14; i < centre - 4; ++i) under += at(i, below);
+  for (int i = centre + 4; i < centre + 14; ++i) beside += at(i, below);
+  EXPECT_LT(under, 0.1 * beside);
+  EXPECT_NE(read_file(dir / "first" / "frame_0000.exr"), read_file(dir / "first" / "frame_0001.exr"));
+  // The kept speckle volume gives the same frames.
+  write_file_atomically(dir / "second.json", scene(R"("first/speckle.mha")", "second", ""));
+  const CliRun second = run("run " + (dir / "second.json").string());
+  ASSERT_EQ(second.status, 0) << second.output;
+  EXPECT_EQ(second.output.find("synthesizing speckle"), std::string::npos) << second.output;
+  EXPECT_EQ(read_file(dir / "second" / "frame_0001.png"), read_file(dir / "first" / "frame_0001.png"));
 }
 
 }  // namespace

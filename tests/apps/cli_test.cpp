@@ -380,6 +380,32 @@ TEST(CliRun, ATrajectoryOfOnePoseIsOneFrame) {
   EXPECT_FALSE(std::filesystem::exists(dir / "frames" / "frame_0001.png"));
 }
 
+TEST(CliRun, ATrackersCsvDrivesTheProbe) {
+  const auto dir = testing::scratch_dir("cli_run_csv");
+  std::filesystem::remove_all(dir / "frames");
+  // A tracker's recording: the probe pressing 5 mm in over a second, looking down -z with its
+  // array along x: the frame (lateral, axis, lateral x axis) is a -90 degree turn about x.
+  write_file_atomically(dir / "tracked.csv", "# recorded by a tracker\ntime_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,quality\n"
+                                             "0.0,30,45,90,0.70710678,-0.70710678,0,0,1\n"
+                                             "1.0,30,45,85,0.70710678,-0.70710678,0,0,1\n");
+  std::string scene = phantom_scene("[]");
+  scene.replace(scene.find(R"("keys": [])"), 10, R"("csv": "tracked.csv")");
+  write_file_atomically(dir / "tracked.json", scene);
+  const CliRun r = run("run " + (dir / "tracked.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("run: 3 frames in"), std::string::npos) << r.output;
+  EXPECT_NE(read_file(dir / "frames" / "frame_0000.png"), read_file(dir / "frames" / "frame_0002.png"));
+  // The probe looks into the block: the image is tissue (speckle) down to its depth.
+  const GreyImage last = read_png(dir / "frames" / "frame_0002.png");
+  EXPECT_GT(last.pixels[static_cast<std::size_t>((last.height - 2) * last.width + last.width / 2)], 0);
+  // A bad row is an error naming the file and its line.
+  write_file_atomically(dir / "tracked.csv", "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz\n0,30,45,90,0,1,0,0\n0,30,45,85,0,1,0,0\n");
+  const CliRun bad = run("run " + (dir / "tracked.json").string());
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.output.find("tracked.csv"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("line 3"), std::string::npos) << bad.output;
+}
+
 TEST(CliRun, BadScenesAreErrorsNamingTheKeyOrTheFrameAndWriteNothing) {
   const auto dir = testing::scratch_dir("cli_run_bad");
   std::filesystem::remove_all(dir / "frames");

@@ -235,7 +235,8 @@ void read_display(const Section& top, Scene& scene) {
     if (d.has("decompress_db")) steps.emplace_back(LogDecompression{d.number("decompress_db", 50.0)});
     if (d.has("tgc")) steps.emplace_back(TimeGainCompensation{d.pairs("tgc")});
     const double range = d.number("dynamic_range_db", 60.0);
-    steps.emplace_back(OverallGain{d.number("gain_db", -range / 2)});
+    // An envelope's median (1 for a synthetic one) at mid grey; a decompressed 8-bit volume keeps its own greys.
+    steps.emplace_back(OverallGain{d.number("gain_db", d.has("decompress_db") ? 0.0 : -range / 2)});
     steps.emplace_back(LogCompression{range});
     if (d.has("grey_map")) steps.emplace_back(GreyMap{d.pairs("grey_map")});
     background = static_cast<std::uint8_t>(d.integer("background", 0, 0, 255));

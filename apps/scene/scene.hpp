@@ -15,11 +15,13 @@
 //                  | "csv": "tracked.csv", "fps": 10},
 //    "ultrasound": {"frequency_mhz": 3.5, "reflection_gain": 20, "scatter_gain": 1, "pulse_length_mm": 0.6,
 //                   "interpolation": "linear", "off_plane_interpolation": "nearest", "scan_lines": 0,
-//                   "beam": {"aperture_mm": .., "focus_depth_mm": .., "focal_width_mm": .., "samples": 5}},
+//                   "beam": {"aperture_mm": .., "focus_depth_mm": .., "focal_width_mm": .., "samples": 5},
+//                   "threads": 0},
 //    "display": {"decompress_db": 50, "tgc": [[depth_mm, dB], ...], "gain_db": -30,
 //                "dynamic_range_db": 60, "grey_map": [[level, grey], ...], "background": 0},
 //               (gain_db defaults to -dynamic_range_db / 2, which shows soft tissue's median
-//                speckle envelope, 1 in a synthetic envelope volume, at mid grey)
+//                speckle envelope, 1 in a synthetic envelope volume, at mid grey; to 0 with
+//                decompress_db, which gives an 8-bit volume's greys back)
 //    "output": {"folder": "frames", "png": true, "mha": "sequence.mha", "exr": false,
 //               "element_ids": false, "contact_sheet": "contact_sheet.png",
 //               "speckle_volume": "speckle.mha"}}      (the synthesized speckle envelope, float32,
@@ -75,7 +77,8 @@ struct Scene {
 };
 
 /// Parses and checks a scene; InputError naming the file and the key (e.g. "scene.json:
-/// display.tgc[2]: ...") for anything wrong. Files named in it are read later, by the player.
+/// display: unknown key ...") for anything wrong. The setup, tissue table and trajectory CSV are
+/// read here; meshes and volumes later, by the player.
 Scene parse_scene_json(const std::string& text, const std::filesystem::path& file);
 Scene read_scene_file(const std::filesystem::path& path);
 

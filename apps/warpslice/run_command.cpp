@@ -19,7 +19,8 @@ std::vector<float> as_float(std::span<const std::uint8_t> grey) { return {grey.b
 
 // PLUS's sequence metafile: the frames as one 3-D MetaImage with each frame's
 // ImageToReference transform (pixels to mm: columns u * spacing, v * spacing, the normal, the
-// first pixel's centre) and timestamp, which PLUS, 3D Slicer's Sequences and fCal read.
+// first pixel's centre) and timestamp, which PLUS, 3D Slicer's Sequences and fCal read. As in
+// PLUS's own files the element spacing is 1: the transforms carry the pixel size.
 class SequenceFile {
  public:
   void add(const UltrasoundFrame& f, double time_s) {
@@ -41,9 +42,9 @@ class SequenceFile {
     std::string text = fmt::format(
         "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
         "CenterOfRotation = 0 0 0\nCompressedData = False\nDimSize = {} {} {}\nElementNumberOfChannels = 1\n"
-        "ElementSpacing = {} {} 1\nElementType = MET_UCHAR\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
+        "ElementSpacing = 1 1 1\nElementType = MET_UCHAR\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
         "UltrasoundImageOrientation = MF\nUltrasoundImageType = BRIGHTNESS\n",
-        m_plane.size[0], m_plane.size[1], m_frames, m_plane.spacing[0], m_plane.spacing[1]);
+        m_plane.size[0], m_plane.size[1], m_frames);
     text += m_header;
     text += "ElementDataFile = LOCAL\n";
     text.append(reinterpret_cast<const char*>(m_pixels.data()), m_pixels.size());

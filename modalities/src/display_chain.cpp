@@ -23,7 +23,7 @@ struct Overloaded : F... {
 // Piecewise linear through `points` (x ascending), constant beyond the ends.
 double piecewise_linear(std::span<const Vec2> points, double x) {
   if (points.empty()) return 0.0;
-  if (x <= points.front().x()) return points.front().y();
+  if (!(x > points.front().x())) return points.front().y();  // NaN too
   if (x >= points.back().x()) return points.back().y();
   const auto upper = std::upper_bound(points.begin(), points.end(), x, [](double v, const Vec2& p) { return v < p.x(); });
   const Vec2& b = *upper;

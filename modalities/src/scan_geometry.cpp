@@ -17,11 +17,14 @@ ScanGeometry::ScanGeometry(const Probe& probe, int lines) : m_type(probe.type())
     throw InputError(fmt::format("scan lines: need 0 (the default) or 2 to {} lines, got {}", kMaxLines, lines));
   const Probe::Grid grid = probe.grid();
   const double s = probe.spacing_mm;
-  if (const auto* linear = std::get_if<LinearProbe>(&probe.shape)) {
-    (void)linear;
+  if (std::holds_alternative<LinearProbe>(probe.shape)) {
     // One line per column: the outermost columns are the outermost lines.
     m_lines = lines > 0 ? lines : static_cast<int>(std::min<std::int64_t>(grid.width, kMaxLines));
     const double half = static_cast<double>(grid.centre_column) * s;
+    if (m_lines < 2 || !(half > 0))
+      throw InputError(fmt::format("scan lines: a {} mm linear probe at {} mm spacing has a single column; it needs "
+                                   "at least two pixels across",
+                                   std::get<LinearProbe>(probe.shape).width_mm, s));
     m_first = -half;
     m_pitch = 2.0 * half / (m_lines - 1);
     return;

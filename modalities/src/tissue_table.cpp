@@ -46,12 +46,13 @@ double number(const json& j, const std::string& key, const std::string& where) {
 }
 
 // Reads the keys present; `complete` requires all of them.
-TissueProperties parse_properties(const json& j, TissueProperties t, bool complete, const std::string& where) {
+TissueProperties parse_properties(const json& j, TissueProperties t, bool complete, const std::string& where,
+                                  bool with_hu = false) {
   if (!j.is_object()) throw InputError(fmt::format("{}: expected an object of tissue properties", where));
   static const char* const kKeys[] = {"name", "impedance_mrayl", "attenuation_db_cm_mhz", "echogenicity",
-                                      "scatterer_density", "hu"};
+                                      "scatterer_density"};
   for (const auto& [key, value] : j.items()) {
-    bool known = false;
+    bool known = with_hu && key == "hu";
     for (const char* k : kKeys) known = known || key == k;
     if (!known)
       throw InputError(fmt::format("{}: unknown key \"{}\" (expected name, impedance_mrayl, attenuation_db_cm_mhz, "
@@ -90,7 +91,7 @@ void TissueProperties::validate(const std::string& source) const {
 
 TissueTable TissueTable::defaults() {
   TissueTable t;
-  t.labels = {{1, kSoft}, {2, kFat}, {3, kBlood}, {4, kCortical}};
+  t.labels = {{0, kAir}, {1, kSoft}, {2, kFat}, {3, kBlood}, {4, kCortical}};
   t.ct = {{-1000, kAir}, {-600, kLung}, {-100, kFat}, {0, kWater}, {40, kSoft}, {700, kBone}, {1500, kCortical}};
   t.outside = kAir;
   return t;
@@ -158,7 +159,6 @@ TissueTable parse_tissue_table_json(const std::string& text, const std::string& 
         if (used != label.size() || label.empty())
           throw InputError(fmt::format("{}: labels: \"{}\" is not an integer label", source, label));
         const std::string where = fmt::format("{}: labels: \"{}\"", source, label);
-        if (props.contains("hu")) throw InputError(fmt::format("{}: \"hu\" belongs in the \"ct\" curve", where));
         const auto known = t.labels.find(id);
         t.labels[id] = parse_properties(props, known != t.labels.end() ? known->second : kSoft, false, where);
       }
@@ -169,7 +169,7 @@ TissueTable parse_tissue_table_json(const std::string& text, const std::string& 
       for (std::size_t k = 0; k < value.size(); ++k) {
         const std::string where = fmt::format("{}: ct point {}", source, k);
         if (!value[k].is_object() || !value[k].contains("hu")) throw InputError(fmt::format("{}: \"hu\" is missing", where));
-        t.ct.push_back({number(value[k], "hu", where), parse_properties(value[k], kSoft, true, where)});
+        t.ct.push_back({number(value[k], "hu", where), parse_properties(value[k], kSoft, true, where, true)});
       }
     } else if (key == "outside") {
       t.outside = parse_properties(value, kAir, true, source + ": outside");

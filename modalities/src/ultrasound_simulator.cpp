@@ -142,7 +142,7 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
   if (source == Source::Labels) {
     // Every label value present must be an integer the table knows.
     const auto [lo, hi] = labels->value_range();
-    if (!(hi - lo <= 65535.0))
+    if (!(hi - lo <= 65535.0) || !(lo >= -1e6f) || !(hi <= 1e6f))
       throw InputError(fmt::format("label volume: values span {} to {}; a label volume holds small integers", lo, hi));
     m_label_min = static_cast<int>(std::floor(lo));
     std::vector<bool> present(static_cast<std::size_t>(static_cast<int>(std::floor(hi)) - m_label_min + 1), false);
@@ -166,6 +166,10 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
     m_sum[2].assign(n, 0.0f);
     m_central_speckle.assign(n, 0.0f);
     m_depth_samples = static_cast<std::int64_t>(std::floor(m_probe.depth_mm / s + 1e-9)) + 1;
+    if (m_scan.num_lines() * m_depth_samples > ImagePlane::kMaxPixels)
+      throw InputError(fmt::format("ultrasound: {} scan lines x {} depth samples is over the limit of {}; use fewer "
+                                   "scan_lines or a coarser spacing",
+                                   m_scan.num_lines(), m_depth_samples, ImagePlane::kMaxPixels));
     const auto polar = static_cast<std::size_t>(m_scan.num_lines() * m_depth_samples);
     m_transmitted.assign(polar, 0.0f);
     m_reflected.assign(polar, 0.0f);
@@ -222,8 +226,10 @@ void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, cons
     const TissueProperties* t = &outside;
     float sp = 0.0f;
     if (ids[p] >= 0) {
-      const long index = std::clamp(std::lround(anatomy[p]) + lut_offset, 0L, lut_size - 1);
-      t = &m_lut[static_cast<std::size_t>(index)];
+      // Clamped to the table: CT to its 12-bit range; labels to theirs (a rest position beyond
+      // the label volume's voxel centres reads its background 0, so label 0 if it has one).
+      const long raw = std::lround(std::clamp(anatomy[p], -1e6f, 1e6f)) + lut_offset;
+      t = &m_lut[static_cast<std::size_t>(std::clamp(raw, 0L, lut_size - 1))];
       sp = speckle[p];
     }
     const float z = w[p] * static_cast<float>(t->impedance_mrayl);

@@ -25,6 +25,9 @@ TEST(DisplayChain, TgcGainLogCompressionAndGreyMapFollowTheirClosedForms) {
       EXPECT_EQ(chain.grey(envelope, depth), static_cast<std::uint8_t>(std::lround(grey)));
     }
   EXPECT_EQ(chain.grey(0.0, 0.0), 0);  // no echo: black
+  EXPECT_EQ(chain.grey(std::nan(""), 0.0), 0);  // nor a NaN, through a curved map too
+  const DisplayChain decompressed({LogDecompression{50.0}, LogCompression{50.0}, curve});
+  EXPECT_EQ(decompressed.grey(std::nan(""), 0.0), 0);
 }
 
 TEST(DisplayChain, DecompressionUndoesAnEightBitLogCompression) {

@@ -76,6 +76,10 @@ TEST(ScanGeometry, RejectsBadLineCounts) {
   EXPECT_THROW(ScanGeometry(p, 1), InputError);
   EXPECT_THROW(ScanGeometry(p, -3), InputError);
   EXPECT_EQ(ScanGeometry(p, 64).num_lines(), 64);
+  Probe narrow = p;
+  narrow.shape = LinearProbe{0.3};  // one column at 0.15 mm... at 0.2 mm: a single line
+  narrow.spacing_mm = 0.2;
+  EXPECT_THROW(ScanGeometry{narrow}, InputError);
 }
 
 }  // namespace

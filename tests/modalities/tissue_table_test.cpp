@@ -42,6 +42,10 @@ TEST(TissueTable, BadEntriesNameTheKey) {
   EXPECT_NE(message(R"({"ct": [{"hu": 0, "impedance_mrayl": 1.5}]})").find("ct point 0: \"attenuation_db_cm_mhz\" is missing"),
             std::string::npos);
   EXPECT_NE(message(R"({"tissues": {}})").find("unknown key \"tissues\""), std::string::npos);
+  EXPECT_NE(message(R"({"outside": {"hu": 0, "impedance_mrayl": 1, "attenuation_db_cm_mhz": 1, "echogenicity": 0}})")
+                .find("unknown key \"hu\""),
+            std::string::npos);
+  EXPECT_NE(message(R"({"labels": {"1": {"hu": 3}}})").find("unknown key \"hu\""), std::string::npos);
   EXPECT_NE(message("{").find("not valid JSON"), std::string::npos);
 }
 

@@ -177,15 +177,17 @@ TEST(UltrasoundFromEcho, OnePlaneIsTheSliceThroughTheDisplayChain) {
   UltrasoundSettings settings;
   settings.display = DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {30.0, 12.0}}}, OverallGain{-20.0}, LogCompression{50.0}}, 9);
   UltrasoundSimulator sim(b.mesh, echo, b.probe, settings);
-  for (int repeat = 0; repeat < 2; ++repeat) {  // the second frame reuses the swapped buffers
-    const UltrasoundFrame& f = sim.render(b.probe.pose, deformed);
+  const std::vector<Vec3> other = testing::smooth_deformation(b.mesh, rng, 0.5, 0.3);
+  for (int repeat = 0; repeat < 3; ++repeat) {  // later frames reuse the swapped buffers
+    const std::vector<Vec3>& x = repeat == 1 ? other : deformed;
+    const UltrasoundFrame& f = sim.render(b.probe.pose, x);
     Slicer slicer(b.mesh, echo);
     SliceOptions options;
     const PixelMask fov = b.probe.field_of_view();
     options.field_of_view = &fov;
     options.element_ids = true;
     SliceImage image;
-    slicer.slice(b.probe.image_plane(), deformed, options, image);
+    slicer.slice(b.probe.image_plane(), x, options, image);
     ASSERT_EQ(f.envelope, image.intensity);
     EXPECT_EQ(f.element_ids, image.element_ids);
     for (std::int64_t j = 0; j < f.plane.size[1]; ++j)

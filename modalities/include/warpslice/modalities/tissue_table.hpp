@@ -39,7 +39,8 @@ struct TissueTable {
   std::vector<HuTissuePoint> ct;
   TissueProperties outside;
 
-  /// Defaults: labels 1 soft tissue, 2 fat, 3 fluid (blood), 4 bone; the CT curve through air
+  /// Defaults: labels 0 air (a label volume's background), 1 soft tissue, 2 fat, 3 fluid (blood),
+  /// 4 cortical bone; the CT curve through air
   /// -1000, lung -600, fat -100, water 0, soft tissue 40, bone 700 and cortical bone 1500 HU;
   /// outside the mesh, air.
   static TissueTable defaults();

@@ -12,6 +12,7 @@ endif()
 
 option(WARPSLICE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WARPSLICE_BUILD_APPS "Build the warpslice command-line app" ON)
+option(WARPSLICE_BUILD_PROBE_APP "Build warpslice-probe, the live probe demo (needs GLFW, OpenGL and Dear ImGui; skipped when they are missing)" ON)
 option(WARPSLICE_WITH_TETGEN "Build warpslice::tetgen (links TetGen, AGPL-3+)" ON)
 option(WARPSLICE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 

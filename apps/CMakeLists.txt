@@ -1,2 +1,5 @@
 add_subdirectory(warpslice)
 add_subdirectory(scene)
+if(WARPSLICE_PROBE_APP_ENABLED)
+  add_subdirectory(probe_demo)
+endif()

@@ -72,6 +72,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
   }
   say(fmt::format("mesh: {} nodes, {} {}", m_mesh->num_nodes(), m_mesh->num_elements(),
                   element_type_plural(m_mesh->element_type())));
+  m_deformed.assign(m_mesh->rest_nodes().begin(), m_mesh->rest_nodes().end());
 
   // Every frame's pose is checked before any work: a plane that misses the rest mesh is an error.
   m_times = scene.trajectory.frame_times(scene.fps);
@@ -224,13 +225,18 @@ std::vector<Vec3> ScenePlayer::deform(const ProbePose& pose, SceneFrame& frame) 
   return x;
 }
 
-SceneFrame ScenePlayer::render(std::size_t k) {
+SceneFrame ScenePlayer::render(std::size_t k) { return render_frame(m_scene.trajectory.at(m_times.at(k)), m_times.at(k), k); }
+
+SceneFrame ScenePlayer::render_pose(const ProbePose& pose, double time_s) { return render_frame(pose, time_s, 0); }
+
+SceneFrame ScenePlayer::render_frame(const ProbePose& pose, double time_s, std::size_t index) {
+  pose.validate(m_scene.file.string() + ": probe pose");
   SceneFrame frame;
-  frame.index = k;
-  frame.time_s = m_times.at(k);
-  frame.pose = m_scene.trajectory.at(frame.time_s);
-  const std::vector<Vec3> deformed = deform(frame.pose, frame);
-  frame.image = &m_simulator->render(frame.pose, deformed);
+  frame.index = index;
+  frame.time_s = time_s;
+  frame.pose = pose;
+  m_deformed = deform(frame.pose, frame);
+  frame.image = &m_simulator->render(frame.pose, m_deformed);
   return frame;
 }
 

@@ -49,9 +49,18 @@ class ScenePlayer {
 
   /// Deforms and renders frame k. Throws InputError if the model fails to converge.
   SceneFrame render(std::size_t k);
+  /// The same for a probe at any pose (a live probe, not the trajectory's); `time_s` is only
+  /// reported back. The pose must be valid (InputError otherwise).
+  SceneFrame render_pose(const ProbePose& pose, double time_s = 0.0);
+  /// The display chain of the frames to come (live controls).
+  void set_display(DisplayChain display) { m_simulator->set_display(std::move(display)); }
+  const UltrasoundSimulator& simulator() const { return *m_simulator; }
+  /// The deformed node positions of the last render (the rest mesh before the first).
+  std::span<const Vec3> deformed_nodes() const { return m_deformed; }
 
  private:
   ProbeFace face_at(const ProbePose& pose) const;
+  SceneFrame render_frame(const ProbePose& pose, double time_s, std::size_t index);
   std::vector<Vec3> deform(const ProbePose& pose, SceneFrame& frame);
 
   Scene m_scene;
@@ -64,6 +73,7 @@ class ScenePlayer {
   std::unique_ptr<DeformationSource> m_model;
   std::unique_ptr<ProbeCondensation> m_condensation;
   std::unique_ptr<UltrasoundSimulator> m_simulator;
+  std::vector<Vec3> m_deformed;
 };
 
 }  // namespace warpslice

@@ -200,6 +200,11 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
   m_frame.grey.assign(n, m_settings.display.background());
 }
 
+void UltrasoundSimulator::set_display(DisplayChain display) {
+  m_settings.display = std::move(display);
+  m_gains = m_settings.display.gain_map(m_depth);
+}
+
 void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, const SliceImage* labels) {
   const std::vector<float>& w = m_weights[static_cast<std::size_t>(k)];
   const bool first = k == 0;

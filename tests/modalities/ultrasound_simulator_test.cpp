@@ -198,6 +198,20 @@ TEST(UltrasoundFromEcho, OnePlaneIsTheSliceThroughTheDisplayChain) {
   }
 }
 
+TEST(UltrasoundFromEcho, ALiveDisplayChangeRegreysTheSameEnvelope) {
+  const Block b;
+  const Volume echo = testing::random_volume(Block::grid(), 5);
+  UltrasoundSimulator sim(b.mesh, echo, b.probe, {});
+  const std::vector<float> envelope = sim.render(b.probe.pose, b.rest()).envelope;
+  const DisplayChain brighter({TimeGainCompensation{{{0.0, 0.0}, {30.0, 10.0}}}, OverallGain{-30.0}, LogCompression{40.0}});
+  sim.set_display(brighter);
+  const UltrasoundFrame& f = sim.render(b.probe.pose, b.rest());
+  EXPECT_EQ(f.envelope, envelope);
+  const std::int64_t j = 40, i = 20;
+  const auto q = static_cast<std::size_t>(j * f.plane.size[0] + i);
+  EXPECT_EQ(f.grey[q], brighter.grey(envelope[q], 0.5 * double(j)));
+}
+
 TEST(UltrasoundFromEcho, ATargetOffThePlaneShowsOnlyWhereTheBeamIsWiderThanItsOffset) {
   const Block b;
   // Aperture 10 mm, focus 20 mm deep at 1.5 mm: 10 mm wide at the face, 7 samples 1.67 mm apart.

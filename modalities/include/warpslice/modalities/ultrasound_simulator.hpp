@@ -84,6 +84,10 @@ class UltrasoundSimulator {
   const UltrasoundFrame& render(const ProbePose& pose, std::span<const Vec3> deformed_nodes);
 
   const Probe& probe() const { return m_probe; }
+  /// Replaces the display chain (a live gain, TGC or dynamic-range control): only the gains per
+  /// pixel are recomputed.
+  void set_display(DisplayChain display);
+  const DisplayChain& display() const { return m_settings.display; }
   const ScanGeometry& scan() const { return m_scan; }
   const PixelMask& field_of_view() const { return m_fov; }
   /// The sample planes' offsets along the image plane's normal (mm).

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "test_meshes.hpp"
+#include "random_poses.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/modalities/probe_file.hpp"
@@ -18,14 +19,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-ProbePose random_pose(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
-  Vec3 lateral = Vec3(g(rng), g(rng), g(rng));
-  lateral = (lateral - lateral.dot(axis) * axis).normalized();
-  std::uniform_real_distribution<double> c(-50.0, 50.0);
-  return {Vec3(c(rng), c(rng), c(rng)), axis, lateral};
-}
+using testing::random_pose;
 
 Probe random_probe(int type, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);

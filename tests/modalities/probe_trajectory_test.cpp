@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "io_test_support.hpp"
+#include "random_poses.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice {
@@ -19,14 +20,7 @@ namespace {
 using testing::expect_error_mentions;
 constexpr double kPi = std::numbers::pi;
 
-ProbePose random_pose(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
-  Vec3 lateral = Vec3(g(rng), g(rng), g(rng));
-  lateral = (lateral - lateral.dot(axis) * axis).normalized();
-  std::uniform_real_distribution<double> c(-50.0, 50.0);
-  return {Vec3(c(rng), c(rng), c(rng)), axis, lateral};
-}
+using testing::random_pose;
 
 std::vector<TimedPose> random_keys(std::mt19937_64& rng, int n) {
   std::uniform_real_distribution<double> dt(0.01, 2.0);

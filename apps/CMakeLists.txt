@@ -1,5 +1,3 @@
 add_subdirectory(warpslice)
 add_subdirectory(scene)
-if(WARPSLICE_PROBE_APP_ENABLED)
-  add_subdirectory(probe_demo)
-endif()
+add_subdirectory(probe_demo)  # its GUI-free session library always; the window when GLFW, GL and ImGui are found

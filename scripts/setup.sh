@@ -8,6 +8,8 @@ packages=(
   libtinyxml2-dev nlohmann-json3-dev libcli11-dev libtet1.5-dev mricron-data
   libsuitesparse-dev libopenblas-dev libopenmesh-dev libgdcm-dev
   libgtest-dev libbenchmark-dev
+  # warpslice-probe's window, and its screenshot test under Xvfb with Mesa's software OpenGL
+  libglfw3-dev libgl-dev libimgui-dev libstb-dev xvfb xauth libgl1-mesa-dri
 )
 
 missing=()

@@ -39,6 +39,24 @@ if(WARPSLICE_BUILD_APPS)
   target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
   add_dependencies(apps_test warpslice_cli)
+  warpslice_add_test(probe_session_test apps/probe_session_test.cpp)
+  target_link_libraries(probe_session_test PRIVATE warpslice_probe_session)
+  target_compile_definitions(probe_session_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
+  add_dependencies(probe_session_test warpslice_cli)
+  # The real window under Xvfb, when the app is built and xvfb-run is there (scripts/setup.sh installs it).
+  find_program(XVFB_RUN xvfb-run)
+  if(WARPSLICE_PROBE_APP_ENABLED AND XVFB_RUN)
+    add_executable(probe_screenshot_check apps/probe_screenshot_check.cpp)
+    target_link_libraries(probe_screenshot_check PRIVATE warpslice PNG::PNG nlohmann_json::nlohmann_json)
+    warpslice_set_warnings(probe_screenshot_check)
+    add_test(NAME probe_window_screenshot
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/probe_window_test.sh $<TARGET_FILE:warpslice_probe>
+                     $<TARGET_FILE:probe_screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/tmp/probe_window)
+    # Mesa and X11 keep allocations to exit; LeakSanitizer would report them, not ours.
+    set_tests_properties(probe_window_screenshot PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  elseif(WARPSLICE_PROBE_APP_ENABLED)
+    message(STATUS "probe_window_screenshot: skipped (no xvfb-run; scripts/setup.sh installs xvfb)")
+  endif()
 endif()
 
 # The installed package works from another project: install, then build and run a consumer.

@@ -1,82 +1,116 @@
-// warpslice-probe: move an ultrasound probe over deforming tissue and watch the image live.
+// warpslice-probe: move an ultrasound probe over deforming tissue and watch the image live; or,
+// with --headless, drive the scripted path (or a tracker CSV) and write the frames.
 #include <cstdio>
 #include <exception>
 #include <optional>
 
 #include <CLI/CLI.hpp>
 #include <GLFW/glfw3.h>
+#include <fmt/format.h>
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
+#include "headless_run.hpp"
 #include "probe_app.hpp"
 #include "screenshot.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
 
-int main(int argc, char** argv) {
-  CLI::App cli{"warpslice-probe: a live ultrasound probe over a deforming phantom (B-mode through the deformation)"};
-  std::optional<std::filesystem::path> scene, screenshot;
-  int frames = 30, width = 1400, height = 800;
-  cli.add_option("--scene", scene, "scene JSON (as for `warpslice run`); default: the demo phantom");
-  cli.add_option("--screenshot", screenshot, "draw --frames frames, save the window as PNG and quit");
-  cli.add_option("--frames", frames, "frames before the screenshot")->check(CLI::Range(1, 100000));
-  cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
-  cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
-  CLI11_PARSE(cli, argc, argv);
+namespace {
 
+using namespace warpslice;
+using namespace warpslice::probe_demo;
+
+int headless(const Scene& scene, const std::filesystem::path& replay_scene, const HeadlessOptions& options) {
+  const HeadlessSummary s =
+      run_headless(scene, options, [](const std::string& line) { fmt::print(stderr, "warpslice-probe: {}\n", line); });
+  fmt::print("warpslice-probe: {} frames in {} (median per frame {:.2f} ms: {:.2f} deformation, {:.2f} slicing, {:.2f} "
+             "acoustics, {:.2f} display; {:.0f} frames per second)\n"
+             "replay: warpslice run {} --trajectory {} --fps {} --reach mesh --model {}\n",
+             s.frames, options.out.string(), 1e3 * s.total, 1e3 * s.deform, 1e3 * s.slice, 1e3 * s.acoustic,
+             1e3 * s.display, s.total > 0 ? 1.0 / s.total : 0.0, replay_scene.string(), s.path_csv.string(), options.fps,
+             options.model.value_or(scene.model));
+  return 0;
+}
+
+int window(const Scene& scene, const std::filesystem::path& replay_scene, const std::optional<std::filesystem::path>& screenshot,
+           int frames, double fps, int width, int height) {
   if (!glfwInit()) {
-    std::fprintf(stderr, "warpslice-probe: error: cannot open a window (no display? run under xvfb-run)\n");
+    std::fprintf(stderr, "warpslice-probe: error: cannot open a window (no display? use --headless, or run under xvfb-run)\n");
     return 1;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-  GLFWwindow* window = glfwCreateWindow(width, height, "warpslice probe", nullptr, nullptr);
-  if (!window) {
+  GLFWwindow* win = glfwCreateWindow(width, height, "warpslice probe", nullptr, nullptr);
+  if (!win) {
     std::fprintf(stderr, "warpslice-probe: error: cannot create an OpenGL 3.3 window\n");
     glfwTerminate();
     return 1;
   }
-  glfwMakeContextCurrent(window);
-  glfwSwapInterval(1);
+  glfwMakeContextCurrent(win);
+  glfwSwapInterval(screenshot ? 0 : 1);
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // the layout below, every time
   ImGui::StyleColorsDark();
-  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplGlfw_InitForOpenGL(win, true);
   ImGui_ImplOpenGL3_Init("#version 330");
   int status = 0;
   try {
-    warpslice::probe_demo::ProbeApp app(scene);
-    for (int frame = 0; !glfwWindowShouldClose(window); ++frame) {
+    std::optional<ScriptedRun> scripted;
+    if (screenshot) scripted = ScriptedRun{frames, fps};
+    ProbeApp app(scene, replay_scene, scripted);
+    int shots = 0;
+    while (!glfwWindowShouldClose(win)) {
       glfwPollEvents();
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
       ImGui::NewFrame();
-      // Three panes side by side on first show: image, 3-D view, controls below.
+      // Image, 3-D view side by side; the controls below.
       const float w = float(width), h = float(height);
       ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_FirstUseEver);
-      ImGui::SetNextWindowSize(ImVec2(0.45f * w, 0.8f * h), ImGuiCond_FirstUseEver);
+      ImGui::SetNextWindowSize(ImVec2(0.42f * w, 0.78f * h), ImGuiCond_FirstUseEver);
       ImGui::Begin("Image");
       ImGui::End();
-      ImGui::SetNextWindowPos(ImVec2(0.45f * w, 0), ImGuiCond_FirstUseEver);
-      ImGui::SetNextWindowSize(ImVec2(0.55f * w, 0.8f * h), ImGuiCond_FirstUseEver);
+      ImGui::SetNextWindowPos(ImVec2(0.42f * w, 0), ImGuiCond_FirstUseEver);
+      ImGui::SetNextWindowSize(ImVec2(0.58f * w, 0.78f * h), ImGuiCond_FirstUseEver);
       ImGui::Begin("3-D view");
       ImGui::End();
-      ImGui::SetNextWindowPos(ImVec2(0, 0.8f * h), ImGuiCond_FirstUseEver);
-      ImGui::SetNextWindowSize(ImVec2(w, 0.2f * h), ImGuiCond_FirstUseEver);
-      app.frame(glfwGetTime());
+      ImGui::SetNextWindowPos(ImVec2(0, 0.78f * h), ImGuiCond_FirstUseEver);
+      ImGui::SetNextWindowSize(ImVec2(w, 0.22f * h), ImGuiCond_FirstUseEver);
+      ImGui::Begin("Controls");
+      ImGui::End();
+      const bool ok = app.frame(glfwGetTime());
       ImGui::Render();
       int fb_width = 0, fb_height = 0;
-      glfwGetFramebufferSize(window, &fb_width, &fb_height);
+      glfwGetFramebufferSize(win, &fb_width, &fb_height);
       glViewport(0, 0, fb_width, fb_height);
       glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-      if (screenshot && frame + 1 >= frames) {
-        warpslice::probe_demo::write_screenshot(*screenshot, fb_width, fb_height);
-        std::printf("wrote %s (%d x %d)\n", screenshot->c_str(), fb_width, fb_height);
+      if (!ok) {
+        status = 1;
         break;
       }
-      glfwSwapBuffers(window);
+      // Two more interface frames after the last scripted image, so the panels show its numbers.
+      if (screenshot && app.scripted_frames_done() >= frames && ++shots > 2) {
+        write_screenshot(*screenshot, fb_width, fb_height);
+        const ImagePanelReport& r = app.report();
+        std::filesystem::path report = *screenshot;
+        report.replace_extension(".json");
+        write_file_atomically(report, fmt::format("{{\"window\": [{}, {}], \"image\": {{\"x\": {}, \"y\": {}, \"scale\": {}, "
+                                                  "\"width\": {}, \"height\": {}}}, \"frames_drawn\": {}, "
+                                                  "\"images_shown\": {}, \"last_sequence\": {}, \"scripted_frames\": {}}}\n",
+                                                  fb_width, fb_height, r.x, r.y, r.scale, r.width, r.height, r.frames_drawn,
+                                                  r.images_shown, r.last_sequence, app.scripted_frames_done()));
+        std::printf("wrote %s (%d x %d) and %s\n", screenshot->c_str(), fb_width, fb_height, report.c_str());
+        break;
+      }
+      if (app.take_screenshot_request()) {
+        write_screenshot("probe_screenshot.png", fb_width, fb_height);
+        std::printf("wrote probe_screenshot.png\n");
+      }
+      glfwSwapBuffers(win);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice-probe: error: %s\n", e.what());
@@ -85,7 +119,61 @@ int main(int argc, char** argv) {
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplGlfw_Shutdown();
   ImGui::DestroyContext();
-  glfwDestroyWindow(window);
+  glfwDestroyWindow(win);
   glfwTerminate();
   return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"warpslice-probe: a live ultrasound probe over deforming tissue (B-mode, or CT/MR slices, through the "
+               "deformation)"};
+  std::optional<std::filesystem::path> scene_file, screenshot, trajectory;
+  std::optional<std::string> model;
+  std::filesystem::path out = "probe_frames";
+  bool headless_run = false;
+  int frames = 60, width = 1400, height = 820;
+  double fps = 30.0;
+  cli.add_option("--scene", scene_file, "scene JSON (as for `warpslice run`); default: the demo phantom");
+  cli.add_flag("--headless", headless_run, "no window: drive the scripted path (or --trajectory) and write the frames to --out");
+  cli.add_option("--out", out, "folder for the headless frames, their path (probe_path.csv) and timings.json");
+  cli.add_option("--trajectory", trajectory, "headless: a tracker CSV to drive instead of the scripted path");
+  cli.add_option("--screenshot", screenshot, "open the window, run --frames frames of the scripted path, save it as PNG "
+                                             "(and the image panel's place as .json) and quit");
+  cli.add_option("--frames", frames, "frames of the scripted path")->check(CLI::Range(1, 100000));
+  cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(CLI::PositiveNumber);
+  cli.add_option("--model", model, "deformation model instead of the scene's")
+      ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+  cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
+  cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
+  CLI11_PARSE(cli, argc, argv);
+  if (trajectory && !headless_run) {
+    std::fprintf(stderr, "warpslice-probe: error: --trajectory needs --headless\n");
+    return 2;
+  }
+  try {
+    Scene scene = scene_file ? read_scene_file(*scene_file) : default_probe_scene();
+    if (model) scene.model = *model;
+    std::filesystem::path replay_scene = scene_file ? *scene_file : std::filesystem::path("probe_scene.json");
+    if (headless_run) {
+      HeadlessOptions options;
+      options.frames = frames;
+      options.fps = fps;
+      options.trajectory = trajectory;
+      options.out = out;
+      options.model = model;
+      if (!scene_file) {
+        // The built-in scene, beside its frames, for the replay.
+        std::filesystem::create_directories(out);
+        replay_scene = out / "probe_scene.json";
+        write_file_atomically(replay_scene, default_probe_scene_json());
+      }
+      return headless(scene, replay_scene, options);
+    }
+    return window(scene, replay_scene, screenshot, frames, fps, width, height);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "warpslice-probe: error: %s\n", e.what());
+    return 1;
+  }
 }

@@ -23,7 +23,8 @@ WireframeView::WireframeView(const Mesh& mesh) {
   m_distance = 2.0 * (hi - lo).norm();
 }
 
-void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::span<const Vec3> probe_face) {
+void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::span<const Vec3> probe_face,
+                         std::span<const Vec3> fan) {
   const ImVec2 origin = ImGui::GetCursorScreenPos();
   ImVec2 size = ImGui::GetContentRegionAvail();
   size.x = std::max(size.x, 64.0f), size.y = std::max(size.y, 64.0f);
@@ -55,7 +56,15 @@ void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::
   const Vec3 du = plane.u * plane.spacing[0] * double(plane.size[0] - 1), dv = plane.v * plane.spacing[1] * double(plane.size[1] - 1);
   const ImVec2 corners[4] = {project(plane.origin), project(plane.origin + du), project(plane.origin + du + dv),
                              project(plane.origin + dv)};
-  draw->AddPolyline(corners, 4, IM_COL32(90, 200, 255, 255), ImDrawFlags_Closed, 2.0f);
+  draw->AddPolyline(corners, 4, IM_COL32(90, 200, 255, 110), ImDrawFlags_Closed, 1.0f);
+  std::vector<ImVec2> outline;
+  for (const Vec3& p : fan) outline.push_back(project(p));
+  if (outline.size() >= 3) {
+    // The fan is not convex seen at an angle: fill it as triangles from its first point.
+    for (std::size_t k = 1; k + 1 < outline.size(); ++k)
+      draw->AddTriangleFilled(outline[0], outline[k], outline[k + 1], IM_COL32(90, 200, 255, 40));
+    draw->AddPolyline(outline.data(), static_cast<int>(outline.size()), IM_COL32(90, 200, 255, 255), ImDrawFlags_Closed, 2.0f);
+  }
   for (std::size_t k = 0; k + 1 < probe_face.size(); ++k)
     draw->AddLine(project(probe_face[k]), project(probe_face[k + 1]), IM_COL32(255, 190, 60, 255), 3.0f);
   draw->PopClipRect();

@@ -17,7 +17,9 @@ class WireframeView {
  public:
   explicit WireframeView(const Mesh& mesh);
   /// Draws into the current ImGui window's remaining area; dragging orbits, the wheel zooms.
-  void draw(std::span<const Vec3> deformed_nodes, const ImagePlane& plane, std::span<const Vec3> probe_face);
+  /// `fan`: the field of view's outline in world coordinates (a closed polygon).
+  void draw(std::span<const Vec3> deformed_nodes, const ImagePlane& plane, std::span<const Vec3> probe_face,
+            std::span<const Vec3> fan);
 
  private:
   std::vector<std::pair<std::int32_t, std::int32_t>> m_edges;  // boundary edges, node pairs

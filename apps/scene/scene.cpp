@@ -282,7 +282,7 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
   scene.file = file;
   const std::string name = file.string();
   const Section top(j, "", name,
-                    {"mesh", "source", "tissues", "model", "probe", "trajectory", "ultrasound", "display", "output"});
+                    {"mesh", "source", "tissues", "model", "probe", "trajectory", "reach", "ultrasound", "display", "output"});
   read_mesh(top, scene);
   read_source(top, scene);
   if (top.has("tissues")) {
@@ -294,6 +294,12 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
   read_model(top, scene);
   read_probe(top, scene);
   read_trajectory(top, scene);
+  if (top.has("reach")) {
+    const std::string reach = top.string("reach");
+    if (reach == "trajectory") scene.reach = ProbeReach::Trajectory;
+    else if (reach == "mesh") scene.reach = ProbeReach::Mesh;
+    else top.fail("reach", fmt::format("\"{}\": use trajectory or mesh", reach));
+  }
   read_ultrasound(top, scene);
   read_display(top, scene);
   read_output(top, scene);

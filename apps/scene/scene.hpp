@@ -13,6 +13,11 @@
 //    "probe": {probe JSON, the pose left out: the trajectory gives it},
 //    "trajectory": {"keys": [{"t": 0, "centre": [..], "axis": [..], "lateral": [..]}, ...]
 //                  | "csv": "tracked.csv", "fps": 10},
+//    "reach": "trajectory" | "mesh",   (where the probe may go: along the trajectory only, so the
+//                                        condensed model and the synthesized speckle cover what its
+//                                        frames touch and image; or anywhere on the mesh, as the live
+//                                        probe app needs: every free surface node condensed, speckle
+//                                        over the whole mesh)
 //    "ultrasound": {"frequency_mhz": 3.5, "reflection_gain": 20, "scatter_gain": 1, "pulse_length_mm": 0.6,
 //                   "interpolation": "linear", "off_plane_interpolation": "nearest", "scan_lines": 0,
 //                   "beam": {"aperture_mm": .., "focus_depth_mm": .., "focal_width_mm": .., "samples": 5},
@@ -42,6 +47,7 @@
 namespace warpslice {
 
 enum class SceneSource { Echo, Ct, Labels, DemoPhantom };
+enum class ProbeReach { Trajectory, Mesh };
 
 struct Scene {
   std::filesystem::path file;  ///< the scene file (for messages and relative paths)
@@ -64,6 +70,7 @@ struct Scene {
   Probe probe;
   ProbeTrajectory trajectory{{TimedPose{}}, "scene"};
   double fps = 10.0;
+  ProbeReach reach = ProbeReach::Trajectory;
 
   UltrasoundSettings ultrasound;
 

@@ -51,10 +51,10 @@ ScenePlayer::~ScenePlayer() = default;
 
 ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::string&, double)> progress,
                          std::function<void(const std::string&)> notice)
-    : m_scene(scene) {
+    : m_scene(scene), m_notice(std::move(notice)) {
   const std::string name = scene.file.string();
   const auto say = [&](const std::string& line) {
-    if (notice) notice(line);
+    if (m_notice) m_notice(line);
   };
   const auto report = [&](const std::string& label) {
     return [&progress, label](double f) {
@@ -102,10 +102,8 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
   UltrasoundSettings settings = scene.ultrasound;
   if (scene.source == SceneSource::DemoPhantom) {
     m_volume = demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm, report("synthesizing the phantom's speckle"));
-    m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, m_volume, scene.probe, settings);
   } else if (scene.source == SceneSource::Echo) {
     m_volume = read_volume(scene.volume);
-    m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, m_volume, scene.probe, settings);
   } else {
     m_volume = read_volume(scene.volume);
     const bool ct = scene.source == SceneSource::Ct;
@@ -117,15 +115,19 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
       Probe probe = scene.probe;
       const double half_thickness = settings.beam.samples > 1 ? settings.beam.offsets(probe.depth_mm).back() : 0.0;
       Box imaged;
-      for (double t : m_times) {
-        probe.pose = scene.trajectory.at(t);
-        const ImagePlane plane = probe.image_plane();
-        const Vec3 normal = plane.normal();
-        for (int c = 0; c < 4; ++c) {
-          const Vec3 corner = plane.origin + (c & 1 ? double(plane.size[0] - 1) * plane.spacing[0] : 0.0) * plane.u +
-                              (c & 2 ? double(plane.size[1] - 1) * plane.spacing[1] : 0.0) * plane.v;
-          imaged.add(corner + (half_thickness + kSpeckleMargin) * normal);
-          imaged.add(corner - (half_thickness + kSpeckleMargin) * normal);
+      if (scene.reach == ProbeReach::Mesh) {  // anywhere on the mesh: all of it
+        for (const Vec3& x : m_mesh->rest_nodes()) imaged.add(x);
+      } else {
+        for (double t : m_times) {
+          probe.pose = scene.trajectory.at(t);
+          const ImagePlane plane = probe.image_plane();
+          const Vec3 normal = plane.normal();
+          for (int c = 0; c < 4; ++c) {
+            const Vec3 corner = plane.origin + (c & 1 ? double(plane.size[0] - 1) * plane.spacing[0] : 0.0) * plane.u +
+                                (c & 2 ? double(plane.size[1] - 1) * plane.spacing[1] : 0.0) * plane.v;
+            imaged.add(corner + (half_thickness + kSpeckleMargin) * normal);
+            imaged.add(corner - (half_thickness + kSpeckleMargin) * normal);
+          }
         }
       }
       const Box anatomy = world_bounds(m_volume.geometry());
@@ -159,39 +161,85 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
                                       o.geometry.size[1], o.geometry.size[2]));
       m_speckle = make_speckle_envelope(o);
     }
-    m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, m_volume, ct ? AnatomyKind::Ct : AnatomyKind::Labels,
-                                                        m_speckle, scene.tissues, scene.probe, settings);
   }
+  build_simulator(scene.probe, settings);
 
   // The model.
-  if (scene.model == "none") return;
   if (!scene.setup_text.empty()) {
     const std::string source = scene.setup_file ? scene.setup_file->string() : name + ": model.setup";
     const DeformationSetup setup = parse_setup_json(scene.setup_text, source, *m_mesh, m_grid);
     if (setup.probe) throw InputError(fmt::format("{}: a scene's probe comes from its trajectory, not the setup", source));
     m_materials = setup.materials;
     m_conditions = setup.conditions;
-  } else {
+    m_have_setup = true;
+  } else if (!scene.mesh) {
     m_materials = demo::phantom_materials(*m_mesh);
     m_conditions.fixed = demo::bottom_nodes(*m_mesh);
+    m_have_setup = true;
   }
-  if (scene.model == "condensed-linear") {
+  build_model(scene.model);
+}
+
+void ScenePlayer::build_simulator(const Probe& probe, const UltrasoundSettings& settings) {
+  if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
+    m_simulator = std::make_unique<UltrasoundSimulator>(
+        *m_mesh, m_volume, m_scene.source == SceneSource::Ct ? AnatomyKind::Ct : AnatomyKind::Labels, m_speckle,
+        m_scene.tissues, probe, settings);
+  else
+    m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, m_volume, probe, settings);
+}
+
+void ScenePlayer::set_probe(const Probe& probe, const UltrasoundSettings& settings) {
+  probe.validate(m_scene.file.string() + ": probe");
+  build_simulator(probe, settings);  // first: a probe the simulator refuses changes nothing
+  m_scene.probe = probe;
+  m_scene.ultrasound = settings;
+}
+
+void ScenePlayer::set_model(const std::string& model) {
+  build_model(model);
+  m_scene.model = model;
+}
+
+void ScenePlayer::build_model(const std::string& model) {
+  const std::string name = m_scene.file.string();
+  std::unique_ptr<DeformationSource> source;
+  std::unique_ptr<ProbeCondensation> condensation;
+  if (model != "none" && !m_have_setup)
+    throw InputError(fmt::format("{}: the {} model needs a \"setup\" (materials and fixed nodes) for the mesh {}", name,
+                                 model, m_scene.mesh ? m_scene.mesh->string() : "phantom"));
+  if (model == "condensed-linear") {
     if (!m_conditions.prescribed.empty() || !m_conditions.forces.empty())
       throw InputError(fmt::format("{}: model.type condensed-linear takes fixed nodes only (no prescribed "
                                    "displacements or forces besides the probe); use linear for those",
                                    name));
-    // The nodes any frame's face touches: the condensation is exact for each of them.
+    // The nodes the probe can touch: the condensation is exact for each of them, and costs a
+    // frame nothing per candidate out of contact.
     std::vector<std::int32_t> candidates;
-    for (double t : m_times)
-      for (const PrescribedDisplacement& c : probe_contact(*m_mesh, face_at(scene.trajectory.at(t)))) candidates.push_back(c.node);
+    if (m_scene.reach == ProbeReach::Mesh) {
+      std::vector<bool> fixed(m_mesh->num_nodes(), false);
+      for (std::int32_t n : m_conditions.fixed) fixed[static_cast<std::size_t>(n)] = true;
+      for (std::int32_t n : m_mesh->boundary_nodes())
+        if (!fixed[static_cast<std::size_t>(n)]) candidates.push_back(n);
+    } else {
+      for (double t : m_times)
+        for (const PrescribedDisplacement& c : probe_contact(*m_mesh, face_at(m_scene.trajectory.at(t))))
+          candidates.push_back(c.node);
+    }
     std::sort(candidates.begin(), candidates.end());
     candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
-    say(fmt::format("condensing linear FEM onto the {} nodes the probe touches", candidates.size()));
-    m_condensation =
-        std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates, scene.integration);
-    return;
+    if (candidates.empty())
+      throw InputError(fmt::format("{}: condensed-linear: the probe touches no free node of the mesh", name));
+    if (m_notice)
+      m_notice(fmt::format("condensing linear FEM onto the {} nodes the probe {}", candidates.size(),
+                           m_scene.reach == ProbeReach::Mesh ? "can touch (the free surface)" : "touches"));
+    condensation = std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates,
+                                                       m_scene.integration);
+  } else if (model != "none") {
+    source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration);
   }
-  m_model = make_deformation_model(scene.model, *m_mesh, m_materials, scene.integration);
+  m_model = std::move(source);
+  m_condensation = std::move(condensation);
 }
 
 ProbeFace ScenePlayer::face_at(const ProbePose& pose) const {
@@ -229,13 +277,20 @@ SceneFrame ScenePlayer::render(std::size_t k) { return render_frame(m_scene.traj
 
 SceneFrame ScenePlayer::render_pose(const ProbePose& pose, double time_s) { return render_frame(pose, time_s, 0); }
 
-SceneFrame ScenePlayer::render_frame(const ProbePose& pose, double time_s, std::size_t index) {
+SceneFrame ScenePlayer::deform_to(const ProbePose& pose, double time_s) { return deform_frame(pose, time_s, 0); }
+
+SceneFrame ScenePlayer::deform_frame(const ProbePose& pose, double time_s, std::size_t index) {
   pose.validate(m_scene.file.string() + ": probe pose");
   SceneFrame frame;
   frame.index = index;
   frame.time_s = time_s;
   frame.pose = pose;
   m_deformed = deform(frame.pose, frame);
+  return frame;
+}
+
+SceneFrame ScenePlayer::render_frame(const ProbePose& pose, double time_s, std::size_t index) {
+  SceneFrame frame = deform_frame(pose, time_s, index);
   frame.image = &m_simulator->render(frame.pose, m_deformed);
   return frame;
 }

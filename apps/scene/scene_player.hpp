@@ -52,6 +52,17 @@ class ScenePlayer {
   /// The same for a probe at any pose (a live probe, not the trajectory's); `time_s` is only
   /// reported back. The pose must be valid (InputError otherwise).
   SceneFrame render_pose(const ProbePose& pose, double time_s = 0.0);
+  /// Only the deformation for a probe at `pose` (deformed_nodes() then holds it): for views
+  /// other than the ultrasound frame. The returned frame has no image.
+  SceneFrame deform_to(const ProbePose& pose, double time_s = 0.0);
+  /// Another probe (type, depth, pixel size) or beam for the frames to come; the old one stays
+  /// when the new one is refused (InputError).
+  void set_probe(const Probe& probe, const UltrasoundSettings& settings);
+  /// Another deformation model ("none", "condensed-linear", "linear", "corotational",
+  /// "mass-spring") with the scene's materials and fixed nodes; the old one stays on InputError.
+  void set_model(const std::string& model);
+  /// The scene's volume: the echo volume, the CT (HU) or the label volume.
+  const Volume& volume() const { return m_volume; }
   /// The display chain of the frames to come (live controls).
   void set_display(DisplayChain display) { m_simulator->set_display(std::move(display)); }
   const UltrasoundSimulator& simulator() const { return *m_simulator; }
@@ -60,16 +71,21 @@ class ScenePlayer {
 
  private:
   ProbeFace face_at(const ProbePose& pose) const;
+  void build_simulator(const Probe& probe, const UltrasoundSettings& settings);
+  void build_model(const std::string& model);
   SceneFrame render_frame(const ProbePose& pose, double time_s, std::size_t index);
+  SceneFrame deform_frame(const ProbePose& pose, double time_s, std::size_t index);
   std::vector<Vec3> deform(const ProbePose& pose, SceneFrame& frame);
 
   Scene m_scene;
+  std::function<void(const std::string&)> m_notice;
   std::unique_ptr<Mesh> m_mesh;
   UnstructuredGrid m_grid;
   std::vector<double> m_times;
   Volume m_volume, m_speckle;
   BoundaryConditions m_conditions;
   MaterialMap m_materials;
+  bool m_have_setup = false;  // materials and fixed nodes known: a model can be built
   std::unique_ptr<DeformationSource> m_model;
   std::unique_ptr<ProbeCondensation> m_condensation;
   std::unique_ptr<UltrasoundSimulator> m_simulator;

@@ -83,6 +83,11 @@ struct RunArgs {
   std::optional<std::filesystem::path> out;  ///< replaces the scene's output folder
   std::optional<int> threads;
   int frames = 0;  ///< 0: all; else the first N (for quick checks)
+  // Replace the scene's (a path recorded by warpslice-probe replays with these):
+  std::optional<std::filesystem::path> trajectory;  ///< a tracker CSV
+  std::optional<double> fps;
+  std::optional<std::string> reach;  ///< "trajectory" or "mesh"
+  std::optional<std::string> model;
 };
 /// Plays a scene file: every frame of its trajectory deformed, imaged and written.
 int run_scene(const RunArgs& args);

@@ -106,6 +106,14 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", run.out, "output folder (replaces the scene's)");
   run_cmd->add_option("--threads", run.threads, "threads (0: all)");
   run_cmd->add_option("--frames", run.frames, "only the first N frames")->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--trajectory", run.trajectory, "a tracker CSV (time_s, x_mm, y_mm, z_mm, qw, qx, qy, qz) "
+                                                      "replacing the scene's trajectory, e.g. a path warpslice-probe recorded");
+  run_cmd->add_option("--fps", run.fps, "frames per second along the trajectory (replaces the scene's)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--reach", run.reach, "where the probe may go (replaces the scene's \"reach\")")
+      ->check(CLI::IsMember({"trajectory", "mesh"}));
+  run_cmd->add_option("--model", run.model, "the deformation model (replaces the scene's)")
+      ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
 
   CompareArgs compare;
   auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");

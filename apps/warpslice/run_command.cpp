@@ -135,6 +135,10 @@ int run_scene(const RunArgs& args) {
   Scene scene = read_scene_file(args.scene);
   if (args.out) scene.output_folder = *args.out;
   if (args.threads) scene.ultrasound.threads = *args.threads;
+  if (args.trajectory) scene.trajectory = read_tracked_poses_csv(*args.trajectory);
+  if (args.fps) scene.fps = *args.fps;
+  if (args.reach) scene.reach = *args.reach == "mesh" ? ProbeReach::Mesh : ProbeReach::Trajectory;
+  if (args.model) scene.model = *args.model;
   std::unique_ptr<Progress> step;
   std::string step_label;
   ScenePlayer player(

@@ -265,6 +265,10 @@ ProbeTrajectory read_tracked_poses_csv(const std::filesystem::path& path) {
 }
 
 void write_tracked_poses_csv(const std::filesystem::path& path, const ProbeTrajectory& trajectory) {
+  write_file_atomically(path, tracked_poses_csv(trajectory));
+}
+
+std::string tracked_poses_csv(const ProbeTrajectory& trajectory) {
   std::string out = fmt::format("{}\n", fmt::join(kColumns, ","));
   for (const TimedPose& k : trajectory.keys()) {
     Eigen::Quaterniond q = probe_orientation(k.pose);
@@ -274,7 +278,7 @@ void write_tracked_poses_csv(const std::filesystem::path& path, const ProbeTraje
     // fmt's shortest round-trip form: the file reads back to the same doubles.
     out += fmt::format("{},{},{},{},{},{},{},{}\n", k.time_s, c.x(), c.y(), c.z(), q.w(), q.x(), q.y(), q.z());
   }
-  write_file_atomically(path, out);
+  return out;
 }
 
 }  // namespace warpslice

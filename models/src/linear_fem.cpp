@@ -68,11 +68,11 @@ SolveReport LinearFem::solve() {
 struct ProbeCondensation::Impl {
   std::vector<std::int32_t> candidates;
   std::vector<std::int32_t> candidate_slot;  // node -> index in candidates, or -1
-  // response(3 * node + a, 3 * slot + b): displacement component a of node when component b of
-  // candidate `slot` moves by 1 mm and every other candidate and fixed node stays.
-  Eigen::MatrixXd response;
-  // reaction(3 * slot + a, 3 * other + b): force on candidate `slot` for that unit displacement.
-  Eigen::MatrixXd reaction;
+  // compliance(3 * node + a, 3 * slot + b): displacement component a of node under a unit force
+  // on component b of candidate `slot`, with only the fixed nodes held. A frame then needs the
+  // block of the candidates in contact only, however many candidates there are: the others are
+  // free and carry no force, which a compliance basis states by leaving their columns out.
+  Eigen::MatrixXd compliance;
 };
 
 ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
@@ -81,41 +81,32 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
   if (candidates.empty()) throw InputError("probe condensation: no candidate nodes");
   m->candidates.assign(candidates.begin(), candidates.end());
   m->candidate_slot.assign(mesh.num_nodes(), -1);
-  BoundaryConditions bc;
-  bc.fixed.assign(fixed.begin(), fixed.end());
   for (std::size_t s = 0; s < candidates.size(); ++s) {
     const std::int32_t n = candidates[s];
     if (n < 0 || static_cast<std::size_t>(n) >= mesh.num_nodes() || m->candidate_slot[n] >= 0)
       throw InputError(fmt::format("probe condensation: candidate node {} is out of range or repeated", n));
     m->candidate_slot[n] = static_cast<std::int32_t>(s);
-    bc.prescribed.push_back({n, {0.0, 0.0, 0.0}});
   }
   for (std::int32_t n : fixed)
     if (n >= 0 && static_cast<std::size_t>(n) < mesh.num_nodes() && m->candidate_slot[n] >= 0)
       throw InputError(fmt::format("probe condensation: node {} is both fixed and a probe candidate", n));
+  BoundaryConditions bc;
+  bc.fixed.assign(fixed.begin(), fixed.end());
   LinearFem fem(mesh, materials, integration);
   fem.set_boundary_conditions(bc);
   auto& impl = *fem.m;
   const auto dofs = static_cast<Eigen::Index>(3 * mesh.num_nodes());
   const auto columns = static_cast<Eigen::Index>(3 * candidates.size());
-  std::vector<Eigen::Index> driven(static_cast<std::size_t>(columns));
-  for (Eigen::Index c = 0; c < columns; ++c) driven[c] = 3 * candidates[c / 3] + c % 3;
-  // Response to a unit displacement of candidate component c: e_c plus the free nodes' answer to
-  // the force -K e_c; blocked solves of up to kBlock columns keep the temporaries small.
+  // Blocked solves of up to kBlock unit loads keep the temporaries small.
   constexpr Eigen::Index kBlock = 256;
-  const SparseMatrix k = impl.assembly.matrix().selfadjointView<Eigen::Lower>();
-  m->response.resize(dofs, columns);
-  m->reaction.resize(columns, columns);
+  m->compliance.resize(dofs, columns);
   for (Eigen::Index first = 0; first < columns; first += kBlock) {
     const Eigen::Index count = std::min(kBlock, columns - first);
     Eigen::MatrixXd loads = Eigen::MatrixXd::Zero(dofs, count), block;
-    for (Eigen::Index c = 0; c < count; ++c)
-      for (SparseMatrix::InnerIterator it(k, driven[first + c]); it; ++it) loads(it.row(), c) = -it.value();
-    if (!impl.solve_free(loads, block))
+    for (Eigen::Index c = 0; c < count; ++c) loads(3 * candidates[(first + c) / 3] + (first + c) % 3, c) = 1.0;
+    if (!impl.solve_free(loads, block) || !block.allFinite())
       throw InputError("probe condensation: the stiffness matrix could not be factored (fix enough nodes)");
-    for (Eigen::Index c = 0; c < count; ++c) block(driven[first + c], c) = 1.0;
-    m->reaction.middleCols(first, count) = (k * block)(driven, Eigen::all);
-    m->response.middleCols(first, count) = block;
+    m->compliance.middleCols(first, count) = block;
   }
 }
 
@@ -125,41 +116,46 @@ std::span<const std::int32_t> ProbeCondensation::candidates() const { return m->
 
 void ProbeCondensation::displacements(std::span<const PrescribedDisplacement> contact,
                                       std::span<const std::int32_t> nodes, std::span<Vec3> u) const {
-  const auto columns = static_cast<Eigen::Index>(3 * m->candidates.size());
-  Eigen::VectorXd driven = Eigen::VectorXd::Zero(columns);
-  std::vector<bool> in_contact(m->candidates.size(), false);
+  const bool all = nodes.empty();
+  const std::size_t count = all ? m->candidate_slot.size() : nodes.size();
+  if (u.size() != count)
+    throw InputError(fmt::format("probe condensation: output holds {} vectors for {} nodes", u.size(), count));
+  // The contact's rows and columns of the compliance, and its prescribed displacements.
+  std::vector<Eigen::Index> rows, columns;
+  Eigen::VectorXd driven(static_cast<Eigen::Index>(3 * contact.size()));
+  std::vector<bool> seen(m->candidates.size(), false);
   for (const PrescribedDisplacement& p : contact) {
     const std::int32_t slot = p.node >= 0 && static_cast<std::size_t>(p.node) < m->candidate_slot.size()
                                   ? m->candidate_slot[p.node] : -1;
     if (slot < 0) throw InputError(fmt::format("probe condensation: node {} is not a probe candidate", p.node));
     if (!p.u[0] || !p.u[1] || !p.u[2])
       throw InputError(fmt::format("probe condensation: contact node {} needs all three components", p.node));
-    driven.segment<3>(3 * slot) = Vec3(*p.u[0], *p.u[1], *p.u[2]);
-    in_contact[slot] = true;
+    if (seen[slot]) throw InputError(fmt::format("probe condensation: contact node {} is given twice", p.node));
+    seen[slot] = true;
+    for (int a = 0; a < 3; ++a) {
+      driven[static_cast<Eigen::Index>(rows.size())] = *p.u[a];
+      rows.push_back(3 * static_cast<Eigen::Index>(p.node) + a);
+      columns.push_back(3 * static_cast<Eigen::Index>(slot) + a);
+    }
   }
-  // Candidates out of contact carry no force: solve the reaction block for their displacement.
-  std::vector<Eigen::Index> free;
-  for (std::size_t s = 0; s < in_contact.size(); ++s)
-    if (!in_contact[s])
-      for (int a = 0; a < 3; ++a) free.push_back(static_cast<Eigen::Index>(3 * s + a));
-  if (!free.empty()) {
-    const auto nf = static_cast<Eigen::Index>(free.size());
-    Eigen::MatrixXd rff(nf, nf);
-    Eigen::VectorXd rhs = -m->reaction(free, Eigen::all) * driven;
-    for (Eigen::Index i = 0; i < nf; ++i)
-      for (Eigen::Index j = 0; j < nf; ++j) rff(i, j) = m->reaction(free[i], free[j]);
-    const Eigen::VectorXd solved = rff.ldlt().solve(rhs);
-    for (Eigen::Index i = 0; i < nf; ++i) driven[free[i]] = solved[i];
+  // The contact forces that produce the prescribed displacements: G_cc f = d (G_cc is positive
+  // definite: a block of the inverse of a positive definite stiffness).
+  Eigen::VectorXd force;
+  if (!contact.empty()) {
+    const Eigen::MatrixXd g = m->compliance(rows, columns);
+    force = g.ldlt().solve(driven);
   }
-  const bool all = nodes.empty();
-  const std::size_t count = all ? m->candidate_slot.size() : nodes.size();
-  if (u.size() != count)
-    throw InputError(fmt::format("probe condensation: output holds {} vectors for {} nodes", u.size(), count));
-  for (std::size_t k = 0; k < count; ++k) {
+  for (std::size_t k = 0; k < count; ++k)
     if (!all && (nodes[k] < 0 || static_cast<std::size_t>(nodes[k]) >= m->candidate_slot.size()))
       throw InputError(fmt::format("probe condensation: node {} is out of range", nodes[k]));
-    const auto n = static_cast<Eigen::Index>(all ? k : static_cast<std::size_t>(nodes[k]));
-    u[k] = m->response.middleRows<3>(3 * n) * driven;
+  if (contact.empty()) {
+    std::fill(u.begin(), u.end(), Vec3::Zero());
+  } else if (all) {
+    const Eigen::VectorXd everywhere = m->compliance(Eigen::all, columns) * force;
+    for (std::size_t k = 0; k < count; ++k) u[k] = everywhere.segment<3>(static_cast<Eigen::Index>(3 * k));
+  } else {
+    for (std::size_t k = 0; k < count; ++k)
+      u[k] = m->compliance(Eigen::seqN(3 * static_cast<Eigen::Index>(nodes[k]), 3), columns) * force;
   }
 }
 

@@ -292,6 +292,11 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
     if (x.z() == 4.0 && x.x() >= 1 && x.x() <= 4 && x.y() >= 1 && x.y() <= 4) candidates.push_back(static_cast<std::int32_t>(n));
   }
   const ProbeCondensation fast(mesh, materials, fixed, candidates);
+  // Every free top node a candidate: candidates out of contact are free, so the answer must not change.
+  std::vector<std::int32_t> whole_top;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.rest_nodes()[n].z() == 4.0) whole_top.push_back(static_cast<std::int32_t>(n));
+  const ProbeCondensation wide(mesh, materials, fixed, whole_top);
   LinearFem full(mesh, materials);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
@@ -311,6 +316,9 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
     double scale = 0.0;
     for (const Vec3& v : full.displacements()) scale = std::max(scale, v.norm());
     EXPECT_LT(max_error(full.displacements(), quick), 1e-9 * scale) << (partial ? "partial contact" : "full contact");
+    std::vector<Vec3> from_wide(mesh.num_nodes());
+    wide.displacements(contact, {}, from_wide);
+    EXPECT_LT(max_error(full.displacements(), from_wide), 1e-9 * scale) << "all top nodes as candidates";
     // Only the nodes a frame needs.
     const std::vector<std::int32_t> some = {3, 17, 40};
     std::vector<Vec3> few(3);
@@ -320,6 +328,9 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
   std::vector<Vec3> out(1);
   EXPECT_THROW(fast.displacements(std::vector<PrescribedDisplacement>{{0, {0.0, 0.0, 0.0}}}, std::vector<std::int32_t>{0}, out),
                InputError);  // node 0 is fixed, not a candidate
+  std::vector<Vec3> none(mesh.num_nodes(), Vec3::Ones());
+  fast.displacements({}, {}, none);
+  EXPECT_EQ(max_error(std::vector<Vec3>(mesh.num_nodes(), Vec3::Zero()), none), 0.0) << "no contact, no motion";
 }
 
 TEST(MassSpring, RigidMotionIsStrainFree) {

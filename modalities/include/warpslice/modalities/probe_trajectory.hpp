@@ -86,5 +86,7 @@ ProbeTrajectory parse_tracked_poses_csv(const std::string& text, const std::stri
 /// Writes a trajectory's keys as such a CSV (atomically), so a recorded path can be replayed;
 /// values are written to full precision and quaternions with w >= 0.
 void write_tracked_poses_csv(const std::filesystem::path& path, const ProbeTrajectory& trajectory);
+/// The text write_tracked_poses_csv writes.
+std::string tracked_poses_csv(const ProbeTrajectory& trajectory);
 
 }  // namespace warpslice

@@ -34,9 +34,10 @@ class LinearFem final : public DeformationSource {
   std::unique_ptr<Impl> m;
 };
 
-/// The paper's real-time path: precomputes, once, the response of the mesh to every component of
-/// the nodes a probe can touch (with `fixed` nodes held), so that a frame costs one small dense
-/// product instead of a sparse solve, and only for the nodes the frame needs.
+/// The paper's real-time path: precomputes, once, the mesh's response to a unit force on every
+/// component of the nodes a probe can touch (with `fixed` nodes held: a compliance basis), so that
+/// a frame costs one small dense solve and product instead of a sparse solve, and only for the
+/// nodes the frame needs.
 class ProbeCondensation {
  public:
   /// `candidates`: every node the probe may touch. Cost: 3 x candidates sparse solves.
@@ -46,8 +47,9 @@ class ProbeCondensation {
   ~ProbeCondensation();
   /// Displacements of `nodes` (all nodes if empty) when the candidates in `contact` move as
   /// prescribed and the other candidates are free (no force). Every contact node must be a
-  /// candidate, with all three components given. Cost: O(nodes x candidates), plus a dense
-  /// solve over the free candidates when not all are in contact.
+  /// candidate, with all three components given, once. Cost: a dense solve over the contact
+  /// nodes' components and O(nodes x contact nodes), however many candidates there are, so a
+  /// live probe can have every free surface node as a candidate.
   void displacements(std::span<const PrescribedDisplacement> contact, std::span<const std::int32_t> nodes,
                      std::span<Vec3> u) const;
   std::span<const std::int32_t> candidates() const;

@@ -1,0 +1,122 @@
+#include "live_renderer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "warpslice/core/error.hpp"
+
+namespace warpslice::probe_demo {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+LiveRenderer::LiveRenderer(const Scene& scene, std::function<void(const std::string&, double)> progress,
+                           std::function<void(const std::string&)> notice)
+    : m_player(std::make_unique<ScenePlayer>(scene, std::move(progress), std::move(notice))), m_model(scene.model) {}
+
+LiveRenderer::~LiveRenderer() = default;
+
+LiveSettings LiveRenderer::initial_settings() const {
+  const Scene& scene = m_player->scene();
+  LiveSettings s;
+  s.probe = scene.probe;
+  s.ultrasound = scene.ultrasound;
+  s.model = scene.model;
+  if (scene.source == SceneSource::Ct) s.window = ct_window_preset("ct-soft-tissue");
+  else s.window = percentile_window(m_player->volume());
+  return s;
+}
+
+ProbePose LiveRenderer::start_pose() const {
+  const Scene& scene = m_player->scene();
+  return scene.trajectory.at(scene.trajectory.start_time());
+}
+
+std::string LiveRenderer::volume_name() const {
+  switch (m_player->scene().source) {
+    case SceneSource::Ct: return "CT";
+    case SceneSource::Labels: return "labels";
+    default: return "echo volume";
+  }
+}
+
+void LiveRenderer::apply(const LiveSettings& settings) {
+  if (m_probe_version != settings.probe_version) {
+    m_player->set_probe(settings.probe, settings.ultrasound);
+    m_probe_version = settings.probe_version;
+    m_display_version = settings.display_version;  // the new simulator has the settings' chain
+  }
+  if (m_display_version != settings.display_version) {
+    m_player->set_display(settings.ultrasound.display);
+    m_display_version = settings.display_version;
+  }
+  if (m_model != settings.model) {
+    m_player->set_model(settings.model);
+    m_model = settings.model;
+  }
+}
+
+LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence, double time_s) {
+  apply(settings);
+  LiveFrame out;
+  out.sequence = sequence;
+  out.time_s = time_s;
+  out.pose = pose;
+  out.modality = settings.modality;
+  out.model = m_model;
+  std::span<const std::int32_t> ids;
+  if (settings.modality == Modality::Ultrasound) {
+    const SceneFrame f = m_player->render_pose(pose, time_s);
+    const UltrasoundFrame& image = *f.image;
+    out.plane = image.plane;
+    out.grey = image.grey;
+    out.stats = image.stats;
+    out.contact_nodes = f.contact_nodes;
+    out.deform_seconds = f.deform_seconds;
+    out.slice_seconds = image.slice_seconds;
+    out.acoustic_seconds = image.acoustic_seconds;
+    out.display_seconds = image.display_seconds;
+    ids = image.element_ids;
+  } else {
+    const SceneFrame f = m_player->deform_to(pose, time_s);
+    out.contact_nodes = f.contact_nodes;
+    out.deform_seconds = f.deform_seconds;
+    if (!m_slicer) m_slicer = std::make_unique<Slicer>(m_player->mesh(), m_player->volume());
+    Probe probe = m_player->simulator().probe();
+    probe.pose = pose;
+    out.plane = probe.image_plane();
+    SliceOptions options;
+    // Labels are categories: nearest, never a blend of two labels.
+    options.interpolation = m_player->scene().source == SceneSource::Labels ? Interpolation::Nearest : Interpolation::Linear;
+    options.element_ids = true;
+    const auto start = std::chrono::steady_clock::now();
+    out.stats = m_slicer->slice(out.plane, m_player->deformed_nodes(), options, m_slice);
+    out.slice_seconds = seconds_since(start);
+    const auto display_start = std::chrono::steady_clock::now();
+    settings.window.validate("volume slice window");
+    const double low = settings.window.level - settings.window.window / 2, scale = 255.0 / settings.window.window;
+    out.grey.resize(m_slice.intensity.size());
+    for (std::size_t p = 0; p < out.grey.size(); ++p) {
+      const double g = std::isfinite(m_slice.intensity[p]) ? (m_slice.intensity[p] - low) * scale : 0.0;
+      out.grey[p] = static_cast<std::uint8_t>(std::clamp(std::lround(g), 0L, 255L));
+    }
+    out.display_seconds = seconds_since(display_start);
+    ids = m_slice.element_ids;
+  }
+  out.width = static_cast<int>(out.plane.size[0]);
+  out.height = static_cast<int>(out.plane.size[1]);
+  const auto start = std::chrono::steady_clock::now();
+  out.rgba = compose_rgba(out.width, out.height, out.grey, ids, out.stats.first_inverted, settings.overlays);
+  out.display_seconds += seconds_since(start);
+  out.deformed.assign(m_player->deformed_nodes().begin(), m_player->deformed_nodes().end());
+  return out;
+}
+
+}  // namespace warpslice::probe_demo

@@ -1,0 +1,83 @@
+#pragma once
+// One live frame, the same in the window (on its worker thread) and headless: the scene's model
+// deformed by the probe at a pose, the chosen modality imaged through that deformation, the
+// overlays on top. Settings that rebuild something (probe, beam, model) carry version numbers so
+// that a frame rebuilds only what changed.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "image_overlays.hpp"
+#include "scene_player.hpp"
+#include "warpslice/core/slicer.hpp"
+#include "warpslice/modalities/window_level.hpp"
+
+namespace warpslice::probe_demo {
+
+enum class Modality {
+  Ultrasound,   ///< B-mode from the scene's source (echo volume, or CT / labels with speckle)
+  VolumeSlice,  ///< the source volume itself through the deformation: CT or MR with a window, labels, echo
+};
+
+struct LiveSettings {
+  Probe probe;
+  UltrasoundSettings ultrasound;  ///< its display chain applies to Ultrasound frames
+  std::string model = "none";
+  Modality modality = Modality::Ultrasound;
+  WindowLevel window;  ///< VolumeSlice frames
+  Overlays overlays;
+  /// Bumped by whoever edits: a new probe_version rebuilds the simulator (probe, beam,
+  /// frequency), a new display_version only its display chain.
+  std::uint64_t probe_version = 0, display_version = 0;
+};
+
+struct LiveFrame {
+  std::uint64_t sequence = 0;  ///< the request's number
+  double time_s = 0;
+  ProbePose pose;
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> grey;  ///< the modality's image (for Ultrasound: what `warpslice run` writes)
+  std::vector<std::uint8_t> rgba;  ///< grey with the overlays
+  ImagePlane plane;
+  std::vector<Vec3> deformed;  ///< node positions
+  Modality modality = Modality::Ultrasound;
+  std::string model;
+  std::size_t contact_nodes = 0;
+  SliceStats stats;
+  double deform_seconds = 0, slice_seconds = 0, acoustic_seconds = 0, display_seconds = 0;
+};
+
+class LiveRenderer {
+ public:
+  /// Builds the scene's player (meshing, speckle synthesis, the model's precomputation: seconds).
+  LiveRenderer(const Scene& scene, std::function<void(const std::string&, double)> progress = {},
+               std::function<void(const std::string&)> notice = {});
+  ~LiveRenderer();
+
+  /// The settings the scene starts with.
+  LiveSettings initial_settings() const;
+  /// The probe's first pose (the scene trajectory's start).
+  ProbePose start_pose() const;
+  const ScenePlayer& player() const { return *m_player; }
+  /// What a VolumeSlice frame shows, for the interface ("CT", "MR or other volume", "labels", "echo volume").
+  std::string volume_name() const;
+
+  /// Deforms and images one frame. Settings that fail (a model without materials, a probe the
+  /// simulator refuses) and a model that does not converge throw InputError; the settings that
+  /// failed are tried again with the next frame.
+  LiveFrame render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence = 0, double time_s = 0);
+
+ private:
+  void apply(const LiveSettings& settings);
+
+  std::unique_ptr<ScenePlayer> m_player;
+  std::unique_ptr<Slicer> m_slicer;  // VolumeSlice frames, made at the first
+  SliceImage m_slice;
+  std::uint64_t m_probe_version = 0, m_display_version = 0;  // the scene's own settings are version 0
+  std::string m_model;
+};
+
+}  // namespace warpslice::probe_demo

@@ -16,7 +16,7 @@ namespace warpslice::probe_demo {
 namespace {
 
 const char* const kDefaultScene = R"({"mesh": {"demo_phantom": {}},
-  "source": {"demo_phantom": {"spacing_mm": 0.4}}, "model": {"type": "corotational"},
+  "source": {"demo_phantom": {"spacing_mm": 0.4}}, "model": {"type": "corotational", "tolerance": 1e-6},
   "probe": {"preset": "linear-38", "depth_mm": 70, "spacing_mm": 0.2},
   "trajectory": {"fps": 30, "keys": [{"t": 0, "centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
   "reach": "mesh",
@@ -50,7 +50,8 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
     throw IoError(fmt::format("{}: cannot create the output folder: {}", options.out.string(), error.message()));
 
   LiveRenderer renderer(scene, {}, say);
-  const LiveSettings settings = renderer.initial_settings();
+  LiveSettings settings = renderer.initial_settings();
+  apply_view_options(options.view, settings);
   HeadlessSummary summary;
   summary.path_csv = options.out / "probe_path.csv";
   // The path as a trajectory read back from its CSV, so that the frames are those of the replay.

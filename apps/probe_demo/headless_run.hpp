@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "live_renderer.hpp"
 #include "scene.hpp"
 
 namespace warpslice::probe_demo {
@@ -17,6 +18,7 @@ struct HeadlessOptions {
   std::optional<std::filesystem::path> trajectory;  ///< a tracker CSV instead of the scripted path
   std::filesystem::path out = "probe_frames";
   std::optional<std::string> model;                 ///< instead of the scene's
+  ViewOptions view;
 };
 
 struct HeadlessSummary {

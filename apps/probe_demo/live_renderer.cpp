@@ -17,6 +17,20 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+void apply_view_options(const ViewOptions& options, LiveSettings& settings) {
+  if (options.probe_preset) {
+    Probe p = probe_preset(*options.probe_preset);
+    p.pose = settings.probe.pose;
+    settings.probe = p;
+    settings.ultrasound.beam.aperture_mm = p.elevation_mm;
+    settings.ultrasound.beam.focal_width_mm = std::min(settings.ultrasound.beam.focal_width_mm, p.elevation_mm);
+    ++settings.probe_version;
+  }
+  if (options.modality) settings.modality = *options.modality;
+  if (options.window_preset) settings.window = ct_window_preset(*options.window_preset);
+  if (options.overlays) settings.overlays = *options.overlays;
+}
+
 LiveRenderer::LiveRenderer(const Scene& scene, std::function<void(const std::string&, double)> progress,
                            std::function<void(const std::string&)> notice)
     : m_player(std::make_unique<ScenePlayer>(scene, std::move(progress), std::move(notice))), m_model(scene.model) {}

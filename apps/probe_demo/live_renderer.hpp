@@ -34,6 +34,16 @@ struct LiveSettings {
   std::uint64_t probe_version = 0, display_version = 0;
 };
 
+/// What the command line can set before the first frame (the window's controls set the same).
+struct ViewOptions {
+  std::optional<std::string> probe_preset;   ///< probe_preset_names()
+  std::optional<Modality> modality;
+  std::optional<std::string> window_preset;  ///< ct_window_preset_names(), for a CT slice
+  std::optional<Overlays> overlays;
+};
+/// Applies `options` to `settings` (InputError for an unknown preset), bumping the versions.
+void apply_view_options(const ViewOptions& options, LiveSettings& settings);
+
 struct LiveFrame {
   std::uint64_t sequence = 0;  ///< the request's number
   double time_s = 0;

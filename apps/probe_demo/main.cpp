@@ -1,8 +1,12 @@
 // warpslice-probe: move an ultrasound probe over deforming tissue and watch the image live; or,
 // with --headless, drive the scripted path (or a tracker CSV) and write the frames.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <optional>
+#include <string_view>
+
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <GLFW/glfw3.h>
@@ -34,7 +38,7 @@ int headless(const Scene& scene, const std::filesystem::path& replay_scene, cons
 }
 
 int window(const Scene& scene, const std::filesystem::path& replay_scene, const std::optional<std::filesystem::path>& screenshot,
-           int frames, double fps, int width, int height) {
+           int frames, double fps, int width, int height, const ViewOptions& view, bool live_timing) {
   if (!glfwInit()) {
     std::fprintf(stderr, "warpslice-probe: error: cannot open a window (no display? use --headless, or run under xvfb-run)\n");
     return 1;
@@ -58,8 +62,8 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
   int status = 0;
   try {
     std::optional<ScriptedRun> scripted;
-    if (screenshot) scripted = ScriptedRun{frames, fps};
-    ProbeApp app(scene, replay_scene, scripted);
+    if (screenshot) scripted = ScriptedRun{frames, fps, !live_timing};
+    ProbeApp app(scene, replay_scene, scripted, view);
     int shots = 0;
     while (!glfwWindowShouldClose(win)) {
       glfwPollEvents();
@@ -100,9 +104,14 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
         report.replace_extension(".json");
         write_file_atomically(report, fmt::format("{{\"window\": [{}, {}], \"image\": {{\"x\": {}, \"y\": {}, \"scale\": {}, "
                                                   "\"width\": {}, \"height\": {}}}, \"frames_drawn\": {}, "
-                                                  "\"images_shown\": {}, \"last_sequence\": {}, \"scripted_frames\": {}}}\n",
+                                                  "\"images_shown\": {}, \"last_sequence\": {}, \"scripted_frames\": {}, "
+                                                  "\"scripted_seconds\": {:.4f}, \"interface_frames\": {}, \"interface_seconds\": {:.4f}, \"median_ms\": {{\"deformation\": {:.3f}, "
+                                                  "\"slicing\": {:.3f}, \"acoustics\": {:.3f}, \"display\": {:.3f}}}}}\n",
                                                   fb_width, fb_height, r.x, r.y, r.scale, r.width, r.height, r.frames_drawn,
-                                                  r.images_shown, r.last_sequence, app.scripted_frames_done()));
+                                                  r.images_shown, r.last_sequence, app.scripted_frames_done(),
+                                                  r.scripted_seconds, r.interface_frames, r.interface_seconds,
+                                                  1e3 * r.deform_median, 1e3 * r.slice_median,
+                                                  1e3 * r.acoustic_median, 1e3 * r.display_median));
         std::printf("wrote %s (%d x %d) and %s\n", screenshot->c_str(), fb_width, fb_height, report.c_str());
         break;
       }
@@ -127,12 +136,23 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenMP's idle threads spin for a while after each parallel loop. Beside a window that wants
+  // the same cores (and, under Xvfb, a software rasterizer) that spinning starved the interface:
+  // 10 images a second instead of 36 with corotational FEM on two cores. libgomp reads its wait
+  // policy once, when it loads, so the policy is set by starting again with it in the
+  // environment (the user's own setting is kept). Headless runs keep the default.
+  bool wants_window = true;
+  for (int k = 1; k < argc; ++k) wants_window &= std::string_view(argv[k]) != "--headless";
+  if (wants_window && !std::getenv("OMP_WAIT_POLICY")) {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: then go on as we are
+  }
   CLI::App cli{"warpslice-probe: a live ultrasound probe over deforming tissue (B-mode, or CT/MR slices, through the "
                "deformation)"};
   std::optional<std::filesystem::path> scene_file, screenshot, trajectory;
   std::optional<std::string> model;
   std::filesystem::path out = "probe_frames";
-  bool headless_run = false;
+  bool headless_run = false, live_timing = false;
   int frames = 60, width = 1400, height = 820;
   double fps = 30.0;
   cli.add_option("--scene", scene_file, "scene JSON (as for `warpslice run`); default: the demo phantom");
@@ -141,16 +161,41 @@ int main(int argc, char** argv) {
   cli.add_option("--trajectory", trajectory, "headless: a tracker CSV to drive instead of the scripted path");
   cli.add_option("--screenshot", screenshot, "open the window, run --frames frames of the scripted path, save it as PNG "
                                              "(and the image panel's place as .json) and quit");
+  cli.add_flag("--live-timing", live_timing, "with --screenshot: do not wait for each image (as a live hand), to time "
+                                             "the window; the .json gives the image and interface rates");
   cli.add_option("--frames", frames, "frames of the scripted path")->check(CLI::Range(1, 100000));
   cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(CLI::PositiveNumber);
   cli.add_option("--model", model, "deformation model instead of the scene's")
       ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+  std::optional<std::string> probe, modality, window_preset;
+  std::vector<std::string> overlays;
+  cli.add_option("--probe", probe, "probe preset instead of the scene's probe")->check(CLI::IsMember(probe_preset_names()));
+  cli.add_option("--modality", modality, "bmode (default) or slice: the scene's volume (CT, labels, echo) through the "
+                                         "deformation")
+      ->check(CLI::IsMember({"bmode", "slice"}));
+  cli.add_option("--window", window_preset, "CT window preset of a slice")->check(CLI::IsMember(ct_window_preset_names()));
+  cli.add_option("--overlay", overlays, "ids, edges, inverted (default) or none; repeatable")
+      ->check(CLI::IsMember({"ids", "edges", "inverted", "none"}));
   cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
   cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
   CLI11_PARSE(cli, argc, argv);
   if (trajectory && !headless_run) {
     std::fprintf(stderr, "warpslice-probe: error: --trajectory needs --headless\n");
     return 2;
+  }
+  ViewOptions view;
+  view.probe_preset = probe;
+  view.window_preset = window_preset;
+  if (modality) view.modality = *modality == "slice" ? Modality::VolumeSlice : Modality::Ultrasound;
+  if (!overlays.empty()) {
+    Overlays o;
+    o.inverted = false;
+    for (const std::string& name : overlays) {
+      o.element_ids |= name == "ids";
+      o.mesh_edges |= name == "edges";
+      o.inverted |= name == "inverted";
+    }
+    view.overlays = o;
   }
   try {
     Scene scene = scene_file ? read_scene_file(*scene_file) : default_probe_scene();
@@ -163,6 +208,7 @@ int main(int argc, char** argv) {
       options.trajectory = trajectory;
       options.out = out;
       options.model = model;
+      options.view = view;
       if (!scene_file) {
         // The built-in scene, beside its frames, for the replay.
         std::filesystem::create_directories(out);
@@ -171,7 +217,7 @@ int main(int argc, char** argv) {
       }
       return headless(scene, replay_scene, options);
     }
-    return window(scene, replay_scene, screenshot, frames, fps, width, height);
+    return window(scene, replay_scene, screenshot, frames, fps, width, height, view, live_timing);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice-probe: error: %s\n", e.what());
     return 1;

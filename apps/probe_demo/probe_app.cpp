@@ -23,13 +23,14 @@ const int kSampleCounts[] = {1, 3, 5, 7};
 
 }  // namespace
 
-ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted)
+ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted, ViewOptions view)
     : m_scene([&] {
         scene.reach = ProbeReach::Mesh;  // the hand may go anywhere on the body
         return scene;
       }()),
       m_replay_scene(std::move(replay_scene)),
       m_scripted(scripted),
+      m_view_options(std::move(view)),
       m_worker(m_scene) {
   glGenTextures(1, &m_texture);
   glBindTexture(GL_TEXTURE_2D, m_texture);
@@ -62,6 +63,15 @@ bool ProbeApp::start() {
   const Mesh* mesh = m_worker.mesh();
   if (!settings || !pose || !mesh) return false;
   m_settings = *settings;
+  apply_view_options(m_view_options, m_settings);
+  if (m_view_options.probe_preset) {
+    const std::vector<std::string> names = probe_preset_names();
+    m_preset = static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.probe_preset) - names.begin());
+  }
+  if (m_view_options.window_preset) {
+    const std::vector<std::string> names = ct_window_preset_names();
+    m_window_preset = static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.window_preset) - names.begin());
+  }
   m_surface = std::make_unique<SurfaceFollower>(*mesh);
   m_controller = std::make_unique<ProbeController>(*pose, m_surface.get());
   m_view = std::make_unique<WireframeView>(*mesh);
@@ -196,14 +206,11 @@ void ProbeApp::controls_panel() {
     for (int k = 0; k < static_cast<int>(presets.size()); ++k)
       if (ImGui::Selectable(presets[static_cast<std::size_t>(k)].c_str(), k == m_preset)) {
         try {
-          Probe p = probe_preset(presets[static_cast<std::size_t>(k)]);
-          p.pose = m_settings.probe.pose;
-          m_settings.probe = p;
-          m_depth_mm = float(p.depth_mm);
-          m_settings.ultrasound.beam.aperture_mm = p.elevation_mm;
-          m_settings.ultrasound.beam.focal_width_mm = std::min(m_settings.ultrasound.beam.focal_width_mm, p.elevation_mm);
+          ViewOptions change;
+          change.probe_preset = presets[static_cast<std::size_t>(k)];
+          apply_view_options(change, m_settings);
+          m_depth_mm = float(m_settings.probe.depth_mm);
           m_preset = k;
-          ++m_settings.probe_version;
           rebuild_display();
         } catch (const std::exception& e) {
           m_message = e.what();
@@ -322,10 +329,15 @@ bool ProbeApp::frame(double now_s) {
       // Frame k of the scripted path, rendered before it is drawn.
       const auto k = static_cast<std::size_t>(m_script_frame);
       if (k < m_script_times.size()) {
+        if (k == 0) m_script_start = glfwGetTime();
         if (k > 0) m_controller->apply(scripted_input(m_script_frame, m_scripted->frames), 1.0 / m_scripted->fps);
         m_worker.request(m_script->at(m_script_times[k]), m_settings, m_script_times[k]);
-        m_worker.wait_idle();
+        if (m_scripted->wait_for_each) m_worker.wait_idle();
         ++m_script_frame;
+        m_report.interface_seconds = glfwGetTime() - m_script_start;
+        m_report.interface_frames = static_cast<std::uint64_t>(m_script_frame);
+      } else if (!m_scripted->wait_for_each && m_report.last_sequence < m_script_times.size()) {
+        m_worker.wait_idle();  // the last pose's image, then the screenshot
       }
     } else {
       GLFWwindow* window = glfwGetCurrentContext();
@@ -350,6 +362,19 @@ bool ProbeApp::frame(double now_s) {
       }
       m_last_image_time = now_s;
       m_frame = std::move(f);
+      if (m_scripted) {
+        m_report.scripted_seconds = glfwGetTime() - m_script_start;
+        const auto median = [](std::vector<double>& v, double x) {
+          v.push_back(x);
+          std::vector<double> sorted = v;
+          std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+          return sorted[sorted.size() / 2];
+        };
+        m_report.deform_median = median(m_deform_times, m_frame->deform_seconds);
+        m_report.slice_median = median(m_slice_times, m_frame->slice_seconds);
+        m_report.acoustic_median = median(m_acoustic_times, m_frame->acoustic_seconds);
+        m_report.display_median = median(m_display_times, m_frame->display_seconds);
+      }
     }
   }
   image_panel();

@@ -20,6 +20,9 @@ namespace warpslice::probe_demo {
 struct ScriptedRun {
   int frames = 30;
   double fps = 30.0;
+  /// false: post each frame's pose and draw on, as a live hand does (frames the worker has not
+  /// reached are dropped): for timing the window, not for comparing its pixels.
+  bool wait_for_each = true;
 };
 
 /// Where the image lies in the window (pixels, top-left origin) and at what integer zoom, and
@@ -28,12 +31,17 @@ struct ImagePanelReport {
   float x = 0, y = 0;
   int scale = 1, width = 0, height = 0;
   std::uint64_t frames_drawn = 0, images_shown = 0, last_sequence = 0;
+  double scripted_seconds = 0;  ///< wall time from the first scripted frame's request to the last one shown
+  double interface_seconds = 0; ///< wall time of the interface frames over the same span
+  std::uint64_t interface_frames = 0;
+  // Medians over the scripted frames (seconds).
+  double deform_median = 0, slice_median = 0, acoustic_median = 0, display_median = 0;
 };
 
 class ProbeApp {
  public:
   /// `replay_scene`: the scene file to name in the replay command for a recorded path.
-  ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted);
+  ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted, ViewOptions view = {});
   ~ProbeApp();
 
   /// One frame of the interface at time `now_s` (seconds). False once the scene failed to load
@@ -59,6 +67,7 @@ class ProbeApp {
   Scene m_scene;
   std::filesystem::path m_replay_scene;
   std::optional<ScriptedRun> m_scripted;
+  ViewOptions m_view_options;
   FrameWorker m_worker;
   bool m_started = false;
   std::unique_ptr<SurfaceFollower> m_surface;
@@ -83,6 +92,8 @@ class ProbeApp {
   int m_script_frame = 0;
   std::optional<ProbeTrajectory> m_script;
   std::vector<double> m_script_times;
+  double m_script_start = -1;
+  std::vector<double> m_deform_times, m_slice_times, m_acoustic_times, m_display_times;
   std::optional<std::string> m_load_error;
 };
 

@@ -137,7 +137,8 @@ void read_source(const Section& top, Scene& scene) {
 
 void read_model(const Section& top, Scene& scene) {
   if (!top.has("model")) return;
-  const Section model = top.object("model", {"type", "setup", "integration"});
+  const Section model = top.object("model", {"type", "setup", "integration", "tolerance"});
+  scene.newton.tolerance = model.number("tolerance", scene.newton.tolerance, 1e-14, 1e-2);
   if (model.has("type")) scene.model = model.string("type");
   static const char* const kModels[] = {"none", "condensed-linear", "linear", "corotational", "mass-spring"};
   bool known = false;

@@ -9,7 +9,9 @@
 //            | {"demo_phantom": {"spacing_mm": 0.25}},                (the phantom's speckle envelope)
 //    "tissues": "tissues.json" | {...},                              (labels and CT; default table)
 //    "model": {"type": "none" | "condensed-linear" | "linear" | "corotational" | "mass-spring",
-//              "setup": "setup.json" | {...}, "integration": "full" | "b-bar"},
+//              "setup": "setup.json" | {...}, "integration": "full" | "b-bar",
+//              "tolerance": 1e-9},     (corotational and mass-spring: Newton's force imbalance,
+//                                       relative to the load; a live probe needs no more than 1e-6)
 //    "probe": {probe JSON, the pose left out: the trajectory gives it},
 //    "trajectory": {"keys": [{"t": 0, "centre": [..], "axis": [..], "lateral": [..]}, ...]
 //                  | "csv": "tracked.csv", "fps": 10},
@@ -39,6 +41,7 @@
 #include <vector>
 
 #include "warpslice/elements/element_stiffness.hpp"
+#include "warpslice/models/fem.hpp"
 #include "warpslice/modalities/probe.hpp"
 #include "warpslice/modalities/probe_trajectory.hpp"
 #include "warpslice/modalities/tissue_table.hpp"
@@ -66,6 +69,7 @@ struct Scene {
   std::optional<std::filesystem::path> setup_file;
   std::string setup_text;  ///< the setup JSON (from the file or inline); empty: the model needs none
   VolumetricIntegration integration = VolumetricIntegration::Full;
+  NewtonOptions newton;
 
   Probe probe;
   ProbeTrajectory trajectory{{TimedPose{}}, "scene"};

@@ -236,7 +236,7 @@ void ScenePlayer::build_model(const std::string& model) {
     condensation = std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates,
                                                        m_scene.integration);
   } else if (model != "none") {
-    source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration);
+    source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration, m_scene.newton);
   }
   m_model = std::move(source);
   m_condensation = std::move(condensation);

@@ -118,7 +118,9 @@ LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settin
     const double low = settings.window.level - settings.window.window / 2, scale = 255.0 / settings.window.window;
     out.grey.resize(m_slice.intensity.size());
     for (std::size_t p = 0; p < out.grey.size(); ++p) {
-      const double g = std::isfinite(m_slice.intensity[p]) ? (m_slice.intensity[p] - low) * scale : 0.0;
+      // Outside the mesh is black, as a viewer shows what lies beyond the data.
+      const bool inside = m_slice.element_ids[p] >= 0 && std::isfinite(m_slice.intensity[p]);
+      const double g = inside ? (m_slice.intensity[p] - low) * scale : 0.0;
       out.grey[p] = static_cast<std::uint8_t>(std::clamp(std::lround(g), 0L, 255L));
     }
     out.display_seconds = seconds_since(display_start);

@@ -5,6 +5,11 @@
 #include <fmt/format.h>
 
 namespace warpslice::probe_demo {
+namespace {
+
+struct Cancelled {};  // thrown through the scene's loading when the worker is stopped
+
+}  // namespace
 
 FrameWorker::FrameWorker(Scene scene) : m_scene(std::move(scene)), m_thread([this] { run(); }) {}
 
@@ -76,21 +81,33 @@ void FrameWorker::run() {
         m_scene,
         [this](const std::string& label, double fraction) {
           std::lock_guard lock(m_mutex);
+          if (m_stop) throw Cancelled{};  // the window closed while loading
           m_status = fmt::format("{}: {:.0f} %", label, 100 * fraction);
         },
         [this](const std::string& line) {
           std::lock_guard lock(m_mutex);
+          if (m_stop) throw Cancelled{};
           m_status = line;
         });
+    LiveSettings initial = renderer->initial_settings();  // may take a moment: not under the lock
+    ProbePose start = renderer->start_pose();
     std::lock_guard lock(m_mutex);
-    m_initial = renderer->initial_settings();
-    m_start = renderer->start_pose();
+    m_initial = std::move(initial);
+    m_start = start;
     m_renderer = std::move(renderer);
     m_loaded = true;
     m_status.clear();
+  } catch (const Cancelled&) {
+    return;
   } catch (const std::exception& e) {
     std::lock_guard lock(m_mutex);
     m_status = e.what();
+    m_failed = true;
+    m_idle.notify_all();
+    return;
+  } catch (...) {
+    std::lock_guard lock(m_mutex);
+    m_status = "unknown error while loading the scene";
     m_failed = true;
     m_idle.notify_all();
     return;
@@ -109,8 +126,11 @@ void FrameWorker::run() {
     std::string message;
     try {
       frame = m_renderer->render(request.pose, request.settings, request.sequence, request.time_s);
+      message = frame->warning;
     } catch (const std::exception& e) {
       message = e.what();  // the last good frame stays on screen
+    } catch (...) {
+      message = "unknown error while rendering";
     }
     {
       std::lock_guard lock(m_mutex);

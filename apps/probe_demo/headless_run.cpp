@@ -41,7 +41,8 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
   const auto say = [&](const std::string& line) {
     if (notice) notice(line);
   };
-  if (options.frames < 1) throw InputError(fmt::format("--frames must be at least 1, got {}", options.frames));
+  if (options.frames < (options.trajectory ? 0 : 1))
+    throw InputError(fmt::format("--frames must be at least 1, got {}", options.frames));
   scene.reach = ProbeReach::Mesh;
   if (options.model) scene.model = *options.model;
   std::error_code error;
@@ -71,7 +72,8 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
     return parse_tracked_poses_csv(text, summary.path_csv.string());
   }();
   std::vector<double> times = path.frame_times(options.fps);
-  if (times.size() > static_cast<std::size_t>(options.frames)) times.resize(static_cast<std::size_t>(options.frames));
+  if (options.frames > 0 && times.size() > static_cast<std::size_t>(options.frames))
+    times.resize(static_cast<std::size_t>(options.frames));
 
   std::vector<double> deform, slice, acoustic, display, total;
   for (std::size_t k = 0; k < times.size(); ++k) {

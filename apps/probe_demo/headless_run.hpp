@@ -13,7 +13,7 @@
 namespace warpslice::probe_demo {
 
 struct HeadlessOptions {
-  int frames = 60;
+  int frames = 60;  ///< the scripted path's; with a trajectory at most this many (0: all)
   double fps = 30.0;
   std::optional<std::filesystem::path> trajectory;  ///< a tracker CSV instead of the scripted path
   std::filesystem::path out = "probe_frames";

@@ -43,6 +43,7 @@ LiveSettings LiveRenderer::initial_settings() const {
   s.probe = scene.probe;
   s.ultrasound = scene.ultrasound;
   s.model = scene.model;
+  if (scene.source == SceneSource::Mr) s.modality = Modality::VolumeSlice;  // no ultrasound from MR
   if (scene.source == SceneSource::Ct) s.window = ct_window_preset("ct-soft-tissue");
   else s.window = percentile_window(m_player->volume());
   return s;
@@ -57,29 +58,41 @@ std::string LiveRenderer::volume_name() const {
   switch (m_player->scene().source) {
     case SceneSource::Ct: return "CT";
     case SceneSource::Labels: return "labels";
+    case SceneSource::Mr: return "MR";
     default: return "echo volume";
   }
 }
 
-void LiveRenderer::apply(const LiveSettings& settings) {
+std::string LiveRenderer::apply(const LiveSettings& settings) {
+  std::string warning;
   if (m_probe_version != settings.probe_version) {
-    m_player->set_probe(settings.probe, settings.ultrasound);
-    m_probe_version = settings.probe_version;
-    m_display_version = settings.display_version;  // the new simulator has the settings' chain
+    m_probe_version = settings.probe_version;  // tried once, whatever comes of it
+    try {
+      m_player->set_probe(settings.probe, settings.ultrasound);
+      m_display_version = settings.display_version;  // the new simulator has the settings' chain
+    } catch (const std::exception& e) {
+      warning = e.what();
+    }
   }
   if (m_display_version != settings.display_version) {
     m_player->set_display(settings.ultrasound.display);
     m_display_version = settings.display_version;
   }
-  if (m_model != settings.model) {
-    m_player->set_model(settings.model);
-    m_model = settings.model;
+  if (m_model != settings.model && m_tried_model != settings.model) {
+    m_tried_model = settings.model;
+    try {
+      m_player->set_model(settings.model);
+      m_model = settings.model;
+    } catch (const std::exception& e) {
+      warning += (warning.empty() ? "" : "; ") + std::string(e.what());
+    }
   }
+  return warning;
 }
 
 LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence, double time_s) {
-  apply(settings);
   LiveFrame out;
+  out.warning = apply(settings);
   out.sequence = sequence;
   out.time_s = time_s;
   out.pose = pose;
@@ -103,7 +116,7 @@ LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settin
     out.contact_nodes = f.contact_nodes;
     out.deform_seconds = f.deform_seconds;
     if (!m_slicer) m_slicer = std::make_unique<Slicer>(m_player->mesh(), m_player->volume());
-    Probe probe = m_player->simulator().probe();
+    Probe probe = m_player->scene().probe;
     probe.pose = pose;
     out.plane = probe.image_plane();
     SliceOptions options;

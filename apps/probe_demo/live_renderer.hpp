@@ -58,6 +58,7 @@ struct LiveFrame {
   std::size_t contact_nodes = 0;
   SliceStats stats;
   double deform_seconds = 0, slice_seconds = 0, acoustic_seconds = 0, display_seconds = 0;
+  std::string warning;  ///< a setting that could not be applied (the frame uses the last good one)
 };
 
 class LiveRenderer {
@@ -72,22 +73,23 @@ class LiveRenderer {
   /// The probe's first pose (the scene trajectory's start).
   ProbePose start_pose() const;
   const ScenePlayer& player() const { return *m_player; }
-  /// What a VolumeSlice frame shows, for the interface ("CT", "MR or other volume", "labels", "echo volume").
+  /// What a VolumeSlice frame shows, for the interface ("CT", "MR", "labels", "echo volume").
   std::string volume_name() const;
 
-  /// Deforms and images one frame. Settings that fail (a model without materials, a probe the
-  /// simulator refuses) and a model that does not converge throw InputError; the settings that
-  /// failed are tried again with the next frame.
+  /// Deforms and images one frame. A setting that cannot be applied (a model without materials,
+  /// a probe the simulator refuses) is reported in LiveFrame::warning and the frame made with the
+  /// last good one; it is not tried again until it changes. A model that does not converge, and an
+  /// ultrasound frame of an MR scene, throw InputError.
   LiveFrame render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence = 0, double time_s = 0);
 
  private:
-  void apply(const LiveSettings& settings);
+  std::string apply(const LiveSettings& settings);
 
   std::unique_ptr<ScenePlayer> m_player;
   std::unique_ptr<Slicer> m_slicer;  // VolumeSlice frames, made at the first
   SliceImage m_slice;
   std::uint64_t m_probe_version = 0, m_display_version = 0;  // the scene's own settings are version 0
-  std::string m_model;
+  std::string m_model, m_tried_model;
 };
 
 }  // namespace warpslice::probe_demo

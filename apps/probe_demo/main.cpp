@@ -18,6 +18,7 @@
 #include "headless_run.hpp"
 #include "probe_app.hpp"
 #include "screenshot.hpp"
+#include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 
 namespace {
@@ -29,16 +30,20 @@ int headless(const Scene& scene, const std::filesystem::path& replay_scene, cons
   const HeadlessSummary s =
       run_headless(scene, options, [](const std::string& line) { fmt::print(stderr, "warpslice-probe: {}\n", line); });
   fmt::print("warpslice-probe: {} frames in {} (median per frame {:.2f} ms: {:.2f} deformation, {:.2f} slicing, {:.2f} "
-             "acoustics, {:.2f} display; {:.0f} frames per second)\n"
-             "replay: warpslice run {} --trajectory {} --fps {} --reach mesh --model {}\n",
+             "acoustics, {:.2f} display; {:.0f} frames per second)\n",
              s.frames, options.out.string(), 1e3 * s.total, 1e3 * s.deform, 1e3 * s.slice, 1e3 * s.acoustic,
-             1e3 * s.display, s.total > 0 ? 1.0 / s.total : 0.0, replay_scene.string(), s.path_csv.string(), options.fps,
-             options.model.value_or(scene.model));
+             1e3 * s.display, s.total > 0 ? 1.0 / s.total : 0.0);
+  // warpslice run images the scene's own probe in B-mode: the same frames only without those options.
+  const bool same_frames = !options.view.probe_preset && !options.view.modality.has_value() &&
+                           scene.source != SceneSource::Mr;
+  fmt::print("replay{}: warpslice run {} --trajectory {} --fps {} --reach mesh --model {}\n",
+             same_frames ? " (the same frames, bit for bit)" : " (with the scene's probe, in B-mode)",
+             replay_scene.string(), s.path_csv.string(), options.fps, options.model.value_or(scene.model));
   return 0;
 }
 
 int window(const Scene& scene, const std::filesystem::path& replay_scene, const std::optional<std::filesystem::path>& screenshot,
-           int frames, double fps, int width, int height, const ViewOptions& view, bool live_timing) {
+           bool builtin, int frames, double fps, int width, int height, const ViewOptions& view, bool live_timing) {
   if (!glfwInit()) {
     std::fprintf(stderr, "warpslice-probe: error: cannot open a window (no display? use --headless, or run under xvfb-run)\n");
     return 1;
@@ -63,7 +68,7 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
   try {
     std::optional<ScriptedRun> scripted;
     if (screenshot) scripted = ScriptedRun{frames, fps, !live_timing};
-    ProbeApp app(scene, replay_scene, scripted, view);
+    ProbeApp app(scene, replay_scene, builtin, scripted, view);
     int shots = 0;
     while (!glfwWindowShouldClose(win)) {
       glfwPollEvents();
@@ -163,7 +168,9 @@ int main(int argc, char** argv) {
                                              "(and the image panel's place as .json) and quit");
   cli.add_flag("--live-timing", live_timing, "with --screenshot: do not wait for each image (as a live hand), to time "
                                              "the window; the .json gives the image and interface rates");
-  cli.add_option("--frames", frames, "frames of the scripted path")->check(CLI::Range(1, 100000));
+  auto* frames_option =
+      cli.add_option("--frames", frames, "frames of the scripted path (with --trajectory: at most this many; default all)")
+          ->check(CLI::Range(1, 100000));
   cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(CLI::PositiveNumber);
   cli.add_option("--model", model, "deformation model instead of the scene's")
       ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
@@ -200,10 +207,12 @@ int main(int argc, char** argv) {
   try {
     Scene scene = scene_file ? read_scene_file(*scene_file) : default_probe_scene();
     if (model) scene.model = *model;
+    if (scene.source == SceneSource::Mr && view.modality == Modality::Ultrasound)
+      throw InputError(fmt::format("{}: an mr source makes no ultrasound: --modality slice only", scene.file.string()));
     std::filesystem::path replay_scene = scene_file ? *scene_file : std::filesystem::path("probe_scene.json");
     if (headless_run) {
       HeadlessOptions options;
-      options.frames = frames;
+      options.frames = trajectory && frames_option->count() == 0 ? 0 : frames;  // 0: all the recording's frames
       options.fps = fps;
       options.trajectory = trajectory;
       options.out = out;
@@ -217,7 +226,7 @@ int main(int argc, char** argv) {
       }
       return headless(scene, replay_scene, options);
     }
-    return window(scene, replay_scene, screenshot, frames, fps, width, height, view, live_timing);
+    return window(scene, replay_scene, screenshot, !scene_file, frames, fps, width, height, view, live_timing);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice-probe: error: %s\n", e.what());
     return 1;

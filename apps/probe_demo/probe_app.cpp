@@ -23,12 +23,14 @@ const int kSampleCounts[] = {1, 3, 5, 7};
 
 }  // namespace
 
-ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted, ViewOptions view)
+ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, bool builtin, std::optional<ScriptedRun> scripted,
+                   ViewOptions view)
     : m_scene([&] {
         scene.reach = ProbeReach::Mesh;  // the hand may go anywhere on the body
         return scene;
       }()),
       m_replay_scene(std::move(replay_scene)),
+      m_builtin(builtin),
       m_scripted(scripted),
       m_view_options(std::move(view)),
       m_worker(m_scene) {
@@ -120,10 +122,18 @@ void ProbeApp::upload(const LiveFrame& f) {
 }
 
 void ProbeApp::rebuild_display() {
-  m_settings.ultrasound.display =
-      DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {m_settings.probe.depth_mm, double(m_tgc_db)}}},
-                    OverallGain{m_gain_db - m_range_db / 2}, LogCompression{m_range_db}},
-                   m_settings.ultrasound.display.background());
+  // The sliders' three steps replace the scene's; a log decompression before them and a grey
+  // map after them stay.
+  std::vector<DisplayStep> steps;
+  const DisplayChain& scene_chain = m_scene.ultrasound.display;
+  for (const DisplayStep& step : scene_chain.steps())
+    if (std::holds_alternative<LogDecompression>(step)) steps.push_back(step);
+  steps.emplace_back(TimeGainCompensation{{{0.0, 0.0}, {m_settings.probe.depth_mm, double(m_tgc_db)}}});
+  steps.emplace_back(OverallGain{m_gain_db - m_range_db / 2});
+  steps.emplace_back(LogCompression{m_range_db});
+  for (const DisplayStep& step : scene_chain.steps())
+    if (std::holds_alternative<GreyMap>(step)) steps.push_back(step);
+  m_settings.ultrasound.display = DisplayChain(std::move(steps), scene_chain.background());
   ++m_settings.display_version;
   m_dirty = true;
 }
@@ -134,6 +144,10 @@ void ProbeApp::image_panel() {
     const LiveFrame& f = *m_frame;
     const ImVec2 avail = ImGui::GetContentRegionAvail();
     const float fit = std::min(avail.x / float(f.width), avail.y / float(f.height));
+    if (!(fit > 0.01f)) {  // the pane folded or shrunk to nothing
+      ImGui::End();
+      return;
+    }
     // Whole multiples of the image's pixels when it fits, so that every pixel shows unblurred.
     const float zoom = fit >= 1.0f ? std::floor(fit) : fit;
     const ImVec2 size(zoom * float(f.width), zoom * float(f.height));
@@ -210,6 +224,7 @@ void ProbeApp::controls_panel() {
           change.probe_preset = presets[static_cast<std::size_t>(k)];
           apply_view_options(change, m_settings);
           m_depth_mm = float(m_settings.probe.depth_mm);
+          m_focal_width_mm = float(m_settings.ultrasound.beam.focal_width_mm);
           m_preset = k;
           rebuild_display();
         } catch (const std::exception& e) {
@@ -232,6 +247,7 @@ void ProbeApp::controls_panel() {
     m_settings.ultrasound.beam.focal_width_mm = m_focal_width_mm;
     m_settings.ultrasound.beam.samples = kSampleCounts[m_samples_index];
     ++m_settings.probe_version;
+    m_dirty = true;
   }
   if (ImGui::Combo("model", &m_model, kModels, static_cast<int>(std::size(kModels)))) {
     m_settings.model = kModels[m_model];
@@ -241,8 +257,11 @@ void ProbeApp::controls_panel() {
   // Modality and display.
   int modality = m_settings.modality == Modality::Ultrasound ? 0 : 1;
   const std::string slice_label = m_worker.volume_name() + " slice";
-  bool changed = ImGui::RadioButton("B-mode", &modality, 0);
-  ImGui::SameLine();
+  bool changed = false;
+  if (m_scene.source != SceneSource::Mr) {  // MR makes no ultrasound
+    changed |= ImGui::RadioButton("B-mode", &modality, 0);
+    ImGui::SameLine();
+  }
   changed |= ImGui::RadioButton(slice_label.c_str(), &modality, 1);
   if (changed) {
     m_settings.modality = modality == 0 ? Modality::Ultrasound : Modality::VolumeSlice;
@@ -302,9 +321,10 @@ void ProbeApp::controls_panel() {
     } else if (!m_recorder.empty()) {
       try {
         m_recorder.write_csv("probe_path.csv");
-        if (m_replay_scene == "probe_scene.json") write_file_atomically(m_replay_scene, default_probe_scene_json());
+        if (m_builtin) write_file_atomically(m_replay_scene, default_probe_scene_json());
         m_message = fmt::format("wrote probe_path.csv ({} poses); replay: warpslice run {} --trajectory probe_path.csv "
-                                "--reach mesh --model {}",
+                                "--reach mesh --model {} (with the scene's probe and display; poses off the mesh "
+                                "are errors there)",
                                 m_recorder.size(), m_replay_scene.string(), m_settings.model);
         fmt::print("warpslice-probe: {}\n", m_message);
       } catch (const std::exception& e) {

@@ -40,8 +40,10 @@ struct ImagePanelReport {
 
 class ProbeApp {
  public:
-  /// `replay_scene`: the scene file to name in the replay command for a recorded path.
-  ProbeApp(Scene scene, std::filesystem::path replay_scene, std::optional<ScriptedRun> scripted, ViewOptions view = {});
+  /// `replay_scene`: the scene file to name in the replay command for a recorded path; when
+  /// `builtin`, the built-in scene's JSON is written there with the recording.
+  ProbeApp(Scene scene, std::filesystem::path replay_scene, bool builtin, std::optional<ScriptedRun> scripted,
+           ViewOptions view = {});
   ~ProbeApp();
 
   /// One frame of the interface at time `now_s` (seconds). False once the scene failed to load
@@ -66,6 +68,7 @@ class ProbeApp {
 
   Scene m_scene;
   std::filesystem::path m_replay_scene;
+  bool m_builtin;
   std::optional<ScriptedRun> m_scripted;
   ViewOptions m_view_options;
   FrameWorker m_worker;

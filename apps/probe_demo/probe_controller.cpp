@@ -22,7 +22,8 @@ ProbeController::ProbeController(const ProbePose& start, const SurfaceFollower* 
   start.validate("probe start pose");
   const ProbePose p = start;
   if (m_surface) {
-    const auto entry = m_surface->entry_distance(p.centre - m_reach * p.axis, p.axis);
+    // The surface nearest the face: the part of the body the probe is put on.
+    const auto entry = m_surface->entry_distance(p.centre - m_reach * p.axis, p.axis, m_reach);
     m_over_surface = entry.has_value();
     if (entry) m_indentation = std::clamp(m_reach - *entry, -kMaxLift, kMaxPress);
   }
@@ -36,7 +37,9 @@ bool ProbeController::settle(ProbePose moved, double indentation) {
   indentation = std::clamp(indentation, -kMaxLift, kMaxPress);
   if (m_surface) {
     // Contact-following: the face goes back to the surface under it, at the same indentation.
-    const auto entry = m_surface->entry_distance(moved.centre - m_reach * moved.axis, moved.axis);
+    // The crossing nearest where the surface was (the part of the body the probe is on).
+    const auto entry = m_surface->entry_distance(moved.centre - m_reach * moved.axis, moved.axis,
+                                                 m_over_surface ? std::optional<double>(m_reach - indentation) : std::nullopt);
     m_over_surface = entry.has_value();
     if (entry) moved.centre += (indentation - (m_reach - *entry)) * moved.axis;
   }
@@ -77,7 +80,8 @@ bool ProbeController::drag_image(double right_mm, double up_mm) {
 void ProbeController::reset() {
   m_pose = m_start;
   m_indentation = m_start_indentation;
-  if (m_surface) m_over_surface = m_surface->entry_distance(m_pose.centre - m_reach * m_pose.axis, m_pose.axis).has_value();
+  if (m_surface)
+    m_over_surface = m_surface->entry_distance(m_pose.centre - m_reach * m_pose.axis, m_pose.axis, m_reach).has_value();
 }
 
 }  // namespace warpslice::probe_demo

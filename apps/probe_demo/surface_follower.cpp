@@ -28,7 +28,8 @@ SurfaceFollower::SurfaceFollower(const Mesh& mesh) {
   }
 }
 
-std::optional<double> SurfaceFollower::entry_distance(const Vec3& origin, const Vec3& direction) const {
+std::optional<double> SurfaceFollower::entry_distance(const Vec3& origin, const Vec3& direction,
+                                                      std::optional<double> near) const {
   double best = std::numeric_limits<double>::infinity();
   for (const Triangle& tri : m_triangles) {
     if (!(tri.normal.dot(direction) < 0)) continue;  // leaving the body, or grazing it
@@ -43,7 +44,8 @@ std::optional<double> SurfaceFollower::entry_distance(const Vec3& origin, const 
     const Vec3 q = s.cross(tri.ab);
     const double v = direction.dot(q) / det;
     if (v < -1e-9 || u + v > 1 + 1e-9) continue;
-    best = std::min(best, tri.ac.dot(q) / det);
+    const double t = tri.ac.dot(q) / det;
+    if (near ? std::abs(t - *near) < std::abs(best - *near) : t < best) best = t;
   }
   if (!std::isfinite(best)) return std::nullopt;
   return best;

@@ -16,10 +16,13 @@ class SurfaceFollower {
   /// The boundary faces of `mesh` at rest, as triangles (quadrilaterals split in two).
   explicit SurfaceFollower(const Mesh& mesh);
 
-  /// The signed distance t along the unit `direction` from `origin` to the first surface crossing
-  /// where the line enters the body (origin + t direction, the smallest t of a face whose outward
-  /// normal opposes the direction); nullopt when the line misses the body.
-  std::optional<double> entry_distance(const Vec3& origin, const Vec3& direction) const;
+  /// The signed distance t along the unit `direction` from `origin` to a surface crossing where
+  /// the line enters the body (origin + t direction on a face whose outward normal opposes the
+  /// direction): the first one, or with `near` the one closest to t = near (a body that is not
+  /// convex is entered more than once: the probe keeps to the part it is on); nullopt when the
+  /// line misses the body.
+  std::optional<double> entry_distance(const Vec3& origin, const Vec3& direction,
+                                       std::optional<double> near = std::nullopt) const;
 
  private:
   struct Triangle {

@@ -106,11 +106,12 @@ void read_mesh(const Section& top, Scene& scene) {
 }
 
 void read_source(const Section& top, Scene& scene) {
-  if (!top.has("source")) top.fail("\"source\" is missing ({\"echo\": ...}, {\"ct\": ...}, {\"labels\": ...} or {\"demo_phantom\": {}})");
-  const Section source = top.object("source", {"echo", "ct", "labels", "speckle", "demo_phantom"});
+  if (!top.has("source"))
+    top.fail("\"source\" is missing ({\"echo\": ...}, {\"ct\": ...}, {\"labels\": ...}, {\"mr\": ...} or {\"demo_phantom\": {}})");
+  const Section source = top.object("source", {"echo", "ct", "labels", "mr", "speckle", "demo_phantom"});
   int kinds = 0;
-  for (const char* k : {"echo", "ct", "labels", "demo_phantom"}) kinds += source.has(k) ? 1 : 0;
-  if (kinds != 1) source.fail("needs exactly one of echo, ct, labels, demo_phantom");
+  for (const char* k : {"echo", "ct", "labels", "mr", "demo_phantom"}) kinds += source.has(k) ? 1 : 0;
+  if (kinds != 1) source.fail("needs exactly one of echo, ct, labels, mr, demo_phantom");
   if (source.has("demo_phantom")) {
     scene.source = SceneSource::DemoPhantom;
     const Section phantom = source.object("demo_phantom", {"spacing_mm", "seed"});
@@ -119,12 +120,15 @@ void read_source(const Section& top, Scene& scene) {
   } else if (source.has("echo")) {
     scene.source = SceneSource::Echo;
     scene.volume = relative_to(scene.file, source.string("echo"));
+  } else if (source.has("mr")) {
+    scene.source = SceneSource::Mr;
+    scene.volume = relative_to(scene.file, source.string("mr"));
   } else {
     scene.source = source.has("ct") ? SceneSource::Ct : SceneSource::Labels;
     scene.volume = relative_to(scene.file, source.string(source.has("ct") ? "ct" : "labels"));
   }
   if (!source.has("speckle")) return;
-  if (scene.source == SceneSource::Echo || scene.source == SceneSource::DemoPhantom)
+  if (scene.source == SceneSource::Echo || scene.source == SceneSource::DemoPhantom || scene.source == SceneSource::Mr)
     source.fail("speckle", "applies to ct and labels sources only (an echo volume has its own speckle)");
   if (source.at("speckle").is_string()) {
     scene.speckle = relative_to(scene.file, source.string("speckle"));

@@ -6,6 +6,7 @@
 //    "source": {"echo": "bmode.mha"}                                  (an echo volume: the paper's way)
 //            | {"ct": "head.mha", "speckle": "speckle.mha" | {"spacing_mm": 0.4, "seed": 1}}
 //            | {"labels": "labels.mha", "speckle": ...}               (ultrasound from anatomy)
+//            | {"mr": "t1.nii.gz"}                                    (sliced only: MR makes no ultrasound)
 //            | {"demo_phantom": {"spacing_mm": 0.25}},                (the phantom's speckle envelope)
 //    "tissues": "tissues.json" | {...},                              (labels and CT; default table)
 //    "model": {"type": "none" | "condensed-linear" | "linear" | "corotational" | "mass-spring",
@@ -49,7 +50,7 @@
 
 namespace warpslice {
 
-enum class SceneSource { Echo, Ct, Labels, DemoPhantom };
+enum class SceneSource { Echo, Ct, Labels, Mr, DemoPhantom };
 enum class ProbeReach { Trajectory, Mesh };
 
 struct Scene {
@@ -59,7 +60,7 @@ struct Scene {
   double phantom_max_volume = 1500.0;
 
   SceneSource source = SceneSource::Echo;
-  std::filesystem::path volume;                  ///< echo, CT or label volume
+  std::filesystem::path volume;                  ///< echo, CT, label or MR volume
   std::optional<std::filesystem::path> speckle;  ///< empty: synthesized
   double speckle_spacing_mm = 0.4;               ///< synthesized speckle (and the demo phantom's)
   std::uint64_t speckle_seed = 1;

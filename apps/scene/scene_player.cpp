@@ -102,7 +102,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
   UltrasoundSettings settings = scene.ultrasound;
   if (scene.source == SceneSource::DemoPhantom) {
     m_volume = demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm, report("synthesizing the phantom's speckle"));
-  } else if (scene.source == SceneSource::Echo) {
+  } else if (scene.source == SceneSource::Echo || scene.source == SceneSource::Mr) {
     m_volume = read_volume(scene.volume);
   } else {
     m_volume = read_volume(scene.volume);
@@ -181,7 +181,11 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
 }
 
 void ScenePlayer::build_simulator(const Probe& probe, const UltrasoundSettings& settings) {
-  if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
+  if (m_scene.source == SceneSource::Mr) {
+    probe.validate(m_scene.file.string() + ": probe");
+    settings.beam.validate(m_scene.file.string() + ": ultrasound.beam");
+    m_simulator.reset();  // MR is sliced only
+  } else if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
     m_simulator = std::make_unique<UltrasoundSimulator>(
         *m_mesh, m_volume, m_scene.source == SceneSource::Ct ? AnatomyKind::Ct : AnatomyKind::Labels, m_speckle,
         m_scene.tissues, probe, settings);
@@ -290,6 +294,10 @@ SceneFrame ScenePlayer::deform_frame(const ProbePose& pose, double time_s, std::
 }
 
 SceneFrame ScenePlayer::render_frame(const ProbePose& pose, double time_s, std::size_t index) {
+  if (!m_simulator)
+    throw InputError(fmt::format("{}: an mr source makes no ultrasound; it is sliced only (warpslice-probe --modality "
+                                 "slice, or warpslice slice)",
+                                 m_scene.file.string()));
   SceneFrame frame = deform_frame(pose, time_s, index);
   frame.image = &m_simulator->render(frame.pose, m_deformed);
   return frame;

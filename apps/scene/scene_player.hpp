@@ -47,7 +47,8 @@ class ScenePlayer {
   const Volume& speckle() const { return m_speckle; }
   double frame_time(std::size_t k) const { return m_times[k]; }
 
-  /// Deforms and renders frame k. Throws InputError if the model fails to converge.
+  /// Deforms and renders frame k. Throws InputError if the model fails to converge, and for an
+  /// MR scene (sliced only: see deform_to).
   SceneFrame render(std::size_t k);
   /// The same for a probe at any pose (a live probe, not the trajectory's); `time_s` is only
   /// reported back. The pose must be valid (InputError otherwise).
@@ -64,8 +65,11 @@ class ScenePlayer {
   /// The scene's volume: the echo volume, the CT (HU) or the label volume.
   const Volume& volume() const { return m_volume; }
   /// The display chain of the frames to come (live controls).
-  void set_display(DisplayChain display) { m_simulator->set_display(std::move(display)); }
-  const UltrasoundSimulator& simulator() const { return *m_simulator; }
+  void set_display(DisplayChain display) {
+    if (m_simulator) m_simulator->set_display(std::move(display));
+  }
+  /// Null for an MR scene, which is sliced only.
+  const UltrasoundSimulator* simulator() const { return m_simulator.get(); }
   /// The deformed node positions of the last render (the rest mesh before the first).
   std::span<const Vec3> deformed_nodes() const { return m_deformed; }
 

@@ -139,6 +139,10 @@ int run_scene(const RunArgs& args) {
   if (args.fps) scene.fps = *args.fps;
   if (args.reach) scene.reach = *args.reach == "mesh" ? ProbeReach::Mesh : ProbeReach::Trajectory;
   if (args.model) scene.model = *args.model;
+  if (scene.source == SceneSource::Mr)
+    throw InputError(fmt::format("{}: an mr source makes no ultrasound; open it with warpslice-probe --scene (its slice "
+                                 "view), or slice it with warpslice slice",
+                                 args.scene.string()));
   std::unique_ptr<Progress> step;
   std::string step_label;
   ScenePlayer player(

@@ -24,6 +24,8 @@
 #include "surface_follower.hpp"
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/metaimage.hpp"
 
 namespace warpslice::probe_demo {
 namespace {
@@ -104,6 +106,22 @@ TEST(ProbeController, SlidesOverACurvedSurfaceKeepingItsIndentation) {
   hand.reset();
   EXPECT_TRUE(hand.over_surface());
   EXPECT_NEAR(hand.indentation_mm(), 0.5, 1e-12);
+}
+
+TEST(ProbeController, KeepsToThePartOfABodyItIsOnWhereTheBeamCrossesTwo) {
+  // A C-shaped block: a slot 2 mm high (z in [2, 4)) cut in from x = 2, so a probe in the slot,
+  // on the lower arm, has the upper arm above it along its beam.
+  const Mesh mesh = testing::box_mesh_if(8, 4, 6, 1.0, Vec3::Zero(), 0.0, 1,
+                                         [](int i, int, int k) { return !(k >= 2 && k < 4 && i >= 2); });
+  const SurfaceFollower surface(mesh);
+  ProbeController hand(looking_down({6, 2, 1.5}), &surface);  // 0.5 mm into the lower arm
+  EXPECT_NEAR(hand.indentation_mm(), 0.5, 1e-12);
+  ProbeInput left;
+  left.slide_lateral = -1;
+  for (int k = 1; k <= 3; ++k) {
+    hand.apply(left, 1.0 / 15.0);
+    EXPECT_NEAR(hand.pose().centre.z(), 1.5, 1e-9) << "still on the lower arm at x = " << hand.pose().centre.x();
+  }
 }
 
 TEST(ProbeController, TurnsKeepTheFrameOrthonormalAndTheFaceOnTheSurface) {
@@ -275,13 +293,15 @@ TEST(FrameWorker, RendersOffThreadKeepsTheLastGoodFrameAndReportsFailures) {
   // The same frame as the renderer gives without a thread.
   LiveRenderer direct(scene);
   EXPECT_EQ(direct.render(pose, settings).grey, frame->grey);
-  // A probe the simulator refuses: a message, no frame, and the next good request works.
+  // A probe the simulator refuses: a message, and the frame made with the last good probe.
   LiveSettings bad = settings;
   bad.probe.depth_mm = -5;
   ++bad.probe_version;
   worker.request(pose, bad);
   worker.wait_idle();
-  EXPECT_FALSE(worker.take());
+  frame = worker.take();
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->grey, direct.render(pose, settings).grey);
   EXPECT_NE(worker.status().find("depth"), std::string::npos) << worker.status();
   // Many requests at once: the newest wins, older ones waiting are dropped.
   std::uint64_t last = 0;
@@ -313,6 +333,56 @@ TEST(FrameWorker, RendersOffThreadKeepsTheLastGoodFrameAndReportsFailures) {
   ASSERT_TRUE(frame) << worker.status();
   EXPECT_EQ(frame->grey.size(), static_cast<std::size_t>(frame->width * frame->height));
   EXPECT_GT(frame->stats.pixels_inside, 0);
+}
+
+TEST(LiveRenderer, AnMrSceneIsSlicedWithItsWindowAndMakesNoUltrasound) {
+  // A 20 mm cube of linear tets over an MR-like volume whose value is 10 x (mm): at rest the
+  // slice's pixel at x mm shows 10 x through the window.
+  const auto dir = testing::scratch_dir("probe_mr");
+  write_mesh_file(dir / "box.vtu", to_unstructured_grid(testing::box_mesh(4, 4, 4, 5.0)));
+  VolumeGeometry g;
+  g.size = {41, 41, 41};
+  g.spacing = Vec3::Constant(0.5);
+  std::vector<float> values(static_cast<std::size_t>(g.num_voxels()));
+  for (std::size_t n = 0; n < values.size(); ++n) values[n] = 5.0f * static_cast<float>(n % 41);  // 10 per mm along x
+  write_metaimage(dir / "mr.mha", Volume(g, values));
+  std::ofstream(dir / "scene.json") << R"({"mesh": "box.vtu", "source": {"mr": "mr.mha"},
+    "probe": {"type": "linear", "width_mm": 16, "depth_mm": 16, "spacing_mm": 0.5},
+    "trajectory": {"keys": [{"t": 0, "centre": [10, 10, 20], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]}})";
+  Scene scene = read_scene_file(dir / "scene.json");
+  EXPECT_EQ(scene.source, SceneSource::Mr);
+  LiveRenderer renderer(scene);
+  LiveSettings settings = renderer.initial_settings();
+  EXPECT_EQ(settings.modality, Modality::VolumeSlice);
+  EXPECT_EQ(renderer.volume_name(), "MR");
+  settings.window = {200.0, 100.0};  // 0 .. 200 onto black .. white
+  const LiveFrame f = renderer.render(renderer.start_pose(), settings);
+  ASSERT_EQ(f.width, 33);
+  for (int i = 0; i < f.width; i += 8) {
+    const double x = 10.0 + (i - 16) * 0.5;  // the column's position, mm
+    const double expected = std::clamp(10.0 * x * 255.0 / 200.0, 0.0, 255.0);
+    EXPECT_NEAR(f.grey[static_cast<std::size_t>(10 * f.width + i)], expected, 0.51) << "column " << i;
+  }
+  settings.modality = Modality::Ultrasound;
+  try {
+    renderer.render(renderer.start_pose(), settings);
+    ADD_FAILURE() << "an MR scene made ultrasound";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no ultrasound"), std::string::npos) << e.what();
+  }
+  // A model the scene cannot build (a mesh file without a setup): a warning, and the frame
+  // made as before.
+  settings.modality = Modality::VolumeSlice;
+  settings.model = "linear";
+  const LiveFrame unbuilt = renderer.render(renderer.start_pose(), settings);
+  EXPECT_NE(unbuilt.warning.find("setup"), std::string::npos) << unbuilt.warning;
+  EXPECT_EQ(unbuilt.grey, f.grey);
+  EXPECT_EQ(unbuilt.model, "none");
+  // warpslice run refuses it, naming the file.
+  std::string output;
+  EXPECT_EQ(run_cli("run " + (dir / "scene.json").string() + " --out " + (dir / "frames").string(), output), 1);
+  EXPECT_NE(output.find("scene.json: an mr source makes no ultrasound"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "frames" / "frame_0000.png"));
 }
 
 TEST(FrameWorker, ABadSceneIsAnErrorNamingTheFile) {

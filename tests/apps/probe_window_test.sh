@@ -7,6 +7,7 @@ probe=$1 check=$2 work=$3
 frames=24
 rm -rf "$work" && mkdir -p "$work"
 cd "$work"
-xvfb-run -a -s "-screen 0 1400x820x24" "$probe" --screenshot window.png --frames $frames --width 1400 --height 820
+# No overlays: the panel then shows the grey image itself, what the headless PNG holds.
+xvfb-run -a -s "-screen 0 1400x820x24" "$probe" --screenshot window.png --frames $frames --width 1400 --height 820 --overlay none
 "$probe" --headless --frames $frames --out headless
 "$check" window.png window.json "headless/frame_$(printf %04d $((frames - 1))).png" $frames

@@ -16,7 +16,7 @@ namespace warpslice::probe_demo {
 namespace {
 
 const char* const kDefaultScene = R"({"mesh": {"demo_phantom": {}},
-  "source": {"demo_phantom": {"spacing_mm": 0.4}}, "model": {"type": "corotational", "tolerance": 1e-6},
+  "source": {"demo_phantom": {"spacing_mm": 0.4}}, "model": {"type": "corotational", "tolerance": 1e-5},
   "probe": {"preset": "linear-38", "depth_mm": 70, "spacing_mm": 0.2},
   "trajectory": {"fps": 30, "keys": [{"t": 0, "centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
   "reach": "mesh",

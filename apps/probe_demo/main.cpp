@@ -1,6 +1,7 @@
 // warpslice-probe: move an ultrasound probe over deforming tissue and watch the image live; or,
 // with --headless, drive the scripted path (or a tracker CSV) and write the frames.
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <exception>
 #include <optional>
@@ -70,7 +71,18 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
     if (screenshot) scripted = ScriptedRun{frames, fps, !live_timing};
     ProbeApp app(scene, replay_scene, builtin, scripted, view);
     int shots = 0;
+    // The interface is drawn at most kInterfaceHz times a second: without a vsync (Xvfb, some
+    // drivers) it would spin as fast as it can, taking the cores the worker renders on. Input
+    // wakes it early. A scripted run for pixels (--screenshot) does not wait.
+    constexpr double kInterfaceHz = 60.0;
+    const bool paced = !screenshot || live_timing;
+    double next_frame = glfwGetTime();
     while (!glfwWindowShouldClose(win)) {
+      if (paced) {
+        const double wait = next_frame - glfwGetTime();
+        if (wait > 0) glfwWaitEventsTimeout(wait);
+        next_frame = std::max(next_frame + 1.0 / kInterfaceHz, glfwGetTime());
+      }
       glfwPollEvents();
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();

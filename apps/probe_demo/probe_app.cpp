@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 
 #include <GL/gl.h>
 #include <GLFW/glfw3.h>
@@ -36,9 +37,11 @@ ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, bool builtin
       m_worker(m_scene) {
   glGenTextures(1, &m_texture);
   glBindTexture(GL_TEXTURE_2D, m_texture);
-  // Nearest: the image is drawn at whole multiples of its pixels, each one exactly as rendered.
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  // A scripted run draws the image at whole multiples of its pixels, each exactly as rendered
+  // (the screenshot test compares them); live, it fills the pane, smoothly scaled.
+  const GLint filter = m_scripted ? GL_NEAREST : GL_LINEAR;
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
 }
 
 ProbeApp::~ProbeApp() { glDeleteTextures(1, &m_texture); }
@@ -148,15 +151,14 @@ void ProbeApp::image_panel() {
       ImGui::End();
       return;
     }
-    // Whole multiples of the image's pixels when it fits, so that every pixel shows unblurred.
-    const float zoom = fit >= 1.0f ? std::floor(fit) : fit;
+    const float zoom = m_scripted && fit >= 1.0f ? std::floor(fit) : fit;
     const ImVec2 size(zoom * float(f.width), zoom * float(f.height));
     const ImVec2 at = ImGui::GetCursorScreenPos();
     ImGui::InvisibleButton("image", size);
     ImGui::GetWindowDrawList()->AddImage(reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(m_texture)), at,
                                          ImVec2(at.x + size.x, at.y + size.y));
     m_report.x = at.x, m_report.y = at.y;
-    m_report.scale = fit >= 1.0f ? static_cast<int>(zoom) : 0;
+    m_report.scale = m_scripted && fit >= 1.0f ? static_cast<int>(zoom) : 0;
     m_report.width = f.width, m_report.height = f.height;
     // The tissue follows the pointer: drag sideways to slide, up to press in; the wheel rotates.
     if (!m_scripted && m_controller) {
@@ -303,9 +305,16 @@ void ProbeApp::controls_panel() {
   // Timings, recording, screenshot.
   if (m_frame) {
     const LiveFrame& f = *m_frame;
-    ImGui::Text("%.2f ms deformation (%s, %zu contact nodes)", 1e3 * f.deform_seconds, f.model.c_str(), f.contact_nodes);
-    ImGui::Text("%.2f ms slicing, %.2f ms acoustics, %.2f ms display", 1e3 * f.slice_seconds, 1e3 * f.acoustic_seconds,
-                1e3 * f.display_seconds);
+    // Medians of the last images: one frame's time jumps with each Newton solve.
+    const auto median = [](const std::deque<double>& v) {
+      std::vector<double> sorted(v.begin(), v.end());
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+      return sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+    };
+    ImGui::Text("median of %zu: %.2f ms deformation (%s, %zu contact nodes)", m_recent[0].size(), 1e3 * median(m_recent[0]),
+                f.model.c_str(), f.contact_nodes);
+    ImGui::Text("%.2f ms slicing, %.2f ms acoustics, %.2f ms display", 1e3 * median(m_recent[1]),
+                1e3 * median(m_recent[2]), 1e3 * median(m_recent[3]));
     ImGui::Text("%.0f images/s, %.0f UI frames/s; frame %llu, image %llu", m_image_rate, double(ImGui::GetIO().Framerate),
                 static_cast<unsigned long long>(m_report.frames_drawn),
                 static_cast<unsigned long long>(m_report.images_shown));
@@ -381,6 +390,11 @@ bool ProbeApp::frame(double now_s) {
         m_image_rate = m_image_rate == 0 ? rate : 0.9 * m_image_rate + 0.1 * rate;
       }
       m_last_image_time = now_s;
+      const double times[4] = {f->deform_seconds, f->slice_seconds, f->acoustic_seconds, f->display_seconds};
+      for (int k = 0; k < 4; ++k) {
+        m_recent[k].push_back(times[k]);
+        if (m_recent[k].size() > 30) m_recent[k].pop_front();
+      }
       m_frame = std::move(f);
       if (m_scripted) {
         m_report.scripted_seconds = glfwGetTime() - m_script_start;

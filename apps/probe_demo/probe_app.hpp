@@ -3,6 +3,7 @@
 // its image plane, and the controls. Frames come from a FrameWorker, so the interface stays
 // responsive whatever the model costs; the probe is moved by keys and mouse through a
 // ProbeController (contact-following), or by the scripted path in a scripted run.
+#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -90,6 +91,7 @@ class ProbeApp {
   double m_record_start = 0, m_now = 0, m_last_time = -1;
   // Rates.
   double m_image_rate = 0, m_last_image_time = -1;
+  std::deque<double> m_recent[4];  // the last images' deformation, slicing, acoustics, display times
   ImagePanelReport m_report;
   bool m_screenshot_request = false;
   int m_script_frame = 0;

@@ -3,7 +3,8 @@
 # always; the window (GLFW + OpenGL 3 + Dear ImGui from Debian) only when those are found and
 # WARPSLICE_BUILD_PROBE_APP is on. The library never links them.
 add_library(warpslice_probe_session STATIC surface_follower.cpp probe_controller.cpp path_recorder.cpp scripted_path.cpp
-                                           image_overlays.cpp live_renderer.cpp frame_worker.cpp headless_run.cpp)
+                                           image_overlays.cpp live_renderer.cpp frame_worker.cpp headless_run.cpp
+                                           stage_timings.cpp)
 target_include_directories(warpslice_probe_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(warpslice_probe_session PUBLIC warpslice_scene Threads::Threads PRIVATE fmt::fmt)

@@ -1,6 +1,5 @@
 #include "headless_run.hpp"
 
-#include <algorithm>
 #include <vector>
 
 #include <fmt/format.h>
@@ -8,6 +7,7 @@
 #include "live_renderer.hpp"
 #include "probe_controller.hpp"
 #include "scripted_path.hpp"
+#include "stage_timings.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/image_file.hpp"
@@ -24,12 +24,6 @@ const char* const kDefaultScene = R"({"mesh": {"demo_phantom": {}},
   "display": {"tgc": [[0, 0], [70, 6]], "dynamic_range_db": 50}}
 )";
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 const char* default_probe_scene_json() { return kDefaultScene; }
@@ -43,7 +37,6 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
   };
   if (options.frames < (options.trajectory ? 0 : 1))
     throw InputError(fmt::format("--frames must be at least 1, got {}", options.frames));
-  scene.reach = ProbeReach::Mesh;
   if (options.model) scene.model = *options.model;
   std::error_code error;
   std::filesystem::create_directories(options.out, error);
@@ -55,7 +48,6 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
   apply_view_options(options.view, settings);
   HeadlessSummary summary;
   summary.path_csv = options.out / "probe_path.csv";
-  // The path as a trajectory read back from its CSV, so that the frames are those of the replay.
   // The path as a trajectory read back from the CSV text written, so that the frames are those
   // of its replay.
   const ProbeTrajectory path = [&] {
@@ -66,39 +58,30 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
     }
     const SurfaceFollower surface(renderer.player().mesh());
     ProbeController controller(renderer.start_pose(), &surface);
-    const std::string text =
-        tracked_poses_csv(ProbeTrajectory(scripted_path(controller, options.frames, options.fps), "scripted path"));
-    write_file_atomically(summary.path_csv, text);
-    return parse_tracked_poses_csv(text, summary.path_csv.string());
+    const std::vector<TimedPose> scripted = scripted_path(controller, options.frames, options.fps);
+    write_tracked_poses_csv(summary.path_csv, ProbeTrajectory(scripted, "scripted path"));
+    return replayed_path(scripted);
   }();
   std::vector<double> times = path.frame_times(options.fps);
   if (options.frames > 0 && times.size() > static_cast<std::size_t>(options.frames))
     times.resize(static_cast<std::size_t>(options.frames));
 
-  std::vector<double> deform, slice, acoustic, display, total;
+  StageTimings timings;
   for (std::size_t k = 0; k < times.size(); ++k) {
     const LiveFrame f = renderer.render(path.at(times[k]), settings, k, times[k]);
     const std::vector<float> grey(f.grey.begin(), f.grey.end());
     write_image_file(options.out / fmt::format("frame_{:04d}.png", k), f.plane, grey, {0.0f, 255.0f});
-    deform.push_back(f.deform_seconds);
-    slice.push_back(f.slice_seconds);
-    acoustic.push_back(f.acoustic_seconds);
-    display.push_back(f.display_seconds);
-    total.push_back(f.deform_seconds + f.slice_seconds + f.acoustic_seconds + f.display_seconds);
+    timings.add(f);
   }
   summary.frames = times.size();
-  summary.deform = median(deform);
-  summary.slice = median(slice);
-  summary.acoustic = median(acoustic);
-  summary.display = median(display);
-  summary.total = median(total);
+  summary.medians = timings.medians();
+  const StageMedians& m = summary.medians;
   write_file_atomically(options.out / "timings.json",
                         fmt::format("{{\"frames\": {}, \"model\": \"{}\", \"median_ms\": {{\"deformation\": {:.4f}, "
                                     "\"slicing\": {:.4f}, \"acoustics\": {:.4f}, \"display\": {:.4f}, \"total\": {:.4f}}}, "
                                     "\"frames_per_second\": {:.2f}}}\n",
-                                    summary.frames, scene.model, 1e3 * summary.deform, 1e3 * summary.slice,
-                                    1e3 * summary.acoustic, 1e3 * summary.display, 1e3 * summary.total,
-                                    summary.total > 0 ? 1.0 / summary.total : 0.0));
+                                    summary.frames, scene.model, 1e3 * m.deformation, 1e3 * m.slicing,
+                                    1e3 * m.acoustics, 1e3 * m.display, 1e3 * m.total, m.total > 0 ? 1.0 / m.total : 0.0));
   return summary;
 }
 

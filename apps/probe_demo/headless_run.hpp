@@ -8,6 +8,7 @@
 #include <string>
 
 #include "live_renderer.hpp"
+#include "stage_timings.hpp"
 #include "scene.hpp"
 
 namespace warpslice::probe_demo {
@@ -23,12 +24,11 @@ struct HeadlessOptions {
 
 struct HeadlessSummary {
   std::size_t frames = 0;
-  // Medians over the frames, seconds.
-  double deform = 0, slice = 0, acoustic = 0, display = 0, total = 0;
+  StageMedians medians;  ///< over the frames
   std::filesystem::path path_csv;  ///< the path driven, as a tracker CSV
 };
 
-/// Plays `scene` (its reach set to the mesh, as in the window) and writes frame_0000.png, ... ,
+/// Plays `scene` (its reach set to the mesh by LiveRenderer, as in the window) and writes frame_0000.png, ... ,
 /// probe_path.csv and timings.json into options.out (created). `notice` gets one-line messages.
 HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
                              const std::function<void(const std::string&)>& notice = {});

@@ -33,7 +33,14 @@ void apply_view_options(const ViewOptions& options, LiveSettings& settings) {
 
 LiveRenderer::LiveRenderer(const Scene& scene, std::function<void(const std::string&, double)> progress,
                            std::function<void(const std::string&)> notice)
-    : m_player(std::make_unique<ScenePlayer>(scene, std::move(progress), std::move(notice))), m_model(scene.model) {}
+    : m_player(std::make_unique<ScenePlayer>(
+          [&] {
+            Scene live = scene;
+            live.reach = ProbeReach::Mesh;  // a live probe may go anywhere on the body
+            return live;
+          }(),
+          std::move(progress), std::move(notice))),
+      m_model(scene.model) {}
 
 LiveRenderer::~LiveRenderer() = default;
 

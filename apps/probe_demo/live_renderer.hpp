@@ -63,7 +63,8 @@ struct LiveFrame {
 
 class LiveRenderer {
  public:
-  /// Builds the scene's player (meshing, speckle synthesis, the model's precomputation: seconds).
+  /// Builds the scene's player (meshing, speckle synthesis, the model's precomputation: seconds),
+  /// with the scene's reach set to the mesh: a live probe may go anywhere on the body.
   LiveRenderer(const Scene& scene, std::function<void(const std::string&, double)> progress = {},
                std::function<void(const std::string&)> notice = {});
   ~LiveRenderer();

@@ -32,8 +32,8 @@ int headless(const Scene& scene, const std::filesystem::path& replay_scene, cons
       run_headless(scene, options, [](const std::string& line) { fmt::print(stderr, "warpslice-probe: {}\n", line); });
   fmt::print("warpslice-probe: {} frames in {} (median per frame {:.2f} ms: {:.2f} deformation, {:.2f} slicing, {:.2f} "
              "acoustics, {:.2f} display; {:.0f} frames per second)\n",
-             s.frames, options.out.string(), 1e3 * s.total, 1e3 * s.deform, 1e3 * s.slice, 1e3 * s.acoustic,
-             1e3 * s.display, s.total > 0 ? 1.0 / s.total : 0.0);
+             s.frames, options.out.string(), 1e3 * s.medians.total, 1e3 * s.medians.deformation, 1e3 * s.medians.slicing,
+             1e3 * s.medians.acoustics, 1e3 * s.medians.display, s.medians.total > 0 ? 1.0 / s.medians.total : 0.0);
   // warpslice run images the scene's own probe in B-mode: the same frames only without those options.
   const bool same_frames = !options.view.probe_preset && !options.view.modality.has_value() &&
                            scene.source != SceneSource::Mr;
@@ -117,6 +117,7 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
       if (screenshot && app.scripted_frames_done() >= frames && ++shots > 2) {
         write_screenshot(*screenshot, fb_width, fb_height);
         const ImagePanelReport& r = app.report();
+        const StageMedians m = app.scripted_timings().medians();
         std::filesystem::path report = *screenshot;
         report.replace_extension(".json");
         write_file_atomically(report, fmt::format("{{\"window\": [{}, {}], \"image\": {{\"x\": {}, \"y\": {}, \"scale\": {}, "
@@ -127,8 +128,8 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
                                                   fb_width, fb_height, r.x, r.y, r.scale, r.width, r.height, r.frames_drawn,
                                                   r.images_shown, r.last_sequence, app.scripted_frames_done(),
                                                   r.scripted_seconds, r.interface_frames, r.interface_seconds,
-                                                  1e3 * r.deform_median, 1e3 * r.slice_median,
-                                                  1e3 * r.acoustic_median, 1e3 * r.display_median));
+                                                  1e3 * m.deformation, 1e3 * m.slicing, 1e3 * m.acoustics,
+                                                  1e3 * m.display));
         std::printf("wrote %s (%d x %d) and %s\n", screenshot->c_str(), fb_width, fb_height, report.c_str());
         break;
       }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <deque>
 
 #include <GL/gl.h>
 #include <GLFW/glfw3.h>
@@ -26,10 +25,7 @@ const int kSampleCounts[] = {1, 3, 5, 7};
 
 ProbeApp::ProbeApp(Scene scene, std::filesystem::path replay_scene, bool builtin, std::optional<ScriptedRun> scripted,
                    ViewOptions view)
-    : m_scene([&] {
-        scene.reach = ProbeReach::Mesh;  // the hand may go anywhere on the body
-        return scene;
-      }()),
+    : m_scene(std::move(scene)),
       m_replay_scene(std::move(replay_scene)),
       m_builtin(builtin),
       m_scripted(scripted),
@@ -306,15 +302,11 @@ void ProbeApp::controls_panel() {
   if (m_frame) {
     const LiveFrame& f = *m_frame;
     // Medians of the last images: one frame's time jumps with each Newton solve.
-    const auto median = [](const std::deque<double>& v) {
-      std::vector<double> sorted(v.begin(), v.end());
-      std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-      return sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
-    };
-    ImGui::Text("median of %zu: %.2f ms deformation (%s, %zu contact nodes)", m_recent[0].size(), 1e3 * median(m_recent[0]),
+    const StageMedians m = m_recent.medians();
+    ImGui::Text("median of %zu: %.2f ms deformation (%s, %zu contact nodes)", m_recent.size(), 1e3 * m.deformation,
                 f.model.c_str(), f.contact_nodes);
-    ImGui::Text("%.2f ms slicing, %.2f ms acoustics, %.2f ms display", 1e3 * median(m_recent[1]),
-                1e3 * median(m_recent[2]), 1e3 * median(m_recent[3]));
+    ImGui::Text("%.2f ms slicing, %.2f ms acoustics, %.2f ms display", 1e3 * m.slicing, 1e3 * m.acoustics,
+                1e3 * m.display);
     ImGui::Text("%.0f images/s, %.0f UI frames/s; frame %llu, image %llu", m_image_rate, double(ImGui::GetIO().Framerate),
                 static_cast<unsigned long long>(m_report.frames_drawn),
                 static_cast<unsigned long long>(m_report.images_shown));
@@ -390,25 +382,12 @@ bool ProbeApp::frame(double now_s) {
         m_image_rate = m_image_rate == 0 ? rate : 0.9 * m_image_rate + 0.1 * rate;
       }
       m_last_image_time = now_s;
-      const double times[4] = {f->deform_seconds, f->slice_seconds, f->acoustic_seconds, f->display_seconds};
-      for (int k = 0; k < 4; ++k) {
-        m_recent[k].push_back(times[k]);
-        if (m_recent[k].size() > 30) m_recent[k].pop_front();
+      m_recent.add(*f);
+      if (m_scripted) {
+        m_scripted_timings.add(*f);
+        m_report.scripted_seconds = glfwGetTime() - m_script_start;
       }
       m_frame = std::move(f);
-      if (m_scripted) {
-        m_report.scripted_seconds = glfwGetTime() - m_script_start;
-        const auto median = [](std::vector<double>& v, double x) {
-          v.push_back(x);
-          std::vector<double> sorted = v;
-          std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-          return sorted[sorted.size() / 2];
-        };
-        m_report.deform_median = median(m_deform_times, m_frame->deform_seconds);
-        m_report.slice_median = median(m_slice_times, m_frame->slice_seconds);
-        m_report.acoustic_median = median(m_acoustic_times, m_frame->acoustic_seconds);
-        m_report.display_median = median(m_display_times, m_frame->display_seconds);
-      }
     }
   }
   image_panel();

@@ -3,7 +3,6 @@
 // its image plane, and the controls. Frames come from a FrameWorker, so the interface stays
 // responsive whatever the model costs; the probe is moved by keys and mouse through a
 // ProbeController (contact-following), or by the scripted path in a scripted run.
-#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -12,6 +11,7 @@
 #include "frame_worker.hpp"
 #include "path_recorder.hpp"
 #include "probe_controller.hpp"
+#include "stage_timings.hpp"
 #include "wireframe_view.hpp"
 
 namespace warpslice::probe_demo {
@@ -35,8 +35,6 @@ struct ImagePanelReport {
   double scripted_seconds = 0;  ///< wall time from the first scripted frame's request to the last one shown
   double interface_seconds = 0; ///< wall time of the interface frames over the same span
   std::uint64_t interface_frames = 0;
-  // Medians over the scripted frames (seconds).
-  double deform_median = 0, slice_median = 0, acoustic_median = 0, display_median = 0;
 };
 
 class ProbeApp {
@@ -53,6 +51,8 @@ class ProbeApp {
   /// The scene failed to load: why (also printed on the terminal).
   std::optional<std::string> load_error() const;
   const ImagePanelReport& report() const { return m_report; }
+  /// The stage times of the scripted frames shown so far.
+  const StageTimings& scripted_timings() const { return m_scripted_timings; }
   /// Frames of the scripted path rendered so far.
   int scripted_frames_done() const { return m_script_frame; }
   /// Set when the user pressed the screenshot button; cleared by the call.
@@ -91,14 +91,14 @@ class ProbeApp {
   double m_record_start = 0, m_now = 0, m_last_time = -1;
   // Rates.
   double m_image_rate = 0, m_last_image_time = -1;
-  std::deque<double> m_recent[4];  // the last images' deformation, slicing, acoustics, display times
+  StageTimings m_recent{30};  // the readout's: the last images'
+  StageTimings m_scripted_timings;
   ImagePanelReport m_report;
   bool m_screenshot_request = false;
   int m_script_frame = 0;
   std::optional<ProbeTrajectory> m_script;
   std::vector<double> m_script_times;
   double m_script_start = -1;
-  std::vector<double> m_deform_times, m_slice_times, m_acoustic_times, m_display_times;
   std::optional<std::string> m_load_error;
 };
 

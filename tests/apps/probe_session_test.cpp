@@ -255,7 +255,7 @@ TEST(Headless, FramesEqualWarpsliceRunOnTheRecordedPath) {
   options.out = dir / "headless";
   const HeadlessSummary s = run_headless(read_scene_file(scene_file), options);
   ASSERT_EQ(s.frames, 16u);
-  EXPECT_GT(s.total, 0.0);
+  EXPECT_GT(s.medians.total, 0.0);
   std::string output;
   ASSERT_EQ(run_cli(fmt::format("run {} --trajectory {} --fps 30 --reach mesh --out {}", scene_file.string(),
                                 s.path_csv.string(), (dir / "run").string()),

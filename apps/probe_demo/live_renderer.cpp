@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/io/image_file.hpp"
 
 namespace warpslice::probe_demo {
 namespace {
@@ -126,23 +127,18 @@ LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settin
     Probe probe = m_player->scene().probe;
     probe.pose = pose;
     out.plane = probe.image_plane();
+    settings.window.validate("volume slice window");
+    const DisplayWindow window = settings.window.display();
     SliceOptions options;
     // Labels are categories: nearest, never a blend of two labels.
     options.interpolation = m_player->scene().source == SceneSource::Labels ? Interpolation::Nearest : Interpolation::Linear;
     options.element_ids = true;
+    options.background = window.low;  // beyond the mesh or the volume is black, as a viewer shows what lies beyond the data
     const auto start = std::chrono::steady_clock::now();
     out.stats = m_slicer->slice(out.plane, m_player->deformed_nodes(), options, m_slice);
     out.slice_seconds = seconds_since(start);
     const auto display_start = std::chrono::steady_clock::now();
-    settings.window.validate("volume slice window");
-    const double low = settings.window.level - settings.window.window / 2, scale = 255.0 / settings.window.window;
-    out.grey.resize(m_slice.intensity.size());
-    for (std::size_t p = 0; p < out.grey.size(); ++p) {
-      // Outside the mesh is black, as a viewer shows what lies beyond the data.
-      const bool inside = m_slice.element_ids[p] >= 0 && std::isfinite(m_slice.intensity[p]);
-      const double g = inside ? (m_slice.intensity[p] - low) * scale : 0.0;
-      out.grey[p] = static_cast<std::uint8_t>(std::clamp(std::lround(g), 0L, 255L));
-    }
+    out.grey = windowed_grey(m_slice.intensity, window, "volume slice window");
     out.display_seconds = seconds_since(display_start);
     ids = m_slice.element_ids;
   }

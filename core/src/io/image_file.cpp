@@ -21,14 +21,9 @@ namespace {
 
 void write_png(const std::filesystem::path& path, const ImagePlane& plane, std::span<const float> intensity,
                const DisplayWindow& window) {
-  if (!(window.high > window.low))
-    throw InputError(fmt::format("{}: display window [{}, {}] is empty", path.string(), window.low, window.high));
   const auto width = static_cast<int>(plane.size[0]);
   const auto height = static_cast<int>(plane.size[1]);
-  std::vector<std::uint8_t> grey(intensity.size());
-  const float scale = 255.0f / (window.high - window.low);
-  for (std::size_t k = 0; k < intensity.size(); ++k)
-    grey[k] = static_cast<std::uint8_t>(std::lround(std::clamp((intensity[k] - window.low) * scale, 0.0f, 255.0f)));
+  const std::vector<std::uint8_t> grey = windowed_grey(intensity, window, path.string());
   png_image image{};
   image.version = PNG_IMAGE_VERSION;
   image.width = static_cast<png_uint_32>(width);
@@ -60,6 +55,19 @@ void write_exr(const std::filesystem::path& path, const ImagePlane& plane, std::
 }
 
 }  // namespace
+
+std::vector<std::uint8_t> windowed_grey(std::span<const float> intensity, const DisplayWindow& window,
+                                        const std::string& source) {
+  if (!(window.high > window.low))
+    throw InputError(fmt::format("{}: display window [{}, {}] is empty", source, window.low, window.high));
+  std::vector<std::uint8_t> grey(intensity.size());
+  const float scale = 255.0f / (window.high - window.low);
+  for (std::size_t k = 0; k < intensity.size(); ++k)
+    grey[k] = std::isfinite(intensity[k])
+                  ? static_cast<std::uint8_t>(std::lround(std::clamp((intensity[k] - window.low) * scale, 0.0f, 255.0f)))
+                  : 0;
+  return grey;
+}
 
 void write_image_file(const std::filesystem::path& path, const ImagePlane& plane, std::span<const float> intensity,
                       const DisplayWindow& window) {

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "warpslice/core/image_plane.hpp"
@@ -14,6 +15,11 @@ struct DisplayWindow {
   float low = 0.0f;
   float high = 255.0f;
 };
+
+/// The 8-bit display of intensities, as PNG files get it: [window.low, window.high] onto 0..255,
+/// clamped, non-finite values black. InputError naming `source` for an empty window.
+std::vector<std::uint8_t> windowed_grey(std::span<const float> intensity, const DisplayWindow& window,
+                                        const std::string& source);
 
 /// Writes a W x H float image (row-major, row 0 first) by the extension of `path`. In PNG and EXR
 /// files pixel row j = 0 is the top row, so an ultrasound plane whose v axis points into the

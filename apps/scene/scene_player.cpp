@@ -182,8 +182,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
 
 void ScenePlayer::build_simulator(const Probe& probe, const UltrasoundSettings& settings) {
   if (m_scene.source == SceneSource::Mr) {
-    probe.validate(m_scene.file.string() + ": probe");
-    settings.beam.validate(m_scene.file.string() + ": ultrasound.beam");
+    settings.beam.validate(m_scene.file.string() + ": ultrasound.beam");  // the simulator checks it otherwise
     m_simulator.reset();  // MR is sliced only
   } else if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
     m_simulator = std::make_unique<UltrasoundSimulator>(

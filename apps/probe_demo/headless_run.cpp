@@ -1,5 +1,7 @@
 #include "headless_run.hpp"
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <fmt/format.h>
@@ -38,23 +40,29 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
   if (options.frames < (options.trajectory ? 0 : 1))
     throw InputError(fmt::format("--frames must be at least 1, got {}", options.frames));
   if (options.model) scene.model = *options.model;
+  // A tracker's CSV is read and checked before anything is loaded or written.
+  std::optional<std::string> tracked_text;
+  std::optional<ProbeTrajectory> tracked;
+  if (options.trajectory) {
+    tracked_text = read_file(*options.trajectory);
+    tracked = parse_tracked_poses_csv(*tracked_text, options.trajectory->string());
+  }
+  LiveRenderer renderer(scene, {}, say);
+  LiveSettings settings = renderer.initial_settings();
+  apply_view_options(options.view, settings);
+
   std::error_code error;
   std::filesystem::create_directories(options.out, error);
   if (error || !std::filesystem::is_directory(options.out))
     throw IoError(fmt::format("{}: cannot create the output folder: {}", options.out.string(), error.message()));
-
-  LiveRenderer renderer(scene, {}, say);
-  LiveSettings settings = renderer.initial_settings();
-  apply_view_options(options.view, settings);
   HeadlessSummary summary;
   summary.path_csv = options.out / "probe_path.csv";
   // The path as a trajectory read back from the CSV text written, so that the frames are those
   // of its replay.
   const ProbeTrajectory path = [&] {
-    if (options.trajectory) {
-      const std::string text = read_file(*options.trajectory);
-      write_file_atomically(summary.path_csv, text);
-      return parse_tracked_poses_csv(text, options.trajectory->string());
+    if (tracked) {
+      write_file_atomically(summary.path_csv, *tracked_text);
+      return *tracked;
     }
     const SurfaceFollower surface(renderer.player().mesh());
     ProbeController controller(renderer.start_pose(), &surface);

@@ -231,13 +231,11 @@ int main(int argc, char** argv) {
       options.out = out;
       options.model = model;
       options.view = view;
-      if (!scene_file) {
-        // The built-in scene, beside its frames, for the replay.
-        std::filesystem::create_directories(out);
-        replay_scene = out / "probe_scene.json";
-        write_file_atomically(replay_scene, default_probe_scene_json());
-      }
-      return headless(scene, replay_scene, options);
+      if (!scene_file) replay_scene = out / "probe_scene.json";
+      const int status = headless(scene, replay_scene, options);
+      // The built-in scene beside its frames, for the replay: written once they are.
+      if (!scene_file) write_file_atomically(replay_scene, default_probe_scene_json());
+      return status;
     }
     return window(scene, replay_scene, screenshot, !scene_file, frames, fps, width, height, view, live_timing);
   } catch (const std::exception& e) {

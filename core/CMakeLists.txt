@@ -1,6 +1,7 @@
 # Mesh, volume, image plane, the slicer and file I/O. Third-party headers stay in .cpp files.
 warpslice_add_library(core
   SOURCES
+    src/error.cpp
     src/image_plane.cpp
     src/io/atomic_file.cpp
     src/io/base64.cpp
@@ -11,12 +12,14 @@ warpslice_add_library(core
     src/io/mesh_file.cpp
     src/io/metaimage.cpp
     src/io/nifti.cpp
+    src/io/output_set.cpp
     src/io/plane_file.cpp
     src/io/surface_file.cpp
     src/io/tetgen_files.cpp
     src/io/volume_file.cpp
     src/io/vtu.cpp
     src/io/zlib_codec.cpp
+    src/memory_budget.cpp
     src/mesh.cpp
     src/voxel_mesh.cpp
     src/parallel.cpp

@@ -15,6 +15,7 @@
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/io/output_set.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/models/fem.hpp"
 
@@ -87,6 +88,13 @@ struct Run {
 }  // namespace
 
 int run_compare(const CompareArgs& args) {
+  // The plot's place is checked before minutes of work, not after.
+  OutputSet outputs;
+  if (args.svg) {
+    if (file_extension(*args.svg) != ".svg")
+      throw InputError(fmt::format("{}: the plot is written as .svg", args.svg->string()));
+    outputs.claim(*args.svg, "plot");
+  }
   const demo::PhantomGeometry geometry;
   const double tilt = 30.0;
   // Images are compared at every whole millimetre; between them the timed runs follow the probe
@@ -248,6 +256,7 @@ int run_compare(const CompareArgs& args) {
   }
   if (args.svg) {
     write_file_atomically(*args.svg, speed_error_svg(report));
+    outputs.commit();
     notice(fmt::format("compare: wrote {}", args.svg->string()));
   }
   if (args.json) {

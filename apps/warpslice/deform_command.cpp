@@ -8,6 +8,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/output_set.hpp"
 #include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/setup_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
@@ -17,6 +18,11 @@ namespace warpslice::cli {
 int run_deform(const DeformArgs& args) {
   const std::string ext = file_extension(args.out);
   if (ext != ".vtu" && ext != ".vtk") throw InputError(fmt::format("{}: the output mesh must be .vtu or .vtk", args.out.string()));
+  OutputSet outputs;
+  outputs.add_input(args.mesh);
+  outputs.add_input(args.setup);
+  if (args.probe) outputs.add_input(*args.probe);
+  outputs.claim(args.out, "output mesh");
   UnstructuredGrid grid = read_mesh_file(args.mesh);
   const Mesh mesh = Mesh::from_grid(grid, args.mesh.string());
   std::vector<bool> used(mesh.num_nodes(), false);
@@ -52,11 +58,26 @@ int run_deform(const DeformArgs& args) {
   if (!report.converged)
     throw InputError(fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));
   // Points are the rest nodes as read; reoriented tets change no node, so the array lines up.
+  for (std::size_t n = 0; n < model->displacements().size(); ++n)
+    if (!model->displacements()[n].allFinite())
+      throw InputError(fmt::format("{} model on {}: the displacement of node {} is not finite (forces or prescribed "
+                                   "displacements too large for the model); nothing written",
+                                   model->name(), args.setup.string(), n));
+  // A finite but absurd answer (a force of 1e300 mN) is as wrong as an infinite one.
+  Vec3 lo = mesh.rest_nodes()[0], hi = lo;
+  for (const Vec3& p : mesh.rest_nodes()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double size = (hi - lo).norm();
+  for (std::size_t n = 0; n < model->displacements().size(); ++n)
+    if (model->displacements()[n].norm() > 100.0 * size)
+      throw InputError(fmt::format("{} model on {}: node {} moves {:.3g} mm, more than 100 times the mesh's size ({:.3g} "
+                                   "mm): the loads are not physical; nothing written",
+                                   model->name(), args.setup.string(), n, model->displacements()[n].norm(), size));
   DataArray& u = grid.point_data["displacement"];
   u.components = 3;
   u.values.clear();
   for (const Vec3& d : model->displacements()) u.values.insert(u.values.end(), {d.x(), d.y(), d.z()});
   write_mesh_file(args.out, grid);
+  outputs.commit();
   double largest = 0.0;
   for (const Vec3& d : model->displacements()) largest = std::max(largest, d.norm());
   fmt::print("wrote {} (point data \"displacement\", largest {:.3f} mm)\n", args.out.string(), largest);

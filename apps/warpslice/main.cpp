@@ -2,10 +2,16 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <new>
+
+#include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 
+#include "cli_validators.hpp"
 #include "commands.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 int main(int argc, char** argv) {
   using namespace warpslice;
@@ -32,33 +38,35 @@ int main(int argc, char** argv) {
                                                              {"linear", Interpolation::Linear},
                                                              {"cubic", Interpolation::Cubic}};
   slice_cmd->add_option("--interp", slice.interpolation, "nearest, linear (trilinear) or cubic (Catmull-Rom)")
-      ->transform(CLI::CheckedTransformer(interpolations, CLI::ignore_case));
+      ->transform(named(interpolations));
   slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
   slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
                       "10-node tets: map each pixel back through the curved element, not its corner tet");
   slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
   slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();
-  slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame");
-  slice_cmd->add_option("--threads", slice.threads, "threads (0: all)");
+  slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame")
+      ->check(integer_in(1, 100000));
+  slice_cmd->add_option("--threads", slice.threads, "threads (0: all)")->check(integer_in(0, 4096));
   slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
   slice_cmd->add_option("--slab-mm", slice.slab_mm, "thick slab: thickness along the plane normal (mm)");
   slice_cmd->add_option("--slab-mode", slice.slab_mode, "mean, max (MIP) or min (MinIP)")
-      ->check(CLI::IsMember({"mean", "max", "min"}));
+      ->check(one_of({"mean", "max", "min"}));
   slice_cmd->add_option("--slab-samples", slice.slab_samples,
-                        "parallel planes across the slab (default: half the smallest voxel spacing apart)");
+                        "parallel planes across the slab (default: half the smallest voxel spacing apart)")
+      ->check(integer_in(0, 4095));
   slice_cmd->add_option("--window", slice.window, "PNG display window width (e.g. HU)");
   slice_cmd->add_option("--level", slice.level, "PNG display window centre (e.g. HU)");
   slice_cmd->add_option("--window-preset", slice.window_preset,
                         "PNG display: ct-brain (W80 L40), ct-soft-tissue (W400 L40), ct-lung (W1500 L-600), ct-bone "
                         "(W2500 L480), or mr (the volume's 1-99 % percentiles)")
-      ->check(CLI::IsMember({"ct-brain", "ct-soft-tissue", "ct-lung", "ct-bone", "mr"}));
+      ->check(one_of({"ct-brain", "ct-soft-tissue", "ct-lung", "ct-bone", "mr"}));
 
   DeformArgs deform;
   auto* deform_cmd = app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
   deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .node/.ele)")->required();
   deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")->required();
   deform_cmd->add_option("--model", deform.model, "linear, corotational or mass-spring")
-      ->check(CLI::IsMember({"linear", "corotational", "mass-spring"}))->capture_default_str();
+      ->check(one_of({"linear", "corotational", "mass-spring"}))->capture_default_str();
   deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
   deform_cmd->add_option("--probe", deform.probe,
                          "imaging probe JSON (as slice --probe) whose face presses the tissue; its centre is where the "
@@ -68,19 +76,23 @@ int main(int argc, char** argv) {
       {"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}};
   deform_cmd->add_option("--integration", deform.integration,
                          "linear and corotational models: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
-      ->transform(CLI::CheckedTransformer(integrations, CLI::ignore_case));
+      ->transform(named(integrations));
 
   MeshArgs mesh;
   auto* mesh_cmd = app.add_subcommand(
       "mesh", "make a mesh: a structured box, hexahedra from labelled voxels, tets inside a closed surface, or the demo phantom");
   mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk)")->required();
   mesh_cmd->add_option("--elements", mesh.elements, "hex, tet or tet10 (default: hex for --box and --labels, tet otherwise)")
-      ->check(CLI::IsMember({"hex", "tet", "tet10"}));
+      ->check(one_of({"hex", "tet", "tet10"}));
   mesh_cmd->add_option("--box", mesh.box, "box of X Y Z mm from the origin");
-  mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")->capture_default_str();
+  mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")
+      ->check(integer_in(1, 100000))
+      ->capture_default_str();
   mesh_cmd->add_option("--origin", mesh.origin, "the box's lowest corner X Y Z mm (with --box)");
   mesh_cmd->add_option("--labels", mesh.labels, "labelled voxel volume (.mha, .mhd, .nii, .nii.gz): one hexahedron per voxel");
-  mesh_cmd->add_option("--block", mesh.block, "voxels per hexahedron edge (with --labels)")->capture_default_str();
+  mesh_cmd->add_option("--block", mesh.block, "voxels per hexahedron edge (with --labels)")
+      ->check(integer_in(1, 100000))
+      ->capture_default_str();
   mesh_cmd->add_option("--label", mesh.keep_labels, "labels to mesh (repeatable; default: all but the background)");
   mesh_cmd->add_option("--background", mesh.background, "label of empty voxels")->capture_default_str();
   mesh_cmd->add_option("--surface", mesh.surface, "closed triangle surface (.stl, .obj, .off, .ply), filled with tets by TetGen");
@@ -97,23 +109,23 @@ int main(int argc, char** argv) {
   auto* demo_cmd = app.add_subcommand("demo", "render the built-in phantom scene (probe indentation at 4 tilts)");
   demo_cmd->add_option("--out", demo.out, "output folder")->capture_default_str();
   demo_cmd->add_flag("--coarse", demo.coarse, "0.5 mm reference volume instead of 0.25 mm");
-  demo_cmd->add_option("--threads", demo.threads, "threads (0: all)");
+  demo_cmd->add_option("--threads", demo.threads, "threads (0: all)")->check(integer_in(0, 4096));
 
   RunArgs run;
   auto* run_cmd = app.add_subcommand("run", "play a scene file: a probe moving along its trajectory over deforming tissue, "
                                             "every frame imaged (B-mode, or ultrasound from CT or labels) and written");
   run_cmd->add_option("scene", run.scene, "scene JSON (mesh, volumes, model, probe, trajectory, display, outputs)")->required();
   run_cmd->add_option("--out", run.out, "output folder (replaces the scene's)");
-  run_cmd->add_option("--threads", run.threads, "threads (0: all)");
-  run_cmd->add_option("--frames", run.frames, "only the first N frames")->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--threads", run.threads, "threads (0: all)")->check(integer_in(0, 4096));
+  run_cmd->add_option("--frames", run.frames, "only the first N frames")->check(integer_in(0, 100000000));
   run_cmd->add_option("--trajectory", run.trajectory, "a tracker CSV (time_s, x_mm, y_mm, z_mm, qw, qx, qy, qz) "
                                                       "replacing the scene's trajectory, e.g. a path warpslice-probe recorded");
   run_cmd->add_option("--fps", run.fps, "frames per second along the trajectory (replaces the scene's)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   run_cmd->add_option("--reach", run.reach, "where the probe may go (replaces the scene's \"reach\")")
-      ->check(CLI::IsMember({"trajectory", "mesh"}));
+      ->check(one_of({"trajectory", "mesh"}));
   run_cmd->add_option("--model", run.model, "the deformation model (replaces the scene's)")
-      ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+      ->check(one_of({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
 
   CompareArgs compare;
   auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");
@@ -124,17 +136,51 @@ int main(int argc, char** argv) {
   BenchArgs bench;
   auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene, and the ultrasound chain");
   bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
-  bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(CLI::Range(1, 100000));
+  bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(integer_in(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
   bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run)")
-      ->check(CLI::IsMember({"ultrasound"}));
+      ->check(one_of({"ultrasound"}));
 
+  std::string max_memory;
+  app.add_option("--max-memory", max_memory,
+                 "refuse work that needs more memory than this (e.g. 4G, 512M; default: 3/4 of physical memory)")
+      ->check(CLI::Validator(
+          [](std::string& value) -> std::string {
+            try {
+              parse_memory_size(value);
+            } catch (const InputError&) {
+              return "\"" + printable(value) + "\" is not a memory size (e.g. 512M, 8G)";
+            }
+            return {};
+          },
+          "SIZE"));
+  app.fallthrough();
+
+  // Usage errors: one line in the format of every other error, exit status 2.
+  const auto usage_error = [](const std::string& message) {
+    std::fprintf(stderr, "warpslice: error: %s (see warpslice --help)\n", printable(message, 400).c_str());
+    return 2;
+  };
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) return usage_error(fmt::format("unknown subcommand \"{}\" (the subcommands: {})", argv[1], names));
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::string message = e.what();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) && message == "A subcommand is required")
+      message = "a subcommand is required: slice, deform, mesh, info, demo, run, compare or bench";
+    return usage_error(message);
   }
   try {
+    if (!max_memory.empty()) set_memory_budget(parse_memory_size(max_memory));
     if (*slice_cmd) return run_slice(slice);
     if (*deform_cmd) return run_deform(deform);
     if (*mesh_cmd) return run_mesh(mesh);
@@ -143,8 +189,12 @@ int main(int argc, char** argv) {
     if (*run_cmd) return run_scene(run);
     if (*compare_cmd) return run_compare(compare);
     if (*bench_cmd) return run_bench(bench);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "warpslice: error: out of memory (the memory budget is %s; lower the work, or check what "
+                 "the inputs announce)\n", human_bytes(static_cast<double>(memory_budget())).c_str());
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "warpslice: error: %s\n", e.what());
+    std::fprintf(stderr, "warpslice: error: %s\n", printable(e.what(), 2000).c_str());
     return 1;
   }
   return 2;

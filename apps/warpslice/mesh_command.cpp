@@ -7,7 +7,10 @@
 #include "demo_scene.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/output_set.hpp"
+#include "warpslice/core/memory_budget.hpp"
 #include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/io/surface_file.hpp"
 #include "warpslice/core/voxel_mesh.hpp"
@@ -22,12 +25,34 @@ int run_mesh(const MeshArgs& args) {
   const std::string elements = !args.elements.empty() ? args.elements : tetrahedralized ? "tet" : "hex";
   if (elements != "hex" && elements != "tet" && elements != "tet10")
     throw InputError(fmt::format("mesh: --elements {}: use hex, tet or tet10", elements));
+  OutputSet outputs;
+  if (args.labels) outputs.add_input(*args.labels);
+  if (args.surface) outputs.add_input(*args.surface);
+  outputs.claim(args.out, "output mesh");
+  const std::string out_ext = file_extension(args.out);
+  if (out_ext != ".vtu" && out_ext != ".vtk")
+    throw InputError(fmt::format("{}: meshes are written as .vtu or .vtk", args.out.string()));
+  if (!(args.max_volume >= 0.0) || !std::isfinite(args.max_volume) || !(args.quality >= 1.0) || !std::isfinite(args.quality))
+    throw InputError(fmt::format("mesh: --max-volume must be a finite number >= 0 and --quality a finite number >= 1, "
+                                 "got {} and {}", args.max_volume, args.quality));
   Mesh mesh = [&] {
     if (args.box) {
       const auto& box = *args.box;
       const auto& cells = args.cells;
       if (!(box[0] > 0 && box[1] > 0 && box[2] > 0))
         throw InputError(fmt::format("mesh: --box {} {} {}: sizes must be positive (mm)", box[0], box[1], box[2]));
+      // The whole mesh, its grid copy and the file's text are in memory at once: check before building.
+      const double n_cells = double(cells[0]) * cells[1] * cells[2];
+      const double n_nodes = double(cells[0] + 1) * (cells[1] + 1) * (cells[2] + 1) * (elements == "tet10" ? 8.0 : 1.0);
+      const double n_elements = n_cells * (elements == "hex" ? 1.0 : 6.0);
+      const double per_element = elements == "hex" ? 8.0 : elements == "tet" ? 4.0 : 10.0;
+      if (n_nodes > 2e9 || n_elements * per_element > 2e9)
+        throw InputError(fmt::format("mesh: --cells {} {} {} ({} {:.3g} elements, {:.3g} nodes) is beyond the 2e9 "
+                                     "node and connectivity entries a mesh can index",
+                                     cells[0], cells[1], cells[2], elements, n_elements, n_nodes));
+      require_memory(n_elements * (per_element * 24.0 + 40.0) + n_nodes * 100.0,
+                     fmt::format("mesh: --cells {} {} {} ({:.3g} {} elements, {:.3g} nodes)", cells[0], cells[1],
+                                 cells[2], n_elements, elements, n_nodes));
       const Vec3 cell(box[0] / cells[0], box[1] / cells[1], box[2] / cells[2]);
       const Vec3 origin(args.origin[0], args.origin[1], args.origin[2]);
       if (!origin.allFinite()) throw InputError("mesh: --origin must be finite (mm)");
@@ -66,6 +91,7 @@ int run_mesh(const MeshArgs& args) {
     return demo::phantom_mesh(demo::PhantomGeometry{}, args.max_volume, args.quality, quadratic);
   }();
   write_mesh_file(args.out, to_unstructured_grid(mesh));
+  outputs.commit();
   std::size_t labelled = 0;
   for (std::int32_t l : mesh.labels()) labelled += l != 0;
   fmt::print("wrote {}: {} nodes, {} {}{}\n", args.out.string(), mesh.num_nodes(), mesh.num_elements(),

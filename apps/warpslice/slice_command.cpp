@@ -12,6 +12,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/core/io/output_set.hpp"
 #include "warpslice/core/io/plane_file.hpp"
 #include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/mesh.hpp"
@@ -24,12 +25,7 @@ namespace {
 void require_extension(const std::filesystem::path& path, std::initializer_list<const char*> allowed, const char* what) {
   const std::string ext = file_extension(path);
   for (const char* a : allowed)
-    if (ext == a) {
-      const auto parent = path.parent_path();
-      if (!parent.empty() && !std::filesystem::is_directory(parent))
-        throw InputError(fmt::format("{}: folder {} does not exist", path.string(), parent.string()));
-      return;
-    }
+    if (ext == a) return;
   std::string list;
   for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
   throw InputError(fmt::format("{}: {} must be one of {}", path.string(), what, list));
@@ -56,6 +52,15 @@ int run_slice(const SliceArgs& args) {
                                      out.string()));
   if (args.element_ids) require_extension(*args.element_ids, {".mha", ".mhd"}, "the element-id image");
   if (args.rest_points) require_extension(*args.rest_points, {".mha", ".mhd"}, "the rest-point image");
+  // All outputs are written together at the end, or none; none may be an input or another output.
+  OutputSet outputs;
+  outputs.add_input(args.mesh);
+  for (const auto& v : args.volumes) outputs.add_input(v);
+  if (args.plane) outputs.add_input(*args.plane);
+  if (args.probe) outputs.add_input(*args.probe);
+  for (const auto& out : args.outs) outputs.claim(out, "image");
+  if (args.element_ids) outputs.claim(*args.element_ids, "element-id image");
+  if (args.rest_points) outputs.claim(*args.rest_points, "rest-point image");
   if (args.repeat < 1) throw InputError(fmt::format("--repeat must be at least 1, got {}", args.repeat));
   if (args.plane.has_value() == args.probe.has_value())
     throw InputError("slice: give the image geometry with either --plane P.json or --probe P.json");
@@ -144,6 +149,7 @@ int run_slice(const SliceArgs& args) {
     write_image_file(args.outs[v], plane, v == 0 ? image.intensity : image.further_intensities[v - 1], windows[v]);
   if (args.element_ids) write_element_ids(*args.element_ids, image);
   if (args.rest_points) write_rest_points(*args.rest_points, image);
+  outputs.commit();
 
   std::string outs;
   for (const auto& out : args.outs) outs += (outs.empty() ? "" : ", ") + out.string();

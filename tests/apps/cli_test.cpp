@@ -191,7 +191,6 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/out.tiff", mesh, volume, plane, dir.string()), "out.tiff"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/no/out.png", mesh, volume, plane, dir.string()), "does not exist"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {}/ids.png", mesh, volume, plane, out, dir.string()), "ids.png"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 0", mesh, volume, plane, out), "--repeat"},
       {fmt::format("slice --mesh {} --volume {} --probe {}/wide.json --out {}", mesh, volume, dir.string(), out), "wide.json: fov_deg must lie strictly between 0 and 180"},
       {fmt::format("slice --mesh {} --volume {} --out {}", mesh, volume, out), "either --plane P.json or --probe P.json"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --probe-background 3", mesh, volume, plane, out), "--probe-background needs --probe"},

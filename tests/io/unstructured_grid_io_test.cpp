@@ -100,7 +100,7 @@ TEST(MeshFiles, MalformedFilesGiveErrorsNamingTheFileAndTheFault) {
       {"lz4.vtu", replaced("byte_order", "compressor=\"vtkLZ4DataCompressor\" byte_order"), "vtkLZ4DataCompressor"},
       {"truncated.vtu", fixture.substr(0, fixture.size() / 2), "not valid XML"},
       {"bad.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET POLYDATA\n", "UNSTRUCTURED_GRID"},
-      {"short.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 float\n0 0 0 1 1\n", "end of file"},
+      {"short.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 float\n0 0 0 1 1\n", "holds at most 6"},
       {"m.node", "2 3 0 0\n0 0 0 0\n", "announces 2 points"},
   };
   for (const auto& c : cases) {

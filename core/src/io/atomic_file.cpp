@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/io/output_set.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
 
@@ -32,6 +34,11 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::commit() {
+  if (OutputSet* set = OutputSet::active()) {
+    set->stage(m_temporary, m_target);
+    m_committed = true;
+    return;
+  }
   std::error_code error;
   std::filesystem::rename(m_temporary, m_target, error);
   if (error) throw IoError(fmt::format("{}: cannot write: {}", m_target.string(), error.message()));
@@ -52,14 +59,24 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
 
 std::string read_file(const std::filesystem::path& path) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error))
+  const auto status = std::filesystem::status(path, error);
+  if (!std::filesystem::exists(status)) throw IoError(fmt::format("{}: cannot open: no such file", path.string()));
+  if (std::filesystem::is_directory(status))
     throw IoError(fmt::format("{}: is a directory, expected a file", path.string()));
+  // A device or a pipe has no size to check and may never end (/dev/zero).
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(fmt::format("{}: not a regular file (a device, pipe or socket); give a file", path.string()));
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (error) throw IoError(fmt::format("{}: cannot read its size: {}", path.string(), error.message()));
+  require_memory(static_cast<double>(size), fmt::format("{}: reading its {} bytes", path.string(), size));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) throw IoError(fmt::format("{}: read failed", path.string()));
-  return std::move(content).str();
+  std::string content(static_cast<std::size_t>(size), '\0');
+  in.read(content.data(), static_cast<std::streamsize>(size));
+  if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size)
+    throw IoError(fmt::format("{}: read failed (the file changed while it was read?)", path.string()));
+  if (OutputSet* set = OutputSet::active()) set->note_input(path);
+  return content;
 }
 
 std::string file_extension(const std::filesystem::path& path) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -45,20 +46,25 @@ class LegacyReader {
     char* end = nullptr;
     const long long v = std::strtoll(t.c_str(), &end, 10);
     if (end == t.c_str() || *end != '\0' || v < lo || v > hi)
-      fail(fmt::format("{} must be an integer in [{}, {}], got \"{}\"", what, lo, hi, t.substr(0, 20)));
+      fail(fmt::format("{} must be an integer in [{}, {}], got \"{}\"", what, lo, hi, printable(t, 20)));
     return v;
   }
 
   // `count` values of the named VTK type, ASCII or big-endian binary.
   std::vector<double> values(std::size_t count, const std::string& type, bool binary, const std::string& what) {
     std::vector<double> out;
-    out.reserve(count);
     if (!binary) {
+      // Each ASCII value takes at least one character and one separator: a count the rest of the
+      // file cannot hold is refused before anything is allocated for it.
+      if (double(count) > 0.5 * double(m_text.size() - std::min(m_at, m_text.size())) + 1.0)
+        fail(fmt::format("{}: expected {} values, but the rest of the file holds at most {}", what, count,
+                         (m_text.size() - std::min(m_at, m_text.size()) + 1) / 2));
+      out.reserve(count);
       for (std::size_t k = 0; k < count; ++k) {
         const std::string t = token();
         char* end = nullptr;
         const double v = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0') fail(fmt::format("{}: \"{}\" is not a number", what, t.substr(0, 20)));
+        if (end == t.c_str() || *end != '\0') fail(fmt::format("{}: \"{}\" is not a number", what, printable(t, 20)));
         out.push_back(v);
       }
       return out;
@@ -69,6 +75,7 @@ class LegacyReader {
     ++m_at;
     if (m_at > m_text.size() || (m_text.size() - m_at) / width < count)
       fail(fmt::format("{}: expected {} binary values of type {}, but the file ends first", what, count, type));
+    out.reserve(count);
     std::string raw = m_text.substr(m_at, count * width);
     m_at += count * width;
     if (io_detail::host_is_little_endian()) io_detail::swap_bytes(raw.data(), raw.size(), width);
@@ -104,7 +111,7 @@ class LegacyReader {
         {"vtktypeuint64", {8, Kind::Unsigned}}, {"vtktypefloat32", {4, Kind::Float}}, {"vtktypefloat64", {8, Kind::Float}}};
     for (const auto& [name, info] : types)
       if (type == name) return info;
-    fail(fmt::format("{}: unknown data type \"{}\"", what, type));
+    fail(fmt::format("{}: unknown data type \"{}\"", what, printable(type, 30)));
   }
 
   int type_width(const std::string& type, const std::string& what) const { return type_info(type, what).width; }
@@ -138,6 +145,13 @@ std::string lower(std::string s) {
 
 constexpr std::int64_t kMaxCount = std::int64_t{1} << 31;
 
+// A node id read as a number: whole and non-negative (the mesh checks it against the points).
+std::int64_t node_id(const LegacyReader& in, double id, const char* what) {
+  if (!io_detail::is_whole_in(id, 0.0, double(kMaxCount)))
+    in.fail(fmt::format("{}: node id {} is not a whole number from 0 to {}", what, id, kMaxCount));
+  return static_cast<std::int64_t>(id);
+}
+
 // One SCALARS, VECTORS, NORMALS or FIELD block; `kind` has been read already.
 void read_attributes(LegacyReader& in, const std::string& kind, bool binary, std::size_t tuples,
                      std::map<std::string, DataArray>& out, const char* owner) {
@@ -148,8 +162,9 @@ void read_attributes(LegacyReader& in, const std::string& kind, bool binary, std
     std::string next = in.token();
     int components = 1;
     if (next != "LOOKUP_TABLE") {
-      components = std::atoi(next.c_str());
-      if (components < 1 || components > 4) in.fail(fmt::format("{} SCALARS {}: bad component count \"{}\"", owner, name, next));
+      components = next.size() == 1 && next[0] >= '1' && next[0] <= '4' ? next[0] - '0' : 0;
+      if (components == 0)
+        in.fail(fmt::format("{} SCALARS {}: bad component count \"{}\" (1 to 4)", owner, printable(name, 30), printable(next, 20)));
       next = in.token();
     }
     if (next != "LOOKUP_TABLE") in.fail(fmt::format("{} SCALARS {}: expected LOOKUP_TABLE", owner, name));
@@ -207,8 +222,14 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
       if (in.token() != "CONNECTIVITY") in.fail("expected CONNECTIVITY after OFFSETS");
       const auto ids = in.values(static_cast<std::size_t>(connectivity_count), in.token(), binary, "CONNECTIVITY");
       cells = static_cast<std::size_t>(offsets_count - 1);
-      for (double o : offsets) grid.cell_offsets.push_back(static_cast<std::int64_t>(o));
-      for (double id : ids) grid.connectivity.push_back(static_cast<std::int64_t>(id));
+      for (std::size_t k = 0; k < offsets.size(); ++k) {
+        if (!io_detail::is_whole_in(offsets[k], 0.0, double(connectivity_count)) ||
+            (k > 0 && offsets[k] < offsets[k - 1]))
+          in.fail(fmt::format("OFFSETS entry {} is {}, not a whole number from the previous offset to {}", k,
+                              offsets[k], connectivity_count));
+        grid.cell_offsets.push_back(static_cast<std::int64_t>(offsets[k]));
+      }
+      for (double id : ids) grid.connectivity.push_back(node_id(in, id, "CONNECTIVITY"));
       if (grid.cell_offsets.front() != 0 || grid.cell_offsets.back() != connectivity_count)
         in.fail("OFFSETS must start at 0 and end at the connectivity count");
       have_cells = true;
@@ -220,16 +241,22 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
       std::size_t at = 0;
       for (std::size_t c = 0; c < cells; ++c) {
         if (at >= list.size()) in.fail(fmt::format("CELLS list ends at cell {} of {}", c, cells));
+        if (!io_detail::is_whole_in(list[at], 1.0, 64.0)) in.fail(fmt::format("CELLS: cell {} has a bad node count {}", c, list[at]));
         const auto k = static_cast<std::size_t>(list[at]);
-        if (list[at] < 1 || at + 1 + k > list.size()) in.fail(fmt::format("CELLS: cell {} has a bad node count", c));
-        for (std::size_t j = 0; j < k; ++j) grid.connectivity.push_back(static_cast<std::int64_t>(list[at + 1 + j]));
+        if (at + 1 + k > list.size()) in.fail(fmt::format("CELLS: cell {} runs past the end of the list", c));
+        for (std::size_t j = 0; j < k; ++j) grid.connectivity.push_back(node_id(in, list[at + 1 + j], "CELLS"));
         grid.cell_offsets.push_back(static_cast<std::int64_t>(grid.connectivity.size()));
         at += 1 + k;
       }
       have_cells = true;
     } else if (keyword == "CELL_TYPES") {
       const auto n = static_cast<std::size_t>(in.integer(0, kMaxCount, "CELL_TYPES count"));
-      for (double t : in.values(n, "int", binary, "CELL_TYPES")) grid.cell_types.push_back(static_cast<std::uint8_t>(t));
+      for (double t : in.values(n, "int", binary, "CELL_TYPES")) {
+        if (!io_detail::is_whole_in(t, 0.0, 255.0))
+          in.fail(fmt::format("CELL_TYPES: cell {} has type {}, not a VTK cell type (a whole number from 0 to 255)",
+                              grid.cell_types.size(), t));
+        grid.cell_types.push_back(static_cast<std::uint8_t>(t));
+      }
       have_types = true;
     } else if (keyword == "POINT_DATA" || keyword == "CELL_DATA") {
       attribute_tuples = static_cast<std::size_t>(in.integer(0, kMaxCount, "data count"));
@@ -247,7 +274,7 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
       while (!in.at_end() && !in.line().empty()) {
       }
     } else {
-      in.fail(fmt::format("unexpected keyword \"{}\"", keyword.substr(0, 30)));
+      in.fail(fmt::format("unexpected keyword \"{}\"", printable(keyword, 30)));
     }
   }
   if (!have_cells || !have_types) in.fail("CELLS or CELL_TYPES is missing");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "binary.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
 namespace {
@@ -187,6 +189,14 @@ Volume read_metaimage(const std::filesystem::path& path) {
     for (std::size_t b = 0; b < n && !matrix.empty(); ++b) g.direction(b, a) = matrix[a * n + b];
   }
   g.validate(source);
+  // ITK and 3D Slicer keep spacing out of the direction matrix: a column that is not a unit
+  // vector is a malformed file, not a scaled geometry to guess at.
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(g.direction.col(a).norm() - 1.0) > 1e-4)
+      throw InputError(fmt::format("{}: {} column {} has length {:.6g}, expected a unit vector (spacing belongs in "
+                                   "ElementSpacing)",
+                                   source, h.names.count("TRANSFORMMATRIX") ? h.names.at("TRANSFORMMATRIX") : "the direction matrix's", a,
+                                   g.direction.col(a).norm()));
 
   const auto type_it = h.fields.find("ELEMENTTYPE");
   if (type_it == h.fields.end()) throw InputError(fmt::format("{}: ElementType is missing", source));
@@ -222,15 +232,28 @@ Volume read_metaimage(const std::filesystem::path& path) {
       stored.erase(0, stored.size() - bytes);
     }
   }
+  // What the header announces is checked against the bytes present before it is allocated.
+  const bool compressed = flag(h, "COMPRESSEDDATA");
+  if (compressed) {
+    const auto declared = numbers<std::int64_t>(h, "COMPRESSEDDATASIZE", 1, source);
+    if (!declared.empty() && (declared[0] < 0 || static_cast<std::size_t>(declared[0]) > stored.size()))
+      throw InputError(fmt::format("{}: CompressedDataSize {} but {} bytes of data follow", data_source, declared[0],
+                                   stored.size()));
+    if (double(bytes) > io_detail::kMaxInflateRatio * double(stored.size()) + 1024.0)
+      throw InputError(fmt::format("{}: {} x {} x {} {} voxels ({} bytes) cannot come from {} compressed bytes", data_source,
+                                   g.size[0], g.size[1], g.size[2], info->second.name, bytes, stored.size()));
+  } else if (stored.size() < bytes) {
+    throw InputError(fmt::format("{}: expected {} bytes of voxel data ({} x {} x {} {}) but found {}", data_source,
+                                 bytes, g.size[0], g.size[1], g.size[2], info->second.name, stored.size()));
+  }
+  require_memory(2.0 * double(bytes), fmt::format("{}: {} x {} x {} voxels of {}", source, g.size[0], g.size[1],
+                                                  g.size[2], info->second.name));
   std::string raw(bytes, '\0');
-  if (flag(h, "COMPRESSEDDATA")) {
+  if (compressed) {
     if (!io_detail::inflate_exact(stored, raw.data(), bytes))
       throw InputError(fmt::format("{}: compressed voxel data is corrupt or does not hold {} bytes", data_source,
                                    bytes));
   } else {
-    if (stored.size() < bytes)
-      throw InputError(fmt::format("{}: expected {} bytes of voxel data ({} x {} x {} {}) but found {}", data_source,
-                                   bytes, g.size[0], g.size[1], g.size[2], info->second.name, stored.size()));
     raw.assign(stored, 0, bytes);
   }
   const bool msb = flag(h, "BINARYDATABYTEORDERMSB") || flag(h, "ELEMENTBYTEORDERMSB");

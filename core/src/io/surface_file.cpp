@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include <fmt/format.h>
 // OpenMesh's IO header must come before its mesh headers (it registers the readers).
@@ -10,6 +13,7 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
 namespace {
@@ -37,6 +41,98 @@ class QuietOpenMesh {
  private:
   bool m_was_enabled;
 };
+
+std::int64_t whole_count(const std::string& token, const std::string& file, const char* what) {
+  std::size_t used = 0;
+  long long v = -1;
+  try {
+    v = std::stoll(token, &used, 10);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != token.size() || v < 0 || v > (std::int64_t{1} << 31))
+    throw InputError(fmt::format("{}: the {} \"{}\" is not a whole number from 0 to 2^31", file, what, printable(token, 30)));
+  return v;
+}
+
+// OpenMesh trusts what a file's header announces: a PLY header that never ends makes it read for
+// ever, and a vertex count of 4e9 makes it allocate before it reads. The counts are checked here
+// against the bytes the file has, before OpenMesh sees it.
+void check_declared_sizes(const std::filesystem::path& path, const std::string& ext, const std::string& file) {
+  std::error_code error;
+  const double size = static_cast<double>(std::filesystem::file_size(path, error));
+  if (error) throw IoError(fmt::format("{}: cannot read its size: {}", file, error.message()));
+  std::ifstream in(path, std::ios::binary);
+  std::string head(static_cast<std::size_t>(std::min(size, 65536.0)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  std::istringstream lines(head);
+  double vertices = 0.0, faces = 0.0, least_bytes = 0.0;
+  if (ext == ".ply") {
+    std::string line;
+    std::getline(lines, line);
+    if (line != "ply" && line != "ply\r") throw InputError(fmt::format("{}: not a PLY file (the first line is not \"ply\")", file));
+    bool ended = false, binary = false;
+    double properties = 0.0, count = 0.0;
+    const auto close_element = [&] { least_bytes += count * std::max(1.0, properties) * (binary ? 1.0 : 2.0); };
+    while (std::getline(lines, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream words(line);
+      std::string keyword, a, b;
+      words >> keyword >> a >> b;
+      if (keyword == "format") binary = a != "ascii";
+      if (keyword == "element") {
+        close_element();
+        count = static_cast<double>(whole_count(b, file, "PLY element count"));
+        properties = 0.0;
+        if (a == "vertex") vertices = count;
+        if (a == "face") faces = count;
+      }
+      if (keyword == "property") properties += 1.0;
+      if (keyword == "end_header") {
+        ended = true;
+        break;
+      }
+    }
+    if (!ended)
+      throw InputError(fmt::format("{}: the PLY header has no end_header line in its first {} bytes", file, head.size()));
+    close_element();
+    const auto header_end = lines.tellg();
+    if (header_end > 0) least_bytes += static_cast<double>(header_end);
+  } else if (ext == ".off") {
+    std::string word;
+    lines >> word;
+    if (word.find("OFF") == std::string::npos) throw InputError(fmt::format("{}: not an OFF file (no OFF keyword first)", file));
+    const bool binary = word.find("BINARY") != std::string::npos || (lines >> std::ws, lines.peek() == 'B');
+    std::string v, f;
+    lines >> v;
+    while (!v.empty() && v[0] == '#') {
+      lines.ignore(1 << 20, '\n');
+      lines >> v;
+    }
+    if (v == "BINARY") lines >> v;
+    lines >> f;
+    vertices = static_cast<double>(whole_count(v, file, "OFF vertex count"));
+    faces = static_cast<double>(whole_count(f, file, "OFF face count"));
+    least_bytes = binary ? vertices * 12.0 + faces * 16.0 : vertices * 6.0 + faces * 8.0;
+  } else if (ext == ".stl") {
+    const bool ascii = head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos;
+    if (!ascii) {
+      if (size < 84.0) throw InputError(fmt::format("{}: a binary STL file has at least 84 bytes; this one has {}", file, size));
+      std::uint32_t triangles = 0;
+      std::memcpy(&triangles, head.data() + 80, 4);
+      if (84.0 + 50.0 * triangles != size)
+        throw InputError(fmt::format("{}: the binary STL header announces {} triangles ({} bytes) but the file has {} bytes",
+                                     file, triangles, 84.0 + 50.0 * triangles, size));
+      faces = triangles;
+      vertices = 3.0 * triangles;
+    }
+  }
+  if (least_bytes > size)
+    throw InputError(fmt::format("{}: the header announces {:.0f} vertices and {:.0f} faces, more than its {:.0f} bytes "
+                                 "can hold",
+                                 file, vertices, faces, size));
+  require_memory(200.0 * (vertices + faces), fmt::format("{}: {:.0f} vertices and {:.0f} faces", file, vertices, faces));
+}
 
 void check_closed(const TriangleSurface& s) {
   const std::string& file = s.source;
@@ -89,7 +185,10 @@ TriangleSurface read_surface_file(const std::filesystem::path& path) {
   if (ext != ".stl" && ext != ".obj" && ext != ".off" && ext != ".ply")
     throw InputError(fmt::format("{}: unknown surface format '{}': use .stl, .obj, .off or .ply", file, ext));
   std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) throw IoError(fmt::format("{}: cannot open: no such file", file));
+  if (!std::filesystem::exists(path, error)) throw IoError(fmt::format("{}: cannot open: no such file", file));
+  if (!std::filesystem::is_regular_file(std::filesystem::status(path, error)))
+    throw InputError(fmt::format("{}: not a regular file", file));
+  check_declared_sizes(path, ext, file);
   SurfaceMesh mesh;
   {
     const QuietOpenMesh quiet;

@@ -29,8 +29,15 @@ std::vector<double> numbers(const std::string& line, std::size_t at_least, const
   double x;
   while (in >> x) v.push_back(x);
   if (!in.eof() || v.size() < at_least)
-    throw InputError(fmt::format("{}: expected at least {} numbers in \"{}\"", where, at_least, line.substr(0, 60)));
+    throw InputError(fmt::format("{}: expected at least {} numbers in \"{}\"", where, at_least, printable(line, 60)));
   return v;
+}
+
+// A header count: a whole number in [lo, hi].
+std::int64_t header_integer(double v, std::int64_t lo, std::int64_t hi, const char* what, const std::string& where) {
+  if (!(v >= double(lo) && v <= double(hi)) || v != std::floor(v))
+    throw InputError(fmt::format("{}: the header's {} is {}, expected a whole number from {} to {}", where, what, v, lo, hi));
+  return static_cast<std::int64_t>(v);
 }
 
 }  // namespace
@@ -45,8 +52,10 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   const std::string node_source = node_path.string();
   if (node_lines.empty()) throw InputError(fmt::format("{}: empty file", node_source));
   const auto node_header = numbers(node_lines[0], 1, node_source);
-  const auto count = static_cast<std::int64_t>(node_header[0]);
-  const int dim = node_header.size() > 1 ? static_cast<int>(node_header[1]) : 3;
+  const auto count = header_integer(node_header[0], 0, std::int64_t{1} << 31, "point count", node_source);
+  const auto dim = node_header.size() > 1 ? header_integer(node_header[1], 0, 1000, "dimension", node_source) : 3;
+  const auto point_attributes = node_header.size() > 2 ? header_integer(node_header[2], 0, 1000, "attribute count", node_source) : 0;
+  const auto markers = node_header.size() > 3 ? header_integer(node_header[3], 0, 1, "boundary marker flag", node_source) : 0;
   if (dim != 3) throw InputError(fmt::format("{}: dimension {} (expected 3)", node_source, dim));
   if (count < 0 || static_cast<std::size_t>(count) + 1 > node_lines.size())
     throw InputError(fmt::format("{}: header announces {} points but the file lists {}", node_source, count,
@@ -54,9 +63,9 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   UnstructuredGrid grid;
   std::int64_t first_index = 0;
   for (std::int64_t p = 0; p < count; ++p) {
-    const auto v = numbers(node_lines[p + 1], 4, node_source);
-    if (p == 0) first_index = static_cast<std::int64_t>(v[0]);
-    if (static_cast<std::int64_t>(v[0]) != first_index + p)
+    const auto v = numbers(node_lines[p + 1], static_cast<std::size_t>(4 + point_attributes + markers), node_source);
+    if (p == 0) first_index = header_integer(v[0], 0, 1, "first point number", node_source);
+    if (v[0] != double(first_index + p))
       throw InputError(fmt::format("{}: point {} is numbered {}, expected {}", node_source, p, v[0], first_index + p));
     grid.points.emplace_back(v[1], v[2], v[3]);
   }
@@ -65,9 +74,9 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   const std::string ele_source = ele_path.string();
   if (ele_lines.empty()) throw InputError(fmt::format("{}: empty file", ele_source));
   const auto ele_header = numbers(ele_lines[0], 2, ele_source);
-  const auto tets = static_cast<std::int64_t>(ele_header[0]);
-  const int per_tet = static_cast<int>(ele_header[1]);
-  const int attributes = ele_header.size() > 2 ? static_cast<int>(ele_header[2]) : 0;
+  const auto tets = header_integer(ele_header[0], 0, std::int64_t{1} << 31, "tetrahedron count", ele_source);
+  const auto per_tet = header_integer(ele_header[1], 4, 10, "nodes per tetrahedron", ele_source);
+  const auto attributes = ele_header.size() > 2 ? header_integer(ele_header[2], 0, 1000, "attribute count", ele_source) : 0;
   if (per_tet != 4 && per_tet != 10)
     throw InputError(fmt::format("{}: {} nodes per tetrahedron (expected 4 or 10)", ele_source, per_tet));
   if (tets < 0 || static_cast<std::size_t>(tets) + 1 > ele_lines.size())
@@ -78,7 +87,7 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   grid.cell_offsets.push_back(0);
   DataArray labels;
   for (std::int64_t e = 0; e < tets; ++e) {
-    const auto v = numbers(ele_lines[e + 1], 1 + per_tet + attributes, ele_source);
+    const auto v = numbers(ele_lines[e + 1], static_cast<std::size_t>(1 + per_tet + attributes), ele_source);
     for (int k = 0; k < per_tet; ++k) {
       const double id = v[1 + (per_tet == 10 ? kTetgenToVtk[k] : k)] - static_cast<double>(first_index);
       if (!(id >= 0 && id < static_cast<double>(count)) || id != std::floor(id))

@@ -12,6 +12,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/vtk_unstructured_grid.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
 namespace {
@@ -77,6 +78,7 @@ std::uint64_t header_word(const FileContext& ctx, const char* p) {
 // Decodes a binary block ([header][data], compressed or not) that starts at `bytes` and returns
 // the raw data bytes.
 std::string unpack_block(const FileContext& ctx, std::string_view bytes, const std::string& where) {
+  // Sizes come from the file: each is checked against the bytes present before it is allocated.
   const std::size_t h = static_cast<std::size_t>(ctx.header_bytes);
   if (!ctx.compressed) {
     if (bytes.size() < h) throw InputError(fmt::format("{}: binary data is shorter than its header", where));
@@ -91,8 +93,21 @@ std::string unpack_block(const FileContext& ctx, std::string_view bytes, const s
   const std::uint64_t last_size = header_word(ctx, bytes.data() + 2 * h);
   if (blocks > (bytes.size() - 3 * h) / h)
     throw InputError(fmt::format("{}: compressed header announces {} blocks, more than the data holds", where, blocks));
-  std::uint64_t total = blocks == 0 ? 0 : (blocks - 1) * block_size + (last_size == 0 ? block_size : last_size);
-  if (total > (std::uint64_t{1} << 36)) throw InputError(fmt::format("{}: {} bytes uncompressed is implausible", where, total));
+  if (blocks > 0 && (last_size > block_size || block_size > (std::uint64_t{1} << 40)))
+    throw InputError(fmt::format("{}: compressed header announces blocks of {} bytes and a last block of {}", where,
+                                 block_size, last_size));
+  const double total_double = blocks == 0 ? 0.0 : double(blocks - 1) * double(block_size) + double(last_size == 0 ? block_size : last_size);
+  double compressed_bytes = 0.0;
+  for (std::uint64_t b = 0; b < blocks; ++b) compressed_bytes += double(header_word(ctx, bytes.data() + (3 + b) * h));
+  if (compressed_bytes > double(bytes.size() - (3 + blocks) * h))
+    throw InputError(fmt::format("{}: compressed blocks of {:.0f} bytes in all, but {} bytes follow the header", where,
+                                 compressed_bytes, bytes.size() - (3 + blocks) * h));
+  if (total_double > io_detail::kMaxInflateRatio * compressed_bytes + 64.0 * double(blocks))
+    throw InputError(fmt::format("{}: compressed header announces {:.0f} bytes from {:.0f} compressed, more than zlib "
+                                 "can expand to",
+                                 where, total_double, compressed_bytes));
+  require_memory(total_double, fmt::format("{}: {:.0f} bytes uncompressed", where, total_double));
+  const auto total = static_cast<std::uint64_t>(total_double);
   std::string out(static_cast<std::size_t>(total), '\0');
   std::size_t in_at = (3 + static_cast<std::size_t>(blocks)) * h;
   std::size_t out_at = 0;
@@ -124,16 +139,21 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
   const int width = scalar_bytes(type, where);
   const std::string format = e.Attribute("format") ? e.Attribute("format") : "ascii";
   const std::size_t count = tuples * static_cast<std::size_t>(a.components);
-  a.values.reserve(count);
 
   if (format == "ascii") {
-    std::istringstream in(e.GetText() ? e.GetText() : "");
+    const char* text = e.GetText() ? e.GetText() : "";
+    // Each value takes at least one character and one separator.
+    if (double(count) > 0.5 * double(std::strlen(text)) + 1.0)
+      throw InputError(fmt::format("{}: expected {} values but the text holds at most {}", where, count,
+                                   (std::strlen(text) + 1) / 2));
+    a.values.reserve(count);
+    std::istringstream in(text);
     double v;
     while (a.values.size() < count && in >> v) a.values.push_back(v);
     if (a.values.size() != count)
       throw InputError(fmt::format("{}: expected {} values but read {}", where, count, a.values.size()));
     std::string rest;
-    if (in >> rest) throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, rest.substr(0, 20), count));
+    if (in >> rest) throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, printable(rest, 20), count));
     return a;
   }
   std::string raw;
@@ -164,6 +184,8 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
     throw InputError(fmt::format("{}: expected {} values ({} bytes) but the data holds {} bytes", where, count,
                                  count * width, raw.size()));
   if (ctx.big_endian == io_detail::host_is_little_endian()) io_detail::swap_bytes(raw.data(), count * width, width);
+  require_memory(double(count) * 8.0, fmt::format("{}: {} values", where, count));
+  a.values.reserve(count);
   for (std::size_t k = 0; k < count; ++k) a.values.push_back(scalar_value(type, raw.data() + k * width));
   return a;
 }
@@ -260,9 +282,12 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   }
   if (!grid_element->FirstChildElement("Piece"))
     throw InputError(fmt::format("{}: <UnstructuredGrid> has no <Piece>", ctx.source));
+  // Point and cell data are placed into arrays of the total size before the later pieces prove
+  // their counts: refuse totals no memory could hold first.
+  require_memory(double(total_points) * 24.0 * 2.0 + double(total_cells) * 32.0,
+                 fmt::format("{}: {} points and {} cells", ctx.source, total_points, total_cells));
 
   UnstructuredGrid grid;
-  grid.points.reserve(total_points);
   grid.cell_offsets.push_back(0);
   for (const XMLElement* piece = grid_element->FirstChildElement("Piece"); piece;
        piece = piece->NextSiblingElement("Piece")) {
@@ -290,19 +315,32 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
     const ArrayInfo offset_values = read_data_array(ctx, *offsets, cells, "Cells");
     const ArrayInfo type_values = read_data_array(ctx, *types, cells, "Cells");
     const double connectivity_size = cells == 0 ? 0.0 : offset_values.values.back();
-    if (!(connectivity_size >= 0 && connectivity_size < 1e10))
-      throw InputError(fmt::format("{}: cell offsets end at {}, not a valid connectivity size", ctx.source, connectivity_size));
+    if (!io_detail::is_whole_in(connectivity_size, 0.0, 64.0 * double(cells)))
+      throw InputError(fmt::format("{}: cell offsets end at {}, not a valid connectivity size for {} cells", ctx.source,
+                                   connectivity_size, cells));
     const ArrayInfo ids = read_data_array(ctx, *connectivity, static_cast<std::size_t>(connectivity_size), "Cells");
     const std::int64_t base = static_cast<std::int64_t>(grid.connectivity.size());
     std::int64_t previous = 0;
     for (std::size_t c = 0; c < cells; ++c) {
+      if (!io_detail::is_whole_in(offset_values.values[c], 0.0, connectivity_size))
+        throw InputError(fmt::format("{}: cell {}'s offset {} is not a whole number from 0 to {}", ctx.source,
+                                     first_cell + c, offset_values.values[c], connectivity_size));
       const auto end = static_cast<std::int64_t>(offset_values.values[c]);
-      if (end < previous) throw InputError(fmt::format("{}: cell offsets decrease at cell {}", ctx.source, c));
+      if (end < previous) throw InputError(fmt::format("{}: cell offsets decrease at cell {}", ctx.source, first_cell + c));
       previous = end;
       grid.cell_offsets.push_back(base + end);
+      if (!io_detail::is_whole_in(type_values.values[c], 0.0, 255.0))
+        throw InputError(fmt::format("{}: cell {} has type {}, not a VTK cell type (a whole number from 0 to 255)",
+                                     ctx.source, first_cell + c, type_values.values[c]));
       grid.cell_types.push_back(static_cast<std::uint8_t>(type_values.values[c]));
     }
-    for (double id : ids.values) grid.connectivity.push_back(static_cast<std::int64_t>(id) + static_cast<std::int64_t>(first_point));
+    for (std::size_t k = 0; k < ids.values.size(); ++k) {
+      const double id = ids.values[k];
+      if (!io_detail::is_whole_in(id, 0.0, double(points) - 1.0))
+        throw InputError(fmt::format("{}: connectivity entry {} is {}, not a point of the piece (0 to {})", ctx.source,
+                                     k, id, points == 0 ? -1 : std::int64_t(points) - 1));
+      grid.connectivity.push_back(static_cast<std::int64_t>(id) + static_cast<std::int64_t>(first_point));
+    }
     read_data_section(ctx, piece->FirstChildElement("PointData"), points, grid.point_data, "PointData", first_point, total_points);
     read_data_section(ctx, piece->FirstChildElement("CellData"), cells, grid.cell_data, "CellData", first_cell, total_cells);
   }

@@ -8,6 +8,7 @@
 #include <array>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <set>
@@ -17,6 +18,7 @@
 #include <tetgen.h>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
 namespace {
@@ -40,8 +42,28 @@ void validate(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
   }
   for (const auto& r : plc.regions)
     if (!r.seed.allFinite()) throw InputError("tetrahedralize: a region seed is not finite");
-  if (!(options.max_radius_edge_ratio >= 1.0) || !(options.max_volume >= 0.0))
-    throw InputError("tetrahedralize: the quality bound must be at least 1 and the volume bound non-negative");
+  if (!(options.max_radius_edge_ratio >= 1.0) || !std::isfinite(options.max_radius_edge_ratio) ||
+      !(options.max_volume >= 0.0) || !std::isfinite(options.max_volume))
+    throw InputError("tetrahedralize: the quality bound must be a finite number >= 1 and the volume bound a finite "
+                     "number >= 0");
+  if (options.max_volume > 0.0) {
+    // The volume bound alone fixes a floor on the element count: the enclosed volume (at most the
+    // bounding box's) over the largest element volume; TetGen's quality refinement adds more.
+    Vec3 lo = plc.points[0], hi = plc.points[0];
+    for (const Vec3& p : plc.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const double box = (hi - lo).prod();
+    const double tets = 0.5 * box / options.max_volume;
+    constexpr double kBytesPerTet = 400.0;  // TetGen's own records and the streamed copy
+    if (tets > 2e9)
+      throw InputError(fmt::format("tetrahedralize: a largest element volume of {:.3g} mm^3 in {:.3g} mm^3 would "
+                                   "make more than {:.3g} tetrahedra, beyond the 2e9 a mesh can index; give a larger "
+                                   "--max-volume",
+                                   options.max_volume, box, tets));
+    require_memory(tets * kBytesPerTet,
+                   fmt::format("tetrahedralize: about {:.3g} tetrahedra (largest element volume {:.3g} mm^3 in {:.3g} "
+                               "mm^3)",
+                               tets, options.max_volume, box));
+  }
 }
 
 void write_all(int fd, const void* data, std::size_t bytes) {

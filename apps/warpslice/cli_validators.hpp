@@ -1,0 +1,87 @@
+#pragma once
+// Option checks whose failures read like the rest of warpslice's errors ("--interp: must be one of
+// nearest, linear, cubic; got \"bicubic\""), instead of CLI11's set syntax.
+#include <map>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "warpslice/core/error.hpp"
+
+namespace warpslice::cli {
+
+inline std::string joined(const std::vector<std::string>& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
+/// The value must be one of `names` (case-sensitive, as the docs spell them).
+inline CLI::Validator one_of(std::vector<std::string> names) {
+  const std::string list = joined(names);
+  return CLI::Validator(
+      [names = std::move(names), list](std::string& value) -> std::string {
+        for (const auto& n : names)
+          if (value == n) return {};
+        return "must be one of " + list + "; got \"" + printable(value) + "\"";
+      },
+      "{" + list + "}");
+}
+
+/// Maps a name (any case) to an enumerator, for enum options.
+template <class Enum>
+CLI::Validator named(std::map<std::string, Enum> values) {
+  std::vector<std::string> names;
+  for (const auto& [name, v] : values) names.push_back(name);
+  const std::string list = joined(names);
+  return CLI::Validator(
+      [values = std::move(values), list](std::string& value) -> std::string {
+        std::string lower = value;
+        for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        const auto it = values.find(lower);
+        if (it == values.end()) return "must be one of " + list + "; got \"" + printable(value) + "\"";
+        value = std::to_string(static_cast<long long>(it->second));
+        return {};
+      },
+      "{" + list + "}");
+}
+
+/// An integer in [lo, hi], written as one ("1.5", "1e3" and "-0x10" are refused).
+inline CLI::Validator integer_in(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& value) -> std::string {
+        std::size_t used = 0;
+        long long v = 0;
+        try {
+          v = std::stoll(value, &used, 10);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || v < lo || v > hi)
+          return "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi) + "; got \"" +
+                 printable(value) + "\"";
+        return {};
+      },
+      "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+/// A finite number > 0.
+inline CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || !(v > 0.0) || !std::isfinite(v))
+          return "must be a finite number > 0; got \"" + printable(value) + "\"";
+        return {};
+      },
+      "NUMBER > 0");
+}
+
+}  // namespace warpslice::cli

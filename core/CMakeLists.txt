@@ -3,6 +3,7 @@ warpslice_add_library(core
   SOURCES
     src/error.cpp
     src/image_plane.cpp
+    src/isolated_call.cpp
     src/io/atomic_file.cpp
     src/io/base64.cpp
     src/io/dicom_file_layout.cpp

@@ -10,6 +10,8 @@ packages=(
   libgtest-dev libbenchmark-dev
   # warpslice-probe's window, and its screenshot test under Xvfb with Mesa's software OpenGL
   libglfw3-dev libgl-dev libimgui-dev libstb-dev xvfb xauth libgl1-mesa-dri
+  # the libFuzzer targets (scripts/fuzz.sh): clang 14 and its sanitizer and fuzzer runtimes
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

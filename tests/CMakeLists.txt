@@ -16,6 +16,8 @@ warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_m
 warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp
                    core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp)
+# Replaces the global operator new to count allocations: its own binary.
+warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
                    models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
                    models/corotated_element_test.cpp)
@@ -26,7 +28,8 @@ warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities
                    modalities/ultrasound_simulator_test.cpp
                    modalities/window_level_test.cpp modalities/probe_trajectory_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
-                   io/image_file_test.cpp io/dicom_series_test.cpp)
+                   io/image_file_test.cpp io/dicom_series_test.cpp io/fuzz_regression_test.cpp)
+target_compile_definitions(io_test PRIVATE WARPSLICE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # The DICOM tests write their series with GDCM's writer.
 target_link_libraries(io_test PRIVATE ZLIB::ZLIB gdcmMSFF)
@@ -35,6 +38,7 @@ if(WARPSLICE_WITH_TETGEN)
   target_link_libraries(tetgen_test PRIVATE warpslice_tetgen)
 endif()
 if(WARPSLICE_BUILD_APPS)
+  add_subdirectory(long_run)
   warpslice_add_test(apps_test apps/demo_scene_test.cpp apps/cli_test.cpp apps/bad_input_test.cpp)
   target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")

@@ -280,7 +280,7 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw InputError(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
   }
   Scene scene;

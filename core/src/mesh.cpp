@@ -347,7 +347,7 @@ Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
   for (int k = 0; k <= nz; ++k)
     for (int j = 0; j <= ny; ++j)
       for (int i = 0; i <= nx; ++i) nodes.push_back(origin + cell.cwiseProduct(Vec3(i, j, k)));
-  auto id = [&](int i, int j, int k) { return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
+  auto id = [&, nx = nx, ny = ny](int i, int j, int k) { return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
   // Paths from corner (0,0,0) to (1,1,1), one per order of the axes.
   constexpr int kPaths[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   std::vector<Mesh::Tet> tets;

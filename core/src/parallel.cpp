@@ -10,8 +10,7 @@ int resolve_thread_count(int requested) {
   return requested > 0 ? requested : std::max(1, omp_get_max_threads());
 }
 
-void parallel_for(std::int64_t count, int threads, std::int64_t chunk,
-                  const std::function<void(std::int64_t, std::int64_t)>& body) {
+void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody body) {
   if (count <= 0) return;
   chunk = std::max<std::int64_t>(1, chunk);
   const std::int64_t chunks = (count + chunk - 1) / chunk;

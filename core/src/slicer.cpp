@@ -605,7 +605,13 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const bool per_pixel = maps_per_pixel(options);
   const std::size_t further_frames = m_frames.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
-  std::vector<SliceStats> chunk_stats(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
+  // A member, reset and reused: a warm frame allocates nothing.
+  std::vector<SliceStats>& chunk_stats = m_chunk_stats;
+  chunk_stats.resize(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
+  for (SliceStats& c : chunk_stats) c = SliceStats{};
+  const std::size_t scratch_size = chunk_stats.size() * static_cast<std::size_t>(width);
+  if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
+  if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
 
   // A slab pass samples each layer's span into a scratch row, then combines it into the output.
   const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end, const float* values) {
@@ -654,8 +660,15 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   with_sampler(*m_volumes[0], options.interpolation, options.background, [&](const auto sampler) {
     parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
       SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)];
-      std::vector<Vec3> rest_positions(per_pixel ? static_cast<std::size_t>(width) : 0);
-      std::vector<float> scratch(pass != nullptr ? static_cast<std::size_t>(width) : 0);
+      // One row of scratch per chunk, in members sized before the loop: which thread takes
+      // which chunk does not matter, and a warm frame allocates nothing.
+      const auto chunk = static_cast<std::size_t>(row_begin / kRowChunk);
+      const std::span<Vec3> rest_positions =
+          per_pixel ? std::span<Vec3>(m_rest_rows).subspan(chunk * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+                    : std::span<Vec3>();
+      const std::span<float> scratch =
+          pass != nullptr ? std::span<float>(m_scratch_rows).subspan(chunk * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+                          : std::span<float>();
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         if (pass == nullptr) clear_row(options, width, row, image);
         float* intensity = pass != nullptr ? scratch.data() : image.intensity.data() + row * width;
@@ -767,7 +780,8 @@ void Slicer::fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_n
   // gives outside the mesh (those outside the field of view kept theirs from the start).
   const auto samples = static_cast<std::uint16_t>(slab.samples);
   std::int64_t inside = 0;
-  std::vector<std::int64_t> inside_per_chunk(static_cast<std::size_t>((plane.size[1] + kRowChunk - 1) / kRowChunk), 0);
+  std::vector<std::int64_t>& inside_per_chunk = m_inside_per_chunk;
+  inside_per_chunk.assign(static_cast<std::size_t>((plane.size[1] + kRowChunk - 1) / kRowChunk), 0);
   parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
     std::int64_t& count = inside_per_chunk[static_cast<std::size_t>(row_begin / kRowChunk)];
     for (std::int64_t p = row_begin * width; p < row_end * width; ++p) {

@@ -12,13 +12,10 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
 
+#include "overloaded.hpp"
+
 namespace warpslice {
 namespace {
-
-template <class... F>
-struct Overloaded : F... {
-  using F::operator()...;
-};
 
 // Piecewise linear through `points` (x ascending), constant beyond the ends.
 double piecewise_linear(std::span<const Vec2> points, double x) {

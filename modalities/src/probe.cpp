@@ -7,15 +7,12 @@
 
 #include "warpslice/core/error.hpp"
 
+#include "overloaded.hpp"
+
 namespace warpslice {
 namespace {
 
 constexpr double kDegree = std::numbers::pi / 180.0;
-
-template <class... F>
-struct Overloaded : F... {
-  using F::operator()...;
-};
 
 // The field of view's bounding box in (lateral, depth), mm: lateral within +-half_width.
 struct Bounds {

@@ -193,7 +193,7 @@ ProbeTrajectory parse_key_poses_json(const std::string& text, const std::string&
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
   }
   return key_poses_from_json(j, source);

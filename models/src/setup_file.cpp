@@ -99,7 +99,7 @@ DeformationSetup parse_setup_json(const std::string& text, const std::string& so
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
   }
   const Parser p(source, mesh);

@@ -5,7 +5,9 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 // OpenMesh's IO header must come before its mesh headers (it registers the readers).
@@ -13,6 +15,7 @@
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/isolated_call.hpp"
 #include "warpslice/core/memory_budget.hpp"
 
 namespace warpslice {
@@ -71,28 +74,60 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     std::string line;
     std::getline(lines, line);
     if (line != "ply" && line != "ply\r") throw InputError(fmt::format("{}: not a PLY file (the first line is not \"ply\")", file));
-    bool ended = false, binary = false;
+    // OpenMesh's PLY reader crashes on headers it does not expect (a format line it cannot parse,
+    // a misspelt keyword): the header is checked line by line against the PLY grammar first.
+    static const std::set<std::string> kTypes = {"char",  "uchar",  "short",  "ushort", "int",     "uint",
+                                                 "float", "double", "int8",   "uint8",  "int16",   "uint16",
+                                                 "int32", "uint32", "float32", "float64"};
+    bool ended = false, binary = false, have_format = false, in_element = false;
+    std::set<std::string> vertex_properties;
+    std::string element;
     double properties = 0.0, count = 0.0;
+    int line_number = 1;
     const auto close_element = [&] { least_bytes += count * std::max(1.0, properties) * (binary ? 1.0 : 2.0); };
+    const auto bad_line = [&](const std::string& text, const char* why) {
+      return InputError(fmt::format("{}: PLY header line {} \"{}\": {}", file, line_number, printable(text, 60), why));
+    };
     while (std::getline(lines, line)) {
+      ++line_number;
       if (!line.empty() && line.back() == '\r') line.pop_back();
       std::istringstream words(line);
-      std::string keyword, a, b;
-      words >> keyword >> a >> b;
-      if (keyword == "format") binary = a != "ascii";
-      if (keyword == "element") {
+      std::vector<std::string> w;
+      for (std::string word; words >> word;) w.push_back(word);
+      if (w.empty()) throw bad_line(line, "an empty line");
+      const std::string& keyword = w[0];
+      if (keyword == "comment" || keyword == "obj_info") continue;
+      if (keyword == "format") {
+        if (have_format || in_element || w.size() != 3 || w[2] != "1.0" ||
+            (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
+          throw bad_line(line, "expected one \"format ascii|binary_little_endian|binary_big_endian 1.0\" before the elements");
+        have_format = true;
+        binary = w[1] != "ascii";
+      } else if (keyword == "element") {
+        if (!have_format || w.size() != 3) throw bad_line(line, "expected \"element NAME COUNT\" after the format line");
         close_element();
-        count = static_cast<double>(whole_count(b, file, "PLY element count"));
+        count = static_cast<double>(whole_count(w[2], file, "PLY element count"));
         properties = 0.0;
-        if (a == "vertex") vertices = count;
-        if (a == "face") faces = count;
-      }
-      if (keyword == "property") properties += 1.0;
-      if (keyword == "end_header") {
+        element = w[1];
+        in_element = true;
+        if (element == "vertex") vertices = count;
+        if (element == "face") faces = count;
+      } else if (keyword == "property") {
+        const bool list = w.size() == 5 && w[1] == "list" && kTypes.count(w[2]) && kTypes.count(w[3]);
+        if (!in_element || !(list || (w.size() == 3 && kTypes.count(w[1]))))
+          throw bad_line(line, "expected \"property TYPE NAME\" or \"property list TYPE TYPE NAME\" inside an element");
+        if (element == "vertex") vertex_properties.insert(w.back());
+        properties += 1.0;
+      } else if (keyword == "end_header") {
+        if (w.size() != 1) throw bad_line(line, "end_header stands alone");
         ended = true;
         break;
+      } else {
+        throw bad_line(line, "not a PLY header keyword (format, element, property, comment, obj_info, end_header)");
       }
     }
+    if (ended && !(vertex_properties.count("x") && vertex_properties.count("y") && vertex_properties.count("z")))
+      throw InputError(fmt::format("{}: the PLY header has no vertex element with properties x, y and z", file));
     if (!ended)
       throw InputError(fmt::format("{}: the PLY header has no end_header line in its first {} bytes", file, head.size()));
     close_element();
@@ -103,14 +138,15 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     lines >> word;
     if (word.find("OFF") == std::string::npos) throw InputError(fmt::format("{}: not an OFF file (no OFF keyword first)", file));
     const bool binary = word.find("BINARY") != std::string::npos || (lines >> std::ws, lines.peek() == 'B');
-    std::string v, f;
-    lines >> v;
-    while (!v.empty() && v[0] == '#') {
-      lines.ignore(1 << 20, '\n');
-      lines >> v;
-    }
-    if (v == "BINARY") lines >> v;
-    lines >> f;
+    // The counts, past comment lines; a stream that ends first leaves them empty (an error below).
+    const auto next_word = [&] {
+      std::string w;
+      while (lines >> w && w[0] == '#') lines.ignore(1 << 20, '\n');
+      return lines ? w : std::string();
+    };
+    std::string v = next_word();
+    if (v == "BINARY") v = next_word();
+    const std::string f = next_word();
     vertices = static_cast<double>(whole_count(v, file, "OFF vertex count"));
     faces = static_cast<double>(whole_count(f, file, "OFF face count"));
     least_bytes = binary ? vertices * 12.0 + faces * 16.0 : vertices * 6.0 + faces * 8.0;
@@ -179,7 +215,7 @@ double enclosed_volume(const TriangleSurface& surface) {
   return six_volume / 6.0;
 }
 
-TriangleSurface read_surface_file(const std::filesystem::path& path) {
+TriangleSurface read_surface_file(const std::filesystem::path& path, const IsolationLimits& limits) {
   const std::string file = path.string();
   const std::string ext = lower_extension(path);
   if (ext != ".stl" && ext != ".obj" && ext != ".off" && ext != ".ply")
@@ -189,25 +225,54 @@ TriangleSurface read_surface_file(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(std::filesystem::status(path, error)))
     throw InputError(fmt::format("{}: not a regular file", file));
   check_declared_sizes(path, ext, file);
-  SurfaceMesh mesh;
-  {
-    const QuietOpenMesh quiet;
-    OpenMesh::IO::Options options;
-    const bool ok = OpenMesh::IO::read_mesh(mesh, file, options);
-    if (!ok || mesh.n_faces() == 0)
-      throw InputError(fmt::format("{}: not a readable {} surface (OpenMesh found no faces)", file, ext.substr(1)));
-  }
+  // OpenMesh runs in a child process, bounded in time and memory: some malformed files crash
+  // it, make it loop or make it allocate without bound, and the checks above cannot foresee all.
+  const std::string packed = call_isolated(
+      [&] {
+        SurfaceMesh mesh;
+        const QuietOpenMesh quiet;
+        OpenMesh::IO::Options options;
+        if (!OpenMesh::IO::read_mesh(mesh, file, options) || mesh.n_faces() == 0)
+          throw InputError(fmt::format("not a readable {} surface (OpenMesh found no faces)", ext.substr(1)));
+        std::vector<double> points;
+        std::vector<std::int32_t> triangles;
+        points.reserve(3 * mesh.n_vertices());
+        for (const auto v : mesh.vertices()) {
+          const auto& p = mesh.point(v);
+          points.insert(points.end(), {p[0], p[1], p[2]});
+        }
+        std::vector<std::int32_t> polygon;
+        for (const auto f : mesh.faces()) {
+          polygon.clear();
+          for (const auto v : mesh.fv_range(f)) polygon.push_back(v.idx());
+          for (std::size_t k = 1; k + 1 < polygon.size(); ++k) triangles.insert(triangles.end(), {polygon[0], polygon[k], polygon[k + 1]});
+        }
+        const std::uint64_t counts[2] = {points.size() / 3, triangles.size() / 3};
+        std::string bytes(reinterpret_cast<const char*>(counts), sizeof counts);
+        bytes.append(reinterpret_cast<const char*>(points.data()), points.size() * sizeof(double));
+        bytes.append(reinterpret_cast<const char*>(triangles.data()), triangles.size() * sizeof(std::int32_t));
+        return bytes;
+      },
+      file, limits);
+  std::uint64_t counts[2] = {0, 0};
+  if (packed.size() >= sizeof counts) std::memcpy(counts, packed.data(), sizeof counts);
+  if (packed.size() != sizeof counts + counts[0] * 3 * sizeof(double) + counts[1] * 3 * sizeof(std::int32_t))
+    throw InputError(fmt::format("{}: the reader's answer is malformed", file));
   TriangleSurface surface;
   surface.source = file;
-  surface.points.reserve(mesh.n_vertices());
-  for (const auto v : mesh.vertices()) {
-    const auto& p = mesh.point(v);
-    surface.points.emplace_back(p[0], p[1], p[2]);
+  surface.points.resize(counts[0]);
+  surface.triangles.resize(counts[1]);
+  const char* at = packed.data() + sizeof counts;
+  for (auto& p : surface.points) {
+    std::memcpy(p.data(), at, 3 * sizeof(double));
+    at += 3 * sizeof(double);
   }
-  for (const auto f : mesh.faces()) {
-    std::vector<std::int32_t> polygon;
-    for (const auto v : mesh.fv_range(f)) polygon.push_back(v.idx());
-    for (std::size_t k = 1; k + 1 < polygon.size(); ++k) surface.triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
+  for (auto& t : surface.triangles) {
+    std::memcpy(t.data(), at, 3 * sizeof(std::int32_t));
+    at += 3 * sizeof(std::int32_t);
+    for (const std::int32_t id : t)
+      if (id < 0 || static_cast<std::uint64_t>(id) >= counts[0])
+        throw InputError(fmt::format("{}: a face refers to vertex {}, which the surface does not have", file, id));
   }
   if (surface.points.size() < 4 || surface.triangles.size() < 4)
     throw InputError(fmt::format("{}: {} points and {} triangles cannot bound a volume", file, surface.points.size(),

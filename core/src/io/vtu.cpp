@@ -427,8 +427,10 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid, 
   auto data_section = [&](const char* tag, const std::map<std::string, DataArray>& arrays) {
     if (arrays.empty()) return;
     xml += fmt::format("      <{}>\n", tag);
-    for (const auto& [name, a] : arrays)
+    for (const auto& [name, array] : arrays) {
+      const DataArray& a = array;  // a structured binding cannot be captured before C++20's P1091 (clang 14)
       writer.array<double>(xml, "Float64", name, a.components, a.values.size(), [&](std::size_t k) { return a.values[k]; });
+    }
     xml += fmt::format("      </{}>\n", tag);
   };
   data_section("PointData", grid.point_data);

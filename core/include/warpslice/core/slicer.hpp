@@ -240,6 +240,10 @@ class Slicer {
   std::vector<std::int64_t> m_row_cursor;
   std::int32_t m_bad_node = -1;
   SliceStats m_stats;
+  std::vector<SliceStats> m_chunk_stats;  // per chunk of rows, merged in row order
+  std::vector<std::int64_t> m_inside_per_chunk;
+  std::vector<Vec3> m_rest_rows;      // a row of rest positions per chunk (per-pixel undeforming)
+  std::vector<float> m_scratch_rows;  // a row of samples per chunk (slab passes)
 };
 
 /// The floor every slicer is measured against: a plain affine reslice of the undeformed volume on

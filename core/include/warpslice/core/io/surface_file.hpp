@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "warpslice/core/isolated_call.hpp"
 #include "warpslice/core/types.hpp"
 
 namespace warpslice {
@@ -22,7 +23,8 @@ struct TriangleSurface {
 /// exactly two triangles of opposite orientation (closed, manifold, consistently oriented), and
 /// a non-zero enclosed volume. Throws InputError naming the file and the first offending
 /// triangle, edge or point. Self-intersection is not checked here: the mesher reports it.
-TriangleSurface read_surface_file(const std::filesystem::path& path);
+/// OpenMesh reads the file in a child process within `limits` (see isolated_call.hpp).
+TriangleSurface read_surface_file(const std::filesystem::path& path, const IsolationLimits& limits = {});
 
 /// The volume enclosed by a closed surface, positive when its triangles face outward.
 double enclosed_volume(const TriangleSurface& surface);

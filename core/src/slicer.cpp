@@ -17,6 +17,19 @@
 namespace warpslice {
 namespace {
 
+// Zeroes the counts and empties the id lists but keeps their buffers, so that a warm frame with
+// inverted or unresolved elements allocates nothing either (only the stats slice() returns copy them).
+void reset_keeping_capacity(SliceStats& s) {
+  std::vector<std::int32_t> inverted = std::move(s.first_inverted);
+  std::vector<std::int64_t> unresolved = std::move(s.first_unresolved);
+  inverted.clear();
+  unresolved.clear();
+  s = SliceStats{};
+  s.first_inverted = std::move(inverted);
+  s.first_unresolved = std::move(unresolved);
+}
+
+
 // A pixel whose reference coordinates leave the element by less than this (reference units)
 // belongs to it: both elements sharing a face accept a pixel on it, so none is bounced back.
 constexpr double kInsideTolerance = 1e-9;
@@ -319,7 +332,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
   }
   m_sections.clear();
   m_further_maps.clear();
-  m_stats = {};
+  reset_keeping_capacity(m_stats);
   m_bad_node = -1;
 
   // Every connected piece of the section has part of its outline on the mesh boundary, so the
@@ -608,7 +621,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   // A member, reset and reused: a warm frame allocates nothing.
   std::vector<SliceStats>& chunk_stats = m_chunk_stats;
   chunk_stats.resize(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
-  for (SliceStats& c : chunk_stats) c = SliceStats{};
+  for (SliceStats& c : chunk_stats) reset_keeping_capacity(c);
   const std::size_t scratch_size = chunk_stats.size() * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);

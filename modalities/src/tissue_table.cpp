@@ -1,13 +1,12 @@
 #include "warpslice/modalities/tissue_table.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {
@@ -182,11 +181,13 @@ TissueTable parse_tissue_table_json(const std::string& text, const std::string& 
 }
 
 TissueTable read_tissue_table(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the tissue table", path.string()));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_tissue_table_json(text.str(), path.string());
+  std::string text;
+  try {
+    text = read_file(path);  // a regular file within the memory budget, not /dev/zero
+  } catch (const IoError& e) {
+    throw InputError(fmt::format("cannot read the tissue table: {}", e.what()));
+  }
+  return parse_tissue_table_json(text, path.string());
 }
 
 }  // namespace warpslice

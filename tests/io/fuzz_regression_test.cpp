@@ -24,7 +24,15 @@ TEST(FuzzRegressions, EveryFoundInputIsRefusedCleanly) {
       else if (reader == "plane") read_plane_file(path);
       else ADD_FAILURE() << "unknown reader prefix " << reader;
       ADD_FAILURE() << "accepted";
-    } catch (const InputError&) {
+    } catch (const InputError& e) {
+      // The checks before OpenMesh must catch what a PLY or STL header gets wrong themselves: the
+      // child process is the last resort for faults in the body (OBJ lines, OFF faces), which
+      // are not read before OpenMesh.
+      const std::string message = e.what();
+      if (path.extension() == ".ply" || path.extension() == ".stl") {
+        for (const char* last_resort : {"crashed", "did not finish", "ran out of memory", "without an answer"})
+          EXPECT_EQ(message.find(last_resort), std::string::npos) << message;
+      }
     } catch (const IoError&) {
     }
     ++inputs;

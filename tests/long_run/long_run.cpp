@@ -26,6 +26,14 @@
 
 namespace {
 std::atomic<long> g_allocations{0};
+
+// AddressSanitizer holds freed memory in a quarantine that grows resident memory for a while by
+// design: the resident-memory check means something only without it.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kResidentMemoryChecked = false;
+#else
+constexpr bool kResidentMemoryChecked = true;
+#endif
 }
 
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -84,7 +92,7 @@ int main(int argc, char** argv) {
     ScenePlayer player(parse_scene_json(kScene, "long-run scene"));
     const auto cycle = static_cast<long>(player.num_frames());
     const long cycles = std::max(2L, frames / cycle);
-    const long warm_up = std::max(2L, cycles / 10);
+    const long warm_up = cycles < 10 ? 1L : cycles / 10;
     std::vector<Vec3> first_cycle_end;
     double drift = 0.0, rss_min = 1e300, rss_max = 0.0, rss_warm = 0.0;
     long warm_allocations = 0, warm_frames = 0;
@@ -115,12 +123,13 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\n");
     const double growth = rss_max - rss_warm;
-    const bool ok = drift <= drift_limit && growth <= memory_limit_kib;
+    const bool ok = drift <= drift_limit && (growth <= memory_limit_kib || !kResidentMemoryChecked);
     std::printf("{\"frames\": %ld, \"cycles\": %ld, \"frames_per_cycle\": %ld, \"drift_mm\": %.3g, \"drift_limit_mm\": %.3g, "
                 "\"resident_kib\": {\"after_warm_up\": %.0f, \"min\": %.0f, \"max\": %.0f, \"growth\": %.0f, \"limit\": %.0f}, "
-                "\"allocations_per_frame_after_warm_up\": %.1f, \"ms_per_frame\": {\"mean\": %.3f, \"slowest\": %.3f}, \"ok\": %s}\n",
+                "\"resident_memory_checked\": %s, \"allocations_per_frame_after_warm_up\": %.1f, \"ms_per_frame\": {\"mean\": %.3f, \"slowest\": %.3f}, "
+                "\"ok\": %s}\n",
                 cycles * cycle, cycles, cycle, drift, drift_limit, rss_warm, rss_min, rss_max, growth, memory_limit_kib,
-                warm_frames > 0 ? double(warm_allocations) / double(warm_frames) : 0.0, total_ms / double(cycles * cycle),
+                kResidentMemoryChecked ? "true" : "false", warm_frames > 0 ? double(warm_allocations) / double(warm_frames) : 0.0, total_ms / double(cycles * cycle),
                 slowest_ms, ok ? "true" : "false");
     return ok ? 0 : 1;
   } catch (const std::exception& e) {

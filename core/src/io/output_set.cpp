@@ -39,7 +39,7 @@ bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
 OutputSet::OutputSet() : m_previous(t_active) { t_active = this; }
 
 OutputSet::~OutputSet() {
-  t_active = m_previous;
+  if (t_active == this) t_active = m_previous;
   if (m_committed) return;
   std::error_code ignored;
   for (const Staged& s : m_staged) std::filesystem::remove(s.temporary, ignored);
@@ -85,11 +85,12 @@ void OutputSet::claim(const std::filesystem::path& target, const std::string& wh
     if (other == absolute || same_file(other, target))
       throw InputError(fmt::format("{}: given as two outputs of one command (the {} and another)", name, what));
   m_claimed.push_back(absolute);
-  if (file_extension(target) == ".mhd") {
-    std::filesystem::path raw = target;
-    raw.replace_extension(".raw");
-    claim(raw, what + "'s data file");
-  }
+  if (file_extension(target) == ".mhd")  // the data file write_metaimage puts beside it, raw or zlib
+    for (const char* data : {".raw", ".zraw"}) {
+      std::filesystem::path raw = target;
+      raw.replace_extension(data);
+      claim(raw, what + "'s data file");
+    }
 }
 
 void OutputSet::claim_folder(const std::filesystem::path& folder, const std::string& what) {
@@ -130,10 +131,16 @@ void OutputSet::commit() {
   const auto roll_back = [&] {
     std::error_code ignored;
     for (const auto& p : placed) std::filesystem::remove(p, ignored);
-    for (const auto& r : replaced) std::filesystem::rename(r.backup, r.target, ignored);
+    for (auto r = replaced.rbegin(); r != replaced.rend(); ++r) std::filesystem::rename(r->backup, r->target, ignored);
   };
   for (std::size_t k = 0; k < m_staged.size(); ++k) {
     const Staged& s = m_staged[k];
+    std::error_code status_error;
+    if (std::filesystem::is_directory(std::filesystem::symlink_status(s.target, status_error))) {
+      roll_back();
+      throw IoError(fmt::format("{}: cannot write: a folder has appeared there since the command started",
+                                s.target.string()));
+    }
     if (exists_no_follow(s.target)) {
       std::filesystem::path backup = s.temporary;
       backup += ".previous";
@@ -152,6 +159,8 @@ void OutputSet::commit() {
     placed.push_back(s.target);
   }
   m_committed = true;
+  // Done: later writes (none are expected) commit file by file again instead of being staged.
+  if (t_active == this) t_active = m_previous;
   for (const auto& r : replaced) std::filesystem::remove(r.backup, error);
 }
 

@@ -134,33 +134,58 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     const auto header_end = lines.tellg();
     if (header_end > 0) least_bytes += static_cast<double>(header_end);
   } else if (ext == ".off") {
-    std::string word;
-    lines >> word;
-    if (word.find("OFF") == std::string::npos) throw InputError(fmt::format("{}: not an OFF file (no OFF keyword first)", file));
-    const bool binary = word.find("BINARY") != std::string::npos || (lines >> std::ws, lines.peek() == 'B');
-    // The counts, past comment lines; a stream that ends first leaves them empty (an error below).
-    const auto next_word = [&] {
-      std::string w;
-      while (lines >> w && w[0] == '#') lines.ignore(1 << 20, '\n');
-      return lines ? w : std::string();
-    };
-    std::string v = next_word();
-    if (v == "BINARY") v = next_word();
-    const std::string f = next_word();
-    vertices = static_cast<double>(whole_count(v, file, "OFF vertex count"));
-    faces = static_cast<double>(whole_count(f, file, "OFF face count"));
-    least_bytes = binary ? vertices * 12.0 + faces * 16.0 : vertices * 6.0 + faces * 8.0;
+    const auto header_end = head.find('\n');
+    const std::string header = head.substr(0, header_end);
+    if (header.find("OFF") == std::string::npos)
+      throw InputError(fmt::format("{}: not an OFF file (no OFF keyword first)", file));
+    if (header.find("BINARY") != std::string::npos) {
+      // OpenMesh's binary OFF: the counts are 32-bit integers right after the header line. The
+      // byte order is not fixed, so the smaller reading bounds what the file must hold.
+      if (header_end == std::string::npos || head.size() < header_end + 1 + 8)
+        throw InputError(fmt::format("{}: a binary OFF file ends before its vertex and face counts", file));
+      const auto count_at = [&](std::size_t k) {
+        std::uint32_t v = 0;
+        std::memcpy(&v, head.data() + header_end + 1 + 4 * k, 4);
+        const std::uint32_t swapped = (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
+        return static_cast<double>(std::min(v, swapped));
+      };
+      vertices = count_at(0);
+      faces = count_at(1);
+      least_bytes = vertices * 12.0 + faces * 16.0;
+    } else {
+      lines.seekg(static_cast<std::streamoff>(header_end == std::string::npos ? head.size() : header_end + 1));
+      // The counts, past comment lines; a stream that ends first leaves them empty (an error below).
+      const auto next_word = [&] {
+        std::string w;
+        while (lines >> w && w[0] == '#') lines.ignore(1 << 20, '\n');
+        return lines ? w : std::string();
+      };
+      // "OFF 8 6 12" on one line is allowed too.
+      std::istringstream same_line(header);
+      std::string keyword, v, f;
+      same_line >> keyword >> v >> f;
+      if (v.empty()) v = next_word();
+      if (f.empty()) f = next_word();
+      vertices = static_cast<double>(whole_count(v, file, "OFF vertex count"));
+      faces = static_cast<double>(whole_count(f, file, "OFF face count"));
+      least_bytes = vertices * 6.0 + faces * 8.0;
+    }
   } else if (ext == ".stl") {
-    const bool ascii = head.rfind("solid", 0) == 0 && head.find("facet") != std::string::npos;
-    if (!ascii) {
-      if (size < 84.0) throw InputError(fmt::format("{}: a binary STL file has at least 84 bytes; this one has {}", file, size));
-      std::uint32_t triangles = 0;
-      std::memcpy(&triangles, head.data() + 80, 4);
-      if (84.0 + 50.0 * triangles != size)
-        throw InputError(fmt::format("{}: the binary STL header announces {} triangles ({} bytes) but the file has {} bytes",
-                                     file, triangles, 84.0 + 50.0 * triangles, size));
+    // As OpenMesh decides: a file whose size is 84 + 50 x its triangle count is binary; else it
+    // must be ASCII ("solid" first, in any case, after white space).
+    std::uint32_t triangles = 0;
+    if (size >= 84.0) std::memcpy(&triangles, head.data() + 80, 4);
+    const bool binary = size >= 84.0 && 84.0 + 50.0 * triangles == size;
+    std::string start = head.substr(std::min(head.size(), head.find_first_not_of(" \t\r\n\xef\xbb\xbf")), 5);
+    for (char& c : start) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (binary) {
       faces = triangles;
       vertices = 3.0 * triangles;
+    } else if (start != "solid") {
+      if (size < 84.0) throw InputError(fmt::format("{}: a binary STL file has at least 84 bytes; this one has {}", file, size));
+      throw InputError(fmt::format("{}: not ASCII STL (no \"solid\" first), and as binary STL its header announces {} "
+                                   "triangles ({} bytes) but the file has {} bytes",
+                                   file, triangles, 84.0 + 50.0 * triangles, size));
     }
   }
   if (least_bytes > size)

@@ -34,7 +34,8 @@ class OutputSet {
   void claim_folder(const std::filesystem::path& folder, const std::string& what);
 
   /// Renames every staged temporary onto its target; on a failure, the targets already replaced
-  /// get their old content back and the error names the file that failed.
+  /// get their old content back and the error names the file that failed. The set is no longer
+  /// active afterwards. The set is per thread: a writer on another thread commits on its own.
   void commit();
 
   /// The thread's active set, or null.

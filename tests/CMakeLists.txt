@@ -49,8 +49,13 @@ if(WARPSLICE_BUILD_APPS)
   target_compile_definitions(probe_session_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
   add_dependencies(probe_session_test warpslice_cli)
   # The real window under Xvfb, when the app is built and xvfb-run is there (scripts/setup.sh installs it).
+  # Not under the sanitizers: the window's worker thread forks TetGen's process while the
+  # interface thread allocates, and a fork under ASan can leave the child waiting for an
+  # allocator lock that only the parent's other thread held (glibc's malloc is fork-safe; ASan's
+  # is not). The release suite runs the window test; the sanitizers run the same worker and
+  # renderer headless in probe_session_test.
   find_program(XVFB_RUN xvfb-run)
-  if(WARPSLICE_PROBE_APP_ENABLED AND XVFB_RUN)
+  if(WARPSLICE_PROBE_APP_ENABLED AND XVFB_RUN AND NOT WARPSLICE_SANITIZE)
     add_executable(probe_screenshot_check apps/probe_screenshot_check.cpp)
     target_link_libraries(probe_screenshot_check PRIVATE warpslice PNG::PNG nlohmann_json::nlohmann_json)
     warpslice_set_warnings(probe_screenshot_check)
@@ -59,7 +64,7 @@ if(WARPSLICE_BUILD_APPS)
                      $<TARGET_FILE:probe_screenshot_check> ${CMAKE_CURRENT_BINARY_DIR}/tmp/probe_window)
     # Mesa and X11 keep allocations to exit; LeakSanitizer would report them, not ours.
     set_tests_properties(probe_window_screenshot PROPERTIES TIMEOUT 300 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
-  elseif(WARPSLICE_PROBE_APP_ENABLED)
+  elseif(WARPSLICE_PROBE_APP_ENABLED AND NOT WARPSLICE_SANITIZE)
     message(STATUS "probe_window_screenshot: skipped (no xvfb-run; scripts/setup.sh installs xvfb)")
   endif()
 endif()

@@ -9,29 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
 #include "test_meshes.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/pixel_mask.hpp"
 #include "warpslice/core/slicer.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-// GCC cannot see that these replace the global operator new, and calls free() on new's memory
-// "mismatched"; it is not.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace warpslice {
 namespace {
@@ -68,9 +50,9 @@ struct Variant {
 class WarmSlicer : public ::testing::TestWithParam<Variant> {};
 
 TEST(AllocationCounter, CountsAnAllocation) {
-  const long before = g_allocations.load();
+  const long before = testing::allocations();
   auto* v = new std::vector<int>(100);
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(testing::allocations() - before, 2);
   delete v;
 }
 
@@ -100,9 +82,9 @@ TEST_P(WarmSlicer, AllocatesNothingPerFrame) {
   for (int k = 0; k < 12; ++k) frames.push_back(deformed(mesh, 0.1 * k));
   std::int64_t inside = 0;
   for (int k = 0; k < 3; ++k) inside += slicer.slice(plane, frames[k], options, image).pixels_inside;  // warm-up
-  const long before = g_allocations.load();
+  const long before = testing::allocations();
   for (int k = 3; k < 12; ++k) inside += slicer.slice(plane, frames[k], options, image).pixels_inside;
-  const long per_nine_frames = g_allocations.load() - before;
+  const long per_nine_frames = testing::allocations() - before;
   EXPECT_EQ(per_nine_frames, 0) << v.name;
   EXPECT_GT(inside, 12 * 1000) << "the plane must cut the mesh for the count to mean anything";
 }

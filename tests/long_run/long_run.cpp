@@ -20,13 +20,12 @@
 
 #include <fmt/format.h>
 
+#include "allocation_counter.hpp"
 #include "scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "scene_player.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
-
 // AddressSanitizer holds freed memory in a quarantine that grows resident memory for a while by
 // design: the resident-memory check means something only without it.
 #if defined(__SANITIZE_ADDRESS__)
@@ -35,18 +34,6 @@ constexpr bool kResidentMemoryChecked = false;
 constexpr bool kResidentMemoryChecked = true;
 #endif
 }
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -99,7 +86,7 @@ int main(int argc, char** argv) {
     double slowest_ms = 0.0, total_ms = 0.0;
     const auto progress_every = std::max(1L, cycles / 20);
     for (long c = 0; c < cycles; ++c) {
-      const long before = g_allocations.load();
+      const long before = testing::allocations();
       for (long k = 0; k < cycle; ++k) {
         const auto start = std::chrono::steady_clock::now();
         const SceneFrame frame = player.render(static_cast<std::size_t>(k));
@@ -115,7 +102,7 @@ int main(int argc, char** argv) {
         const double rss = resident_kib();
         if (c == warm_up) rss_warm = rss;
         rss_min = std::min(rss_min, rss), rss_max = std::max(rss_max, rss);
-        warm_allocations += g_allocations.load() - before;
+        warm_allocations += testing::allocations() - before;
         warm_frames += cycle;
       }
       if ((c + 1) % progress_every == 0)

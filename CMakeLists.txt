@@ -16,6 +16,7 @@ option(WARPSLICE_BUILD_PROBE_APP "Build warpslice-probe, the live probe demo (ne
 option(WARPSLICE_WITH_TETGEN "Build warpslice::tetgen (links TetGen, AGPL-3+)" ON)
 option(WARPSLICE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WARPSLICE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; the fuzz preset)" OFF)
+option(WARPSLICE_THREAD_SANITIZE "Build the multi-threaded tests with ThreadSanitizer (clang, libomp and Archer; the thread-sanitize preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(WarpsliceTargets)
@@ -27,7 +28,18 @@ if(WARPSLICE_BUILD_APPS AND NOT WARPSLICE_WITH_TETGEN)
                       "as well to build without TetGen.")
 endif()
 
-if(WARPSLICE_FUZZ)
+if(WARPSLICE_THREAD_SANITIZE AND (WARPSLICE_SANITIZE OR WARPSLICE_FUZZ))
+  message(FATAL_ERROR "WARPSLICE_THREAD_SANITIZE cannot be combined with WARPSLICE_SANITIZE or WARPSLICE_FUZZ")
+endif()
+if(WARPSLICE_THREAD_SANITIZE)
+  # GCC's libgomp is not built with ThreadSanitizer, so its barriers look like races; clang's
+  # libomp tells TSan about them through the Archer tool (OMP_TOOL_LIBRARIES, set by the ctest preset).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WARPSLICE_THREAD_SANITIZE needs clang (the thread-sanitize preset uses clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(WARPSLICE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 elseif(WARPSLICE_SANITIZE)

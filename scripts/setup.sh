@@ -12,6 +12,8 @@ packages=(
   libglfw3-dev libgl-dev libimgui-dev libstb-dev xvfb xauth libgl1-mesa-dri
   # the libFuzzer targets (scripts/fuzz.sh): clang 14 and its sanitizer and fuzzer runtimes
   clang-14 libclang-rt-14-dev
+  # the ThreadSanitizer build (the thread-sanitize preset): clang's OpenMP runtime and its Archer tool
+  libomp-14-dev
 )
 
 missing=()

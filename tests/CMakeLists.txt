@@ -11,13 +11,12 @@ endfunction()
 
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
-warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp
-                   elements/element_interface_test.cpp)
+# The suites whose code spreads work over threads: the slicer, the FEM assembly, the ultrasound
+# chain and the probe app's frame worker. They are all the ThreadSanitizer build (the
+# thread-sanitize preset) runs; the single-threaded readers and the CLI table gain nothing from it.
 warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp
                    core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp)
-# Replaces the global operator new to count allocations: its own binary.
-warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
                    models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
                    models/corotated_element_test.cpp)
@@ -27,6 +26,26 @@ warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities
                    modalities/scan_geometry_test.cpp modalities/display_chain_test.cpp modalities/tissue_table_test.cpp
                    modalities/ultrasound_simulator_test.cpp
                    modalities/window_level_test.cpp modalities/probe_trajectory_test.cpp)
+if(WARPSLICE_BUILD_APPS)
+  warpslice_add_test(probe_session_test apps/probe_session_test.cpp)
+  target_link_libraries(probe_session_test PRIVATE warpslice_probe_session)
+  target_compile_definitions(probe_session_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
+  add_dependencies(probe_session_test warpslice_cli)
+endif()
+if(WARPSLICE_THREAD_SANITIZE)
+  add_executable(thread_sanitizer_race_canary thread_sanitizer/race_canary.cpp)
+  target_link_libraries(thread_sanitizer_race_canary PRIVATE warpslice_core)
+  warpslice_set_warnings(thread_sanitizer_race_canary)
+  add_test(NAME thread_sanitizer_sees_a_race COMMAND thread_sanitizer_race_canary)
+  set_tests_properties(thread_sanitizer_sees_a_race PROPERTIES
+                       PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race .*race_canary.cpp")
+  return()
+endif()
+
+warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp
+                   elements/element_interface_test.cpp)
+# Replaces the global operator new to count allocations: its own binary.
+warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp io/fuzz_regression_test.cpp
                    io/output_set_test.cpp)
@@ -44,10 +63,6 @@ if(WARPSLICE_BUILD_APPS)
   target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
   add_dependencies(apps_test warpslice_cli)
-  warpslice_add_test(probe_session_test apps/probe_session_test.cpp)
-  target_link_libraries(probe_session_test PRIVATE warpslice_probe_session)
-  target_compile_definitions(probe_session_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
-  add_dependencies(probe_session_test warpslice_cli)
   # The real window under Xvfb, when the app is built and xvfb-run is there (scripts/setup.sh installs it).
   # Not under the sanitizers: the window's worker thread forks TetGen's process while the
   # interface thread allocates, and a fork under ASan can leave the child waiting for an

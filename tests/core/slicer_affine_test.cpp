@@ -31,7 +31,8 @@ TEST(SlicerAffine, MatchesDirectResampleThroughTheInverseMap) {
   g.direction = Eigen::AngleAxisd(0.4, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
   g.origin = Vec3(0.5, 0.5, 0.5) - g.direction * g.spacing.asDiagonal() * Vec3(11, 9, 8) + Vec3(4, 4, 4);
   const Volume volume = testing::random_volume(g, 3);
-  const auto [lo, hi] = volume.value_range();
+  // Not a structured binding: clang 14 (the ThreadSanitizer build) cannot capture one in a lambda.
+  const float value_span = volume.value_range().second - volume.value_range().first;
   const Mesh mesh = testing::box_mesh(5, 5, 5, 1.6, Vec3(0.2, 0.2, 0.2), 0.2, 21);
   Slicer slicer(mesh, volume);
 
@@ -73,7 +74,7 @@ TEST(SlicerAffine, MatchesDirectResampleThroughTheInverseMap) {
             if (interp == Interpolation::Nearest) {
               if (distance_to_rounding_tie(q) < 1e-9) continue;
               ASSERT_EQ(image.intensity[at], expected) << "pixel " << i << ", " << j;
-            } else if (std::abs(image.intensity[at] - expected) > 1e-5 * (hi - lo)) {
+            } else if (std::abs(image.intensity[at] - expected) > 1e-5 * value_span) {
               // Only a pixel within rounding of the voxel-centre hull may flip to background.
               const bool at_hull = (q.array() < 1e-9).any() || ((Vec3(22, 18, 16) - q).array() < 1e-9).any();
               ASSERT_TRUE(at_hull) << "pixel " << i << ", " << j << ": " << image.intensity[at] << " vs " << expected;

@@ -63,6 +63,11 @@ if(WARPSLICE_BUILD_APPS)
   target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
   add_dependencies(apps_test warpslice_cli)
+  if(WARPSLICE_PROBE_APP_ENABLED)
+    add_test(NAME probe_usage_errors
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/apps/probe_usage_test.sh $<TARGET_FILE:warpslice_probe>
+                     ${CMAKE_CURRENT_BINARY_DIR}/tmp/probe_usage)
+  endif()
   # The real window under Xvfb, when the app is built and xvfb-run is there (scripts/setup.sh installs it).
   # Not under the sanitizers: the window's worker thread forks TetGen's process while the
   # interface thread allocates, and a fork under ASan can leave the child waiting for an

@@ -14,7 +14,7 @@ if(WARPSLICE_PROBE_APP_ENABLED)
   add_executable(warpslice_probe main.cpp probe_app.cpp wireframe_view.cpp screenshot.cpp)
   set_target_properties(warpslice_probe PROPERTIES OUTPUT_NAME warpslice-probe)
   target_link_libraries(warpslice_probe PRIVATE warpslice_probe_session PkgConfig::IMGUI glfw OpenGL::GL PNG::PNG
-                                                CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
+                                                warpslice_cli_support CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
   warpslice_set_warnings(warpslice_probe)
   install(TARGETS warpslice_probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

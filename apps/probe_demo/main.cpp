@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <exception>
+#include <new>
 #include <optional>
 #include <string_view>
 
@@ -16,9 +17,11 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
+#include "cli_validators.hpp"
 #include "headless_run.hpp"
 #include "probe_app.hpp"
 #include "screenshot.hpp"
+#include "usage_error.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 
@@ -183,26 +186,24 @@ int main(int argc, char** argv) {
                                              "the window; the .json gives the image and interface rates");
   auto* frames_option =
       cli.add_option("--frames", frames, "frames of the scripted path (with --trajectory: at most this many; default all)")
-          ->check(CLI::Range(1, 100000));
-  cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(CLI::PositiveNumber);
+          ->check(cli::integer_in(1, 100000));
+  cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(cli::positive_number());
   cli.add_option("--model", model, "deformation model instead of the scene's")
-      ->check(CLI::IsMember({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+      ->check(cli::one_of({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
   std::optional<std::string> probe, modality, window_preset;
   std::vector<std::string> overlays;
-  cli.add_option("--probe", probe, "probe preset instead of the scene's probe")->check(CLI::IsMember(probe_preset_names()));
+  cli.add_option("--probe", probe, "probe preset instead of the scene's probe")->check(cli::one_of(probe_preset_names()));
   cli.add_option("--modality", modality, "bmode (default) or slice: the scene's volume (CT, labels, echo) through the "
                                          "deformation")
-      ->check(CLI::IsMember({"bmode", "slice"}));
-  cli.add_option("--window", window_preset, "CT window preset of a slice")->check(CLI::IsMember(ct_window_preset_names()));
+      ->check(cli::one_of({"bmode", "slice"}));
+  cli.add_option("--window", window_preset, "CT window preset of a slice")->check(cli::one_of(ct_window_preset_names()));
   cli.add_option("--overlay", overlays, "ids, edges, inverted (default) or none; repeatable")
-      ->check(CLI::IsMember({"ids", "edges", "inverted", "none"}));
-  cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
-  cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
-  CLI11_PARSE(cli, argc, argv);
-  if (trajectory && !headless_run) {
-    std::fprintf(stderr, "warpslice-probe: error: --trajectory needs --headless\n");
-    return 2;
-  }
+      ->check(cli::one_of({"ids", "edges", "inverted", "none"}));
+  cli.add_option("--width", width, "window width")->check(cli::integer_in(320, 8192));
+  cli.add_option("--height", height, "window height")->check(cli::integer_in(240, 8192));
+  constexpr std::string_view kProgram = "warpslice-probe";
+  if (const auto status = cli::parse_command_line(cli, argc, argv, kProgram)) return *status;
+  if (trajectory && !headless_run) return cli::usage_error(kProgram, "--trajectory needs --headless");
   ViewOptions view;
   view.probe_preset = probe;
   view.window_preset = window_preset;
@@ -238,8 +239,11 @@ int main(int argc, char** argv) {
       return status;
     }
     return window(scene, replay_scene, screenshot, !scene_file, frames, fps, width, height, view, live_timing);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "warpslice-probe: error: out of memory\n");
+    return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "warpslice-probe: error: %s\n", e.what());
+    std::fprintf(stderr, "warpslice-probe: error: %s\n", printable(e.what(), 2000).c_str());
     return 1;
   }
 }

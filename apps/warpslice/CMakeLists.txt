@@ -7,6 +7,6 @@ warpslice_set_warnings(warpslice_demo_scene)
 add_executable(warpslice_cli main.cpp slice_command.cpp deform_command.cpp demo_command.cpp mesh_command.cpp
                bench_command.cpp bench_ultrasound.cpp compare_command.cpp info_command.cpp run_command.cpp svg_plot.cpp terminal.cpp)
 set_target_properties(warpslice_cli PROPERTIES OUTPUT_NAME warpslice)
-target_link_libraries(warpslice_cli PRIVATE warpslice_scene warpslice_demo_scene CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(warpslice_cli PRIVATE warpslice_scene warpslice_demo_scene warpslice_cli_support CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 warpslice_set_warnings(warpslice_cli)
 install(TARGETS warpslice_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_validators.hpp"
+#include "usage_error.hpp"
 #include "commands.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
@@ -156,11 +157,7 @@ int main(int argc, char** argv) {
           "SIZE"));
   app.fallthrough();
 
-  // Usage errors: one line in the format of every other error, exit status 2.
-  const auto usage_error = [](const std::string& message) {
-    std::fprintf(stderr, "warpslice: error: %s (see warpslice --help)\n", printable(message, 400).c_str());
-    return 2;
-  };
+  constexpr std::string_view kProgram = "warpslice";
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;
@@ -168,17 +165,15 @@ int main(int argc, char** argv) {
       known = known || sub->get_name() == argv[1];
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
-    if (!known) return usage_error(fmt::format("unknown subcommand \"{}\" (the subcommands: {})", argv[1], names));
+    if (!known) return cli::usage_error(kProgram, fmt::format("unknown subcommand \"{}\" (the subcommands: {})", argv[1], names));
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::string message = e.what();
-    if (dynamic_cast<const CLI::RequiredError*>(&e) && message == "A subcommand is required")
-      message = "a subcommand is required: slice, deform, mesh, info, demo, run, compare or bench";
-    return usage_error(message);
-  }
+  if (const auto status = cli::parse_command_line(app, argc, argv, kProgram, [](const CLI::ParseError& e) {
+        const std::string message = e.what();
+        if (dynamic_cast<const CLI::RequiredError*>(&e) && message == "A subcommand is required")
+          return std::string("a subcommand is required: slice, deform, mesh, info, demo, run, compare or bench");
+        return message;
+      }))
+    return *status;
   try {
     if (!max_memory.empty()) set_memory_budget(parse_memory_size(max_memory));
     if (*slice_cmd) return run_slice(slice);

@@ -15,6 +15,7 @@
 #include "demo_scene.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
+#include "warpslice/core/sampling.hpp"
 #include "warpslice/core/slicer.hpp"
 
 namespace warpslice::cli {
@@ -68,6 +69,64 @@ Mesh with_far_block(const Mesh& phantom, int cubes) {
   return Mesh(std::move(nodes), std::move(tets), "benchmark mesh");
 }
 
+// The demo volume's voxels as another type (values kept; int16 and float as CT and MR volumes come).
+template <class Voxel>
+Volume converted(const Volume& volume) {
+  const auto& bytes = std::get<std::vector<std::uint8_t>>(volume.voxels());
+  return Volume(volume.geometry(), std::vector<Voxel>(bytes.begin(), bytes.end()), "benchmark volume");
+}
+
+// The span kernels (SIMD where the CPU has it) against the plain scalar loop, in alternation,
+// on the floor (affine_reslice) and in the slicer; one thread, so that it is the kernel that is timed.
+json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std::span<const Vec3> deformed,
+                        const ImagePlane& plane) {
+  json rows = json::array();
+  const auto best_and_scalar = [&](auto&& f) {
+    return alternating_medians(
+        frames, [&] { f(); },
+        [&] {
+          set_span_kernel(SpanKernel::Scalar);
+          f();
+          set_span_kernel(SpanKernel::Best);
+        });
+  };
+  const Volume int16 = converted<std::int16_t>(volume), floats = converted<float>(volume);
+  const std::pair<const char*, const Volume*> volumes[] = {{"uint8", &volume}, {"int16", &int16}, {"float", &floats}};
+  const double pixels = static_cast<double>(plane.num_pixels());
+  SliceImage image;
+  Slicer slicer(mesh, volume);
+  for (const auto& [type, v] : volumes)
+    for (const auto interp : {Interpolation::Nearest, Interpolation::Linear}) {
+      SliceOptions o;
+      o.interpolation = interp;
+      o.threads = 1;
+      const auto [best_ms, scalar_ms] = best_and_scalar([&] { affine_reslice(*v, plane, o, image); });
+      json row{{"voxels", type}, {"interpolation", interpolation_name(interp)}, {"kernel", best_span_kernel_name()},
+               {"floor_ms", best_ms}, {"scalar_floor_ms", scalar_ms}, {"ns_per_pixel", 1e6 * best_ms / pixels},
+               {"scalar_ns_per_pixel", 1e6 * scalar_ms / pixels}, {"speedup", scalar_ms / best_ms}};
+      if (v == &volume) {
+        const auto [slicer_ms, scalar_slicer_ms] = best_and_scalar([&] { slicer.slice(plane, deformed, o, image); });
+        row["slicer_ms"] = slicer_ms;
+        row["scalar_slicer_ms"] = scalar_slicer_ms;
+      }
+      rows.push_back(row);
+    }
+  return rows;
+}
+
+void print_span_kernels(const json& rows) {
+  fmt::print("\n| voxels | interpolation | kernel | floor ms | scalar floor ms | ns per pixel (scalar) | speed-up | slicer ms "
+             "(scalar) |\n|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : rows)
+    fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.2f} ({:.2f}) | {:.2f} | {} |\n", r["voxels"].get<std::string>(),
+               r["interpolation"].get<std::string>(), r["kernel"].get<std::string>(), r["floor_ms"].get<double>(),
+               r["scalar_floor_ms"].get<double>(), r["ns_per_pixel"].get<double>(), r["scalar_ns_per_pixel"].get<double>(),
+               r["speedup"].get<double>(),
+               r.contains("slicer_ms") ? fmt::format("{:.3f} ({:.3f})", r["slicer_ms"].get<double>(),
+                                                     r["scalar_slicer_ms"].get<double>())
+                                       : std::string("-"));
+}
+
 }  // namespace
 
 int run_bench(const BenchArgs& args) {
@@ -92,8 +151,20 @@ int run_bench(const BenchArgs& args) {
                      {"image", {plane.size[0], plane.size[1]}}, {"probe_tilt_deg", 30}, {"indentation_mm", 5},
                      {"volume_voxels", volume.geometry().num_voxels()}, {"threads_all", all}, {"frames", frames}};
 
+  if (args.only == "kernels") {
+    const json rows = bench_span_kernels(frames, volume, mesh, deformed, plane);
+    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"span_kernels", rows}}.dump(2));
+    else print_span_kernels(rows);
+    return 0;
+  }
+
   Slicer slicer(mesh, volume);
   SliceImage image;
+  // 0. The span kernels against the scalar loop.
+  {
+    Progress progress("bench: span kernels against the scalar loop");
+    report["span_kernels"] = bench_span_kernels(frames, volume, mesh, deformed, plane);
+  }
   // 1. Slicer against the floor, per interpolation and thread count.
   {
     Progress progress("bench: slicer against the affine-reslice floor");
@@ -437,6 +508,8 @@ int run_bench(const BenchArgs& args) {
   fmt::print("scene: {} nodes, {} tets; image {} x {}; probe tilt 30 deg, 5 mm indentation; {} frames per median; "
              "{} threads = all\n\n",
              sc["nodes"].get<int>(), sc["tets"].get<int>(), plane.size[0], plane.size[1], frames, all);
+  print_span_kernels(report["span_kernels"]);
+  fmt::print("\n");
   fmt::print("| interpolation | threads | cut elements | slicer ms | of which cut ms | floor ms | slicer / floor |\n"
              "|---|---|---|---|---|---|---|\n");
   for (const json& r : report["frame"])

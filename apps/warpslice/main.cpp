@@ -139,8 +139,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
   bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(integer_in(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
-  bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run)")
-      ->check(one_of({"ultrasound"}));
+  bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run) "
+                                              "or kernels (the span kernels against the scalar loop)")
+      ->check(one_of({"ultrasound", "kernels"}));
 
   std::string max_memory;
   app.add_option("--max-memory", max_memory,

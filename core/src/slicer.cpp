@@ -13,6 +13,7 @@
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
+#include "span_kernels.hpp"
 
 namespace warpslice {
 namespace {
@@ -432,12 +433,8 @@ namespace {
 template <class Sampler>
 [[gnu::always_inline]] inline void fill_span(const Sampler sampler, const Vec3 at_row, const Vec3 per_pixel,
                                              std::int64_t begin, std::int64_t end, float* out) {
-  const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
-  const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
-  for (std::int64_t i = begin; i < end; ++i) {
-    const double di = static_cast<double>(i);
-    out[i] = sampler(x0 + di * dx, y0 + di * dy, z0 + di * dz);
-  }
+  detail::sample_span(sampler, at_row.x(), at_row.y(), at_row.z(), per_pixel.x(), per_pixel.y(), per_pixel.z(), begin,
+                      end, out);
 }
 
 void prepare_image(const ImagePlane& plane, const SliceOptions& options, std::size_t num_volumes, SliceImage& image) {

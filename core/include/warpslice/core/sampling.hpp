@@ -16,6 +16,16 @@ enum class Interpolation { Nearest, Linear, Cubic };
 /// "nearest", "linear" or "cubic".
 const char* interpolation_name(Interpolation interpolation);
 
+/// The kernels that sample a row of pixels for the slicer and affine_reslice: the fastest this
+/// CPU has (Best: AVX2 for nearest and trilinear where the CPU has it), or the plain scalar loop.
+/// Both give bit-identical images; Scalar is there to compare against. The environment variable
+/// WARPSLICE_SPAN_KERNEL=scalar chooses it at start-up.
+enum class SpanKernel { Best, Scalar };
+void set_span_kernel(SpanKernel kernel);
+SpanKernel span_kernel();
+/// What Best runs on this CPU for nearest and trilinear spans: "avx2" or "scalar".
+const char* best_span_kernel_name();
+
 namespace detail {
 
 struct GridAxes {
@@ -40,6 +50,7 @@ struct GridAxes {
 
 template <class Voxel>
 struct NearestSampler {
+  using voxel_type = Voxel;
   const Voxel* data;
   detail::GridAxes axes;
   float background;
@@ -56,6 +67,7 @@ struct NearestSampler {
 
 template <class Voxel>
 struct TrilinearSampler {
+  using voxel_type = Voxel;
   const Voxel* data;
   detail::GridAxes axes;
   float background;
@@ -92,6 +104,7 @@ struct TrilinearSampler {
 /// hull of voxel centres the background is sampled, as for the other samplers.
 template <class Voxel>
 struct CatmullRomSampler {
+  using voxel_type = Voxel;
   const Voxel* data;
   detail::GridAxes axes;
   float background;

@@ -437,6 +437,20 @@ template <class Sampler>
                       end, out);
 }
 
+// A span's rest indices, formed as fill_span forms them (so the image is bit for bit the same),
+// into separate x, y and z rows that the compiler can fill with vector stores.
+void write_span_indices(const Vec3& at_row, const Vec3& per_pixel, std::int64_t begin, std::int64_t end,
+                        double* __restrict x, double* __restrict y, double* __restrict z) {
+  const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
+  const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double di = static_cast<double>(i);
+    x[i] = x0 + di * dx;
+    y[i] = y0 + di * dy;
+    z[i] = z0 + di * dz;
+  }
+}
+
 void prepare_image(const ImagePlane& plane, const SliceOptions& options, std::size_t num_volumes, SliceImage& image) {
   const auto n = static_cast<std::size_t>(plane.num_pixels());
   image.plane = plane;
@@ -622,6 +636,11 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const std::size_t scratch_size = chunk_stats.size() * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
+  // One volume through affine maps (the common frame): a row's spans only write the rest index
+  // of each pixel, and one kernel call then samples the whole row. Short spans (a dozen pixels
+  // in a typical frame) would otherwise each pay the kernel's start and a ragged last block.
+  const bool batch_rows = !per_pixel && pass == nullptr && m_volumes.size() == 1;
+  if (batch_rows && m_index_rows.size() < 3 * scratch_size) m_index_rows.resize(3 * scratch_size);
 
   // A slab pass samples each layer's span into a scratch row, then combines it into the output.
   const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end, const float* values) {
@@ -679,6 +698,10 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
       const std::span<float> scratch =
           pass != nullptr ? std::span<float>(m_scratch_rows).subspan(chunk * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                           : std::span<float>();
+      double* const index_x = batch_rows ? m_index_rows.data() + 3 * chunk * static_cast<std::size_t>(width) : nullptr;
+      double* const index_y = batch_rows ? index_x + width : nullptr;
+      double* const index_z = batch_rows ? index_y + width : nullptr;
+      std::int64_t row_begin_used = 0, row_end_used = 0;  // the columns a row's spans covered
       for (std::int64_t row = row_begin; row < row_end; ++row) {
         if (pass == nullptr) clear_row(options, width, row, image);
         float* intensity = pass != nullptr ? scratch.data() : image.intensity.data() + row * width;
@@ -693,7 +716,12 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
-          fill_span(sampler, row_index, step, begin, end, intensity);
+          if (batch_rows) {
+            write_span_indices(row_index, step, begin, end, index_x, index_y, index_z);
+            row_begin_used = std::min(row_begin_used, begin), row_end_used = std::max(row_end_used, end);
+          } else {
+            fill_span(sampler, row_index, step, begin, end, intensity);
+          }
           if (pass != nullptr) {
             combine(0, row, begin, end, intensity);
             std::uint16_t* __restrict covered = pass->covered + row * width;
@@ -717,12 +745,20 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           if (spans.empty()) continue;
           field_begin = spans.front().begin, field_end = spans.back().end;
         }
+        // Pixels no span covers keep a NaN index, which samples the background they were
+        // cleared to; those outside the field of view are not sampled at all.
+        if (batch_rows) std::fill_n(index_x, width, std::numeric_limits<double>::quiet_NaN());
+        row_begin_used = width, row_end_used = 0;
         for_each_span_in_row(
             row,
             [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
               within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(section, b, e); });
             },
             field_begin, field_end);
+        if (batch_rows && row_begin_used < row_end_used)
+          within_field(options, row, row_begin_used, row_end_used, [&](std::int64_t b, std::int64_t e) {
+            detail::sample_points(sampler, index_x, index_y, index_z, b, e, intensity);
+          });
       }
     });
   });

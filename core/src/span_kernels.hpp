@@ -70,18 +70,34 @@ struct LaneBlock {
   int mask;
 };
 
-[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const SpanLine& line, std::int64_t i,
-                                                    __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, __m256d x, __m256d y, __m256d z,
+                                                                       __m256d valid) {
   LaneBlock b;
-  b.x = lane_coordinates(line.x0, line.dx, i);
-  b.y = lane_coordinates(line.y0, line.dy, i);
-  b.z = lane_coordinates(line.z0, line.dz, i);
+  b.x = x, b.y = y, b.z = z;
   b.inside = _mm256_and_pd(_mm256_and_pd(inside_axis(b.x, a.last[0]), inside_axis(b.y, a.last[1])),
                            _mm256_and_pd(inside_axis(b.z, a.last[2]), valid));
   b.mask = _mm256_movemask_pd(b.inside);
   // Lanes outside read voxel 0 (a real one) and are replaced by the background.
   b.x = _mm256_and_pd(b.x, b.inside), b.y = _mm256_and_pd(b.y, b.inside), b.z = _mm256_and_pd(b.z, b.inside);
   return b;
+}
+
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const SpanLine& line, std::int64_t i,
+                                                                       __m256d valid) {
+  return lane_block(a, lane_coordinates(line.x0, line.dx, i), lane_coordinates(line.y0, line.dy, i),
+                    lane_coordinates(line.z0, line.dz, i), valid);
+}
+
+// Four pixels' indices read from coordinate rows.
+struct PointRows {
+  const double *x, *y, *z;
+};
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const PointRows& rows, std::int64_t i,
+                                                                       __m256d valid) {
+  const __m256d x = _mm256_maskload_pd(rows.x + i, _mm256_castpd_si256(valid));
+  const __m256d y = _mm256_maskload_pd(rows.y + i, _mm256_castpd_si256(valid));
+  const __m256d z = _mm256_maskload_pd(rows.z + i, _mm256_castpd_si256(valid));
+  return lane_block(a, x, y, z, valid);
 }
 
 // Voxel offsets ix + iy * stride1 + iz * stride2 of four lanes (they fit 32 bits: use_avx2_span).
@@ -93,8 +109,8 @@ struct LaneBlock {
                    _mm_add_epi32(ix, _mm_add_epi32(_mm_mullo_epi32(iy, stride1), _mm_mullo_epi32(iz, stride2))));
 }
 
-template <class Voxel>
-[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const NearestSampler<Voxel>& s, const SpanLine& line,
+template <class Voxel, class Source>
+[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const NearestSampler<Voxel>& s, const Source& line,
                                                     std::int64_t i, __m256d valid) {
   const LaneBlock b = lane_block(s.axes, line, i, valid);
   if (b.mask == 0) return _mm_set1_ps(s.background);
@@ -107,8 +123,8 @@ template <class Voxel>
   return b.mask == 0xF ? value : _mm_blendv_ps(_mm_set1_ps(s.background), value, as_float_mask(b.inside));
 }
 
-template <class Voxel>
-[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const TrilinearSampler<Voxel>& s, const SpanLine& line,
+template <class Voxel, class Source>
+[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const TrilinearSampler<Voxel>& s, const Source& line,
                                                       std::int64_t i, __m256d valid) {
   const GridAxes& a = s.axes;
   const LaneBlock b = lane_block(a, line, i, valid);
@@ -139,8 +155,8 @@ template <class Voxel>
 
 // Whole blocks of four, then the last one to three pixels as a block whose extra lanes are
 // neither sampled nor stored (a masked store does not touch them): no scalar tail per span.
-template <class Sampler>
-[[gnu::target("avx2"), gnu::always_inline]] inline void blocks_avx2(const Sampler& s, const SpanLine& line, std::int64_t begin,
+template <class Sampler, class Source>
+[[gnu::target("avx2"), gnu::always_inline]] inline void blocks_avx2(const Sampler& s, const Source& line, std::int64_t begin,
                                                 std::int64_t end, float* out) {
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   std::int64_t i = begin;
@@ -163,6 +179,12 @@ template <class Voxel>
   blocks_avx2(s, line, begin, end, out);
 }
 
+template <class Sampler>
+[[gnu::target("avx2")]] void points_avx2(const Sampler& s, const PointRows& rows, std::int64_t begin, std::int64_t end,
+                                         float* out) {
+  blocks_avx2(s, rows, begin, end, out);
+}
+
 /// The span with the fastest kernel the sampler, the grid and the CPU allow.
 template <class Sampler>
 [[gnu::always_inline]] inline void sample_span(const Sampler& sampler, double x0, double y0, double z0, double dx,
@@ -173,6 +195,22 @@ template <class Sampler>
     if (use_avx2_span(sampler.axes)) return trilinear_span_avx2(sampler, {x0, y0, z0, dx, dy, dz}, begin, end, out);
   }
   scalar_span(sampler, x0, y0, z0, dx, dy, dz, begin, end, out);
+}
+
+}  // namespace warpslice::detail
+
+namespace warpslice::detail {
+
+/// Samples pixels [begin, end) at the indices given per pixel (x[i], y[i], z[i]); a NaN index
+/// samples the background. Bit-identical to the sampler called pixel by pixel.
+template <class Sampler>
+[[gnu::always_inline]] inline void sample_points(const Sampler& sampler, const double* x, const double* y, const double* z,
+                                                 std::int64_t begin, std::int64_t end, float* out) {
+  if constexpr (std::is_same_v<Sampler, NearestSampler<typename Sampler::voxel_type>> ||
+                std::is_same_v<Sampler, TrilinearSampler<typename Sampler::voxel_type>>) {
+    if (use_avx2_span(sampler.axes)) return points_avx2(sampler, PointRows{x, y, z}, begin, end, out);
+  }
+  for (std::int64_t i = begin; i < end; ++i) out[i] = sampler(x[i], y[i], z[i]);
 }
 
 }  // namespace warpslice::detail

@@ -244,6 +244,7 @@ class Slicer {
   std::vector<std::int64_t> m_inside_per_chunk;
   std::vector<Vec3> m_rest_rows;      // a row of rest positions per chunk (per-pixel undeforming)
   std::vector<float> m_scratch_rows;  // a row of samples per chunk (slab passes)
+  std::vector<double> m_index_rows;   // a row of rest indices (x, y, z rows) per chunk (one volume, affine maps)
 };
 
 /// The floor every slicer is measured against: a plain affine reslice of the undeformed volume on

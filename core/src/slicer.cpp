@@ -520,16 +520,22 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     for (int k = 0; k < Element::kNumNodes; ++k) deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
     loaded = e;
   };
-  std::int32_t warm_element = -1;
-  Vec3 warm_xi = Element::centroid();
+  // The reference coordinates of the last pixels found in the section's element, newest first:
+  // the next pixel's Newton starts from their quadratic (or linear) extrapolation, which is
+  // within a few micrometres of the answer in a smooth map, so that Newton mostly needs one step.
+  Vec3 history[3] = {Element::centroid(), Element::centroid(), Element::centroid()};
+  int found_in_a_row = 0;
   for (std::int64_t i = begin; i < end; ++i) {
     const std::int64_t pixel = row * width + i;
     const Vec3 p = m_plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
-    // Newton in the section's element, warm-started from the last pixel; a pixel whose
+    // Newton in the section's element, warm-started from the pixels before; a pixel whose
     // coordinates leave the element crosses that face, since the corner section only
     // approximates the curved element near its faces.
     std::int32_t element = s.element;
-    Vec3 start = warm_element == element ? warm_xi : Element::centroid();
+    Vec3 start = found_in_a_row >= 3   ? Vec3(3.0 * (history[0] - history[1]) + history[2])
+                 : found_in_a_row == 2 ? Vec3(2.0 * history[0] - history[1])
+                 : found_in_a_row == 1 ? history[0]
+                                       : Element::centroid();
     int iterations = 0;
     bool found = false, outside = false;
     Vec3 xi = start;
@@ -549,9 +555,14 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     }
     stats.newton_iterations += iterations;
     stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
+    if (found && element == s.element) {
+      history[2] = history[1], history[1] = history[0], history[0] = xi;
+      found_in_a_row = std::min(found_in_a_row + 1, 3);
+    } else {
+      found_in_a_row = 0;
+    }
     if (found) {
       if (element != s.element) ++stats.reassigned_pixels;
-      warm_element = element, warm_xi = xi;
       const Vec3 x_rest = map_point<Element>(rest, xi);
       rest_positions[i] = x_rest;
       const Vec3 q = frame.index_from_world * (x_rest - frame.origin);

@@ -38,8 +38,9 @@ if(WARPSLICE_THREAD_SANITIZE)
   target_link_libraries(thread_sanitizer_race_canary PRIVATE warpslice_core)
   warpslice_set_warnings(thread_sanitizer_race_canary)
   add_test(NAME thread_sanitizer_sees_a_race COMMAND thread_sanitizer_race_canary)
+  # Both: Archer loaded (the preset's OMP_TOOL_LIBRARIES, ARCHER_OPTIONS=verbose=1), and the race seen.
   set_tests_properties(thread_sanitizer_sees_a_race PROPERTIES
-                       PASS_REGULAR_EXPRESSION "WARNING: ThreadSanitizer: data race .*race_canary.cpp")
+                       PASS_REGULAR_EXPRESSION "Archer detected OpenMP application with TSan.*WARNING: ThreadSanitizer: data race .*race_canary.cpp")
   return()
 endif()
 

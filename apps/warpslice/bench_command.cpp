@@ -81,14 +81,16 @@ Volume converted(const Volume& volume) {
 json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std::span<const Vec3> deformed,
                         const ImagePlane& plane) {
   json rows = json::array();
+  // Best against Scalar whatever WARPSLICE_SPAN_KERNEL chose; that choice is back afterwards.
+  const SpanKernel chosen = span_kernel();
   const auto best_and_scalar = [&](auto&& f) {
-    return alternating_medians(
-        frames, [&] { f(); },
-        [&] {
-          set_span_kernel(SpanKernel::Scalar);
-          f();
-          set_span_kernel(SpanKernel::Best);
-        });
+    const auto with = [&](SpanKernel kernel) {
+      set_span_kernel(kernel);
+      f();
+    };
+    const auto medians = alternating_medians(frames, [&] { with(SpanKernel::Best); }, [&] { with(SpanKernel::Scalar); });
+    set_span_kernel(chosen);
+    return medians;
   };
   const Volume int16 = converted<std::int16_t>(volume), floats = converted<float>(volume);
   const std::pair<const char*, const Volume*> volumes[] = {{"uint8", &volume}, {"int16", &int16}, {"float", &floats}};

@@ -103,6 +103,58 @@ TEST_P(SlicerMulti, SlabThroughFoldedElementsEqualsSeparateSlicesReducedByHand) 
   expect_slab_equals_reduction_by_hand(s, 500);
 }
 
+// One volume samples each row in one call over the rest indices its spans wrote; several
+// volumes still sample span by span. Through a slot in the mesh (rows whose spans leave gaps),
+// folded elements (overlapping spans, where the last span must win) and a field of view, the
+// first layer of the second path must equal the image of the first bit for bit.
+TEST(SlicerRows, SampledAtOnceEqualSpanBySpanThroughGapsFoldsAndAFieldOfView) {
+  const Mesh mesh = testing::box_mesh_if(6, 6, 6, 1.0, Vec3::Zero(), 0.2, 3,
+                                         [](int i, int j, int) { return !(i >= 2 && i <= 3 && j >= 2); });
+  std::mt19937_64 rng(5);
+  std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.25, 0.6);
+  std::size_t node = 0;
+  double best = 1e9;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const double d = (mesh.rest_nodes()[n] - Vec3(4.6, 3, 3)).norm();
+    if (d < best) best = d, node = n;
+  }
+  x[node] += Vec3(-1.2, 1.2, 1.3);
+  const ImagePlane plane = testing::plane_through(Vec3(3.1, 3.4, 3.05), Vec3(1, 0.1, 0.1), Vec3(0, 0.2, 1), 0.06, 110);
+  const Volume volume = testing::random_volume_over(mesh, 4);
+  Slicer rows(mesh, volume);
+  Slicer spans(mesh, std::vector<const Volume*>{&volume, &volume});
+  const PixelMask disc = PixelMask::from_predicate(110, 110, [](std::int64_t i, std::int64_t j) {
+    return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 48 * 48;
+  });
+  std::int64_t gap_pixels = 0;  // outside the mesh but between two of its spans in a row
+  for (const PixelMask* mask : {static_cast<const PixelMask*>(nullptr), &disc})
+    for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic})
+      for (const int threads : {1, 2}) {
+        SliceOptions o;
+        o.interpolation = interp;
+        o.threads = threads;
+        o.element_ids = true;
+        o.background = -3.0f;
+        o.field_of_view = mask;
+        o.outside_field_value = 17.0f;
+        SliceImage one, two;
+        ASSERT_GT(rows.slice(plane, x, o, one).inverted_elements, 0);
+        spans.slice(plane, x, o, two);
+        EXPECT_EQ(one.intensity, two.intensity) << interpolation_name(interp) << (mask ? " with a field of view" : "");
+        EXPECT_EQ(one.element_ids, two.element_ids);
+        EXPECT_EQ(rows.stats().pixels_inside, spans.stats().pixels_inside);
+        EXPECT_GT(rows.stats().pixels_inside, 3000);
+        gap_pixels = 0;
+        for (std::int64_t j = 0; j < 110; ++j) {
+          std::int64_t first = 110, last = -1;
+          for (std::int64_t i = 0; i < 110; ++i)
+            if (one.element_ids[j * 110 + i] >= 0) first = std::min(first, i), last = std::max(last, i);
+          for (std::int64_t i = first; i < last; ++i) gap_pixels += one.element_ids[j * 110 + i] == kOutsideMesh;
+        }
+        EXPECT_GT(gap_pixels, 500) << "the slot must leave gaps inside rows";
+      }
+}
+
 void expect_slab_equals_reduction_by_hand(const Scene& s, std::int64_t min_inside) {
   const Volume volume = testing::random_volume_over(s.mesh, 10, 4);
   Slicer slicer(s.mesh, volume);

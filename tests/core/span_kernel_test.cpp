@@ -15,10 +15,11 @@
 namespace warpslice {
 namespace {
 
-// Restores the best kernel whatever a test does.
+// The scalar kernel for a scope, then whatever was chosen before.
 struct ScalarKernelScope {
+  SpanKernel before = span_kernel();
   ScalarKernelScope() { set_span_kernel(SpanKernel::Scalar); }
-  ~ScalarKernelScope() { set_span_kernel(SpanKernel::Best); }
+  ~ScalarKernelScope() { set_span_kernel(before); }
 };
 
 template <class Voxel>

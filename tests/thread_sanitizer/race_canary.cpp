@@ -1,7 +1,8 @@
 // A deliberate data race through parallel_for: two chunks on two threads increment one plain
-// counter. The ThreadSanitizer build must report it, or its silence over the real suites would
-// prove nothing (a build that lost -fsanitize=thread, or an OpenMP runtime TSan cannot see
-// into, passes everything).
+// counter. The ThreadSanitizer build must report it, and Archer must have announced itself (the
+// test's expected output asks for both), or the silence over the real suites would prove
+// nothing: a build that lost -fsanitize=thread passes everything, and one without Archer
+// drowns in the OpenMP runtime's own unseen synchronization.
 #include <atomic>
 #include <chrono>
 #include <cstdio>

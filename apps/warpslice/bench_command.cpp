@@ -97,8 +97,11 @@ json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std:
   const double pixels = static_cast<double>(plane.num_pixels());
   SliceImage image;
   Slicer slicer(mesh, volume);
-  for (const auto& [type, v] : volumes)
+  for (const auto& typed : volumes)
     for (const auto interp : {Interpolation::Nearest, Interpolation::Linear}) {
+      // Not a structured binding: clang 14 (the ThreadSanitizer build) cannot capture one.
+      const char* type = typed.first;
+      const Volume* v = typed.second;
       SliceOptions o;
       o.interpolation = interp;
       o.threads = 1;

@@ -167,15 +167,14 @@ template <class Sampler, class Source>
   _mm_maskstore_ps(out + i, _mm_castps_si128(as_float_mask(valid)), sample_block(s, line, i, valid));
 }
 
-template <class Voxel>
-[[gnu::target("avx2")]] void nearest_span_avx2(const NearestSampler<Voxel>& s, const SpanLine& line, std::int64_t begin,
-                                               std::int64_t end, float* out) {
-  blocks_avx2(s, line, begin, end, out);
-}
+// Whether a sampler has AVX2 blocks (sample_block above): nearest and trilinear.
+template <class Sampler>
+inline constexpr bool kHasAvx2Blocks = std::is_same_v<Sampler, NearestSampler<typename Sampler::voxel_type>> ||
+                                       std::is_same_v<Sampler, TrilinearSampler<typename Sampler::voxel_type>>;
 
-template <class Voxel>
-[[gnu::target("avx2")]] void trilinear_span_avx2(const TrilinearSampler<Voxel>& s, const SpanLine& line,
-                                                 std::int64_t begin, std::int64_t end, float* out) {
+template <class Sampler>
+[[gnu::target("avx2")]] void span_avx2(const Sampler& s, const SpanLine& line, std::int64_t begin, std::int64_t end,
+                                       float* out) {
   blocks_avx2(s, line, begin, end, out);
 }
 
@@ -189,10 +188,8 @@ template <class Sampler>
 template <class Sampler>
 [[gnu::always_inline]] inline void sample_span(const Sampler& sampler, double x0, double y0, double z0, double dx,
                                                double dy, double dz, std::int64_t begin, std::int64_t end, float* out) {
-  if constexpr (std::is_same_v<Sampler, NearestSampler<typename Sampler::voxel_type>>) {
-    if (use_avx2_span(sampler.axes)) return nearest_span_avx2(sampler, {x0, y0, z0, dx, dy, dz}, begin, end, out);
-  } else if constexpr (std::is_same_v<Sampler, TrilinearSampler<typename Sampler::voxel_type>>) {
-    if (use_avx2_span(sampler.axes)) return trilinear_span_avx2(sampler, {x0, y0, z0, dx, dy, dz}, begin, end, out);
+  if constexpr (kHasAvx2Blocks<Sampler>) {
+    if (use_avx2_span(sampler.axes)) return span_avx2(sampler, {x0, y0, z0, dx, dy, dz}, begin, end, out);
   }
   scalar_span(sampler, x0, y0, z0, dx, dy, dz, begin, end, out);
 }
@@ -206,8 +203,7 @@ namespace warpslice::detail {
 template <class Sampler>
 [[gnu::always_inline]] inline void sample_points(const Sampler& sampler, const double* x, const double* y, const double* z,
                                                  std::int64_t begin, std::int64_t end, float* out) {
-  if constexpr (std::is_same_v<Sampler, NearestSampler<typename Sampler::voxel_type>> ||
-                std::is_same_v<Sampler, TrilinearSampler<typename Sampler::voxel_type>>) {
+  if constexpr (kHasAvx2Blocks<Sampler>) {
     if (use_avx2_span(sampler.axes)) return points_avx2(sampler, PointRows{x, y, z}, begin, end, out);
   }
   for (std::int64_t i = begin; i < end; ++i) out[i] = sampler(x[i], y[i], z[i]);

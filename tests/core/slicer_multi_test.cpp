@@ -2,6 +2,7 @@
 // several volumes through one mapping and several planes per frame, each bit-identical to the
 // single-volume, single-plane slice, for any thread count.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -29,6 +30,17 @@ Scene make_scene(bool hexahedra) {
   s.x = testing::smooth_deformation(s.mesh, rng, 0.25, 0.6);
   s.plane = testing::plane_through(Vec3(3.1, 2.9, 3.05), Vec3(1, 0.3, 0.1), Vec3(0, 0.2, 1), 0.06, 110);
   return s;
+}
+
+// The rest node nearest to p: pushing it through its neighbours folds the mesh there.
+std::size_t nearest_node(const Mesh& mesh, const Vec3& p) {
+  std::size_t node = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const double d = (mesh.rest_nodes()[n] - p).norm();
+    if (d < best) best = d, node = n;
+  }
+  return node;
 }
 
 // A co-registered volume on another grid: rotated, anisotropic, int16.
@@ -88,13 +100,7 @@ TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) { expect_slab_equals_
 TEST_P(SlicerMulti, SlabThroughFoldedElementsEqualsSeparateSlicesReducedByHand) {
   Scene s = make_scene(GetParam());
   // Fold the mesh: one interior node pushed through its neighbours, across the plane's slab.
-  std::size_t node = 0;
-  double best = 1e9;
-  for (std::size_t n = 0; n < s.mesh.num_nodes(); ++n) {
-    const double d = (s.mesh.rest_nodes()[n] - Vec3(3, 3, 3)).norm();
-    if (d < best) best = d, node = n;
-  }
-  s.x[node] += Vec3(1.6, -1.2, 1.3);
+  s.x[nearest_node(s.mesh, Vec3(3, 3, 3))] += Vec3(1.6, -1.2, 1.3);
   const Volume volume = testing::random_volume_over(s.mesh, 4);
   Slicer slicer(s.mesh, volume);
   SliceOptions o;
@@ -112,13 +118,7 @@ TEST(SlicerRows, SampledAtOnceEqualSpanBySpanThroughGapsFoldsAndAFieldOfView) {
                                          [](int i, int j, int) { return !(i >= 2 && i <= 3 && j >= 2); });
   std::mt19937_64 rng(5);
   std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.25, 0.6);
-  std::size_t node = 0;
-  double best = 1e9;
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-    const double d = (mesh.rest_nodes()[n] - Vec3(4.6, 3, 3)).norm();
-    if (d < best) best = d, node = n;
-  }
-  x[node] += Vec3(-1.2, 1.2, 1.3);
+  x[nearest_node(mesh, Vec3(4.6, 3, 3))] += Vec3(-1.2, 1.2, 1.3);
   const ImagePlane plane = testing::plane_through(Vec3(3.1, 3.4, 3.05), Vec3(1, 0.1, 0.1), Vec3(0, 0.2, 1), 0.06, 110);
   const Volume volume = testing::random_volume_over(mesh, 4);
   Slicer rows(mesh, volume);

@@ -132,6 +132,123 @@ void print_span_kernels(const json& rows) {
                                        : std::string("-"));
 }
 
+// Element types at equal pixels and similar element counts: the phantom's block meshed with
+// structured linear tets, the same as 10-node tets (corner rule, and quadratic undeforming),
+// and hexahedra; the probe pressing 5 mm (mild) and 20 mm (strong distortion under it). The
+// curved ones at each map tolerance too, against the tightest: speed against error.
+json bench_element_types(int frames, const demo::PhantomGeometry& geometry, const Volume& volume,
+                         const std::function<void(double)>& progress) {
+  json rows;
+  SliceImage image;
+  SliceOptions linear;
+  linear.threads = 1;
+  const Mesh tets = structured_tet_mesh({7, 10, 10}, Vec3(60.0 / 7, 9.0, 9.0), Vec3::Zero());
+  const Mesh quadratic = quadratic_tet_mesh(tets);
+  const Mesh hexes = structured_hex_mesh({12, 18, 18}, Vec3::Constant(5.0), Vec3::Zero());
+  struct Case {
+    std::string name;
+    const Mesh* mesh;
+    bool quadratic_undeforming;
+  };
+  const Case cases[] = {{"linear tets", &tets, false}, {"10-node tets, corner rule", &quadratic, false},
+                        {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false}};
+  const double tolerances[] = {1e-9, 1e-6, 1e-4, 1e-3, 1e-2};
+  int done = 0;
+  for (const double depth : {5.0, 20.0}) {
+    const IndentationParameters press = demo::probe_indentation(geometry, 30.0, depth);
+    const ImagePlane p = demo::probe(geometry, 30.0, depth).image_plane();
+    for (const Case& c : cases) {
+      const std::vector<Vec3> x = indented(*c.mesh, press);
+      Slicer s(*c.mesh, volume);
+      SliceOptions o = linear;
+      o.quadratic_undeforming = c.quadratic_undeforming;
+      const auto [slicer_ms, floor_ms] =
+          alternating_medians(frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
+      const SliceStats st = s.stats();
+      const bool curved = c.quadratic_undeforming || c.mesh == &hexes;
+      json row{{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
+               {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
+               {"pixels_inside", st.pixels_inside},
+               {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
+               {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
+               {"unresolved", st.unresolved_pixels}, {"corner_rule_gap_mean_mm", 0.0}, {"corner_rule_gap_max_mm", 0.0}};
+      // The corner rule's error against quadratic undeforming: rest positions of the pixels
+      // both map, in mm.
+      if (c.quadratic_undeforming) {
+        SliceOptions corner = o, exact = o;
+        corner.quadratic_undeforming = false;
+        corner.rest_points = exact.rest_points = true;
+        SliceImage a, b;
+        s.slice(p, x, corner, a);
+        s.slice(p, x, exact, b);
+        double gap_mean = 0.0, gap_max = 0.0;
+        std::int64_t both = 0;
+        for (std::size_t k = 0; 3 * k < a.rest_points.size(); ++k) {
+          const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]), pb = Eigen::Map<const Vec3>(&b.rest_points[3 * k]);
+          if (!pa.allFinite() || !pb.allFinite()) continue;
+          const double d = (pa - pb).norm();
+          gap_mean += d, gap_max = std::max(gap_max, d), ++both;
+        }
+        row["corner_rule_gap_mean_mm"] = gap_mean / double(std::max<std::int64_t>(both, 1));
+        row["corner_rule_gap_max_mm"] = gap_max;
+      }
+      if (curved) {
+        // Each tolerance against the tightest: the worst rest-position error over the pixels both map.
+        SliceOptions tight = o;
+        tight.rest_points = true;
+        tight.map_tolerance_mm = kMinMapTolerance;
+        SliceImage reference, a;
+        s.slice(p, x, tight, reference);
+        for (const double tolerance : tolerances) {
+          SliceOptions loose = tight;
+          loose.map_tolerance_mm = tolerance;
+          s.slice(p, x, loose, a);
+          const SliceStats at = s.stats();
+          double worst = 0.0;
+          for (std::size_t k = 0; 3 * k < a.rest_points.size(); ++k) {
+            const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]);
+            const Vec3 pb = Eigen::Map<const Vec3>(&reference.rest_points[3 * k]);
+            if (pa.allFinite() && pb.allFinite()) worst = std::max(worst, (pa - pb).norm());
+          }
+          loose.rest_points = false;
+          const auto [ms, floor] =
+              alternating_medians(frames, [&] { s.slice(p, x, loose, image); }, [&] { affine_reslice(volume, p, o, image); });
+          row["map_tolerance"].push_back(
+              {{"tolerance_mm", tolerance}, {"ms", ms}, {"floor_ms", floor}, {"worst_error_mm", worst},
+               {"newton_per_pixel", double(at.newton_iterations) / double(std::max<std::int64_t>(at.pixels_inside, 1))}});
+        }
+      }
+      rows.push_back(row);
+      progress(++done / 8.0);
+    }
+  }
+  return rows;
+}
+
+void print_element_types(const json& rows) {
+  fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
+             "moved | unresolved | corner rule off by (mean / max mm) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : rows)
+    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} |\n", r["elements"].get<std::string>(),
+               r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
+               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
+               r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
+               r["unresolved"].get<std::int64_t>(),
+               r["corner_rule_gap_max_mm"].get<double>() > 0
+                   ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
+                   : std::string("-"));
+  fmt::print("\n| curved elements | indentation mm | map tolerance mm | ms | floor ms | slicer / floor | Newton per pixel | "
+             "worst rest-position error mm |\n|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : rows) {
+    if (!r.contains("map_tolerance")) continue;
+    for (const json& t : r["map_tolerance"])
+      fmt::print("| {} | {} | {:g} | {:.3f} | {:.3f} | {:.1f} | {:.2f} | {:.2e} |\n", r["elements"].get<std::string>(),
+                 r["indentation_mm"].get<double>(), t["tolerance_mm"].get<double>(), t["ms"].get<double>(),
+                 t["floor_ms"].get<double>(), t["ms"].get<double>() / t["floor_ms"].get<double>(),
+                 t["newton_per_pixel"].get<double>(), t["worst_error_mm"].get<double>());
+  }
+}
+
 }  // namespace
 
 int run_bench(const BenchArgs& args) {
@@ -156,6 +273,13 @@ int run_bench(const BenchArgs& args) {
                      {"image", {plane.size[0], plane.size[1]}}, {"probe_tilt_deg", 30}, {"indentation_mm", 5},
                      {"volume_voxels", volume.geometry().num_voxels()}, {"threads_all", all}, {"frames", frames}};
 
+  if (args.only == "curved") {
+    Progress progress("bench: element types and map tolerances");
+    const json rows = bench_element_types(frames, geometry, volume, [&](double f) { progress.update(f); });
+    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"element_types", rows}}.dump(2));
+    else print_element_types(rows);
+    return 0;
+  }
   if (args.only == "kernels") {
     const json rows = bench_span_kernels(frames, volume, mesh, deformed, plane);
     if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"span_kernels", rows}}.dump(2));
@@ -242,63 +366,10 @@ int run_bench(const BenchArgs& args) {
                                 {"growth", big_ms / base_ms}};
   }
 
-  // 5. Element types at equal pixels and similar element counts: the phantom's block meshed with
-  // structured linear tets, the same as 10-node tets (corner rule, and quadratic undeforming),
-  // and hexahedra; the probe pressing 5 mm (mild) and 20 mm (strong distortion under it).
+  // 5. Element types, and the map tolerance of the curved ones.
   {
-    Progress progress("bench: element types");
-    const Mesh tets = structured_tet_mesh({7, 10, 10}, Vec3(60.0 / 7, 9.0, 9.0), Vec3::Zero());
-    const Mesh quadratic = quadratic_tet_mesh(tets);
-    const Mesh hexes = structured_hex_mesh({12, 18, 18}, Vec3::Constant(5.0), Vec3::Zero());
-    struct Case {
-      std::string name;
-      const Mesh* mesh;
-      bool quadratic_undeforming;
-    };
-    const Case cases[] = {{"linear tets", &tets, false}, {"10-node tets, corner rule", &quadratic, false},
-                          {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false}};
-    int done = 0;
-    for (const double depth : {5.0, 20.0}) {
-      const IndentationParameters press = demo::probe_indentation(geometry, 30.0, depth);
-      const ImagePlane p = demo::probe(geometry, 30.0, depth).image_plane();
-      for (const Case& c : cases) {
-        const std::vector<Vec3> x = indented(*c.mesh, press);
-        Slicer s(*c.mesh, volume);
-        SliceOptions o = linear;
-        o.quadratic_undeforming = c.quadratic_undeforming;
-        const double slicer_ms = median_ms(frames, [&] { s.slice(p, x, o, image); });
-        const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, p, o, image); });
-        const SliceStats st = s.stats();
-        // The corner rule's error against quadratic undeforming: rest positions of the pixels
-        // both map, in mm.
-        double gap_mean = 0.0, gap_max = 0.0;
-        if (c.quadratic_undeforming) {
-          SliceOptions corner = o, curved = o;
-          corner.quadratic_undeforming = false;
-          corner.rest_points = curved.rest_points = true;
-          SliceImage a, b;
-          s.slice(p, x, corner, a);
-          s.slice(p, x, curved, b);
-          std::int64_t both = 0;
-          for (std::size_t k = 0; 3 * k < a.rest_points.size(); ++k) {
-            const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]), pb = Eigen::Map<const Vec3>(&b.rest_points[3 * k]);
-            if (!pa.allFinite() || !pb.allFinite()) continue;
-            const double d = (pa - pb).norm();
-            gap_mean += d, gap_max = std::max(gap_max, d), ++both;
-          }
-          gap_mean /= double(std::max<std::int64_t>(both, 1));
-        }
-        report["element_types"].push_back(
-            {{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
-             {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
-             {"pixels_inside", st.pixels_inside},
-             {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
-             {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
-             {"unresolved", st.unresolved_pixels}, {"corner_rule_gap_mean_mm", gap_mean},
-             {"corner_rule_gap_max_mm", gap_max}});
-        progress.update(++done / 8.0);
-      }
-    }
+    Progress progress("bench: element types and map tolerances");
+    report["element_types"] = bench_element_types(frames, geometry, volume, [&](double f) { progress.update(f); });
   }
 
   // 6. Modalities: a convex fan against its unmasked rectangle, biplane frames, slabs, several
@@ -535,17 +606,7 @@ int run_bench(const BenchArgs& args) {
              u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
              u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
              u["growth"].get<double>());
-  fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
-             "moved | unresolved | corner rule off by (mean / max mm) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const json& r : report["element_types"])
-    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} |\n", r["elements"].get<std::string>(),
-               r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
-               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
-               r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
-               r["unresolved"].get<std::int64_t>(),
-               r["corner_rule_gap_max_mm"].get<double>() > 0
-                   ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
-                   : std::string("-"));
+  print_element_types(report["element_types"]);
   const json& m = report["modalities"];
   const json& fan = m["fan"];
   const double fraction = fan["area_fraction"].get<double>();

@@ -29,6 +29,7 @@ struct SliceArgs {
   int threads = 0;
   float background = 0.0f;
   bool quadratic_undeforming = false;  ///< 10-node tets: map pixels through the curved element
+  double map_tolerance_mm = 1e-9;      ///< per-pixel undeforming: certified rest-position accuracy
   double slab_mm = 0.0;                ///< thick slab along the plane normal
   std::optional<std::string> slab_mode;  ///< mean (default), max, min
   int slab_samples = 0;                  ///< 0: odd, and enough for half the finest voxel spacing between samples
@@ -103,7 +104,7 @@ struct BenchArgs {
   bool json = false;
   int frames = 40;
   bool quick = false;  ///< fewer frames and a coarser volume, to check that the bench runs
-  std::string only;    ///< "ultrasound" or "kernels": only that section; empty: all
+  std::string only;    ///< "ultrasound", "kernels" or "curved": only that section; empty: all
 };
 int run_bench(const BenchArgs& args);
 

@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
   slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
                       "10-node tets: map each pixel back through the curved element, not its corner tet");
+  slice_cmd->add_option("--map-tolerance", slice.map_tolerance_mm,
+                        "hexahedra and --quadratic-undeforming: certified accuracy of each pixel's rest position (mm, "
+                        "1e-12 to 1); looser is faster")
+      ->capture_default_str();
   slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
   slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();
   slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame")
@@ -140,8 +144,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(integer_in(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
   bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run) "
-                                              "or kernels (the span kernels against the scalar loop)")
-      ->check(one_of({"ultrasound", "kernels"}));
+                                              "kernels (the span kernels against the scalar loop) or curved (element types and map tolerances)")
+      ->check(one_of({"ultrasound", "kernels", "curved"}));
 
   std::string max_memory;
   app.add_option("--max-memory", max_memory,

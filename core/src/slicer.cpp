@@ -9,6 +9,7 @@
 #include "warpslice/core/cross_section_marker.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
+#include "warpslice/elements/certified_inverse_map.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/tet10.hpp"
@@ -247,24 +248,35 @@ void Slicer::add_cross_section(std::int32_t element) {
   // volume frame's rest index is interpolated with the same numbers.
   std::array<std::int32_t, CrossSection::kMaxVertices> from{}, to{};
   std::array<double, CrossSection::kMaxVertices> weight{};
+  // The same vertices in the element's reference coordinates (its corners' xi, interpolated).
+  std::array<Vec3, CrossSection::kMaxVertices> reference;
+  const auto corner_xi = [](int k) -> Vec3 {
+    if constexpr (Element::kNumCorners == 8) return Vec3(Element::kCorners[k][0], Element::kCorners[k][1], Element::kCorners[k][2]);
+    Vec3 xi = Vec3::Zero();
+    if (k > 0) xi[k - 1] = 1.0;
+    return xi;
+  };
   const auto& cycle = CrossSectionMarker<Element>::cycle(above);
   if (cycle.size > 0) {
     for (int c = 0; c < cycle.size; ++c) {
       const auto& ends = Element::kEdges[cycle.edges[c]];
       // Canonical direction (lower node id first) makes shared edges bit-identical; a node
       // exactly on the plane is the vertex itself.
-      const std::int32_t a = std::min(tet[ends[0]], tet[ends[1]]);
-      const std::int32_t b = std::max(tet[ends[0]], tet[ends[1]]);
+      const bool first_lower = tet[ends[0]] < tet[ends[1]];
+      const std::int32_t a = first_lower ? tet[ends[0]] : tet[ends[1]];
+      const std::int32_t b = first_lower ? tet[ends[1]] : tet[ends[0]];
+      const Vec3 xi_a = corner_xi(first_lower ? ends[0] : ends[1]), xi_b = corner_xi(first_lower ? ends[1] : ends[0]);
       const NodeOnPlane& na = node(a);
       const NodeOnPlane& nb = node(b);
       if (na.distance == 0.0) {
-        s.vertices[c] = na.pixel, from[c] = to[c] = a;
+        s.vertices[c] = na.pixel, from[c] = to[c] = a, reference[c] = xi_a;
       } else if (nb.distance == 0.0) {
-        s.vertices[c] = nb.pixel, from[c] = to[c] = b;
+        s.vertices[c] = nb.pixel, from[c] = to[c] = b, reference[c] = xi_b;
       } else {
         const double t = na.distance / (na.distance - nb.distance);
         s.vertices[c] = na.pixel + t * (nb.pixel - na.pixel);
         from[c] = a, to[c] = b, weight[c] = t;
+        reference[c] = xi_a + t * (xi_b - xi_a);
       }
     }
     s.num_vertices = cycle.size;
@@ -280,6 +292,7 @@ void Slicer::add_cross_section(std::int32_t element) {
       for (int c = 0; c < Element::kNodesPerFace; ++c) {
         s.vertices[c] = node(tet[face[c]]).pixel;
         from[c] = to[c] = tet[face[c]];
+        reference[c] = corner_xi(face[c]);
       }
       s.num_vertices = Element::kNodesPerFace;
     }
@@ -295,6 +308,7 @@ void Slicer::add_cross_section(std::int32_t element) {
     if (f == 0) s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
     else m_further_maps.push_back(map);
   }
+  if (m_mesh.element_type() != ElementType::Tet4) m_reference_maps.push_back(fit_index_map(s, fit, reference));
   build_edges(s);
   m_sections.push_back(s);
 
@@ -333,6 +347,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
   }
   m_sections.clear();
   m_further_maps.clear();
+  m_reference_maps.clear();
   reset_keeping_capacity(m_stats);
   m_bad_node = -1;
 
@@ -512,41 +527,79 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
                               Vec3* rest_positions) const {
   const std::int64_t width = m_plane.size[0];
   const VolumeFrame& frame = m_frames[0];
-  ElementNodes<Element> deformed, rest;
-  std::int32_t loaded = -1;
-  auto load = [&](std::int32_t e) {
-    if (loaded == e) return;
-    const auto nodes = m_mesh.element_nodes(static_cast<std::size_t>(e));
-    for (int k = 0; k < Element::kNumNodes; ++k) deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
-    loaded = e;
+  // The maps of the section's element and of the last neighbour a pixel crossed into, so that
+  // a pixel beyond a face does not make the next one rebuild the section's element.
+  struct Loaded {
+    std::int32_t element = -1;
+    ElementNodes<Element> deformed;
+    PolynomialMap<Element> deformed_map, rest_map;
+    double rest_scale = 0.0;    // sum_d max|dX/dxi_d|: turns reference error into rest-frame mm
+    double inverse_norm = 0.0;  // ||J^-1|| at the last pixel certified in it
   };
-  // The reference coordinates of the last pixels found in the section's element, newest first:
-  // the next pixel's Newton starts from their quadratic (or linear) extrapolation, which is
-  // within a few micrometres of the answer in a smooth map, so that Newton mostly needs one step.
-  Vec3 history[3] = {Element::centroid(), Element::centroid(), Element::centroid()};
-  int found_in_a_row = 0;
+  std::array<Loaded, 2> slots;
+  const auto load = [&](std::int32_t e) -> Loaded& {
+    Loaded& slot = slots[e == s.element ? 0 : 1];
+    if (slot.element == e) return slot;
+    const auto nodes = m_mesh.element_nodes(static_cast<std::size_t>(e));
+    ElementNodes<Element> rest;
+    for (int k = 0; k < Element::kNumNodes; ++k) slot.deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
+    slot.deformed_map = PolynomialMap<Element>(slot.deformed);
+    slot.rest_map = PolynomialMap<Element>(rest);
+    slot.rest_scale = slot.rest_map.derivative_bounds().sum();
+    slot.inverse_norm = 0.0;
+    slot.element = e;
+    return slot;
+  };
+  // Each pixel's Newton starts from an extrapolation of the span's anchors: the last pixels (up
+  // to three, newest first) that Newton solved in the section's element. In a smooth map their
+  // quadratic extrapolation is within micrometres of the answer, so Newton mostly needs one step
+  // at 1e-9 mm and none at a loose tolerance. Pixels certified without a step are no anchors: an
+  // extrapolation through answers off by up to the tolerance would magnify their error.
+  // Without anchors a pixel starts from the corner section's affine map to reference
+  // coordinates (off by the element's curvature); with one, from it moved by that map's step.
+  const IndexMap& reference = m_reference_maps[static_cast<std::size_t>(&s - m_sections.data())];
+  const Vec3 reference_at_row = reference.at_origin + static_cast<double>(row) * reference.per_j;
+  std::array<double, 3> anchor_at{};
+  std::array<Vec3, 3> anchor_xi;
+  int anchors = 0;
+  const auto predicted = [&](double at) -> Vec3 {
+    if (anchors == 0) return reference_at_row + at * reference.per_i;
+    if (anchors == 1) return anchor_xi[0] + (at - anchor_at[0]) * reference.per_i;
+    const double x0 = anchor_at[0], x1 = anchor_at[1];
+    if (anchors == 2) return anchor_xi[0] + ((at - x0) / (x0 - x1)) * (anchor_xi[0] - anchor_xi[1]);
+    const double x2 = anchor_at[2];  // Lagrange through three anchors, not necessarily adjacent
+    return ((at - x1) * (at - x2) / ((x0 - x1) * (x0 - x2))) * anchor_xi[0] +
+           ((at - x0) * (at - x2) / ((x1 - x0) * (x1 - x2))) * anchor_xi[1] +
+           ((at - x0) * (at - x1) / ((x2 - x0) * (x2 - x1))) * anchor_xi[2];
+  };
   for (std::int64_t i = begin; i < end; ++i) {
     const std::int64_t pixel = row * width + i;
     const Vec3 p = m_plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
-    // Newton in the section's element, warm-started from the pixels before; a pixel whose
-    // coordinates leave the element crosses that face, since the corner section only
-    // approximates the curved element near its faces.
+    // Newton in the section's element, warm-started from the pixels before and stopped once
+    // the rest-frame error is certified below the map tolerance; a pixel whose coordinates
+    // leave the element crosses that face, since the corner section only approximates the
+    // curved element near its faces. What the certified Newton cannot settle inside the element
+    // goes to inverse_map, with its fallbacks.
     std::int32_t element = s.element;
-    Vec3 start = found_in_a_row >= 3   ? Vec3(3.0 * (history[0] - history[1]) + history[2])
-                 : found_in_a_row == 2 ? Vec3(2.0 * history[0] - history[1])
-                 : found_in_a_row == 1 ? history[0]
-                                       : Element::centroid();
+    Vec3 start = predicted(static_cast<double>(i));
     int iterations = 0;
     bool found = false, outside = false;
     Vec3 xi = start;
     for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
-      load(element);
-      const InverseMapResult r = inverse_map<Element>(deformed, p, start);
-      iterations += r.iterations;
-      if (!r.converged) break;
-      const int face = Element::exit_face(r.xi, kInsideTolerance);
+      Loaded& in = load(element);
+      const CertifiedInverseResult c = certified_inverse_map<Element>(in.deformed_map, in.rest_scale, p, start,
+                                                                      options.map_tolerance_mm, in.inverse_norm);
+      iterations += c.iterations;
+      Vec3 answer = c.xi;
+      if (!c.certified || Element::exit_face(c.xi, kInsideTolerance) >= 0) {
+        const InverseMapResult r = inverse_map<Element>(in.deformed, p, start);
+        iterations += r.iterations;
+        if (!r.converged) break;
+        answer = r.xi;
+      }
+      const int face = Element::exit_face(answer, kInsideTolerance);
       if (face < 0) {
-        found = true, xi = r.xi;
+        found = true, xi = answer;
         break;
       }
       const std::int32_t next = m_mesh.face_neighbor(element, face);
@@ -556,14 +609,17 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     stats.newton_iterations += iterations;
     stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
     if (found && element == s.element) {
-      history[2] = history[1], history[1] = history[0], history[0] = xi;
-      found_in_a_row = std::min(found_in_a_row + 1, 3);
+      if (iterations > 0 || anchors == 0) {
+        for (int k = 2; k > 0; --k) anchor_at[k] = anchor_at[k - 1], anchor_xi[k] = anchor_xi[k - 1];
+        anchor_at[0] = static_cast<double>(i), anchor_xi[0] = xi;
+        anchors = std::min(anchors + 1, 3);
+      }
     } else {
-      found_in_a_row = 0;
+      anchors = 0;
     }
     if (found) {
       if (element != s.element) ++stats.reassigned_pixels;
-      const Vec3 x_rest = map_point<Element>(rest, xi);
+      const Vec3 x_rest = load(element).rest_map.point(xi);
       rest_positions[i] = x_rest;
       const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
       image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
@@ -599,7 +655,7 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
                          SliceImage& image) {
   plane.validate("image plane");
   check_field_of_view(plane, options);
-  options.slab.validate();
+  options.validate();
   if (options.slab.samples == 1) slice_plane(plane, deformed_nodes, options, image);
   else if (maps_per_pixel(options)) reduce_slab(plane, deformed_nodes, options, image);
   else fuse_slab(plane, deformed_nodes, options, image);
@@ -937,6 +993,13 @@ void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed
   });
   total.pixels_inside = std::count_if(m_slab_id.begin(), m_slab_id.end(), [](std::int32_t id) { return id >= 0; });
   m_stats = std::move(total);
+}
+
+void SliceOptions::validate() const {
+  slab.validate();
+  if (!(map_tolerance_mm >= kMinMapTolerance && map_tolerance_mm <= kMaxMapTolerance))
+    throw InputError(fmt::format("map tolerance: must lie in [{:g}, {:g}] mm, got {:g}", kMinMapTolerance,
+                                 kMaxMapTolerance, map_tolerance_mm));
 }
 
 const char* slab_mode_name(SlabMode mode) {

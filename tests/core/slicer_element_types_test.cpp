@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io_test_support.hpp"
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
@@ -195,6 +196,73 @@ TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatches
             << sum / double(both) << " mean, " << worst << " max (cell size 1); Newton "
             << double(stats.newton_iterations) / double(stats.pixels_inside) << " iterations per pixel\n";
   EXPECT_GT(worst, 1e-4);  // the two rules really differ on a curved mesh
+}
+
+// The map tolerance: against a slice at the tightest tolerance, every pixel's rest position
+// is within the tolerance asked for, and a looser one takes fewer Newton steps.
+template <class Element>
+void expect_rest_points_within_the_map_tolerance(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane,
+                                                 SliceOptions options) {
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  options.element_ids = options.rest_points = true;
+  options.map_tolerance_mm = kMinMapTolerance;
+  SliceImage reference;
+  const std::int64_t reference_iterations = slicer.slice(plane, x, options, reference).newton_iterations;
+  std::int64_t previous = reference_iterations;
+  for (const double tolerance : {1e-9, 1e-6, 1e-4, 1e-2}) {
+    options.map_tolerance_mm = tolerance;
+    SliceImage image;
+    const SliceStats stats = slicer.slice(plane, x, options, image);
+    EXPECT_EQ(stats.unresolved_pixels, 0);
+    double worst = 0.0;
+    std::int64_t both = 0;
+    for (std::size_t k = 0; k < image.element_ids.size(); ++k) {
+      if (image.element_ids[k] < 0 || reference.element_ids[k] < 0) continue;
+      worst = std::max(worst, (Eigen::Map<const Vec3>(&image.rest_points[3 * k]) -
+                               Eigen::Map<const Vec3>(&reference.rest_points[3 * k])).norm());
+      ++both;
+    }
+    EXPECT_GT(both, 1000);
+    EXPECT_LE(worst, tolerance) << "tolerance " << tolerance;
+    EXPECT_LE(stats.newton_iterations, previous) << "tolerance " << tolerance;
+    std::cout << "map tolerance " << tolerance << " mm: worst rest-position error " << worst << " mm, Newton "
+              << double(stats.newton_iterations) / double(stats.pixels_inside) << " steps per pixel\n";
+    previous = stats.newton_iterations;
+  }
+  EXPECT_LT(previous, reference_iterations / 2) << "a loose tolerance should skip most Newton steps";
+}
+
+TEST(SlicerMapTolerance, HexahedraRestPointsStayWithinTheToleranceAndLooserIsCheaper) {
+  const Mesh mesh = testing::hex_box_mesh(4, 4, 4, 1.0, Vec3::Zero(), 0.15, 3);
+  std::mt19937_64 rng(17);
+  const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.2, 1.2);
+  const ImagePlane plane = testing::plane_through(Vec3(2.0, 2.1, 1.9), Vec3(1, 0.2, 0.3), Vec3(-0.1, 1, 0.2), 0.03, 120);
+  expect_rest_points_within_the_map_tolerance<Hex8>(mesh, x, plane, {});
+}
+
+TEST(SlicerMapTolerance, CurvedTet10RestPointsStayWithinTheToleranceAndLooserIsCheaper) {
+  const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.15, 7));
+  std::mt19937_64 rng(43);
+  const std::vector<Vec3> x = testing::smooth_deformation(quadratic, rng, 0.12, 1.2);
+  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.025, 120);
+  SliceOptions options;
+  options.quadratic_undeforming = true;
+  expect_rest_points_within_the_map_tolerance<Tet10>(quadratic, x, plane, options);
+}
+
+TEST(SlicerMapTolerance, OutOfRangeTolerancesAreRefused) {
+  const Mesh mesh = testing::hex_box_mesh(2, 2, 2);
+  const std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
+  const Volume volume = volume_over(mesh);
+  Slicer slicer(mesh, volume);
+  const ImagePlane plane = testing::plane_through(Vec3(1, 1, 1), Vec3::UnitX(), Vec3::UnitY(), 0.1, 10);
+  for (const double bad : {0.0, -1e-9, 1e-13, 2.0, std::nan(""), double(INFINITY)}) {
+    SliceOptions options;
+    options.map_tolerance_mm = bad;
+    SliceImage image;
+    testing::expect_error_mentions([&] { slicer.slice(plane, x, options, image); }, {"map tolerance", "[1e-12, 1] mm"});
+  }
 }
 
 // The hard cases of DESIGN.md for hexahedra and for 10-node tets mapped through the curved

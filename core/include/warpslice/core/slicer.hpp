@@ -79,6 +79,10 @@ struct Slab {
   double offset(int k) const;
 };
 
+/// The range SliceOptions::map_tolerance_mm may take: below it rounding of the coordinates
+/// (about 1e-14 of them) could not be certified; above it a pixel could move by a voxel or more.
+inline constexpr double kMinMapTolerance = 1e-12, kMaxMapTolerance = 1.0;
+
 struct SliceOptions {
   Interpolation interpolation = Interpolation::Linear;
   float background = 0.0f;   ///< intensity outside the mesh or outside the volume
@@ -93,7 +97,13 @@ struct SliceOptions {
   /// 10-node tets: map each pixel back through the curved element (Newton on its quadratic map)
   /// instead of its corner tet's affine map. Hexahedra always map per pixel (trilinear).
   bool quadratic_undeforming = false;
+  /// Per-pixel undeforming (hexahedra, quadratic undeforming): Newton stops once each pixel's
+  /// rest position is certified within this many mm of the exact preimage. A looser tolerance
+  /// trades accuracy for speed (docs/benchmarks.md plots the two); [1e-12, 1] mm.
+  double map_tolerance_mm = 1e-9;
   Slab slab;
+  /// Throws InputError naming the first option out of range.
+  void validate() const;
 };
 
 /// Images are row-major: pixel (i, j) is entry j * width + i.
@@ -230,6 +240,9 @@ class Slicer {
   std::vector<CrossSection> m_sections;
   // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
   std::vector<IndexMap> m_further_maps;
+  // Hexahedra and 10-node tets: per section, the affine map from pixel to the element's
+  // reference coordinates through its corner section, the start of each span's Newton.
+  std::vector<IndexMap> m_reference_maps;
   // Slab state: one sample's image, the running sums (mean) and the worst element id so far.
   SliceImage m_slab_sample;
   std::vector<double> m_slab_sum;

@@ -1,0 +1,152 @@
+#pragma once
+// An element's map written as a polynomial in its reference coordinates, x(xi) = sum_m a_m m(xi),
+// with the coefficients a_m formed once from the nodes. The slicer evaluates a curved element's
+// map and Jacobian a few times per pixel: in this form a point costs 8 to 10 vector
+// multiply-adds and the Jacobian as many, where the shape-function sums cost 24 to 30 and 72 to 90.
+//   Hex8:  1, r, s, t, rs, rt, st, rst   (the trilinear map on the unit cube)
+//   Tet10: 1, r, s, t, rr, ss, tt, rs, rt, st   (the quadratic map on the unit tetrahedron)
+#include <array>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/tet10.hpp"
+
+namespace warpslice {
+
+template <class Element>
+struct MonomialBasis;
+
+template <>
+struct MonomialBasis<Hex8> {
+  static constexpr int kCount = 8;
+  static std::array<double, kCount> values(const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return {1.0, r, s, t, r * s, r * t, s * t, r * s * t};
+  }
+  static Eigen::Vector3d node(int k) {
+    const auto& c = Hex8::kCorners[static_cast<std::size_t>(k)];
+    return {double(c[0]), double(c[1]), double(c[2])};
+  }
+  static Eigen::Vector3d point(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return a[0] + r * (a[1] + s * a[4] + t * a[5] + (s * t) * a[7]) + s * (a[2] + t * a[6]) + t * a[3];
+  }
+  static Eigen::Matrix3d jacobian(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    Eigen::Matrix3d j;
+    j.col(0) = a[1] + s * a[4] + t * a[5] + (s * t) * a[7];
+    j.col(1) = a[2] + r * a[4] + t * a[6] + (r * t) * a[7];
+    j.col(2) = a[3] + r * a[5] + s * a[6] + (r * s) * a[7];
+    return j;
+  }
+  // Over the unit cube, |dx/dr| <= |a1| + |a4| + |a5| + |a7| (s, t in [0, 1]); likewise s and t.
+  static Eigen::Vector3d derivative_bounds(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].norm(); };
+    return {n(1) + n(4) + n(5) + n(7), n(2) + n(4) + n(6) + n(7), n(3) + n(5) + n(6) + n(7)};
+  }
+};
+
+template <>
+struct MonomialBasis<Tet10> {
+  static constexpr int kCount = 10;
+  static std::array<double, kCount> values(const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return {1.0, r, s, t, r * r, s * s, t * t, r * s, r * t, s * t};
+  }
+  static Eigen::Vector3d node(int k) {
+    // Corners at the origin and the unit points (xi: the barycentric coordinates of corners 1..3);
+    // node 4 + e at the middle of edge e.
+    const auto corner = [](int c) -> Eigen::Vector3d {
+      Eigen::Vector3d x = Eigen::Vector3d::Zero();
+      if (c > 0) x[c - 1] = 1.0;
+      return x;
+    };
+    if (k < 4) return corner(k);
+    const auto& e = Tet10::kEdges[static_cast<std::size_t>(k - 4)];
+    return 0.5 * (corner(e[0]) + corner(e[1]));
+  }
+  static Eigen::Vector3d point(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return a[0] + r * (a[1] + r * a[4] + s * a[7] + t * a[8]) + s * (a[2] + s * a[5] + t * a[9]) + t * (a[3] + t * a[6]);
+  }
+  static Eigen::Matrix3d jacobian(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    Eigen::Matrix3d j;
+    j.col(0) = a[1] + (2.0 * r) * a[4] + s * a[7] + t * a[8];
+    j.col(1) = a[2] + (2.0 * s) * a[5] + r * a[7] + t * a[9];
+    j.col(2) = a[3] + (2.0 * t) * a[6] + r * a[8] + s * a[9];
+    return j;
+  }
+  // Over the unit tetrahedron every coordinate lies in [0, 1].
+  static Eigen::Vector3d derivative_bounds(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].norm(); };
+    return {n(1) + 2.0 * n(4) + n(7) + n(8), n(2) + 2.0 * n(5) + n(7) + n(9), n(3) + 2.0 * n(6) + n(8) + n(9)};
+  }
+};
+
+/// The map of one element in monomial form. Equal to map_point / map_jacobian up to rounding.
+template <class Element>
+class PolynomialMap {
+ public:
+  using Basis = MonomialBasis<Element>;
+  static constexpr int kCount = Basis::kCount;
+  static_assert(kCount == Element::kNumNodes, "one monomial per node: the nodal values fix the polynomial");
+
+  PolynomialMap() = default;
+  explicit PolynomialMap(const ElementNodes<Element>& x) {
+    // The slicer builds one per element it enters (twice, deformed and rest): only the nonzero
+    // entries of the node-to-coefficient matrix, without a branch.
+    const Terms& terms = coefficient_terms();
+    for (auto& a : m_a) a.setZero();
+    for (int k = 0; k < terms.count; ++k) {
+      const Term& t = terms.term[static_cast<std::size_t>(k)];
+      m_a[t.monomial] += t.weight * x[t.node];
+    }
+  }
+  Eigen::Vector3d point(const Eigen::Vector3d& xi) const { return Basis::point(m_a, xi); }
+  Eigen::Matrix3d jacobian(const Eigen::Vector3d& xi) const { return Basis::jacobian(m_a, xi); }
+  /// Upper bounds of |dx/dxi_d| over the reference element (mm per reference unit).
+  Eigen::Vector3d derivative_bounds() const { return Basis::derivative_bounds(m_a); }
+
+ private:
+  // a = C x with C the inverse of the monomials at the reference nodes (the polynomial that
+  // takes the value x_k at node k). Its entries are small integers; rounding them to those makes
+  // an affine element's polynomial exact.
+  struct Term {
+    std::size_t monomial, node;
+    double weight;
+  };
+  struct Terms {
+    std::array<Term, kCount * kCount> term;
+    int count = 0;
+  };
+  static const Terms& coefficient_terms() {
+    static const Terms terms = [] {
+      Terms t;
+      const auto& c = coefficients_from_nodes();
+      for (int m = 0; m < kCount; ++m)
+        for (int k = 0; k < kCount; ++k)
+          if (c(m, k) != 0.0) t.term[static_cast<std::size_t>(t.count++)] = {std::size_t(m), std::size_t(k), c(m, k)};
+      return t;
+    }();
+    return terms;
+  }
+  static Eigen::Matrix<double, kCount, kCount> coefficients_from_nodes() {
+    Eigen::Matrix<double, kCount, kCount> v;
+    for (int k = 0; k < kCount; ++k) {
+      const auto m = Basis::values(Basis::node(k));
+      for (int j = 0; j < kCount; ++j) v(k, j) = m[static_cast<std::size_t>(j)];
+    }
+    Eigen::Matrix<double, kCount, kCount> inverse = v.fullPivLu().inverse();
+    for (int i = 0; i < kCount; ++i)
+      for (int j = 0; j < kCount; ++j)
+        if (std::abs(inverse(i, j) - std::round(inverse(i, j))) < 1e-9) inverse(i, j) = std::round(inverse(i, j));
+    return inverse;
+  }
+  std::array<Eigen::Vector3d, kCount> m_a{};
+};
+
+}  // namespace warpslice

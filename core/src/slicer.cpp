@@ -531,8 +531,8 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
   // a pixel beyond a face does not make the next one rebuild the section's element.
   struct Loaded {
     std::int32_t element = -1;
-    ElementNodes<Element> deformed;
     PolynomialMap<Element> deformed_map, rest_map;
+    double size = 0.0;          // the deformed element's extent, the scale of inverse_map's tolerances
     double rest_scale = 0.0;    // sum_d max|dX/dxi_d|: turns reference error into rest-frame mm
     double inverse_norm = 0.0;  // ||J^-1|| at the last pixel certified in it
   };
@@ -541,9 +541,10 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     Loaded& slot = slots[e == s.element ? 0 : 1];
     if (slot.element == e) return slot;
     const auto nodes = m_mesh.element_nodes(static_cast<std::size_t>(e));
-    ElementNodes<Element> rest;
-    for (int k = 0; k < Element::kNumNodes; ++k) slot.deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
-    slot.deformed_map = PolynomialMap<Element>(slot.deformed);
+    ElementNodes<Element> deformed, rest;
+    for (int k = 0; k < Element::kNumNodes; ++k) deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
+    slot.deformed_map = PolynomialMap<Element>(deformed);
+    slot.size = element_detail::element_size<Element>(deformed);
     slot.rest_map = PolynomialMap<Element>(rest);
     slot.rest_scale = slot.rest_map.derivative_bounds().sum();
     slot.inverse_norm = 0.0;
@@ -592,7 +593,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       iterations += c.iterations;
       Vec3 answer = c.xi;
       if (!c.certified || Element::exit_face(c.xi, kInsideTolerance) >= 0) {
-        const InverseMapResult r = inverse_map<Element>(in.deformed, p, start);
+        const InverseMapResult r = inverse_map<Element>(in.deformed_map, in.size, p, start);
         iterations += r.iterations;
         if (!r.converged) break;
         answer = r.xi;

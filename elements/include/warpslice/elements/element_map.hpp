@@ -48,6 +48,15 @@ struct InverseMapResult {
   bool bracketed = false;  ///< Newton alone failed; the bracketing search found it
 };
 
+/// The element's map through its shape functions; inverse_map also takes any other object with
+/// the same point and jacobian (PolynomialMap).
+template <class Element>
+struct NodalMap {
+  const ElementNodes<Element>& x;
+  Eigen::Vector3d point(const Eigen::Vector3d& xi) const { return map_point<Element>(x, xi); }
+  Eigen::Matrix3d jacobian(const Eigen::Vector3d& xi) const { return map_jacobian<Element>(x, xi); }
+};
+
 namespace element_detail {
 
 // The element's extent (largest coordinate difference from node 0), the scale of its tolerances.
@@ -59,10 +68,10 @@ double element_size(const ElementNodes<Element>& x) {
 }
 
 // Damped Newton on x(xi) = p: each step is halved until the residual falls (at most 10 times).
-template <class Element>
-bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const InverseMapOptions& options,
-            InverseMapResult& result, Eigen::Vector3d xi, double size) {
-  Eigen::Vector3d r = map_point<Element>(x, xi) - p;
+template <class Map>
+bool newton(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& options, InverseMapResult& result,
+            Eigen::Vector3d xi, double size) {
+  Eigen::Vector3d r = x.point(xi) - p;
   double r2 = r.squaredNorm();
   const double converged2 = 1e-28 * size * size, floor2 = 1e-20 * size * size;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
@@ -70,7 +79,7 @@ bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inve
       result.xi = xi;
       return true;
     }
-    const Eigen::Matrix3d j = map_jacobian<Element>(x, xi);
+    const Eigen::Matrix3d j = x.jacobian(xi);
     const double det = j.determinant();
     if (!(std::abs(det) > 1e-14 * size * size * size)) return false;
     const Eigen::Vector3d step = -j.inverse() * r;
@@ -79,7 +88,7 @@ bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inve
     bool accepted = false;
     for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
       const Eigen::Vector3d trial = xi + alpha * step;
-      const Eigen::Vector3d trial_r = map_point<Element>(x, trial) - p;
+      const Eigen::Vector3d trial_r = x.point(trial) - p;
       const double trial_r2 = trial_r.squaredNorm();
       if (trial_r2 < r2) {
         xi = trial, r = trial_r, r2 = trial_r2, accepted = true;
@@ -106,9 +115,9 @@ bool newton(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inve
 // bounding box of its mapped corners (the image of a box under a multilinear map lies in the
 // convex hull of its corners' images), so the solution is never discarded. Ends with Newton
 // from the small box left.
-template <class Element>
-bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const InverseMapOptions& options,
-             InverseMapResult& result) {
+template <class Map>
+bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& options, InverseMapResult& result,
+             double size) {
   struct Box {
     Eigen::Vector3d lo;
     double size;
@@ -120,7 +129,7 @@ bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inv
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d corner = b.lo + b.size * Eigen::Vector3d(c & 1, (c >> 1) & 1, (c >> 2) & 1);
-      const Eigen::Vector3d q = map_point<Element>(x, corner);
+      const Eigen::Vector3d q = x.point(corner);
       lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
     }
     const double slack = 1e-12 * (hi - lo).cwiseAbs().maxCoeff() + 1e-300;
@@ -129,7 +138,7 @@ bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inv
   while (!boxes.empty()) {
     if (boxes.front().size < 1e-4) {
       for (const Box& b : boxes)
-        if (newton<Element>(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), element_size<Element>(x)))
+        if (newton(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), size))
           return true;
       return false;
     }
@@ -152,13 +161,13 @@ bool bracket(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Inv
 /// no descent, iteration cap), elements with a multilinear map fall back to a bracketing search;
 /// Tet10 retries Newton from its corner tet's barycentric estimate. A point outside the element
 /// may still converge, to reference coordinates outside it: the caller checks
-/// Element::contains(result.xi).
-template <class Element>
-InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Eigen::Vector3d& start,
+/// Element::contains(result.xi). `x` is the element's map (NodalMap, PolynomialMap: anything with
+/// point and jacobian); `size` the element's extent, the scale of the tolerances.
+template <class Element, class Map>
+InverseMapResult inverse_map(const Map& x, double size, const Eigen::Vector3d& p, const Eigen::Vector3d& start,
                              const InverseMapOptions& options = {}) {
   InverseMapResult result;
-  const double size = element_detail::element_size<Element>(x);
-  if (element_detail::newton<Element>(x, p, options, result, start, size)) {
+  if (element_detail::newton(x, p, options, result, start, size)) {
     result.converged = true;
     // A curved element's map can fold outside it: a preimage outside does not rule out one
     // inside, which the fallback below looks for.
@@ -168,17 +177,25 @@ InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector
   InverseMapResult fallback;
   fallback.iterations = result.iterations;
   if constexpr (Element::kMultilinear && Element::kNumCorners == 8) {
-    fallback.converged = fallback.bracketed = element_detail::bracket<Element>(x, p, options, fallback);
+    fallback.converged = fallback.bracketed = element_detail::bracket(x, p, options, fallback, size);
   } else {
     // The corner tet's barycentric coordinates: exact for straight edges, close for mildly curved.
+    const Eigen::Vector3d x0 = x.point(Eigen::Vector3d::Zero());
     Eigen::Matrix3d d;
-    d << x[1] - x[0], x[2] - x[0], x[3] - x[0];
-    const Eigen::Vector3d estimate = d.inverse() * (p - x[0]);
-    fallback.converged = estimate.allFinite() && element_detail::newton<Element>(x, p, options, fallback, estimate, size);
+    d << x.point(Eigen::Vector3d::UnitX()) - x0, x.point(Eigen::Vector3d::UnitY()) - x0, x.point(Eigen::Vector3d::UnitZ()) - x0;
+    const Eigen::Vector3d estimate = d.inverse() * (p - x0);
+    fallback.converged = estimate.allFinite() && element_detail::newton(x, p, options, fallback, estimate, size);
   }
   if (fallback.converged && (!result.converged || Element::contains(fallback.xi, 1e-9))) return fallback;
   result.iterations = fallback.iterations;
   return result;
+}
+
+/// The same, through the shape functions of the nodes x.
+template <class Element>
+InverseMapResult inverse_map(const ElementNodes<Element>& x, const Eigen::Vector3d& p, const Eigen::Vector3d& start,
+                             const InverseMapOptions& options = {}) {
+  return inverse_map<Element>(NodalMap<Element>{x}, element_detail::element_size<Element>(x), p, start, options);
 }
 
 }  // namespace warpslice

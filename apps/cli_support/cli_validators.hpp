@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
 
@@ -82,6 +83,25 @@ inline CLI::Validator positive_number() {
         return {};
       },
       "NUMBER > 0");
+}
+
+/// A number in [lo, hi] (`unit` follows it in the message, e.g. " mm").
+inline CLI::Validator number_in(double lo, double hi, std::string unit = "") {
+  const std::string range = fmt::format("[{:g}, {:g}]{}", lo, hi, unit);
+  return CLI::Validator(
+      [lo, hi, range](std::string& value) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size() || !(v >= lo && v <= hi))
+          return "must be a number in " + range + "; got \"" + printable(value) + "\"";
+        return {};
+      },
+      "NUMBER in " + range);
 }
 
 }  // namespace warpslice::cli

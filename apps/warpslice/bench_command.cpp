@@ -211,10 +211,10 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
             if (pa.allFinite() && pb.allFinite()) worst = std::max(worst, (pa - pb).norm());
           }
           loose.rest_points = false;
-          const auto [ms, floor] =
+          const auto [tolerance_ms, tolerance_floor_ms] =
               alternating_medians(frames, [&] { s.slice(p, x, loose, image); }, [&] { affine_reslice(volume, p, o, image); });
           row["map_tolerance"].push_back(
-              {{"tolerance_mm", tolerance}, {"ms", ms}, {"floor_ms", floor}, {"worst_error_mm", worst},
+              {{"tolerance_mm", tolerance}, {"ms", tolerance_ms}, {"floor_ms", tolerance_floor_ms}, {"worst_error_mm", worst},
                {"newton_per_pixel", double(at.newton_iterations) / double(std::max<std::int64_t>(at.pixels_inside, 1))}});
         }
       }

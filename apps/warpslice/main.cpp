@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/core/slicer.hpp"
 
 int main(int argc, char** argv) {
   using namespace warpslice;
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--map-tolerance", slice.map_tolerance_mm,
                         "hexahedra and --quadratic-undeforming: certified accuracy of each pixel's rest position (mm, "
                         "1e-12 to 1); looser is faster")
+      ->check(number_in(kMinMapTolerance, kMaxMapTolerance, " mm"))
       ->capture_default_str();
   slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
   slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();

@@ -98,10 +98,7 @@ int run_slice(const SliceArgs& args) {
   options.element_ids = args.element_ids.has_value();
   options.rest_points = args.rest_points.has_value();
   options.quadratic_undeforming = args.quadratic_undeforming;
-  if (!(args.map_tolerance_mm >= kMinMapTolerance && args.map_tolerance_mm <= kMaxMapTolerance))
-    throw InputError(fmt::format("--map-tolerance: must lie in [{:g}, {:g}] mm, got {:g}", kMinMapTolerance,
-                                 kMaxMapTolerance, args.map_tolerance_mm));
-  options.map_tolerance_mm = args.map_tolerance_mm;
+  options.map_tolerance_mm = args.map_tolerance_mm;  // in range: main's check
   if (probe) {
     options.field_of_view = &field_of_view;
     options.outside_field_value = args.probe_background.value_or(0.0f);

@@ -140,6 +140,8 @@ std::vector<Case> cases() {
       {"zero repeats", {}, kSlice + " --out o.png --repeat 0", 2, "--repeat: must be an integer from 1"},
       {"zero bench frames", {}, "bench --frames 0", 2, "--frames: must be an integer from 1"},
       {"bad slab mode", {}, kSlice + " --out o.png --slab-mm 2 --slab-mode median", 2, "--slab-mode: must be one of"},
+      {"map tolerance out of range", {}, kSlice + " --out o.png --map-tolerance 0", 2,
+       "--map-tolerance: must be a number in [1e-12, 1] mm"},
       {"negative run frames", {}, "run s.json --frames -3", 2, "--frames: must be an integer from 0"},
       {"bad memory size", {}, "--max-memory lots info v.mha", 2, "--max-memory"},
       {"escape in an argument", {}, "\"$(printf 'x\\033[31m')\"", 2, "\\x1b"},

@@ -99,7 +99,7 @@ struct SliceOptions {
   bool quadratic_undeforming = false;
   /// Per-pixel undeforming (hexahedra, quadratic undeforming): Newton stops once each pixel's
   /// rest position is certified within this many mm of the exact preimage. A looser tolerance
-  /// trades accuracy for speed (docs/benchmarks.md plots the two); [1e-12, 1] mm.
+  /// trades accuracy for speed (docs/benchmarks.md tabulates the two); [1e-12, 1] mm.
   double map_tolerance_mm = 1e-9;
   Slab slab;
   /// Throws InputError naming the first option out of range.

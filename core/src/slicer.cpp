@@ -534,7 +534,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     PolynomialMap<Element> deformed_map, rest_map;
     double size = 0.0;          // the deformed element's extent, the scale of inverse_map's tolerances
     double rest_scale = 0.0;    // sum_d max|dX/dxi_d|: turns reference error into rest-frame mm
-    double inverse_norm = 0.0;  // ||J^-1|| at the last pixel certified in it
+    InverseNormHint hint;       // the last ||J^-1|| formed in it, and where
   };
   std::array<Loaded, 2> slots;
   const auto load = [&](std::int32_t e) -> Loaded& {
@@ -547,15 +547,16 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     slot.size = element_detail::element_size<Element>(deformed);
     slot.rest_map = PolynomialMap<Element>(rest);
     slot.rest_scale = slot.rest_map.derivative_bounds().sum();
-    slot.inverse_norm = 0.0;
+    slot.hint = {};
     slot.element = e;
     return slot;
   };
   // Each pixel's Newton starts from an extrapolation of the span's anchors: the last pixels (up
   // to three, newest first) that Newton solved in the section's element. In a smooth map their
   // quadratic extrapolation is within micrometres of the answer, so Newton mostly needs one step
-  // at 1e-9 mm and none at a loose tolerance. Pixels certified without a step are no anchors: an
-  // extrapolation through answers off by up to the tolerance would magnify their error.
+  // at 1e-9 mm and none at a loose tolerance. Pixels certified without a step are no anchors
+  // (but the first of a span is): an extrapolation through answers off by up to the tolerance
+  // would magnify their error, where a Newton step leaves one far inside it.
   // Without anchors a pixel starts from the corner section's affine map to reference
   // coordinates (off by the element's curvature); with one, from it moved by that map's step.
   const IndexMap& reference = m_reference_maps[static_cast<std::size_t>(&s - m_sections.data())];
@@ -589,10 +590,11 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
       Loaded& in = load(element);
       const CertifiedInverseResult c = certified_inverse_map<Element>(in.deformed_map, in.rest_scale, p, start,
-                                                                      options.map_tolerance_mm, in.inverse_norm);
+                                                                      options.map_tolerance_mm, in.hint);
       iterations += c.iterations;
       Vec3 answer = c.xi;
       if (!c.certified || Element::exit_face(c.xi, kInsideTolerance) >= 0) {
+        in.hint = {};  // formed outside the element, perhaps far outside
         const InverseMapResult r = inverse_map<Element>(in.deformed_map, in.size, p, start);
         iterations += r.iterations;
         if (!r.converged) break;

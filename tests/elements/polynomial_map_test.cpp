@@ -49,6 +49,11 @@ void expect_equal_to_shape_function_sums() {
       const Eigen::Matrix3d j = map.jacobian(xi);
       EXPECT_LT((j - map_jacobian<Element>(x, xi)).norm(), 1e-12);
       for (int d = 0; d < 3; ++d) EXPECT_LE(j.col(d).norm(), bounds[d] * (1.0 + 1e-12));
+      // The Jacobian's Lipschitz bound, between points up to half a cell outside (Newton's iterates).
+      std::uniform_real_distribution<double> near(-0.5, 1.5);
+      const Vec3 a(near(rng), near(rng), near(rng)), b(near(rng), near(rng), near(rng));
+      const double change = (map.jacobian(a) - map.jacobian(b)).cwiseAbs().rowwise().sum().maxCoeff();
+      EXPECT_LE(change, map.jacobian_lipschitz() * (a - b).cwiseAbs().maxCoeff() * (1.0 + 1e-12));
     }
     for (int k = 0; k < Element::kNumNodes; ++k)
       EXPECT_LT((map.point(MonomialBasis<Element>::node(k)) - x[k]).norm(), 1e-12) << "node " << k;
@@ -86,13 +91,13 @@ void expect_certified_within_tolerance(double noise) {
     for (int trial = 0; trial < 40; ++trial) {
       const ElementNodes<Element> x = distorted<Element>(same, size, noise, Vec3(10.0, 20.0, 30.0));
       const PolynomialMap<Element> map(x);
-      double inverse_norm = 0.0;
+      InverseNormHint hint;
       for (int k = 0; k < 25; ++k) {
         const Vec3 truth = inside<Element>(same, 0.1);
         const Vec3 p = map_point<Element>(x, truth);
         // A predictor as the slicer's: close to the answer, and the previous pixel's ||J^-1||.
         const Vec3 start = truth + Vec3(predictor_error(same), predictor_error(same), predictor_error(same));
-        const CertifiedInverseResult r = certified_inverse_map<Element>(map, rest_scale, p, start, tolerance, inverse_norm);
+        const CertifiedInverseResult r = certified_inverse_map<Element>(map, rest_scale, p, start, tolerance, hint);
         iterations += r.iterations;
         if (!r.certified) continue;
         ++certified;
@@ -120,6 +125,36 @@ TEST(CertifiedInverseMap, Tet10CertifiesOnlyWhatIsWithinTheTolerance) {
   expect_certified_within_tolerance<Tet10>(0.12);
 }
 
+TEST(CertifiedInverseMap, ANearlyDegenerateHexahedronWithAFarHintCertifiesOnlyWhatIsTrue) {
+  // Corner 6 pushed most of the way towards corner 0: the Jacobian near it is small, so ||J^-1||
+  // there is many times what it is at corner 0, where the hint is formed.
+  ElementNodes<Hex8> rest, x;
+  for (int k = 0; k < 8; ++k) rest[k] = x[k] = 4.0 * MonomialBasis<Hex8>::node(k);
+  x[6] = Vec3(2.72, 2.72, 2.72);  // det J at corner 6: 2.56 of the cube's 64
+  const PolynomialMap<Hex8> map(x), rest_map(rest);
+  for (const auto& c : Hex8::kCorners) ASSERT_GT(map.jacobian(Vec3(c[0], c[1], c[2])).determinant(), 0.0);
+  const double rest_scale = rest_map.derivative_bounds().sum();
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> corner(0.96, 0.99), perturbation(-1e-4, 1e-4), along(2e-3, 4e-3);
+  int certified = 0;
+  for (const double tolerance : {1e-8, 1e-5, 1e-3, 1e-2, 3e-2}) {
+    for (int k = 0; k < 200; ++k) {
+      const Vec3 truth(corner(rng), corner(rng), corner(rng));
+      const Vec3 p = map.point(truth);
+      InverseNormHint hint{map.jacobian(Vec3(0.05, 0.05, 0.05)).inverse().cwiseAbs().rowwise().sum().maxCoeff(),
+                           Vec3(0.05, 0.05, 0.05)};
+      // Off along (1, 1, 1), where the map is flattest near corner 6: a small residual hides a
+      // large error, which only the Jacobian there (not the hint's) reveals.
+      const Vec3 start = truth + along(rng) * Vec3::Ones() + Vec3(perturbation(rng), perturbation(rng), perturbation(rng));
+      const CertifiedInverseResult r = certified_inverse_map<Hex8>(map, rest_scale, p, start, tolerance, hint);
+      if (!r.certified) continue;
+      ++certified;
+      EXPECT_LE((rest_map.point(r.xi) - rest_map.point(truth)).norm(), tolerance) << "tolerance " << tolerance;
+    }
+  }
+  EXPECT_GT(certified, 400);  // Newton still settles them
+}
+
 TEST(CertifiedInverseMap, AFlatElementIsNotCertified) {
   ElementNodes<Hex8> x;
   for (int k = 0; k < 8; ++k) {
@@ -127,11 +162,10 @@ TEST(CertifiedInverseMap, AFlatElementIsNotCertified) {
     x[k] = Vec3(n.x(), n.y(), 0.0);  // every node in z = 0: a singular Jacobian everywhere
   }
   const PolynomialMap<Hex8> map(x);
-  double inverse_norm = 0.0;
-  const CertifiedInverseResult r =
-      certified_inverse_map<Hex8>(map, 3.0, Vec3(0.5, 0.5, 0.0), Hex8::centroid(), 1e-9, inverse_norm);
+  InverseNormHint hint;
+  const CertifiedInverseResult r = certified_inverse_map<Hex8>(map, 3.0, Vec3(0.5, 0.5, 0.0), Hex8::centroid(), 1e-9, hint);
   EXPECT_FALSE(r.certified);
-  EXPECT_EQ(inverse_norm, 0.0);
+  EXPECT_EQ(hint.norm, 0.0);
 }
 
 }  // namespace

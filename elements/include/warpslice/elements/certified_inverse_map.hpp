@@ -1,19 +1,28 @@
 #pragma once
 // Undeforming a point to a stated accuracy in the rest frame, rather than to rounding level.
 //
-// The error of reference coordinates xi against the true preimage xi* is, to first order,
-// e = J^-1 r with r = x(xi) - p the forward-map residual; in the rest frame that error moves
-// the point by at most sum_d |e_d| max|dX/dxi_d|. So
-//     rest error <= 2 * ||J^-1||_inf * |r|_inf * sum_d max|dX/dxi_d|
-// (the 2 covers the change of J^-1 over the step and the second-order term) is a certificate
-// that needs only the residual, which Newton's line search computes anyway. Newton stops as
-// soon as its iterate is certified: a good predictor needs no Jacobian at a loose tolerance,
-// and one or two at 1e-9 mm.
+// Kantorovich's theorem: at reference coordinates xi with beta >= ||J(xi)^-1||, residual
+// r = x(xi) - p, eta = beta |r| and L the Lipschitz constant of J, if beta L eta <= 1/2 then the
+// preimage lies within 2 eta of xi (max norms throughout). Moving by at most 2 eta in reference
+// coordinates moves the rest point by at most 2 eta sum_d max|dX/dxi_d|, so
+//     beta L eta <= 1/2   and   2 eta sum_d max|dX/dxi_d| <= tolerance
+// certify xi. The check needs only the residual, which Newton's line search computes anyway,
+// and a bound of ||J^-1|| at xi: the one formed at a nearby point, widened by Banach's lemma,
+// ||J(xi)^-1|| <= beta_0 / (1 - beta_0 L |xi - xi_0|). So a good predictor needs no Jacobian at
+// a loose tolerance, and one or two at 1e-9 mm.
+#include <limits>
+
 #include <Eigen/Dense>
 
 #include "warpslice/elements/polynomial_map.hpp"
 
 namespace warpslice {
+
+/// ||J^-1||_inf formed at a point of an element, for the certificates of points near it.
+struct InverseNormHint {
+  double norm = 0.0;  ///< 0: none
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();
+};
 
 struct CertifiedInverseResult {
   Eigen::Vector3d xi = Eigen::Vector3d::Constant(std::nan(""));
@@ -23,25 +32,27 @@ struct CertifiedInverseResult {
 
 /// Newton on the deformed map from `start`, stopped when the rest error is certified below
 /// tolerance_mm. rest_scale: sum_d max|dX/dxi_d| of the rest map (PolynomialMap::derivative_bounds).
-/// inverse_norm: ||J^-1||_inf at a nearby point of the same element, or 0 for none; updated on
-/// return, so that the next pixel can certify its predictor without forming a Jacobian.
+/// hint: the last ||J^-1|| formed in this element, or none; updated on return, so that the next
+/// pixel can certify its predictor without forming a Jacobian.
 /// Not certified: singular Jacobian, no descent or the iteration cap; the caller falls back to
 /// inverse_map.
 template <class Element>
 CertifiedInverseResult certified_inverse_map(const PolynomialMap<Element>& deformed, double rest_scale,
                                              const Eigen::Vector3d& p, const Eigen::Vector3d& start,
-                                             double tolerance_mm, double& inverse_norm, int max_iterations = 12) {
+                                             double tolerance_mm, InverseNormHint& hint, int max_iterations = 12) {
   CertifiedInverseResult result;
-  // The certificate assumes the linearization holds: the estimated error in reference units
-  // must be small against the element too.
-  constexpr double kSafety = 2.0, kLinearRange = 1e-3;
-  const auto certifies = [&](double norm, const Eigen::Vector3d& r) {
-    const double e = norm * r.cwiseAbs().maxCoeff();
-    return e <= kLinearRange && kSafety * e * rest_scale <= tolerance_mm;
+  const double lipschitz = deformed.jacobian_lipschitz();
+  const auto inverse_norm_at = [&](const Eigen::Vector3d& xi) {
+    const double drift = hint.norm * lipschitz * (xi - hint.at).cwiseAbs().maxCoeff();
+    return drift <= 0.5 ? hint.norm / (1.0 - drift) : std::numeric_limits<double>::infinity();
+  };
+  const auto certifies = [&](double beta, const Eigen::Vector3d& r) {
+    const double eta = beta * r.cwiseAbs().maxCoeff();
+    return beta * lipschitz * eta <= 0.5 && 2.0 * eta * rest_scale <= tolerance_mm;
   };
   Eigen::Vector3d xi = start;
   Eigen::Vector3d r = deformed.point(xi) - p;
-  if (inverse_norm > 0.0 && certifies(inverse_norm, r)) {
+  if (hint.norm > 0.0 && certifies(inverse_norm_at(xi), r)) {
     result.xi = xi, result.certified = true;
     return result;
   }
@@ -53,7 +64,7 @@ CertifiedInverseResult certified_inverse_map(const PolynomialMap<Element>& defor
     const Eigen::Matrix3d j_inverse = j.inverse();
     const double norm = j_inverse.cwiseAbs().rowwise().sum().maxCoeff();
     if (!std::isfinite(norm)) break;
-    inverse_norm = norm;
+    hint = {norm, xi};
     if (certifies(norm, r)) {
       result.xi = xi, result.certified = true;
       return result;
@@ -72,13 +83,13 @@ CertifiedInverseResult certified_inverse_map(const PolynomialMap<Element>& defor
       }
     }
     if (!accepted) break;
-    // A short step barely changes J: its inverse still certifies the new iterate.
-    if ((alpha * step).cwiseAbs().maxCoeff() <= kLinearRange && certifies(norm, r)) {
+    // The Jacobian just formed, widened to the new iterate, may already certify it.
+    if (certifies(inverse_norm_at(xi), r)) {
       result.xi = xi, result.certified = true;
       return result;
     }
   }
-  inverse_norm = 0.0;
+  hint.norm = 0.0;
   return result;
 }
 

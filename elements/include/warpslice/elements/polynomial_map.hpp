@@ -47,6 +47,13 @@ struct MonomialBasis<Hex8> {
     const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].norm(); };
     return {n(1) + n(4) + n(5) + n(7), n(2) + n(4) + n(6) + n(7), n(3) + n(5) + n(6) + n(7)};
   }
+  // ||J(xi) - J(eta)||_inf <= L ||xi - eta||_inf for xi, eta in [-0.5, 1.5]^3 (Newton's iterates
+  // may leave the cube): dJ/dr has columns a4 + t a7 and a5 + s a7, so its row sums are at most
+  // |a4| + |a5| + 3 |a7| (max norms); likewise for s and t.
+  static double jacobian_lipschitz(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].cwiseAbs().maxCoeff(); };
+    return 2.0 * (n(4) + n(5) + n(6)) + 9.0 * n(7);
+  }
 };
 
 template <>
@@ -85,6 +92,12 @@ struct MonomialBasis<Tet10> {
     const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].norm(); };
     return {n(1) + 2.0 * n(4) + n(7) + n(8), n(2) + 2.0 * n(5) + n(7) + n(9), n(3) + 2.0 * n(6) + n(8) + n(9)};
   }
+  // The second derivatives are constant: dJ/dr has columns 2 a4, a7, a8 (so row sums at most
+  // 2 |a4| + |a7| + |a8|, max norms), dJ/ds a7, 2 a5, a9 and dJ/dt a8, a9, 2 a6. Valid everywhere.
+  static double jacobian_lipschitz(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].cwiseAbs().maxCoeff(); };
+    return 2.0 * (n(4) + n(5) + n(6)) + 2.0 * (n(7) + n(8) + n(9));
+  }
 };
 
 /// The map of one element in monomial form. Equal to map_point / map_jacobian up to rounding.
@@ -105,11 +118,15 @@ class PolynomialMap {
       const Term& t = terms.term[static_cast<std::size_t>(k)];
       m_a[t.monomial] += t.weight * x[t.node];
     }
+    m_jacobian_lipschitz = Basis::jacobian_lipschitz(m_a);
   }
   Eigen::Vector3d point(const Eigen::Vector3d& xi) const { return Basis::point(m_a, xi); }
   Eigen::Matrix3d jacobian(const Eigen::Vector3d& xi) const { return Basis::jacobian(m_a, xi); }
   /// Upper bounds of |dx/dxi_d| over the reference element (mm per reference unit).
   Eigen::Vector3d derivative_bounds() const { return Basis::derivative_bounds(m_a); }
+  /// L with ||J(xi) - J(eta)||_inf <= L ||xi - eta||_inf near the reference element (what
+  /// Newton's convergence theorems call the Lipschitz constant of the Jacobian).
+  double jacobian_lipschitz() const { return m_jacobian_lipschitz; }
 
  private:
   // a = C x with C the inverse of the monomials at the reference nodes (the polynomial that
@@ -147,6 +164,7 @@ class PolynomialMap {
     return inverse;
   }
   std::array<Eigen::Vector3d, kCount> m_a{};
+  double m_jacobian_lipschitz = 0.0;
 };
 
 }  // namespace warpslice

@@ -1,6 +1,7 @@
 #pragma once
 // Option checks whose failures read like the rest of warpslice's errors ("--interp: must be one of
 // nearest, linear, cubic; got \"bicubic\""), instead of CLI11's set syntax.
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -67,19 +68,24 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
       "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
+/// The whole of `value` as a number; NaN when it is none ("1.5x", "", "-").
+inline double whole_number(const std::string& value) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  return used == 0 || used != value.size() ? std::nan("") : v;
+}
+
 /// A finite number > 0.
 inline CLI::Validator positive_number() {
   return CLI::Validator(
       [](std::string& value) -> std::string {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-          v = std::stod(value, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != value.size() || !(v > 0.0) || !std::isfinite(v))
-          return "must be a finite number > 0; got \"" + printable(value) + "\"";
+        const double v = whole_number(value);
+        if (!(v > 0.0) || !std::isfinite(v)) return "must be a finite number > 0; got \"" + printable(value) + "\"";
         return {};
       },
       "NUMBER > 0");
@@ -90,15 +96,8 @@ inline CLI::Validator number_in(double lo, double hi, std::string unit = "") {
   const std::string range = fmt::format("[{:g}, {:g}]{}", lo, hi, unit);
   return CLI::Validator(
       [lo, hi, range](std::string& value) -> std::string {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-          v = std::stod(value, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != value.size() || !(v >= lo && v <= hi))
-          return "must be a number in " + range + "; got \"" + printable(value) + "\"";
+        const double v = whole_number(value);
+        if (!(v >= lo && v <= hi)) return "must be a number in " + range + "; got \"" + printable(value) + "\"";
         return {};
       },
       "NUMBER in " + range);

@@ -69,20 +69,8 @@ CertifiedInverseResult certified_inverse_map(const PolynomialMap<Element>& defor
       result.xi = xi, result.certified = true;
       return result;
     }
-    const Eigen::Vector3d step = -j_inverse * r;
     ++result.iterations;
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
-      const Eigen::Vector3d trial = xi + alpha * step;
-      const Eigen::Vector3d trial_r = deformed.point(trial) - p;
-      const double trial_r2 = trial_r.squaredNorm();
-      if (trial_r2 < r2) {
-        xi = trial, r = trial_r, r2 = trial_r2, accepted = true;
-        break;
-      }
-    }
-    if (!accepted) break;
+    if (element_detail::damped_step(deformed, p, Eigen::Vector3d(-j_inverse * r), xi, r, r2) == 0.0) break;
     // The Jacobian just formed, widened to the new iterate, may already certify it.
     if (certifies(inverse_norm_at(xi), r)) {
       result.xi = xi, result.certified = true;

@@ -67,7 +67,25 @@ double element_size(const ElementNodes<Element>& x) {
   return size;
 }
 
-// Damped Newton on x(xi) = p: each step is halved until the residual falls (at most 10 times).
+// Newton's step from xi, halved until the residual falls (at most 10 times): the fraction of
+// the step taken, with xi, its residual r and r2 = |r|^2 moved along; 0 when none lowers it.
+template <class Map>
+double damped_step(const Map& x, const Eigen::Vector3d& p, const Eigen::Vector3d& step, Eigen::Vector3d& xi,
+                   Eigen::Vector3d& r, double& r2) {
+  double alpha = 1.0;
+  for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
+    const Eigen::Vector3d trial = xi + alpha * step;
+    const Eigen::Vector3d trial_r = x.point(trial) - p;
+    const double trial_r2 = trial_r.squaredNorm();
+    if (trial_r2 < r2) {
+      xi = trial, r = trial_r, r2 = trial_r2;
+      return alpha;
+    }
+  }
+  return 0.0;
+}
+
+// Damped Newton on x(xi) = p (damped_step).
 template <class Map>
 bool newton(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& options, InverseMapResult& result,
             Eigen::Vector3d xi, double size) {
@@ -84,18 +102,8 @@ bool newton(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& opt
     if (!(std::abs(det) > 1e-14 * size * size * size)) return false;
     const Eigen::Vector3d step = -j.inverse() * r;
     ++result.iterations;
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int halving = 0; halving <= 10; ++halving, alpha *= 0.5) {
-      const Eigen::Vector3d trial = xi + alpha * step;
-      const Eigen::Vector3d trial_r = x.point(trial) - p;
-      const double trial_r2 = trial_r.squaredNorm();
-      if (trial_r2 < r2) {
-        xi = trial, r = trial_r, r2 = trial_r2, accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {
+    const double alpha = damped_step(x, p, step, xi, r, r2);
+    if (alpha == 0.0) {
       // No step lowers the residual: converged if it is already at rounding level.
       if (r2 <= floor2) {
         result.xi = xi;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -248,13 +249,11 @@ void Slicer::add_cross_section(std::int32_t element) {
   // volume frame's rest index is interpolated with the same numbers.
   std::array<std::int32_t, CrossSection::kMaxVertices> from{}, to{};
   std::array<double, CrossSection::kMaxVertices> weight{};
-  // The same vertices in the element's reference coordinates (its corners' xi, interpolated).
+  // The same vertices in the element's reference coordinates (its corners' xi, interpolated;
+  // a 10-node tet's corners are its corner tet's).
   std::array<Vec3, CrossSection::kMaxVertices> reference;
   const auto corner_xi = [](int k) -> Vec3 {
-    if constexpr (Element::kNumCorners == 8) return Vec3(Element::kCorners[k][0], Element::kCorners[k][1], Element::kCorners[k][2]);
-    Vec3 xi = Vec3::Zero();
-    if (k > 0) xi[k - 1] = 1.0;
-    return xi;
+    return MonomialBasis<std::conditional_t<Element::kNumCorners == 8, Hex8, Tet10>>::node(k);
   };
   const auto& cycle = CrossSectionMarker<Element>::cycle(above);
   if (cycle.size > 0) {

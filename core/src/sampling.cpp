@@ -34,8 +34,10 @@ const char* best_span_kernel_name() { return cpu_has_avx2() ? "avx2" : "scalar";
 
 namespace detail {
 
+bool use_avx2() { return span_kernel() != SpanKernel::Scalar && cpu_has_avx2(); }
+
 bool use_avx2_span(const GridAxes& axes) {
-  if (span_kernel() == SpanKernel::Scalar || !cpu_has_avx2()) return false;
+  if (!use_avx2()) return false;
   const double voxels = static_cast<double>(axes.n[0]) * static_cast<double>(axes.n[1]) * static_cast<double>(axes.n[2]);
   return voxels <= static_cast<double>(std::numeric_limits<std::int32_t>::max());
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <type_traits>
 
@@ -41,6 +42,9 @@ constexpr int kMaxHops = 8;
 
 // Rows of the image a frame hands to one thread at a time.
 constexpr std::int64_t kRowChunk = 4;
+// Walked elements whose cross-sections one thread builds at a time: a few microseconds of work,
+// so that a small frame's cut stays on one thread.
+constexpr std::int64_t kCutChunk = 256;
 
 // Column or row bound ceil(x), clamped to [lo, hi] first so that far-away geometry cannot overflow.
 std::int64_t clamped_ceil(double x, std::int64_t lo, std::int64_t hi) {
@@ -237,14 +241,18 @@ bool Slicer::touches_plane(std::int32_t element) {
 }
 
 template <class Element>
-void Slicer::add_cross_section(std::int32_t element) {
+void Slicer::build_cross_section(std::size_t slot) {
+  const std::int32_t element = m_walked[slot];
   const std::span<const std::int32_t> tet = corners(element);
+  // The walk has projected every corner of the element: read the cache only.
+  const auto node = [this](std::int32_t n) -> const NodeOnPlane& { return m_node_on_plane[n]; };
   unsigned above = 0;
   for (int k = 0; k < Element::kNumCorners; ++k)
     if (node(tet[k]).distance >= 0.0) above |= 1u << k;
 
-  CrossSection s;
+  CrossSection& s = m_sections[slot];  // every field but these two is set once a vertex is found
   s.element = element;
+  s.num_vertices = 0;
   // Each vertex as the pair of nodes it interpolates and the weight of the second, so that every
   // volume frame's rest index is interpolated with the same numbers.
   std::array<std::int32_t, CrossSection::kMaxVertices> from{}, to{};
@@ -295,9 +303,10 @@ void Slicer::add_cross_section(std::int32_t element) {
       }
       s.num_vertices = Element::kNodesPerFace;
     }
-    if (s.num_vertices == 0) return;
+    if (s.num_vertices == 0) return;  // an empty slot, dropped by compact_cross_sections
   }
   const FitVertices fit = fit_vertices(s);
+  const std::size_t further_frames = m_frames.size() - 1;
   for (std::size_t f = 0; f < m_frames.size(); ++f) {
     const std::vector<Vec3>& rest = m_frames[f].rest_index;
     std::array<Vec3, CrossSection::kMaxVertices> index;
@@ -305,11 +314,10 @@ void Slicer::add_cross_section(std::int32_t element) {
       index[c] = from[c] == to[c] ? rest[from[c]] : Vec3(rest[from[c]] + weight[c] * (rest[to[c]] - rest[from[c]]));
     const IndexMap map = fit_index_map(s, fit, index);
     if (f == 0) s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
-    else m_further_maps.push_back(map);
+    else m_further_maps[slot * further_frames + f - 1] = map;
   }
-  if (m_mesh.element_type() != ElementType::Tet4) m_reference_maps.push_back(fit_index_map(s, fit, reference));
+  if (m_mesh.element_type() != ElementType::Tet4) m_reference_maps[slot] = fit_index_map(s, fit, reference);
   build_edges(s);
-  m_sections.push_back(s);
 
   // A corner pattern that no convex element can have (a twisted hexahedron: two separate cut
   // polygons) leaves cut edges outside the cycle; such an element is flagged with the inverted.
@@ -323,13 +331,34 @@ void Slicer::add_cross_section(std::int32_t element) {
   } else {
     inverted = inverted || !(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0);
   }
-  if (inverted) {
-    if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(element);
-    ++m_stats.inverted_elements;
-  }
+  m_slot_inverted[slot] = inverted ? 1 : 0;
 }
 
-void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) {
+void Slicer::compact_cross_sections() {
+  const std::size_t further_frames = m_frames.size() - 1;
+  const bool reference = m_mesh.element_type() != ElementType::Tet4;
+  std::size_t kept = 0;
+  for (std::size_t slot = 0; slot < m_walked.size(); ++slot) {
+    if (m_sections[slot].num_vertices == 0) continue;
+    if (kept != slot) {
+      m_sections[kept] = m_sections[slot];
+      std::copy_n(m_further_maps.begin() + static_cast<std::ptrdiff_t>(slot * further_frames), further_frames,
+                  m_further_maps.begin() + static_cast<std::ptrdiff_t>(kept * further_frames));
+      if (reference) m_reference_maps[kept] = m_reference_maps[slot];
+    }
+    if (m_slot_inverted[slot] != 0) {
+      if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
+      ++m_stats.inverted_elements;
+    }
+    ++kept;
+  }
+  m_sections.resize(kept);
+  m_further_maps.resize(kept * further_frames);
+  if (reference) m_reference_maps.resize(kept);
+}
+
+
+void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, int threads) {
   plane.validate("image plane");
   if (deformed_nodes.size() != m_mesh.num_nodes())
     throw InputError(fmt::format("deformed nodes: expected {} positions (one per mesh node) but got {}",
@@ -344,9 +373,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     std::fill(m_element_frame.begin(), m_element_frame.end(), 0);
     m_frame = 1;
   }
-  m_sections.clear();
-  m_further_maps.clear();
-  m_reference_maps.clear();
+  m_walked.clear();
   reset_keeping_capacity(m_stats);
   m_bad_node = -1;
 
@@ -369,20 +396,21 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     const std::int32_t e = boundary_faces[f].element;
     if (m_element_frame[e] == m_frame) continue;
     m_element_frame[e] = m_frame;
+    touches_plane(e);  // projects its corners, which build_cross_section reads
     m_stack.push_back(e);
   }
   while (!m_stack.empty()) {
     const std::int32_t e = m_stack.back();
     m_stack.pop_back();
-    ++m_stats.visited_elements;
-    if (m_mesh.element_type() == ElementType::Hex8) add_cross_section<Hex8>(e);
-    else add_cross_section<Tet4>(e);
-    for (int f = 0; f < m_mesh.faces_per_element(); ++f) {
+    m_walked.push_back(e);
+    const int faces = m_mesh.faces_per_element();
+    for (int f = 0; f < faces; ++f) {
       const std::int32_t next = m_mesh.face_neighbor(e, f);
+      // Stamped whether or not it touches: a neighbour off the plane is tested once, not once
+      // per cut element around it.
       if (next < 0 || m_element_frame[next] == m_frame) continue;
-      if (!touches_plane(next)) continue;
       m_element_frame[next] = m_frame;
-      m_stack.push_back(next);
+      if (touches_plane(next)) m_stack.push_back(next);
     }
   }
   if (m_bad_node >= 0) {
@@ -390,6 +418,21 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes) 
     throw InputError(fmt::format("deformed node {} is not finite ({}, {}, {}): check the displacement field",
                                  m_bad_node, x.x(), x.y(), x.z()));
   }
+  m_stats.visited_elements = static_cast<std::int64_t>(m_walked.size());
+  // Each slot is written by one chunk only; the compaction then keeps the walk's order, so the
+  // sections (and every image) are the same for any thread count.
+  m_sections.resize(m_walked.size());
+  m_further_maps.resize(m_walked.size() * (m_frames.size() - 1));
+  m_reference_maps.resize(m_mesh.element_type() != ElementType::Tet4 ? m_walked.size() : 0);
+  m_slot_inverted.resize(m_walked.size());
+  const bool hexahedra = m_mesh.element_type() == ElementType::Hex8;
+  parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t k = begin; k < end; ++k) {
+      if (hexahedra) build_cross_section<Hex8>(static_cast<std::size_t>(k));
+      else build_cross_section<Tet4>(static_cast<std::size_t>(k));
+    }
+  });
+  compact_cross_sections();
   m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
   bin_rows();
 }
@@ -452,17 +495,11 @@ template <class Sampler>
 }
 
 // A span's rest indices, formed as fill_span forms them (so the image is bit for bit the same),
-// into separate x, y and z rows that the compiler can fill with vector stores.
+// into separate x, y and z rows.
 void write_span_indices(const Vec3& at_row, const Vec3& per_pixel, std::int64_t begin, std::int64_t end,
                         double* __restrict x, double* __restrict y, double* __restrict z) {
-  const double x0 = at_row.x(), y0 = at_row.y(), z0 = at_row.z();
-  const double dx = per_pixel.x(), dy = per_pixel.y(), dz = per_pixel.z();
-  for (std::int64_t i = begin; i < end; ++i) {
-    const double di = static_cast<double>(i);
-    x[i] = x0 + di * dx;
-    y[i] = y0 + di * dy;
-    z[i] = z0 + di * dz;
-  }
+  detail::line_points({at_row.x(), at_row.y(), at_row.z(), per_pixel.x(), per_pixel.y(), per_pixel.z()}, begin, end,
+                      x, y, z);
 }
 
 void prepare_image(const ImagePlane& plane, const SliceOptions& options, std::size_t num_volumes, SliceImage& image) {
@@ -687,7 +724,7 @@ bool Slicer::maps_per_pixel(const SliceOptions& options) const {
 
 void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image, const SlabPass* pass) {
-  cut(plane, deformed_nodes);
+  cut(plane, deformed_nodes, options.threads);
   if (pass == nullptr) prepare_image(plane, options, m_volumes.size(), image);
   const bool write_ids = pass == nullptr || pass->central;
   const std::int64_t width = plane.size[0];
@@ -699,9 +736,9 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const std::size_t further_frames = m_frames.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   // A member, reset and reused: a warm frame allocates nothing.
-  std::vector<SliceStats>& chunk_stats = m_chunk_stats;
+  std::vector<ChunkStats>& chunk_stats = m_chunk_stats;
   chunk_stats.resize(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
-  for (SliceStats& c : chunk_stats) reset_keeping_capacity(c);
+  for (ChunkStats& c : chunk_stats) reset_keeping_capacity(c.stats);
   const std::size_t scratch_size = chunk_stats.size() * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
@@ -757,7 +794,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
 
   with_sampler(*m_volumes[0], options.interpolation, options.background, [&](const auto sampler) {
     parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
-      SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)];
+      SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)].stats;
       // One row of scratch per chunk, in members sized before the loop: which thread takes
       // which chunk does not matter, and a warm frame allocates nothing.
       const auto chunk = static_cast<std::size_t>(row_begin / kRowChunk);
@@ -816,7 +853,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
         }
         // Pixels no span covers keep a NaN index, which samples the background they were
         // cleared to; those outside the field of view are not sampled at all.
-        if (batch_rows) std::fill_n(index_x, width, std::numeric_limits<double>::quiet_NaN());
+        // All bits set is a NaN, and memset stores it at full width.
+        if (batch_rows) std::memset(index_x, 0xFF, static_cast<std::size_t>(width) * sizeof(double));
         row_begin_used = width, row_end_used = 0;
         for_each_span_in_row(
             row,
@@ -831,7 +869,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
       }
     });
   });
-  for (const SliceStats& c : chunk_stats) {
+  for (const ChunkStats& chunk : chunk_stats) {
+    const SliceStats& c = chunk.stats;
     m_stats.pixels_inside += c.pixels_inside;
     m_stats.newton_iterations += c.newton_iterations;
     m_stats.max_newton_iterations = std::max(m_stats.max_newton_iterations, c.max_newton_iterations);

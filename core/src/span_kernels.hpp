@@ -30,6 +30,8 @@ template <class Sampler>
 /// Whether the AVX2 kernels may run: the CPU has AVX2, set_span_kernel has not asked for the
 /// scalar one, and every voxel offset of the grid fits the 32-bit lanes they compute offsets in.
 bool use_avx2_span(const GridAxes& axes);
+/// Whether the CPU has AVX2 and set_span_kernel has not asked for the scalar kernels.
+bool use_avx2();
 
 // Four consecutive pixels' continuous indices along one axis: origin + (i + lane) * step.
 [[gnu::target("avx2"), gnu::always_inline]] inline __m256d lane_coordinates(double origin, double step, std::int64_t i) {
@@ -86,6 +88,35 @@ struct LaneBlock {
                                                                        __m256d valid) {
   return lane_block(a, lane_coordinates(line.x0, line.dx, i), lane_coordinates(line.y0, line.dy, i),
                     lane_coordinates(line.z0, line.dz, i), valid);
+}
+
+// A span's continuous indices into separate x, y and z rows, formed as the span kernels form
+// them (origin + i * step in double, no fused multiply-add), four pixels a store.
+[[gnu::target("avx2")]] inline void line_points_avx2(const SpanLine& line, std::int64_t begin, std::int64_t end,
+                                                     double* __restrict x, double* __restrict y, double* __restrict z) {
+  std::int64_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    _mm256_storeu_pd(x + i, lane_coordinates(line.x0, line.dx, i));
+    _mm256_storeu_pd(y + i, lane_coordinates(line.y0, line.dy, i));
+    _mm256_storeu_pd(z + i, lane_coordinates(line.z0, line.dz, i));
+  }
+  if (i == end) return;
+  const __m256i valid = _mm256_castpd_si256(
+      _mm256_cmp_pd(_mm256_set_pd(3.0, 2.0, 1.0, 0.0), _mm256_set1_pd(static_cast<double>(end - i)), _CMP_LT_OQ));
+  _mm256_maskstore_pd(x + i, valid, lane_coordinates(line.x0, line.dx, i));
+  _mm256_maskstore_pd(y + i, valid, lane_coordinates(line.y0, line.dy, i));
+  _mm256_maskstore_pd(z + i, valid, lane_coordinates(line.z0, line.dz, i));
+}
+
+inline void line_points(const SpanLine& line, std::int64_t begin, std::int64_t end, double* __restrict x,
+                        double* __restrict y, double* __restrict z) {
+  if (use_avx2()) return line_points_avx2(line, begin, end, x, y, z);
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double di = static_cast<double>(i);
+    x[i] = line.x0 + di * line.dx;
+    y[i] = line.y0 + di * line.dy;
+    z[i] = line.z0 + di * line.dz;
+  }
 }
 
 // Four pixels' indices read from coordinate rows.

@@ -152,8 +152,10 @@ class Slicer {
 
   /// Finds the cut elements and their cross-sections for `plane` and deformed node positions
   /// (one per mesh node). Work is proportional to the cut elements plus the boundary faces; only
-  /// nodes of visited elements are read. Throws InputError if a read node is not finite.
-  void cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes);
+  /// nodes of visited elements are read. The walk is serial; the cross-sections are built on up
+  /// to `threads` threads (0: all), and come out the same, in the same order, for any count.
+  /// Throws InputError if a read node is not finite.
+  void cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, int threads = 0);
 
   /// Cross-sections found by the last cut().
   std::span<const CrossSection> cross_sections() const { return m_sections; }
@@ -186,8 +188,12 @@ class Slicer {
   const NodeOnPlane& node(std::int32_t n);
   std::span<const std::int32_t> corners(std::int32_t element) const;
   bool touches_plane(std::int32_t element);
+  // The cross-section of walked element `m_walked[slot]` into slot `slot` of the section,
+  // map and flag arrays. Reads only cached node projections, so slots may be built in parallel.
   template <class Element>
-  void add_cross_section(std::int32_t element);
+  void build_cross_section(std::size_t slot);
+  // Drops the slots without a section, keeping walk order, and counts the inverted ones.
+  void compact_cross_sections();
   struct SlabPass;
   /// Hexahedra, and 10-node tets with quadratic undeforming, map each pixel by Newton.
   bool maps_per_pixel(const SliceOptions& options) const;
@@ -237,6 +243,8 @@ class Slicer {
   std::vector<NodeOnPlane> m_node_on_plane;
   std::vector<std::uint32_t> m_element_frame;
   std::vector<std::int32_t> m_stack;
+  std::vector<std::int32_t> m_walked;          // elements the walk reached, in walk order
+  std::vector<std::uint8_t> m_slot_inverted;   // per walked element: its section is inverted
   std::vector<CrossSection> m_sections;
   // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
   std::vector<IndexMap> m_further_maps;
@@ -253,7 +261,12 @@ class Slicer {
   std::vector<std::int64_t> m_row_cursor;
   std::int32_t m_bad_node = -1;
   SliceStats m_stats;
-  std::vector<SliceStats> m_chunk_stats;  // per chunk of rows, merged in row order
+  // Per chunk of rows, merged in row order. A cache line each: the threads count pixels into
+  // neighbouring chunks at once, and shared lines would bounce between their cores.
+  struct alignas(64) ChunkStats {
+    SliceStats stats;
+  };
+  std::vector<ChunkStats> m_chunk_stats;
   std::vector<std::int64_t> m_inside_per_chunk;
   std::vector<Vec3> m_rest_rows;      // a row of rest positions per chunk (per-pixel undeforming)
   std::vector<float> m_scratch_rows;  // a row of samples per chunk (slab passes)

@@ -76,6 +76,52 @@ Volume converted(const Volume& volume) {
   return Volume(volume.geometry(), std::vector<Voxel>(bytes.begin(), bytes.end()), "benchmark volume");
 }
 
+// Speed at scale: a 1024 x 1024 image through a structured tet mesh of the phantom's box
+// (34 x 50 x 50 cubes, 510 000 tets; 14 000 of them cut), indented as the demo, on one thread
+// and on all; each slicer frame alternates with its floor, and the cut alone is timed beside.
+json bench_scale(int frames, bool quick, const demo::PhantomGeometry& geometry, const Volume& volume,
+                 const IndentationParameters& probe, ImagePlane plane, const std::function<void(double)>& progress) {
+  const std::array<int, 3> cubes = quick ? std::array<int, 3>{12, 18, 18} : std::array<int, 3>{34, 50, 50};
+  const std::int64_t side = quick ? 256 : 1024;
+  const Mesh mesh = structured_tet_mesh(cubes, geometry.size.cwiseQuotient(Vec3(cubes[0], cubes[1], cubes[2])), Vec3::Zero());
+  const std::vector<Vec3> deformed = indented(mesh, probe);
+  plane.spacing = {plane.spacing[0] * double(plane.size[0] - 1) / double(side - 1),
+                   plane.spacing[1] * double(plane.size[1] - 1) / double(side - 1)};
+  plane.size = {side, side};
+  Slicer slicer(mesh, volume);
+  SliceImage image;
+  json rows = json::array();
+  const int all = resolve_thread_count(0);
+  int done = 0;
+  for (const int threads : {1, all}) {
+    SliceOptions o;
+    o.threads = threads;
+    const auto [slicer_ms, floor_ms] = alternating_medians(
+        frames, [&] { slicer.slice(plane, deformed, o, image); }, [&] { affine_reslice(volume, plane, o, image); });
+    const std::int64_t inside = slicer.stats().pixels_inside;
+    const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed, threads); });
+    const std::int64_t cut = slicer.stats().cut_elements;
+    rows.push_back({{"threads", threads}, {"tets", mesh.num_elements()}, {"image", {side, side}},
+                    {"cut_elements", cut}, {"section_rows", slicer.stats().section_rows}, {"pixels_inside", inside},
+                    {"slicer_ms", slicer_ms}, {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms},
+                    {"us_per_cut_element", 1e3 * cut_ms / double(std::max<std::int64_t>(1, cut))},
+                    {"ns_per_pixel", 1e6 * slicer_ms / double(plane.num_pixels())}});
+    progress(++done / 2.0);
+    if (all == 1) break;
+  }
+  return rows;
+}
+
+void print_scale(const json& rows) {
+  fmt::print("\n| image | tets | cut elements | threads | slicer ms | of which cut ms | µs per cut element | floor ms | slicer / floor |\n"
+             "|---|---|---|---|---|---|---|---|---|\n");
+  for (const json& r : rows)
+    fmt::print("| {} x {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.2f} |\n", r["image"][0].get<int>(),
+               r["image"][1].get<int>(), r["tets"].get<int>(), r["cut_elements"].get<int>(), r["threads"].get<int>(),
+               r["slicer_ms"].get<double>(), r["cut_ms"].get<double>(), r["us_per_cut_element"].get<double>(),
+               r["floor_ms"].get<double>(), r["ratio"].get<double>());
+}
+
 // The span kernels (SIMD where the CPU has it) against the plain scalar loop, in alternation,
 // on the floor (affine_reslice) and in the slicer; one thread, so that it is the kernel that is timed.
 json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std::span<const Vec3> deformed,
@@ -280,6 +326,13 @@ int run_bench(const BenchArgs& args) {
     else print_element_types(rows);
     return 0;
   }
+  if (args.only == "scale") {
+    Progress progress("bench: a 1024 x 1024 image through 510 000 tets");
+    const json rows = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
+    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"scale", rows}}.dump(2));
+    else print_scale(rows);
+    return 0;
+  }
   if (args.only == "kernels") {
     const json rows = bench_span_kernels(frames, volume, mesh, deformed, plane);
     if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"span_kernels", rows}}.dump(2));
@@ -364,6 +417,12 @@ int run_bench(const BenchArgs& args) {
                                 {"large_boundary_faces", big.boundary_faces().size()},
                                 {"cut_elements", s.stats().cut_elements}, {"small_ms", base_ms}, {"large_ms", big_ms},
                                 {"growth", big_ms / base_ms}};
+  }
+
+  // 4b. Speed at scale: a megapixel through half a million tets.
+  {
+    Progress progress("bench: a 1024 x 1024 image through 510 000 tets");
+    report["scale"] = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
   }
 
   // 5. Element types, and the map tolerance of the curved ones.
@@ -606,6 +665,7 @@ int run_bench(const BenchArgs& args) {
              u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
              u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
              u["growth"].get<double>());
+  print_scale(report["scale"]);
   print_element_types(report["element_types"]);
   const json& m = report["modalities"];
   const json& fan = m["fan"];

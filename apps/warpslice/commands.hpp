@@ -104,7 +104,7 @@ struct BenchArgs {
   bool json = false;
   int frames = 40;
   bool quick = false;  ///< fewer frames and a coarser volume, to check that the bench runs
-  std::string only;    ///< "ultrasound", "kernels" or "curved": only that section; empty: all
+  std::string only;    ///< "ultrasound", "kernels", "curved" or "scale": only that section; empty: all
 };
 int run_bench(const BenchArgs& args);
 

@@ -146,8 +146,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(integer_in(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
   bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run) "
-                                              "kernels (the span kernels against the scalar loop) or curved (element types and map tolerances)")
-      ->check(one_of({"ultrasound", "kernels", "curved"}));
+                                              "kernels (the span kernels against the scalar loop), curved (element types and map tolerances) "
+                                              "or scale (a 1024 x 1024 image through 510 000 tets)")
+      ->check(one_of({"ultrasound", "kernels", "curved", "scale"}));
 
   std::string max_memory;
   app.add_option("--max-memory", max_memory,

@@ -42,9 +42,10 @@ constexpr int kMaxHops = 8;
 
 // Rows of the image a frame hands to one thread at a time.
 constexpr std::int64_t kRowChunk = 4;
-// Walked elements whose cross-sections one thread builds at a time: a few microseconds of work,
-// so that a small frame's cut stays on one thread.
-constexpr std::int64_t kCutChunk = 256;
+// Walked elements whose cross-sections one thread builds at a time (about 0.1 ms of work). A
+// smaller frame's cut stays on one thread, where its sections stay in the cache that the fill
+// then reads: handing them between cores cost the demo frame more than a second thread saved.
+constexpr std::int64_t kCutChunk = 1024;
 
 // Column or row bound ceil(x), clamped to [lo, hi] first so that far-away geometry cannot overflow.
 std::int64_t clamped_ceil(double x, std::int64_t lo, std::int64_t hi) {

@@ -320,6 +320,64 @@ TEST(Slicer, ImageIsIdenticalForAnyThreadCount) {
   }
 }
 
+// Large enough that the cut builds its cross-sections and prepares their rows on several
+// threads (over a thousand sections): the sections, their spans and every image must come out
+// as on one thread, tets and hexahedra alike.
+TEST(Slicer, ParallelCutIsIdenticalForAnyThreadCount) {
+  for (const bool hexahedra : {false, true}) {
+    const Mesh mesh = hexahedra ? structured_hex_mesh({32, 32, 32}, Vec3(0.375, 0.375, 0.375), Vec3::Zero())
+                                : box_mesh(24, 24, 24, 0.5, Vec3::Zero(), 0.1, 3);
+    std::mt19937_64 rng(2);
+    const auto x = smooth_deformation(mesh, rng, 0.05);
+    const Volume volume = small_volume(mesh);
+    Slicer slicer(mesh, volume);
+    const ImagePlane p = plane_through(Vec3(6, 6, 6), Vec3(1, 0.3, 0.2).normalized(),
+                                       Vec3(-0.3, 1, 0).normalized(), 0.03, 420);
+    SliceOptions options;
+    options.element_ids = true;
+    options.rest_points = true;
+    options.threads = 1;
+    SliceImage reference;
+    slicer.slice(p, x, options, reference);
+    const std::vector<CrossSection> sections(slicer.cross_sections().begin(), slicer.cross_sections().end());
+    const std::vector<PixelSpan> spans = slicer.pixel_spans();
+    const SliceStats stats = slicer.stats();
+    // Over the 1024 walked elements and sections that one thread takes at a time.
+    ASSERT_GT(sections.size(), 1100u) << "the cut must be large enough to run on several threads";
+    for (int threads : {2, 3, 7}) {
+      SCOPED_TRACE(::testing::Message() << (hexahedra ? "hexahedra" : "tets") << ", " << threads << " threads");
+      options.threads = threads;
+      SliceImage image;
+      slicer.slice(p, x, options, image);
+      ASSERT_EQ(slicer.cross_sections().size(), sections.size());
+      for (std::size_t k = 0; k < sections.size(); ++k) {
+        const CrossSection& a = sections[k];
+        const CrossSection& b = slicer.cross_sections()[k];
+        ASSERT_EQ(a.element, b.element);
+        ASSERT_EQ(a.num_vertices, b.num_vertices);
+        for (int v = 0; v < a.num_vertices; ++v) ASSERT_EQ(a.vertices[v], b.vertices[v]);
+        ASSERT_EQ(a.index_at_origin, b.index_at_origin);
+        ASSERT_EQ(a.index_per_i, b.index_per_i);
+        ASSERT_EQ(a.index_per_j, b.index_per_j);
+      }
+      const std::vector<PixelSpan> now = slicer.pixel_spans();
+      ASSERT_EQ(now.size(), spans.size());
+      for (std::size_t k = 0; k < spans.size(); ++k) {
+        ASSERT_EQ(now[k].row, spans[k].row);
+        ASSERT_EQ(now[k].begin, spans[k].begin);
+        ASSERT_EQ(now[k].end, spans[k].end);
+        ASSERT_EQ(now[k].section, spans[k].section);
+      }
+      EXPECT_EQ(slicer.stats().inverted_elements, stats.inverted_elements);
+      EXPECT_EQ(slicer.stats().visited_elements, stats.visited_elements);
+      EXPECT_EQ(slicer.stats().section_rows, stats.section_rows);
+      EXPECT_EQ(0, std::memcmp(image.intensity.data(), reference.intensity.data(), 4 * reference.intensity.size()));
+      EXPECT_EQ(image.element_ids, reference.element_ids);
+      EXPECT_EQ(0, std::memcmp(image.rest_points.data(), reference.rest_points.data(), 8 * reference.rest_points.size()));
+    }
+  }
+}
+
 TEST(Slicer, RejectsInvalidPlanes) {
   const Mesh mesh = box_mesh(1, 1, 1);
   const Volume volume = small_volume(mesh);

@@ -10,17 +10,33 @@ int resolve_thread_count(int requested) {
   return requested > 0 ? requested : std::max(1, omp_get_max_threads());
 }
 
+namespace {
+// The index of the running body's thread in its parallel_for, kept by parallel_for itself (not
+// read from OpenMP) so that it is 0 in a loop run serially inside another thread's body.
+thread_local int t_worker = 0;
+}  // namespace
+
+int worker_index() { return t_worker; }
+
 void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody body) {
   if (count <= 0) return;
   chunk = std::max<std::int64_t>(1, chunk);
   const std::int64_t chunks = (count + chunk - 1) / chunk;
   const int team = static_cast<int>(std::min<std::int64_t>(resolve_thread_count(threads), chunks));
+  const int caller_worker = t_worker;
   if (team <= 1) {
+    t_worker = 0;
     for (std::int64_t c = 0; c < chunks; ++c) body(c * chunk, std::min(count, (c + 1) * chunk));
+    t_worker = caller_worker;
     return;
   }
-#pragma omp parallel for num_threads(team) schedule(dynamic, 1)
-  for (std::int64_t c = 0; c < chunks; ++c) body(c * chunk, std::min(count, (c + 1) * chunk));
+#pragma omp parallel num_threads(team)
+  {
+    t_worker = omp_get_thread_num();
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t c = 0; c < chunks; ++c) body(c * chunk, std::min(count, (c + 1) * chunk));
+  }
+  t_worker = caller_worker;
 }
 
 }  // namespace warpslice

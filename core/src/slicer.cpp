@@ -723,6 +723,37 @@ bool Slicer::maps_per_pixel(const SliceOptions& options) const {
   return type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
 }
 
+void Slicer::split_rows_into_bands(int bands, const SliceOptions& options) {
+  const std::int64_t height = m_plane.size[1];
+  const auto width = static_cast<double>(m_plane.size[0]);
+  const std::int64_t chunks = (height + kRowChunk - 1) / kRowChunk;
+  bands = static_cast<int>(std::clamp<std::int64_t>(bands, 1, chunks));
+  // A row's work: its pixels in the field of view and a fixed cost per span (measured as about a
+  // dozen pixels' sampling); a row no section crosses is only cleared.
+  constexpr double kSpanCost = 12.0;
+  const auto row_work = [&](std::int64_t row) {
+    const std::int64_t spans = m_row_start[row + 1] - m_row_start[row];
+    if (spans == 0) return 1.0 + width / 16.0;
+    double pixels = width;
+    if (options.field_of_view != nullptr) {
+      pixels = 0.0;
+      for (const PixelMask::Span& s : options.field_of_view->row(row)) pixels += static_cast<double>(s.end - s.begin);
+    }
+    return pixels + kSpanCost * static_cast<double>(spans);
+  };
+  double total = 0.0;
+  for (std::int64_t row = 0; row < height; ++row) total += row_work(row);
+  m_row_bands.assign(static_cast<std::size_t>(bands) + 1, height);
+  m_row_bands[0] = 0;
+  double done = 0.0;
+  int band = 1;
+  for (std::int64_t row = 0; row < height && band < bands; ++row) {
+    done += row_work(row);
+    const std::int64_t next = row + 1;
+    if (next % kRowChunk == 0 && done >= total * band / bands) m_row_bands[band++] = next;
+  }
+}
+
 void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                          SliceImage& image, const SlabPass* pass) {
   cut(plane, deformed_nodes, options.threads);
@@ -740,7 +771,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   std::vector<ChunkStats>& chunk_stats = m_chunk_stats;
   chunk_stats.resize(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
   for (ChunkStats& c : chunk_stats) reset_keeping_capacity(c.stats);
-  const std::size_t scratch_size = chunk_stats.size() * static_cast<std::size_t>(width);
+  // Scratch rows per thread, not per chunk: a thread's rows stay in its core's cache.
+  const std::size_t scratch_size = static_cast<std::size_t>(resolve_thread_count(options.threads)) * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
   // One volume through affine maps (the common frame): a row's spans only write the rest index
@@ -794,18 +826,18 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   };
 
   with_sampler(*m_volumes[0], options.interpolation, options.background, [&](const auto sampler) {
-    parallel_for(height, options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
+    const auto fill_rows = [&](std::int64_t row_begin, std::int64_t row_end) {
       SliceStats& stats = chunk_stats[static_cast<std::size_t>(row_begin / kRowChunk)].stats;
-      // One row of scratch per chunk, in members sized before the loop: which thread takes
-      // which chunk does not matter, and a warm frame allocates nothing.
-      const auto chunk = static_cast<std::size_t>(row_begin / kRowChunk);
+      // One row of scratch per thread, in members sized before the loop: a warm frame
+      // allocates nothing.
+      const auto worker = static_cast<std::size_t>(worker_index());
       const std::span<Vec3> rest_positions =
-          per_pixel ? std::span<Vec3>(m_rest_rows).subspan(chunk * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+          per_pixel ? std::span<Vec3>(m_rest_rows).subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                     : std::span<Vec3>();
       const std::span<float> scratch =
-          pass != nullptr ? std::span<float>(m_scratch_rows).subspan(chunk * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+          pass != nullptr ? std::span<float>(m_scratch_rows).subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                           : std::span<float>();
-      double* const index_x = batch_rows ? m_index_rows.data() + 3 * chunk * static_cast<std::size_t>(width) : nullptr;
+      double* const index_x = batch_rows ? m_index_rows.data() + 3 * worker * static_cast<std::size_t>(width) : nullptr;
       double* const index_y = batch_rows ? index_x + width : nullptr;
       double* const index_z = batch_rows ? index_y + width : nullptr;
       std::int64_t row_begin_used = 0, row_end_used = 0;  // the columns a row's spans covered
@@ -868,7 +900,22 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
             detail::sample_points(sampler, index_x, index_y, index_z, b, e, intensity);
           });
       }
-    });
+    };
+    // Per-pixel undeforming costs more where Newton works harder: chunks of rows are handed out
+    // as threads come free. Affine maps cost about the same per pixel: each thread takes one
+    // band of rows, so that it reads the sections of its band only, and not every section
+    // through the other core's cache, as interleaved chunks did (docs/benchmarks.md).
+    if (per_pixel) {
+      parallel_for(height, options.threads, kRowChunk, fill_rows);
+      return;
+    }
+    split_rows_into_bands(resolve_thread_count(options.threads), options);
+    parallel_for(static_cast<std::int64_t>(m_row_bands.size()) - 1, options.threads, 1,
+                 [&](std::int64_t band_begin, std::int64_t band_end) {
+                   for (std::int64_t b = band_begin; b < band_end; ++b)
+                     for (std::int64_t r = m_row_bands[b]; r < m_row_bands[b + 1]; r += kRowChunk)
+                       fill_rows(r, std::min(r + kRowChunk, m_row_bands[b + 1]));
+                 });
   });
   for (const ChunkStats& chunk : chunk_stats) {
     const SliceStats& c = chunk.stats;

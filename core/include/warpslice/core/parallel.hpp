@@ -32,4 +32,8 @@ class ChunkBody {
 /// (0: all). Chunks are taken dynamically; body must only write state owned by its range.
 void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody body);
 
+/// Inside a parallel_for body: which of its threads runs it, in [0, threads). A body keeps its
+/// scratch per thread with it, so that the scratch stays in that core's cache from chunk to chunk.
+int worker_index();
+
 }  // namespace warpslice

@@ -211,6 +211,9 @@ class Slicer {
                         std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
                         Vec3* rest_positions) const;
   void bin_rows();
+  /// Cuts the image rows into `bands` contiguous bands of about equal work (m_row_bands), each
+  /// starting at a multiple of the row chunk.
+  void split_rows_into_bands(int bands, const SliceOptions& options);
   /// Spans of the sections in `row`, skipping sections whose outline lies wholly outside the
   /// columns [x_begin, x_end) (a field of view's extent in this row).
   template <class Visit>
@@ -259,6 +262,7 @@ class Slicer {
   std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
   std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
   std::vector<std::int64_t> m_row_cursor;
+  std::vector<std::int64_t> m_row_bands;     // band b of the fill: rows [m_row_bands[b], m_row_bands[b + 1])
   std::int32_t m_bad_node = -1;
   SliceStats m_stats;
   // Per chunk of rows, merged in row order. A cache line each: the threads count pixels into

@@ -497,10 +497,10 @@ template <class Sampler>
 
 // A span's rest indices, formed as fill_span forms them (so the image is bit for bit the same),
 // into separate x, y and z rows.
-void write_span_indices(const Vec3& at_row, const Vec3& per_pixel, std::int64_t begin, std::int64_t end,
+void write_span_indices(bool avx2, const Vec3& at_row, const Vec3& per_pixel, std::int64_t begin, std::int64_t end,
                         double* __restrict x, double* __restrict y, double* __restrict z) {
-  detail::line_points({at_row.x(), at_row.y(), at_row.z(), per_pixel.x(), per_pixel.y(), per_pixel.z()}, begin, end,
-                      x, y, z);
+  detail::line_points(avx2, {at_row.x(), at_row.y(), at_row.z(), per_pixel.x(), per_pixel.y(), per_pixel.z()}, begin,
+                      end, x, y, z);
 }
 
 void prepare_image(const ImagePlane& plane, const SliceOptions& options, std::size_t num_volumes, SliceImage& image) {
@@ -779,6 +779,11 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   // of each pixel, and one kernel call then samples the whole row. Short spans (a dozen pixels
   // in a typical frame) would otherwise each pay the kernel's start and a ragged last block.
   const bool batch_rows = !per_pixel && pass == nullptr && m_volumes.size() == 1;
+  const bool avx2 = detail::use_avx2();
+  // A row of intensities and nothing else, sampled in one call: the call writes every pixel
+  // between its spans' ends (a gap's NaN index samples the background), so only the pixels
+  // beyond them are cleared, after the spans are known.
+  const bool clear_after = batch_rows && options.field_of_view == nullptr && !options.element_ids && !options.rest_points;
   if (batch_rows && m_index_rows.size() < 3 * scratch_size) m_index_rows.resize(3 * scratch_size);
 
   // A slab pass samples each layer's span into a scratch row, then combines it into the output.
@@ -842,7 +847,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
       double* const index_z = batch_rows ? index_y + width : nullptr;
       std::int64_t row_begin_used = 0, row_end_used = 0;  // the columns a row's spans covered
       for (std::int64_t row = row_begin; row < row_end; ++row) {
-        if (pass == nullptr) clear_row(options, width, row, image);
+        if (pass == nullptr && !clear_after) clear_row(options, width, row, image);
         float* intensity = pass != nullptr ? scratch.data() : image.intensity.data() + row * width;
         const auto fill = [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
           const CrossSection& s = m_sections[section];
@@ -856,7 +861,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
           const Vec3 step = s.index_per_i;
           if (batch_rows) {
-            write_span_indices(row_index, step, begin, end, index_x, index_y, index_z);
+            write_span_indices(avx2, row_index, step, begin, end, index_x, index_y, index_z);
             row_begin_used = std::min(row_begin_used, begin), row_end_used = std::max(row_end_used, end);
           } else {
             fill_span(sampler, row_index, step, begin, end, intensity);
@@ -899,6 +904,11 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           within_field(options, row, row_begin_used, row_end_used, [&](std::int64_t b, std::int64_t e) {
             detail::sample_points(sampler, index_x, index_y, index_z, b, e, intensity);
           });
+        if (clear_after) {
+          const std::int64_t first = std::min(row_begin_used, width), last = std::max(first, row_end_used);
+          std::fill(intensity, intensity + first, options.background);
+          std::fill(intensity + last, intensity + width, options.background);
+        }
       }
     };
     // Per-pixel undeforming costs more where Newton works harder: chunks of rows are handed out

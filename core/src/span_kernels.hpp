@@ -108,9 +108,10 @@ struct LaneBlock {
   _mm256_maskstore_pd(z + i, valid, lane_coordinates(line.z0, line.dz, i));
 }
 
-inline void line_points(const SpanLine& line, std::int64_t begin, std::int64_t end, double* __restrict x,
+/// `avx2`: use_avx2(), asked once per frame rather than once per span.
+inline void line_points(bool avx2, const SpanLine& line, std::int64_t begin, std::int64_t end, double* __restrict x,
                         double* __restrict y, double* __restrict z) {
-  if (use_avx2()) return line_points_avx2(line, begin, end, x, y, z);
+  if (avx2) return line_points_avx2(line, begin, end, x, y, z);
   for (std::int64_t i = begin; i < end; ++i) {
     const double di = static_cast<double>(i);
     x[i] = line.x0 + di * line.dx;

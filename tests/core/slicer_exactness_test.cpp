@@ -269,6 +269,39 @@ TEST(SlicerExactness, PlaneMissingTheMeshGivesAnEmptyImage) {
   for (double r : image.rest_points) EXPECT_TRUE(std::isnan(r));
 }
 
+// An image of intensities only clears just the pixels beyond its rows' spans, after sampling
+// them; a reused image must still come out as a fresh one with element ids and rest points
+// asked for (which clears every row first): holes in the rows, pixels past the mesh and the
+// previous frame's values included.
+TEST(SlicerExactness, IntensityOnlyImagesMatchTheFullyClearedPath) {
+  // Cubes missing in a cross pattern leave holes inside rows.
+  const Mesh mesh = box_mesh_if(6, 6, 6, 1.0, Vec3::Zero(), 0.15, 5, [](int i, int j, int) { return i != 2 && j != 3; });
+  std::mt19937_64 rng(4);
+  const auto x = smooth_deformation(mesh, rng, 0.08);
+  const Volume volume = small_volume(mesh);
+  Slicer slicer(mesh, volume);
+  const ImagePlane full = plane_through(Vec3(3, 3, 3), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.03, 180);
+  const ImagePlane partial = plane_through(Vec3(5.5, 4.0, 2.5), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.04, 200);
+  SliceOptions plain;
+  plain.background = -7.0f;
+  for (const int threads : {1, 2}) {
+    plain.threads = threads;
+    SliceOptions full_path = plain;
+    full_path.element_ids = true;
+    full_path.rest_points = true;
+    SliceImage reused, reference;
+    slicer.slice(full, x, plain, reused);  // leaves values everywhere the next frame must replace
+    const SliceStats stats = slicer.slice(partial, x, plain, reused);
+    slicer.slice(partial, x, full_path, reference);
+    ASSERT_GT(stats.pixels_inside, 1000);
+    std::int64_t background = 0;
+    for (float v : reference.intensity) background += v == -7.0f;
+    ASSERT_GT(background, 1000) << "the plane must leave the mesh and cross its holes";
+    EXPECT_EQ(0, std::memcmp(reused.intensity.data(), reference.intensity.data(), 4 * reference.intensity.size()))
+        << threads << " threads";
+  }
+}
+
 TEST(SlicerExactness, InvertedElementsAreFlaggedNotFatal) {
   const Mesh mesh = box_mesh(3, 3, 3);
   auto x = rest(mesh);

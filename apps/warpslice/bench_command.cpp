@@ -327,7 +327,7 @@ int run_bench(const BenchArgs& args) {
     return 0;
   }
   if (args.only == "scale") {
-    Progress progress("bench: a 1024 x 1024 image through 510 000 tets");
+    Progress progress(args.quick ? "bench: a 256 x 256 image through 23 328 tets" : "bench: a 1024 x 1024 image through 510 000 tets");
     const json rows = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
     if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"scale", rows}}.dump(2));
     else print_scale(rows);
@@ -357,7 +357,7 @@ int run_bench(const BenchArgs& args) {
         o.interpolation = interp;
         o.threads = threads;
         const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
-        const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed); });
+        const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed, threads); });
         const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
         report["frame"].push_back({{"interpolation", interpolation_name(interp)}, {"threads", threads},
                                    {"cut_elements", slicer.stats().cut_elements}, {"slicer_ms", slicer_ms},
@@ -421,7 +421,7 @@ int run_bench(const BenchArgs& args) {
 
   // 4b. Speed at scale: a megapixel through half a million tets.
   {
-    Progress progress("bench: a 1024 x 1024 image through 510 000 tets");
+    Progress progress(args.quick ? "bench: a 256 x 256 image through 23 328 tets" : "bench: a 1024 x 1024 image through 510 000 tets");
     report["scale"] = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
   }
 

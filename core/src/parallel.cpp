@@ -23,11 +23,14 @@ void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody
   chunk = std::max<std::int64_t>(1, chunk);
   const std::int64_t chunks = (count + chunk - 1) / chunk;
   const int team = static_cast<int>(std::min<std::int64_t>(resolve_thread_count(threads), chunks));
-  const int caller_worker = t_worker;
+  // The caller's index comes back however the loop ends (a serial body may throw).
+  struct RestoreWorker {
+    int index;
+    ~RestoreWorker() { t_worker = index; }
+  } restore{t_worker};
   if (team <= 1) {
     t_worker = 0;
     for (std::int64_t c = 0; c < chunks; ++c) body(c * chunk, std::min(count, (c + 1) * chunk));
-    t_worker = caller_worker;
     return;
   }
 #pragma omp parallel num_threads(team)
@@ -36,7 +39,6 @@ void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t c = 0; c < chunks; ++c) body(c * chunk, std::min(count, (c + 1) * chunk));
   }
-  t_worker = caller_worker;
 }
 
 }  // namespace warpslice

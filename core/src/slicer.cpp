@@ -1,6 +1,7 @@
 #include "warpslice/core/slicer.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -246,7 +247,10 @@ void Slicer::build_cross_section(std::size_t slot) {
   const std::int32_t element = m_walked[slot];
   const std::span<const std::int32_t> tet = corners(element);
   // The walk has projected every corner of the element: read the cache only.
-  const auto node = [this](std::int32_t n) -> const NodeOnPlane& { return m_node_on_plane[n]; };
+  const auto node = [this](std::int32_t n) -> const NodeOnPlane& {
+    assert(m_node_frame[n] == m_frame && "the walk projects every corner of a walked element");
+    return m_node_on_plane[n];
+  };
   unsigned above = 0;
   for (int k = 0; k < Element::kNumCorners; ++k)
     if (node(tet[k]).distance >= 0.0) above |= 1u << k;
@@ -771,8 +775,10 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   std::vector<ChunkStats>& chunk_stats = m_chunk_stats;
   chunk_stats.resize(static_cast<std::size_t>((height + kRowChunk - 1) / kRowChunk));
   for (ChunkStats& c : chunk_stats) reset_keeping_capacity(c.stats);
-  // Scratch rows per thread, not per chunk: a thread's rows stay in its core's cache.
-  const std::size_t scratch_size = static_cast<std::size_t>(resolve_thread_count(options.threads)) * static_cast<std::size_t>(width);
+  // Scratch rows per thread, not per chunk: a thread's rows stay in its core's cache. A loop
+  // never runs more threads than it has chunks of rows, so a large thread count costs nothing.
+  const std::int64_t workers = std::min<std::int64_t>(resolve_thread_count(options.threads), static_cast<std::int64_t>(chunk_stats.size()));
+  const std::size_t scratch_size = static_cast<std::size_t>(workers) * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
   // One volume through affine maps (the common frame): a row's spans only write the rest index

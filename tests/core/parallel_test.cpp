@@ -8,13 +8,15 @@
 namespace warpslice {
 namespace {
 
-// Scratch kept per worker_index() must never be shared by two running bodies: each index lies in
-// [0, threads), and a loop that runs serially inside a body sees 0, then its caller's index again.
+// Scratch kept per worker_index() must never be shared by two running bodies of one loop: each
+// index lies in [0, threads), and a loop that runs serially inside a body sees 0, then its
+// caller's index again.
 TEST(ParallelFor, WorkerIndexNamesOneOfTheTeamsThreads) {
-  for (const int threads : {1, 2, 3}) {
+  for (const int requested : {0, 1, 2, 3}) {
+    const int threads = resolve_thread_count(requested);  // 0: all hardware threads
     std::vector<std::atomic<int>> running(static_cast<std::size_t>(threads));
     std::atomic<int> out_of_range{0}, shared{0}, nested_not_zero{0}, not_restored{0};
-    parallel_for(96, threads, 1, [&](std::int64_t, std::int64_t) {
+    parallel_for(96, requested, 1, [&](std::int64_t, std::int64_t) {
       const int worker = worker_index();
       if (worker < 0 || worker >= threads) {
         ++out_of_range;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -353,42 +354,75 @@ TEST(Slicer, ImageIsIdenticalForAnyThreadCount) {
   }
 }
 
-// Large enough that the cut builds its cross-sections and prepares their rows on several
-// threads (over a thousand sections): the sections, their spans and every image must come out
-// as on one thread, tets and hexahedra alike.
+// Large enough that the cut builds its cross-sections on several threads (over a thousand
+// walked elements): the sections, their spans, the statistics and every image must come out as
+// on one thread. Tets with an inverted corner and two volumes on different grids (so the further
+// maps are built in parallel too), hexahedra, and a plane through a layer of nodes of an
+// undeformed box, where most walked tets touch the plane with a face only and leave empty
+// slots for the compaction to drop.
 TEST(Slicer, ParallelCutIsIdenticalForAnyThreadCount) {
-  for (const bool hexahedra : {false, true}) {
-    const Mesh mesh = hexahedra ? structured_hex_mesh({32, 32, 32}, Vec3(0.375, 0.375, 0.375), Vec3::Zero())
-                                : box_mesh(24, 24, 24, 0.5, Vec3::Zero(), 0.1, 3);
+  struct Case {
+    const char* name;
+    Mesh mesh;
+    std::vector<Vec3> x;
+    ImagePlane plane;
+  };
+  std::vector<Case> cases;
+  const Vec3 u = Vec3(1, 0.3, 0.2).normalized(), v = Vec3(-0.3, 1, 0).normalized();
+  {
+    Mesh mesh = box_mesh(24, 24, 24, 0.5, Vec3::Zero(), 0.1, 3);
     std::mt19937_64 rng(2);
-    const auto x = smooth_deformation(mesh, rng, 0.05);
-    const Volume volume = small_volume(mesh);
-    Slicer slicer(mesh, volume);
-    const ImagePlane p = plane_through(Vec3(6, 6, 6), Vec3(1, 0.3, 0.2).normalized(),
-                                       Vec3(-0.3, 1, 0).normalized(), 0.03, 420);
+    auto x = smooth_deformation(mesh, rng, 0.05);
+    x[12 + 25 * (12 + 25 * 12)] += Vec3(0.9, 0.2, 0.1);  // the centre node, pushed through its neighbours
+    cases.push_back({"tets, inverted", std::move(mesh), std::move(x), plane_through(Vec3(6, 6, 6), u, v, 0.03, 420)});
+  }
+  {
+    Mesh mesh = structured_hex_mesh({44, 44, 44}, Vec3::Constant(12.0 / 44), Vec3::Zero());
+    std::mt19937_64 rng(2);
+    auto x = smooth_deformation(mesh, rng, 0.05);
+    cases.push_back({"hexahedra", std::move(mesh), std::move(x), plane_through(Vec3(6, 6, 6), u, v, 0.03, 420)});
+  }
+  {
+    Mesh mesh = box_mesh(24, 24, 24, 0.5);
+    auto x = rest(mesh);
+    cases.push_back({"tets, plane through nodes", std::move(mesh), std::move(x),
+                     plane_through(Vec3(6.01, 5.99, 6.0), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.03, 420)});
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Volume volume = small_volume(c.mesh);
+    const Volume coarser = testing::random_volume_over(c.mesh, 5, 11);  // another grid frame
+    Slicer slicer(c.mesh, {&volume, &coarser});
     SliceOptions options;
     options.element_ids = true;
     options.rest_points = true;
     options.threads = 1;
     SliceImage reference;
-    slicer.slice(p, x, options, reference);
+    slicer.slice(c.plane, c.x, options, reference);
     const std::vector<CrossSection> sections(slicer.cross_sections().begin(), slicer.cross_sections().end());
     const std::vector<PixelSpan> spans = slicer.pixel_spans();
     const SliceStats stats = slicer.stats();
-    // Over the 1024 walked elements and sections that one thread takes at a time.
-    ASSERT_GT(sections.size(), 1100u) << "the cut must be large enough to run on several threads";
+    // Over the 1024 walked elements that one thread takes at a time.
+    ASSERT_GT(stats.visited_elements, 2048) << "the cut must be large enough to run on several threads";
+    ASSERT_GT(sections.size(), 1000u);
+    if (std::string(c.name) == "tets, inverted") {
+      EXPECT_GT(stats.inverted_elements, 0);
+    }
+    if (std::string(c.name) == "tets, plane through nodes") {
+      EXPECT_GT(stats.visited_elements, static_cast<std::int64_t>(sections.size()) + 500) << "empty slots to drop";
+    }
     for (int threads : {2, 3, 7}) {
-      SCOPED_TRACE(::testing::Message() << (hexahedra ? "hexahedra" : "tets") << ", " << threads << " threads");
+      SCOPED_TRACE(::testing::Message() << threads << " threads");
       options.threads = threads;
       SliceImage image;
-      slicer.slice(p, x, options, image);
+      slicer.slice(c.plane, c.x, options, image);
       ASSERT_EQ(slicer.cross_sections().size(), sections.size());
       for (std::size_t k = 0; k < sections.size(); ++k) {
         const CrossSection& a = sections[k];
         const CrossSection& b = slicer.cross_sections()[k];
         ASSERT_EQ(a.element, b.element);
         ASSERT_EQ(a.num_vertices, b.num_vertices);
-        for (int v = 0; v < a.num_vertices; ++v) ASSERT_EQ(a.vertices[v], b.vertices[v]);
+        for (int n = 0; n < a.num_vertices; ++n) ASSERT_EQ(a.vertices[n], b.vertices[n]);
         ASSERT_EQ(a.index_at_origin, b.index_at_origin);
         ASSERT_EQ(a.index_per_i, b.index_per_i);
         ASSERT_EQ(a.index_per_j, b.index_per_j);
@@ -402,9 +436,14 @@ TEST(Slicer, ParallelCutIsIdenticalForAnyThreadCount) {
         ASSERT_EQ(now[k].section, spans[k].section);
       }
       EXPECT_EQ(slicer.stats().inverted_elements, stats.inverted_elements);
+      EXPECT_EQ(slicer.stats().first_inverted, stats.first_inverted);
       EXPECT_EQ(slicer.stats().visited_elements, stats.visited_elements);
       EXPECT_EQ(slicer.stats().section_rows, stats.section_rows);
+      EXPECT_EQ(slicer.stats().pixels_inside, stats.pixels_inside);
       EXPECT_EQ(0, std::memcmp(image.intensity.data(), reference.intensity.data(), 4 * reference.intensity.size()));
+      ASSERT_EQ(image.further_intensities.size(), 1u);
+      EXPECT_EQ(0, std::memcmp(image.further_intensities[0].data(), reference.further_intensities[0].data(),
+                               4 * reference.further_intensities[0].size()));
       EXPECT_EQ(image.element_ids, reference.element_ids);
       EXPECT_EQ(0, std::memcmp(image.rest_points.data(), reference.rest_points.data(), 8 * reference.rest_points.size()));
     }

@@ -32,8 +32,11 @@ class ChunkBody {
 /// (0: all). Chunks are taken dynamically; body must only write state owned by its range.
 void parallel_for(std::int64_t count, int threads, std::int64_t chunk, ChunkBody body);
 
-/// Inside a parallel_for body: which of its threads runs it, in [0, threads). A body keeps its
-/// scratch per thread with it, so that the scratch stays in that core's cache from chunk to chunk.
+/// Inside a parallel_for body: which of that loop's threads runs it, in [0, min(threads, chunks)).
+/// No two bodies of one loop running at once share an index, so a loop's scratch may be kept per
+/// index and stay in one core's cache from chunk to chunk. The index is the innermost loop's: a
+/// loop run serially inside a body sees 0, so scratch must belong to one loop, not be shared
+/// with loops nested in it.
 int worker_index();
 
 }  // namespace warpslice

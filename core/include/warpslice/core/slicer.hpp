@@ -272,9 +272,10 @@ class Slicer {
   };
   std::vector<ChunkStats> m_chunk_stats;
   std::vector<std::int64_t> m_inside_per_chunk;
-  std::vector<Vec3> m_rest_rows;      // a row of rest positions per chunk (per-pixel undeforming)
-  std::vector<float> m_scratch_rows;  // a row of samples per chunk (slab passes)
-  std::vector<double> m_index_rows;   // a row of rest indices (x, y, z rows) per chunk (one volume, affine maps)
+  // Scratch, one row per thread of the fill (worker_index()):
+  std::vector<Vec3> m_rest_rows;      // rest positions (per-pixel undeforming)
+  std::vector<float> m_scratch_rows;  // samples (slab passes)
+  std::vector<double> m_index_rows;   // rest indices as x, y and z rows (one volume, affine maps)
 };
 
 /// The floor every slicer is measured against: a plain affine reslice of the undeformed volume on

@@ -112,6 +112,10 @@ json bench_scale(int frames, bool quick, const demo::PhantomGeometry& geometry, 
   return rows;
 }
 
+const char* scale_progress_label(bool quick) {
+  return quick ? "bench: a 256 x 256 image through 23 328 tets" : "bench: a 1024 x 1024 image through 510 000 tets";
+}
+
 void print_scale(const json& rows) {
   fmt::print("\n| image | tets | cut elements | threads | slicer ms | of which cut ms | µs per cut element | floor ms | slicer / floor |\n"
              "|---|---|---|---|---|---|---|---|---|\n");
@@ -327,7 +331,7 @@ int run_bench(const BenchArgs& args) {
     return 0;
   }
   if (args.only == "scale") {
-    Progress progress(args.quick ? "bench: a 256 x 256 image through 23 328 tets" : "bench: a 1024 x 1024 image through 510 000 tets");
+    Progress progress(scale_progress_label(args.quick));
     const json rows = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
     if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"scale", rows}}.dump(2));
     else print_scale(rows);
@@ -421,7 +425,7 @@ int run_bench(const BenchArgs& args) {
 
   // 4b. Speed at scale: a megapixel through half a million tets.
   {
-    Progress progress(args.quick ? "bench: a 256 x 256 image through 23 328 tets" : "bench: a 1024 x 1024 image through 510 000 tets");
+    Progress progress(scale_progress_label(args.quick));
     report["scale"] = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
   }
 

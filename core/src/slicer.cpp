@@ -362,7 +362,6 @@ void Slicer::compact_cross_sections() {
   if (reference) m_reference_maps.resize(kept);
 }
 
-
 void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, int threads) {
   plane.validate("image plane");
   if (deformed_nodes.size() != m_mesh.num_nodes())
@@ -732,6 +731,10 @@ void Slicer::split_rows_into_bands(int bands, const SliceOptions& options) {
   const auto width = static_cast<double>(m_plane.size[0]);
   const std::int64_t chunks = (height + kRowChunk - 1) / kRowChunk;
   bands = static_cast<int>(std::clamp<std::int64_t>(bands, 1, chunks));
+  if (bands == 1) {  // one thread: no split to estimate, every frame
+    m_row_bands = {0, height};
+    return;
+  }
   // A row's work: its pixels in the field of view and a fixed cost per span (measured as about a
   // dozen pixels' sampling); a row no section crosses is only cleared.
   constexpr double kSpanCost = 12.0;

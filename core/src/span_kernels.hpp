@@ -39,6 +39,11 @@ bool use_avx2();
   return _mm256_add_pd(_mm256_set1_pd(origin), _mm256_mul_pd(di, _mm256_set1_pd(step)));
 }
 
+// The first `count` of four lanes (1 to 3: a span's ragged last block) as an all-ones mask.
+[[gnu::target("avx2"), gnu::always_inline]] inline __m256d first_lanes(std::int64_t count) {
+  return _mm256_cmp_pd(_mm256_set_pd(3.0, 2.0, 1.0, 0.0), _mm256_set1_pd(static_cast<double>(count)), _CMP_LT_OQ);
+}
+
 // Lanes whose index lies in [0, last] (false for NaN), as the scalar GridAxes::inside.
 [[gnu::target("avx2"), gnu::always_inline]] inline __m256d inside_axis(__m256d c, double last) {
   return _mm256_and_pd(_mm256_cmp_pd(c, _mm256_setzero_pd(), _CMP_GE_OQ), _mm256_cmp_pd(c, _mm256_set1_pd(last), _CMP_LE_OQ));
@@ -101,8 +106,7 @@ struct LaneBlock {
     _mm256_storeu_pd(z + i, lane_coordinates(line.z0, line.dz, i));
   }
   if (i == end) return;
-  const __m256i valid = _mm256_castpd_si256(
-      _mm256_cmp_pd(_mm256_set_pd(3.0, 2.0, 1.0, 0.0), _mm256_set1_pd(static_cast<double>(end - i)), _CMP_LT_OQ));
+  const __m256i valid = _mm256_castpd_si256(first_lanes(end - i));
   _mm256_maskstore_pd(x + i, valid, lane_coordinates(line.x0, line.dx, i));
   _mm256_maskstore_pd(y + i, valid, lane_coordinates(line.y0, line.dy, i));
   _mm256_maskstore_pd(z + i, valid, lane_coordinates(line.z0, line.dz, i));
@@ -194,8 +198,7 @@ template <class Sampler, class Source>
   std::int64_t i = begin;
   for (; i + 4 <= end; i += 4) _mm_storeu_ps(out + i, sample_block(s, line, i, all));
   if (i == end) return;
-  const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
-  const __m256d valid = _mm256_cmp_pd(lane, _mm256_set1_pd(static_cast<double>(end - i)), _CMP_LT_OQ);
+  const __m256d valid = first_lanes(end - i);
   _mm_maskstore_ps(out + i, _mm_castps_si128(as_float_mask(valid)), sample_block(s, line, i, valid));
 }
 

@@ -15,6 +15,7 @@
 #include "warpslice/elements/certified_inverse_map.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/hex8_jacobian.hpp"
 #include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
 #include "span_kernels.hpp"
@@ -40,6 +41,14 @@ void reset_keeping_capacity(SliceStats& s) {
 constexpr double kInsideTolerance = 1e-9;
 // A pixel of a corner section moves across at most this many faces to the element that holds it.
 constexpr int kMaxHops = 8;
+
+// What the cut knows of a walked element besides its section.
+constexpr std::uint8_t kInvertedSlot = 1;    // its map folds
+constexpr std::uint8_t kHullSearchSlot = 2;  // its corner section may not hold all its pixels
+
+// Per pixel of a row of per-pixel undeforming: no element holds it yet, one does, or one tried
+// and could not map it back (flagged once no later span claims it).
+constexpr std::uint8_t kFreePixel = 0, kClaimedPixel = 1, kUnresolvedClaim = 2;
 
 // Rows of the image a frame hands to one thread at a time.
 constexpr std::int64_t kRowChunk = 4;
@@ -107,9 +116,10 @@ IndexMap fit_index_map(const CrossSection& s, const FitVertices& f, const std::a
   return m;
 }
 
-// The outline edges of a section, from their lower ends (horizontal edges cross no row), and
-// its extent along the rows.
-void build_edges(CrossSection& s) {
+// The outline edges of a polygon (CrossSection, HullSection), from their lower ends (horizontal
+// edges cross no row), and its extent along the rows.
+template <class Polygon>
+void build_edges(Polygon& s) {
   s.x_min = s.x_max = s.vertices[0].x();
   for (int k = 1; k < s.num_vertices; ++k)
     s.x_min = std::min(s.x_min, s.vertices[k].x()), s.x_max = std::max(s.x_max, s.vertices[k].x());
@@ -136,13 +146,13 @@ std::int64_t fast_ceil(double x) {
 // edges are stored identically in both sections (from their lower end), so both compute the same
 // crossing and a pixel centre on the edge goes to exactly one of them. Edges cover rows
 // lower.y <= y < upper.y; a pixel at exactly a crossing lies right of it.
-template <class Emit>
-void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit) {
+template <class Polygon, class Emit>
+void row_spans(const Polygon& s, double y, std::int64_t width, Emit&& emit) {
   struct Crossing {
     double x;
     int winding;
   };
-  std::array<Crossing, CrossSection::kMaxVertices> crossings;
+  std::array<Crossing, Polygon::kMaxVertices> crossings;
   int count = 0;
   for (int k = 0; k < s.num_edges; ++k) {
     const CrossSection::Edge& e = s.edges[k];
@@ -158,7 +168,7 @@ void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit)
     else if (b < a) emit(b, a);
     return;
   }
-  for (int k = 1; k < count; ++k)  // insertion sort: at most six crossings
+  for (int k = 1; k < count; ++k)  // insertion sort: a handful of crossings
     for (int l = k; l > 0 && crossings[l].x < crossings[l - 1].x; --l) std::swap(crossings[l], crossings[l - 1]);
   int winding = 0;
   for (int k = 0; k + 1 < count; ++k) {
@@ -166,6 +176,71 @@ void row_spans(const CrossSection& s, double y, std::int64_t width, Emit&& emit)
     if (winding == 0) continue;
     const std::int64_t begin = column(crossings[k].x), end = column(crossings[k + 1].x);
     if (begin < end) emit(begin, end);
+  }
+}
+
+// Convex hull of points, counter-clockwise, without collinear vertices (Andrew's monotone chain):
+// the vertices of `hull`, which holds room for all the points.
+template <class Polygon>
+void convex_hull(std::array<Vec2, Polygon::kMaxVertices>& points, int count, Polygon& hull) {
+  std::sort(points.begin(), points.begin() + count,
+            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  const auto turn = [](const Vec2& o, const Vec2& a, const Vec2& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::array<Vec2, 2 * Polygon::kMaxVertices> chain;
+  int n = 0;
+  for (int k = 0; k < count; ++k) {  // lower chain
+    while (n >= 2 && turn(chain[n - 2], chain[n - 1], points[k]) <= 0.0) --n;
+    chain[n++] = points[k];
+  }
+  for (int k = count - 2, lower = n + 1; k >= 0; --k) {  // upper chain
+    while (n >= lower && turn(chain[n - 2], chain[n - 1], points[k]) <= 0.0) --n;
+    chain[n++] = points[k];
+  }
+  hull.num_vertices = std::max(0, std::min(n - 1, Polygon::kMaxVertices));  // the last repeats the first
+  std::copy_n(chain.begin(), hull.num_vertices, hull.vertices.begin());
+}
+
+// Row binning of polygons as CSR: polygons crossing row r are items[start[r] .. start[r + 1]).
+// Returns the number of (polygon, row) pairs.
+template <class Polygon>
+std::int64_t bin_polygon_rows(std::span<const Polygon> polygons, std::int64_t width, std::int64_t height,
+                              std::vector<std::int64_t>& start, std::vector<std::int32_t>& items,
+                              std::vector<std::int64_t>& cursor) {
+  start.assign(static_cast<std::size_t>(height + 1), 0);
+  auto row_range = [&](const Polygon& s) -> std::pair<std::int64_t, std::int64_t> {
+    double ylo = s.vertices[0].y(), yhi = ylo;
+    for (int k = 1; k < s.num_vertices; ++k) ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
+    if (!(s.x_max > 0.0) || !(s.x_min <= static_cast<double>(width - 1))) return {0, 0};
+    return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
+  };
+  for (const Polygon& s : polygons) {
+    const auto [r0, r1] = row_range(s);
+    for (std::int64_t r = r0; r < r1; ++r) ++start[r + 1];
+  }
+  for (std::int64_t r = 0; r < height; ++r) start[r + 1] += start[r];
+  items.resize(static_cast<std::size_t>(start[height]));
+  cursor.assign(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    const auto [r0, r1] = row_range(polygons[k]);
+    for (std::int64_t r = r0; r < r1; ++r) items[cursor[r]++] = static_cast<std::int32_t>(k);
+  }
+  return start[height];
+}
+
+// The spans of row `row` that the binned polygons cover, skipping polygons whose outline lies
+// wholly outside the columns [x_begin, x_end).
+template <class Polygon, class Visit>
+void for_each_polygon_span(std::span<const Polygon> polygons, const std::vector<std::int64_t>& start,
+                           const std::vector<std::int32_t>& items, std::int64_t row, std::int64_t width, Visit&& visit,
+                           double x_begin, double x_end) {
+  for (std::int64_t k = start[row]; k < start[row + 1]; ++k) {
+    const std::int32_t index = items[k];
+    const Polygon& s = polygons[index];
+    // Its pixels are the columns in [ceil(x_min), ceil(x_max)) at most.
+    if (s.x_max < x_begin || s.x_min >= x_end) continue;
+    row_spans(s, static_cast<double>(row), width, [&](std::int64_t begin, std::int64_t end) { visit(index, begin, end); });
   }
 }
 
@@ -324,19 +399,61 @@ void Slicer::build_cross_section(std::size_t slot) {
   if (m_mesh.element_type() != ElementType::Tet4) m_reference_maps[slot] = fit_index_map(s, fit, reference);
   build_edges(s);
 
-  // A corner pattern that no convex element can have (a twisted hexahedron: two separate cut
-  // polygons) leaves cut edges outside the cycle; such an element is flagged with the inverted.
-  int cut_edges = 0;
-  for (const auto& e : Element::kEdges) cut_edges += ((above >> e[0]) & 1u) != ((above >> e[1]) & 1u);
-  bool inverted = cycle.size > 0 && cut_edges != cycle.size;
+  std::uint8_t flags = 0;
   if constexpr (Element::kNumCorners == 8) {
     ElementNodes<Element> x;
     for (int k = 0; k < Element::kNumNodes; ++k) x[k] = m_deformed[tet[k]];
-    for (const auto& c : Element::kCorners) inverted = inverted || !(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.0);
-  } else {
-    inverted = inverted || !(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0);
+    if (!hex8_jacobian_is_positive(x)) flags |= kInvertedSlot | kHullSearchSlot;
+    // The corner section holds the cell's pixels where the plane cuts its edges as it would a
+    // convex cell's (one cycle through every cut edge) and no curved boundary face crosses the
+    // plane: across an interior face, a neighbour's corner section holds the pixels between the
+    // face and its chord. Otherwise the cell's hull is searched too.
+    int cut_edges = 0;
+    for (const auto& e : Element::kEdges) cut_edges += ((above >> e[0]) & 1u) != ((above >> e[1]) & 1u);
+    if (cycle.size > 0 && cut_edges != cycle.size) flags |= kHullSearchSlot;
+    for (int f = 0; f < Element::kNumFaces && (flags & kHullSearchSlot) == 0; ++f) {
+      if (m_mesh.face_neighbor(element, f) >= 0) continue;
+      const auto& face = Element::kFaces[f];
+      double lo = node(tet[face[0]]).distance, hi = lo;
+      for (int c = 1; c < 4; ++c) lo = std::min(lo, node(tet[face[c]]).distance), hi = std::max(hi, node(tet[face[c]]).distance);
+      if (!(lo < 0.0 && hi > 0.0)) continue;
+      // Planar within a billionth of its size: no pixel centre lies between the face and its chord.
+      const Vec3 a = x[face[0]], b = x[face[1]], c = x[face[2]], d = x[face[3]];
+      const Vec3 normal = (c - a).cross(d - b);
+      const double size = std::max((c - a).norm(), (d - b).norm());
+      if (std::abs((b - a).dot(normal)) > 1e-9 * size * normal.norm()) flags |= kHullSearchSlot;
+    }
+  } else if (!(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0)) {
+    flags |= kInvertedSlot;
   }
-  m_slot_inverted[slot] = inverted ? 1 : 0;
+  m_slot_flags[slot] = flags;
+}
+
+template <class Element>
+void Slicer::build_hull_section(std::int32_t section, bool folded) {
+  const std::span<const std::int32_t> nodes = corners(m_sections[static_cast<std::size_t>(section)].element);
+  HullSection& h = m_hulls.emplace_back();
+  h.section = section, h.folded = folded;
+  // The hull's edges are among the segments between its corners, so its cut is the convex hull of
+  // where the plane crosses the segments from each corner on or above it to each one below.
+  std::array<Vec2, HullSection::kMaxVertices> points;
+  int count = 0;
+  for (int a = 0; a < Element::kNumCorners; ++a) {
+    const NodeOnPlane& na = m_node_on_plane[nodes[a]];
+    if (!(na.distance >= 0.0)) continue;
+    for (int b = 0; b < Element::kNumCorners && count < HullSection::kMaxVertices; ++b) {
+      const NodeOnPlane& nb = m_node_on_plane[nodes[b]];
+      if (!(nb.distance < 0.0)) continue;
+      const double t = na.distance / (na.distance - nb.distance);
+      points[count++] = na.pixel + t * (nb.pixel - na.pixel);
+    }
+  }
+  convex_hull(points, count, h);
+  if (h.num_vertices < 3) {  // no area: the corner section has every pixel
+    m_hulls.pop_back();
+    return;
+  }
+  build_edges(h);
 }
 
 void Slicer::compact_cross_sections() {
@@ -351,9 +468,14 @@ void Slicer::compact_cross_sections() {
                   m_further_maps.begin() + static_cast<std::ptrdiff_t>(kept * further_frames));
       if (reference) m_reference_maps[kept] = m_reference_maps[slot];
     }
-    if (m_slot_inverted[slot] != 0) {
+    const std::uint8_t flags = m_slot_flags[slot];
+    if ((flags & kInvertedSlot) != 0) {
       if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
       ++m_stats.inverted_elements;
+    }
+    if ((flags & kHullSearchSlot) != 0) {
+      ++m_stats.hull_searched_elements;
+      build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
     }
     ++kept;
   }
@@ -378,6 +500,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
     m_frame = 1;
   }
   m_walked.clear();
+  m_hulls.clear();
   reset_keeping_capacity(m_stats);
   m_bad_node = -1;
 
@@ -428,7 +551,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   m_sections.resize(m_walked.size());
   m_further_maps.resize(m_walked.size() * (m_frames.size() - 1));
   m_reference_maps.resize(m_mesh.element_type() != ElementType::Tet4 ? m_walked.size() : 0);
-  m_slot_inverted.resize(m_walked.size());
+  m_slot_flags.resize(m_walked.size());
   const bool hexahedra = m_mesh.element_type() == ElementType::Hex8;
   parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t k = begin; k < end; ++k) {
@@ -444,37 +567,17 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
 void Slicer::bin_rows() {
   const std::int64_t height = m_plane.size[1];
   const std::int64_t width = m_plane.size[0];
-  m_row_start.assign(height + 1, 0);
-  auto row_range = [&](const CrossSection& s) -> std::pair<std::int64_t, std::int64_t> {
-    double ylo = s.vertices[0].y(), yhi = ylo;
-    for (int k = 1; k < s.num_vertices; ++k) ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
-    if (!(s.x_max > 0.0) || !(s.x_min <= static_cast<double>(width - 1))) return {0, 0};
-    return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
-  };
-  for (const CrossSection& s : m_sections) {
-    const auto [r0, r1] = row_range(s);
-    for (std::int64_t r = r0; r < r1; ++r) ++m_row_start[r + 1];
+  m_stats.section_rows = bin_polygon_rows<CrossSection>(m_sections, width, height, m_row_start, m_row_sections, m_row_cursor);
+  if (m_hulls.empty()) {
+    m_hull_row_start.clear();
+    return;
   }
-  for (std::int64_t r = 0; r < height; ++r) m_row_start[r + 1] += m_row_start[r];
-  m_row_sections.resize(m_row_start[height]);
-  m_stats.section_rows = m_row_start[height];
-  m_row_cursor.assign(m_row_start.begin(), m_row_start.end() - 1);
-  for (std::size_t k = 0; k < m_sections.size(); ++k) {
-    const auto [r0, r1] = row_range(m_sections[k]);
-    for (std::int64_t r = r0; r < r1; ++r) m_row_sections[m_row_cursor[r]++] = static_cast<std::int32_t>(k);
-  }
+  bin_polygon_rows<HullSection>(m_hulls, width, height, m_hull_row_start, m_hull_row_items, m_row_cursor);
 }
 
 template <class Visit>
 void Slicer::for_each_span_in_row(std::int64_t row, Visit&& visit, double x_begin, double x_end) const {
-  for (std::int64_t k = m_row_start[row]; k < m_row_start[row + 1]; ++k) {
-    const std::int32_t section = m_row_sections[k];
-    const CrossSection& s = m_sections[section];
-    // Its pixels are the columns in [ceil(x_min), ceil(x_max)) at most.
-    if (s.x_max < x_begin || s.x_min >= x_end) continue;
-    row_spans(s, static_cast<double>(row), m_plane.size[0],
-              [&](std::int64_t begin, std::int64_t end) { visit(section, begin, end); });
-  }
+  for_each_polygon_span<CrossSection>(m_sections, m_row_start, m_row_sections, row, m_plane.size[0], visit, x_begin, x_end);
 }
 
 std::vector<PixelSpan> Slicer::pixel_spans() const {
@@ -562,9 +665,9 @@ void check_field_of_view(const ImagePlane& plane, const SliceOptions& options) {
 }  // namespace
 
 template <class Element, class Sampler>
-void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
-                              std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
-                              Vec3* rest_positions) const {
+void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, SpanSource source, std::int64_t row,
+                              std::int64_t begin, std::int64_t end, const SliceOptions& options, SliceImage& image,
+                              SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const {
   const std::int64_t width = m_plane.size[0];
   const VolumeFrame& frame = m_frames[0];
   // The maps of the section's element and of the last neighbour a pixel crossed into, so that
@@ -615,6 +718,9 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
            ((at - x0) * (at - x1) / ((x2 - x0) * (x2 - x1))) * anchor_xi[2];
   };
   for (std::int64_t i = begin; i < end; ++i) {
+    // An element already holds it: a hull reaches beyond its cell, and corner sections of cells
+    // cut in patterns no convex cell has may overlap.
+    if (claims[i] == kClaimedPixel) continue;
     const std::int64_t pixel = row * width + i;
     const Vec3 p = m_plane.pixel_centre(static_cast<double>(i), static_cast<double>(row));
     // Newton in the section's element, warm-started from the pixels before and stopped once
@@ -626,6 +732,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
     Vec3 start = predicted(static_cast<double>(i));
     int iterations = 0;
     bool found = false, outside = false;
+    bool excluded = false;  // the whole-cell search proved that the cell does not hold it
     Vec3 xi = start;
     for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
       Loaded& in = load(element);
@@ -649,6 +756,17 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       if (next < 0) outside = true;
       else element = next, start = Element::centroid();
     }
+    if (!found && (source == SpanSource::FoldedHull || source == SpanSource::LastResort)) {
+      // A folded cell can hold the pixel although Newton left it: search the cell itself (the
+      // bracketing search keeps every part of the cube whose image may hold the pixel).
+      Loaded& in = load(s.element);
+      InverseMapOptions whole_cell;
+      whole_cell.bracket_margin = 0.0;
+      const InverseMapResult r = inverse_map<Element>(in.deformed_map, in.size, p, Element::centroid(), whole_cell);
+      iterations += r.iterations;
+      if (r.converged && Element::exit_face(r.xi, kInsideTolerance) < 0) found = true, outside = false, element = s.element, xi = r.xi;
+      else excluded = r.excluded;
+    }
     stats.newton_iterations += iterations;
     stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
     if (found && element == s.element) {
@@ -661,7 +779,9 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       anchors = 0;
     }
     if (found) {
-      if (element != s.element) ++stats.reassigned_pixels;
+      claims[i] = kClaimedPixel;
+      if (source != SpanSource::CornerSection) ++stats.hull_pixels;
+      else if (element != s.element) ++stats.reassigned_pixels;
       const Vec3 x_rest = load(element).rest_map.point(xi);
       rest_positions[i] = x_rest;
       const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
@@ -669,20 +789,35 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, std
       ++stats.pixels_inside;
       if (options.element_ids) image.element_ids[pixel] = element;
       if (options.rest_points) Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel) = x_rest;
+    } else if (source == SpanSource::LastResort) {
+      claims[i] = excluded ? kFreePixel : kUnresolvedClaim;  // locate_unresolved_pixel weighs the cells
     } else if (outside) {
-      rest_positions[i].setConstant(std::numeric_limits<double>::quiet_NaN());
-      ++stats.reassigned_pixels;  // beyond the curved boundary face: outside the mesh
+      if (source == SpanSource::CornerSection) ++stats.reassigned_pixels;  // beyond the curved boundary face
     } else {
-      rest_positions[i].setConstant(std::numeric_limits<double>::quiet_NaN());
-      ++stats.unresolved_pixels;
-      if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
-      image.intensity[pixel] = options.background;
-      for (auto& further : image.further_intensities) further[pixel] = options.background;
-      if (options.element_ids) image.element_ids[pixel] = kUnresolvedPixel;
-      if (options.rest_points)
-        Eigen::Map<Vec3>(image.rest_points.data() + 3 * pixel).setConstant(std::numeric_limits<double>::quiet_NaN());
+      claims[i] = kUnresolvedClaim;  // flagged at the row's end unless a later span claims it
     }
   }
+}
+
+template <class Sampler>
+void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i, const SliceOptions& options,
+                                     SliceImage& image, SliceStats& stats, Vec3* rest_positions,
+                                     std::uint8_t* claims) const {
+  const auto x = static_cast<double>(i), y = static_cast<double>(row);
+  // A cell holds the pixel only if the projection of its corners' hull, which the bounding box
+  // of its corners' projections holds, does.
+  bool every_cell_excluded = true;
+  for (const CrossSection& s : m_sections) {
+    Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const std::int32_t n : corners(s.element)) lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
+    if (x < lo.x() || x > hi.x() || y < lo.y() || y > hi.y()) continue;
+    claims[i] = kFreePixel;
+    fill_curved_span<Hex8>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions, claims);
+    if (claims[i] == kClaimedPixel) return;
+    every_cell_excluded = every_cell_excluded && claims[i] == kFreePixel;
+  }
+  // No cell holds it: outside the mesh, as cleared. Otherwise a search gave up: flagged.
+  claims[i] = every_cell_excluded ? kFreePixel : kUnresolvedClaim;
 }
 
 // One sample of a fused slab: how its values combine into the output layers.
@@ -783,6 +918,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const std::int64_t workers = std::min<std::int64_t>(resolve_thread_count(options.threads), static_cast<std::int64_t>(chunk_stats.size()));
   const std::size_t scratch_size = static_cast<std::size_t>(workers) * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
+  if (per_pixel && m_claim_rows.size() < scratch_size) m_claim_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
   // One volume through affine maps (the common frame): a row's spans only write the rest index
   // of each pixel, and one kernel call then samples the whole row. Short spans (a dozen pixels
@@ -851,6 +987,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
       const std::span<float> scratch =
           pass != nullptr ? std::span<float>(m_scratch_rows).subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                           : std::span<float>();
+      std::uint8_t* const claims = per_pixel ? m_claim_rows.data() + worker * static_cast<std::size_t>(width) : nullptr;
       double* const index_x = batch_rows ? m_index_rows.data() + 3 * worker * static_cast<std::size_t>(width) : nullptr;
       double* const index_y = batch_rows ? index_x + width : nullptr;
       double* const index_z = batch_rows ? index_y + width : nullptr;
@@ -862,9 +999,11 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           const CrossSection& s = m_sections[section];
           if (per_pixel) {
             if (type == ElementType::Hex8)
-              fill_curved_span<Hex8>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
-            else fill_curved_span<Tet10>(sampler, s, row, begin, end, options, image, stats, rest_positions.data());
-            if (m_volumes.size() > 1) fill_further(section, row, begin, end, rest_positions.data(), nullptr);
+              fill_curved_span<Hex8>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
+                                     rest_positions.data(), claims);
+            else
+              fill_curved_span<Tet10>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
+                                      rest_positions.data(), claims);
             return;
           }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;
@@ -902,6 +1041,10 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
         // cleared to; those outside the field of view are not sampled at all.
         // All bits set is a NaN, and memset stores it at full width.
         if (batch_rows) std::memset(index_x, 0xFF, static_cast<std::size_t>(width) * sizeof(double));
+        if (per_pixel) {  // no pixel of the row claimed yet, and none with a rest position
+          std::memset(claims, kFreePixel, static_cast<std::size_t>(width));
+          std::fill(rest_positions.begin(), rest_positions.end(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+        }
         row_begin_used = width, row_end_used = 0;
         for_each_span_in_row(
             row,
@@ -909,6 +1052,36 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
               within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) { fill(section, b, e); });
             },
             field_begin, field_end);
+        if (per_pixel) {
+          // Then the pixels no corner section's element holds, over the hulls of the cells whose
+          // corner sections may miss some of theirs.
+          if (!m_hulls.empty())
+            for_each_polygon_span<HullSection>(
+                m_hulls, m_hull_row_start, m_hull_row_items, row, width,
+                [&](std::int32_t hull, std::int64_t begin, std::int64_t end) {
+                  const HullSection& h = m_hulls[static_cast<std::size_t>(hull)];
+                  const SpanSource source = h.folded ? SpanSource::FoldedHull : SpanSource::Hull;
+                  within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) {
+                    fill_curved_span<Hex8>(sampler, m_sections[static_cast<std::size_t>(h.section)], source, row, b, e,
+                                           options, image, stats, rest_positions.data(), claims);
+                  });
+                },
+                field_begin, field_end);
+          for (std::int64_t i = 0; i < width; ++i) {
+            if (claims[i] != kUnresolvedClaim) continue;
+            if (type == ElementType::Hex8) {
+              locate_unresolved_pixel(sampler, row, i, options, image, stats, rest_positions.data(), claims);
+              if (claims[i] == kClaimedPixel) continue;
+            }
+            const std::int64_t pixel = row * width + i;
+            ++stats.unresolved_pixels;
+            if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
+            image.intensity[static_cast<std::size_t>(pixel)] = options.background;
+            for (auto& further : image.further_intensities) further[static_cast<std::size_t>(pixel)] = options.background;
+            if (options.element_ids) image.element_ids[static_cast<std::size_t>(pixel)] = kUnresolvedPixel;
+          }
+          if (m_volumes.size() > 1) fill_further(0, row, 0, width, rest_positions.data(), nullptr);
+        }
         if (batch_rows && row_begin_used < row_end_used)
           within_field(options, row, row_begin_used, row_end_used, [&](std::int64_t b, std::int64_t e) {
             detail::sample_points(sampler, index_x, index_y, index_z, b, e, intensity);
@@ -939,6 +1112,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   for (const ChunkStats& chunk : chunk_stats) {
     const SliceStats& c = chunk.stats;
     m_stats.pixels_inside += c.pixels_inside;
+    m_stats.hull_pixels += c.hull_pixels;
     m_stats.newton_iterations += c.newton_iterations;
     m_stats.max_newton_iterations = std::max(m_stats.max_newton_iterations, c.max_newton_iterations);
     m_stats.reassigned_pixels += c.reassigned_pixels;
@@ -952,6 +1126,8 @@ void Slicer::add_sample_stats(SliceStats& total) const {
   total.cut_elements += m_stats.cut_elements;
   total.visited_elements += m_stats.visited_elements;
   total.inverted_elements += m_stats.inverted_elements;
+  total.hull_searched_elements += m_stats.hull_searched_elements;
+  total.hull_pixels += m_stats.hull_pixels;
   total.section_rows += m_stats.section_rows;
   total.newton_iterations += m_stats.newton_iterations;
   total.max_newton_iterations = std::max(total.max_newton_iterations, m_stats.max_newton_iterations);

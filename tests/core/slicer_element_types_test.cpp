@@ -41,8 +41,8 @@ struct Comparison {
 
 // Every pixel the slicer assigns must lie in that element by a brute-force inverse map (with
 // the bracketing fallback, from the centroid), at the same rest position; a pixel it leaves
-// outside may lie in an element only in a boundary element (the corner section against the
-// curved boundary face); none may be unresolved.
+// outside may lie in an element only in a boundary element (for 10-node tets: the corner section
+// against the curved boundary face; hexahedra search the hull there); none may be unresolved.
 template <class Element>
 Comparison compare_with_brute_force(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane,
                                     const SliceOptions& base, SliceStats* stats_out = nullptr) {
@@ -104,6 +104,7 @@ TEST(SlicerHexahedra, RandomPlanesThroughMildAndStrongDeformationsMatchTheBruteF
       worst = std::max(worst, stats.max_newton_iterations);
     }
     EXPECT_GT(inside, 5000);
+    EXPECT_EQ(missed, 0) << "the hulls of cells with curved boundary faces hold every pixel";
     std::cout << "hexahedra, deformation amplitude " << amplitude << " of the cell: " << inside << " pixels, Newton "
               << double(iterations) / double(std::max<std::int64_t>(pixels, 1)) << " iterations per pixel (max "
               << worst << "), " << reassigned << " moved to a neighbour or outside, " << missed
@@ -382,7 +383,13 @@ TYPED_TEST(SlicerHardCases, InvertedElementsAreFlaggedAndNoPixelIsGivenAnElement
     if (id < 0) continue;
     ++given;
     const Vec3 p = plane.pixel_centre(double(k % 64), double(k / 64));
-    const InverseMapResult r = inverse_map<Element>(gather<Element>(mesh, x, static_cast<std::size_t>(id)), p, Element::centroid());
+    // A folded cell can map a point from two places, one outside it: the bracketing search
+    // over the cell alone finds the one inside.
+    InverseMapOptions whole_cell;
+    whole_cell.bracket_margin = 0.0;
+    const auto nodes = gather<Element>(mesh, x, static_cast<std::size_t>(id));
+    InverseMapResult r = inverse_map<Element>(nodes, p, Element::centroid());
+    if (!(r.converged && Element::contains(r.xi, 1e-8))) r = inverse_map<Element>(nodes, p, Element::centroid(), whole_cell);
     EXPECT_TRUE(r.converged && Element::contains(r.xi, 1e-8)) << "pixel " << k << " given element " << id;
   }
   EXPECT_GT(given, 1000);

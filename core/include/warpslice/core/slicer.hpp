@@ -38,6 +38,20 @@ struct CrossSection {
   double x_min = 0, x_max = 0;  ///< the outline's extent along the rows (pixel columns)
 };
 
+/// The plane's cut of the convex hull of a hexahedron's corners, in pixel coordinates. The
+/// trilinear cell lies in that hull however its faces curve or it folds, so this polygon holds
+/// every pixel of the cell, where its corner section (CrossSection) may not.
+struct HullSection {
+  static constexpr int kMaxVertices = 16;  // the plane crosses at most 4 x 4 corner-to-corner segments
+  std::int32_t section = -1;               ///< the cell's corner section, an index into Slicer::cross_sections()
+  bool folded = false;                     ///< the cell's Jacobian is not positive everywhere
+  int num_vertices = 0;
+  std::array<Vec2, kMaxVertices> vertices;
+  int num_edges = 0;
+  std::array<CrossSection::Edge, kMaxVertices> edges;
+  double x_min = 0, x_max = 0;
+};
+
 /// An affine map from pixel coordinates to one volume's continuous voxel index.
 struct IndexMap {
   Vec3 at_origin, per_i, per_j;
@@ -121,12 +135,17 @@ struct SliceImage {
 struct SliceStats {
   std::int64_t cut_elements = 0;       ///< elements with a cross-section of the plane
   std::int64_t visited_elements = 0;   ///< elements the walk touched (cut ones and neighbours on the plane)
-  /// cut elements whose deformed volume (or, for hexahedra, a corner Jacobian) is not positive, or
-  /// whose corners are cut in a pattern no convex element has
+  /// cut elements whose deformed map folds: a non-positive volume (linear tets, the corner tet of
+  /// a 10-node tet) or, for hexahedra, a Jacobian determinant that is not positive somewhere in the cell
   std::int64_t inverted_elements = 0;
   std::int64_t pixels_inside = 0;      ///< pixels given an element (and sampled): inside the field of view
   std::int64_t section_rows = 0;       ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
+  /// Hexahedra whose corner section may not hold every pixel of theirs: cut in a pattern no convex
+  /// cell has, folded, or with a curved boundary face across the plane. Their pixels are also
+  /// sought over the plane's cut of the convex hull of their corners, which holds all of them.
+  std::int64_t hull_searched_elements = 0;
+  std::int64_t hull_pixels = 0;            ///< pixels that search found, outside every corner section
   // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):
   std::int64_t newton_iterations = 0;      ///< over all pixels
   int max_newton_iterations = 0;           ///< for one pixel, all elements it tried together
@@ -159,6 +178,9 @@ class Slicer {
 
   /// Cross-sections found by the last cut().
   std::span<const CrossSection> cross_sections() const { return m_sections; }
+  /// Hull sections of the last cut(): one per hexahedron whose pixels are also sought outside
+  /// its corner section (SliceStats::hull_searched_elements).
+  std::span<const HullSection> hull_sections() const { return m_hulls; }
   /// Every covered pixel span of the last cut(), row by row (for inspection and tests).
   std::vector<PixelSpan> pixel_spans() const;
 
@@ -192,8 +214,11 @@ class Slicer {
   // map and flag arrays. Reads only cached node projections, so slots may be built in parallel.
   template <class Element>
   void build_cross_section(std::size_t slot);
-  // Drops the slots without a section, keeping walk order, and counts the inverted ones.
+  // Drops the slots without a section, keeping walk order, counts the inverted ones and builds
+  // the hull sections of those flagged for a hull search.
   void compact_cross_sections();
+  template <class Element>
+  void build_hull_section(std::int32_t section, bool folded);
   struct SlabPass;
   /// Hexahedra, and 10-node tets with quadratic undeforming, map each pixel by Newton.
   bool maps_per_pixel(const SliceOptions& options) const;
@@ -206,10 +231,19 @@ class Slicer {
   void reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                    SliceImage& image);
   void add_sample_stats(SliceStats& total) const;
+  // How a span of per-pixel undeforming came about: from a corner section; from a hull section
+  // (which searches a folded cell whole); or one pixel that no element could map back, tried in
+  // every cut cell around it, each searched whole. Spans after the first take only free pixels.
+  enum class SpanSource { CornerSection, Hull, FoldedHull, LastResort };
+  // The last resort for pixel (i, row) of a hexahedral frame: every cut cell whose corners'
+  // projection bounds it, searched whole, in the order of the cross-sections.
+  template <class Sampler>
+  void locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i, const SliceOptions& options,
+                               SliceImage& image, SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const;
   template <class Element, class Sampler>
-  void fill_curved_span(const Sampler& sampler, const CrossSection& s, std::int64_t row, std::int64_t begin,
-                        std::int64_t end, const SliceOptions& options, SliceImage& image, SliceStats& stats,
-                        Vec3* rest_positions) const;
+  void fill_curved_span(const Sampler& sampler, const CrossSection& s, SpanSource source, std::int64_t row,
+                        std::int64_t begin, std::int64_t end, const SliceOptions& options, SliceImage& image,
+                        SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const;
   void bin_rows();
   /// Cuts the image rows into `bands` contiguous bands of about equal work (m_row_bands), each
   /// starting at a multiple of the row chunk.
@@ -247,8 +281,9 @@ class Slicer {
   std::vector<std::uint32_t> m_element_frame;
   std::vector<std::int32_t> m_stack;
   std::vector<std::int32_t> m_walked;          // elements the walk reached, in walk order
-  std::vector<std::uint8_t> m_slot_inverted;   // per walked element: its section is inverted
+  std::vector<std::uint8_t> m_slot_flags;      // per walked element: kInvertedSlot, kHullSearchSlot
   std::vector<CrossSection> m_sections;
+  std::vector<HullSection> m_hulls;
   // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
   std::vector<IndexMap> m_further_maps;
   // Hexahedra and 10-node tets: per section, the affine map from pixel to the element's
@@ -261,6 +296,8 @@ class Slicer {
   std::vector<std::uint16_t> m_slab_covered;  // samples that covered each pixel
   std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
   std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
+  std::vector<std::int64_t> m_hull_row_start;  // the same CSR for the hull sections
+  std::vector<std::int32_t> m_hull_row_items;
   std::vector<std::int64_t> m_row_cursor;
   std::vector<std::int64_t> m_row_bands;     // band b of the fill: rows [m_row_bands[b], m_row_bands[b + 1])
   std::int32_t m_bad_node = -1;
@@ -274,6 +311,7 @@ class Slicer {
   std::vector<std::int64_t> m_inside_per_chunk;
   // Scratch, one row per thread of the fill (worker_index()):
   std::vector<Vec3> m_rest_rows;      // rest positions (per-pixel undeforming)
+  std::vector<std::uint8_t> m_claim_rows;  // per pixel: claimed by an element, unresolved, or free
   std::vector<float> m_scratch_rows;  // samples (slab passes)
   std::vector<double> m_index_rows;   // rest indices as x, y and z rows (one volume, affine maps)
 };

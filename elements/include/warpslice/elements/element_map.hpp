@@ -46,6 +46,9 @@ struct InverseMapResult {
   int iterations = 0;      ///< Newton iterations, all tries together
   bool converged = false;  ///< x(xi) = p to the tolerance
   bool bracketed = false;  ///< Newton alone failed; the bracketing search found it
+  /// The bracketing search ruled out every part of the (widened) reference cube: p is not in its
+  /// image. False when it found p, gave up, or did not run.
+  bool excluded = false;
 };
 
 /// The element's map through its shape functions; inverse_map also takes any other object with
@@ -159,7 +162,8 @@ bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& op
     if (next.size() > kMaxBoxes) return false;  // a map too degenerate to bracket
     boxes.swap(next);
   }
-  return false;  // p is not in the image of the (widened) reference box
+  result.excluded = true;  // p is not in the image of the (widened) reference box
+  return false;
 }
 
 }  // namespace element_detail
@@ -196,6 +200,7 @@ InverseMapResult inverse_map(const Map& x, double size, const Eigen::Vector3d& p
   }
   if (fallback.converged && (!result.converged || Element::contains(fallback.xi, 1e-9))) return fallback;
   result.iterations = fallback.iterations;
+  result.excluded = fallback.excluded;
   return result;
 }
 

@@ -1,0 +1,232 @@
+// Hexahedral frames against an exact oracle: for every pixel, every element is searched for a
+// preimage of the pixel centre by subdividing its reference cube (a sub-box can hold one only if
+// the pixel lies in the bounding box of its mapped corners) and polishing with Newton. The
+// deformations move every node at random, boundary nodes too, so faces are curved, cut patterns
+// occur that no convex cell has, and the strong ones fold cells.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_meshes.hpp"
+#include "warpslice/core/slicer.hpp"
+#include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/hex8.hpp"
+
+namespace warpslice {
+namespace {
+
+using HexNodes = ElementNodes<Hex8>;
+
+HexNodes gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
+  HexNodes nodes;
+  const auto ids = mesh.element_nodes(e);
+  for (int k = 0; k < 8; ++k) nodes[k] = x[ids[k]];
+  return nodes;
+}
+
+// Every preimage search of the oracle: reference coordinates of p in the hexahedron, inside the
+// cube widened by `margin` (reference units), or none. Complete for the margins used here: a
+// preimage lies in a sub-box whose mapped corners' bounding box holds p, every such box down to
+// 1/64 of the cube is kept, and Newton from its centre converges to it.
+std::optional<Vec3> oracle_preimage(const HexNodes& x, const Vec3& p, double margin) {
+  Vec3 lo = x[0], hi = x[0];
+  for (const Vec3& c : x) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) return std::nullopt;
+  struct Box {
+    Vec3 lo;
+    double size;
+  };
+  std::vector<Box> boxes{{Vec3::Zero(), 1.0}}, next;
+  const auto may_hold = [&](const Box& b) {
+    Vec3 blo = Vec3::Constant(INFINITY), bhi = -blo;
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 q = map_point<Hex8>(x, b.lo + b.size * Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
+      blo = blo.cwiseMin(q), bhi = bhi.cwiseMax(q);
+    }
+    const double slack = 1e-9 * (bhi - blo).maxCoeff();
+    return (p.array() >= blo.array() - slack).all() && (p.array() <= bhi.array() + slack).all();
+  };
+  while (boxes.front().size > 1.0 / 64.0) {
+    next.clear();
+    for (const Box& b : boxes)
+      for (int c = 0; c < 8; ++c) {
+        const Box child{b.lo + 0.5 * b.size * Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1), 0.5 * b.size};
+        if (may_hold(child)) next.push_back(child);
+      }
+    if (next.empty()) return std::nullopt;
+    boxes.swap(next);
+  }
+  for (const Box& b : boxes) {
+    Vec3 xi = b.lo + Vec3::Constant(0.5 * b.size);
+    for (int it = 0; it < 40; ++it) {
+      const Vec3 r = map_point<Hex8>(x, xi) - p;
+      const Eigen::Matrix3d j = map_jacobian<Hex8>(x, xi);
+      if (!(std::abs(j.determinant()) > 0.0)) break;
+      const Vec3 step = j.inverse() * r;
+      xi -= step;
+      if (step.cwiseAbs().maxCoeff() < 1e-14) break;
+    }
+    if ((map_point<Hex8>(x, xi) - p).norm() < 1e-10 && Hex8::contains(xi, margin)) return xi;
+  }
+  return std::nullopt;
+}
+
+// Smallest Jacobian determinant of the trilinear map on a 9 x 9 x 9 grid of the cube.
+double sampled_min_jacobian(const HexNodes& x) {
+  double lowest = INFINITY;
+  for (int a = 0; a <= 8; ++a)
+    for (int b = 0; b <= 8; ++b)
+      for (int c = 0; c <= 8; ++c) lowest = std::min(lowest, map_jacobian<Hex8>(x, Vec3(a, b, c) / 8.0).determinant());
+  return lowest;
+}
+
+// A structured box of cubes with every node moved: a uniform random shift of up to `jitter` of
+// the cell per axis and a smooth swirl about the box's axis, so boundary faces curve too.
+std::vector<Vec3> distorted(const Mesh& mesh, double cell, double jitter, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter * cell, jitter * cell);
+  const auto [lo, hi] = mesh.rest_bounds();
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double radius = 0.5 * (hi - lo).maxCoeff();
+  std::vector<Vec3> x;
+  for (const Vec3& X : mesh.rest_nodes()) {
+    const Vec3 d = X - centre;
+    const double angle = 0.25 * std::sin(3.14159 * d.z() / radius);
+    const double c = std::cos(angle), s = std::sin(angle);
+    x.push_back(centre + Vec3(c * d.x() - s * d.y(), s * d.x() + c * d.y(), d.z()) + Vec3(u(rng), u(rng), u(rng)));
+  }
+  return x;
+}
+
+struct OracleComparison {
+  std::int64_t inside = 0;        // pixels the oracle puts strictly inside an element
+  std::int64_t missed = 0;        // of those, left outside (or unresolved) by the slicer
+  std::int64_t wrong_element = 0; // given an element that does not hold them
+  std::int64_t outside_given = 0; // given an element though the oracle finds none, even widened
+  std::int64_t folded_cut = 0;    // cut elements with a non-positive sampled Jacobian
+  std::int64_t inverted_reported = 0;
+  std::int64_t unresolved = 0;
+  std::int64_t hull_pixels = 0;   // pixels found outside every corner section
+};
+
+OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane) {
+  const Volume volume = testing::random_volume_over(mesh, 9);
+  Slicer slicer(mesh, volume);
+  SliceOptions options;
+  options.element_ids = options.rest_points = true;
+  SliceImage image;
+  const SliceStats stats = slicer.slice(plane, x, options, image);
+  OracleComparison c;
+  c.inverted_reported = stats.inverted_elements;
+  c.unresolved = stats.unresolved_pixels;
+  c.hull_pixels = stats.hull_pixels;
+  std::vector<HexNodes> deformed, rest;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+    deformed.push_back(gather(mesh, x, e)), rest.push_back(gather(mesh, mesh.rest_nodes(), e));
+  const Vec3 normal = plane.normal();
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    double dlo = INFINITY, dhi = -INFINITY;
+    for (const Vec3& p : deformed[e]) dlo = std::min(dlo, (p - plane.origin).dot(normal)), dhi = std::max(dhi, (p - plane.origin).dot(normal));
+    if (dlo < 0.0 && dhi > 0.0 && sampled_min_jacobian(deformed[e]) <= 0.0) ++c.folded_cut;
+  }
+  const std::int64_t w = plane.size[0];
+  for (std::int64_t j = 0; j < plane.size[1]; ++j)
+    for (std::int64_t i = 0; i < w; ++i) {
+      const Vec3 p = plane.pixel_centre(double(i), double(j));
+      const std::int64_t k = j * w + i;
+      const std::int32_t id = image.element_ids[static_cast<std::size_t>(k)];
+      if (id >= 0) {
+        // The rest point must map, through the element's rest and deformed maps, onto the pixel:
+        // checked forwards, so that a folded cell's other preimage counts as well.
+        const Vec3 got = Eigen::Map<const Vec3>(&image.rest_points[static_cast<std::size_t>(3 * k)]);
+        const std::optional<Vec3> xi = oracle_preimage(rest[id], got, 1e-6);
+        const bool holds = xi && (map_point<Hex8>(deformed[id], *xi) - p).norm() < 1e-7;
+        if (!holds) {
+          ++c.wrong_element;
+          ADD_FAILURE() << "pixel (" << i << ", " << j << ") given element " << id << " that does not hold it";
+        }
+      }
+      bool strictly = false, loosely = false;
+      std::size_t holder = 0;
+      for (std::size_t e = 0; e < mesh.num_elements() && !strictly; ++e) {
+        const std::optional<Vec3> xi = oracle_preimage(deformed[e], p, 1e-7);
+        if (!xi) continue;
+        loosely = true;
+        strictly = Hex8::contains(*xi, -1e-7);
+        holder = e;
+      }
+      if (strictly) {
+        ++c.inside;
+        if (id < 0) {
+          ++c.missed;
+          if (c.missed <= 5) ADD_FAILURE() << "pixel (" << i << ", " << j << ") inside the mesh was left with id " << id
+                                       << "; element " << holder << " holds it (smallest sampled Jacobian "
+                                       << sampled_min_jacobian(deformed[holder]) << ")";
+        }
+      } else if (!loosely && id >= 0) {
+        ++c.outside_given;
+      }
+    }
+  return c;
+}
+
+struct Tally {
+  OracleComparison total;
+  void add(const OracleComparison& c) {
+    total.inside += c.inside, total.missed += c.missed, total.wrong_element += c.wrong_element;
+    total.outside_given += c.outside_given, total.folded_cut += c.folded_cut;
+    total.inverted_reported += c.inverted_reported, total.unresolved += c.unresolved, total.hull_pixels += c.hull_pixels;
+  }
+};
+
+ImagePlane random_plane(std::mt19937_64& rng, const Vec3& centre, double spread, double spacing, std::int64_t n) {
+  std::normal_distribution<double> normal;
+  const Vec3 u(normal(rng), normal(rng), normal(rng)), v(normal(rng), normal(rng), normal(rng));
+  const Vec3 at = centre + spread * Vec3(normal(rng), normal(rng), normal(rng));
+  return testing::plane_through(at, u, v, spacing, n);
+}
+
+TEST(SlicerHexahedraExactness, MildAndStrongRandomDistortionsAtEveryAngleLoseNoPixel) {
+  // 5 mm cells, as the scene of the issue that found the holes.
+  const double cell = 5.0;
+  const Mesh mesh = structured_hex_mesh({5, 5, 5}, Vec3::Constant(cell), Vec3::Zero());
+  std::mt19937_64 rng(2026);
+  for (const double jitter : {0.12, 0.25, 0.4}) {
+    Tally tally;
+    for (int trial = 0; trial < 6; ++trial) {
+      const std::vector<Vec3> x = distorted(mesh, cell, jitter, 100 + static_cast<std::uint64_t>(trial));
+      tally.add(compare_with_oracle(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
+    }
+    const OracleComparison& t = tally.total;
+    std::cout << "hexahedra jittered by " << jitter << " of the cell, 6 planes: " << t.inside
+              << " pixels inside, " << t.missed << " lost, " << t.wrong_element << " in the wrong element, "
+              << t.hull_pixels << " found outside every corner section, " << t.folded_cut
+              << " folded cut cells (sampled), " << t.inverted_reported << " reported inverted, " << t.unresolved
+              << " flagged unresolved (none inside)\n";
+    EXPECT_GT(t.inside, 10000);
+    EXPECT_EQ(t.missed, 0);
+    EXPECT_EQ(t.wrong_element, 0);
+    EXPECT_EQ(t.outside_given, 0);
+    // Where cells fold, a pixel within about 1e-4 of a cell's image may defeat the bracketing
+    // search without lying in it: flagged (-2), never given the background silently. The oracle
+    // has checked above that none of them lies inside.
+    if (jitter < 0.3) {
+      EXPECT_EQ(t.unresolved, 0);
+    }
+    EXPECT_GE(t.inverted_reported, t.folded_cut);
+    if (jitter < 0.2) {
+      EXPECT_EQ(t.inverted_reported, 0) << "a mildly distorted box has no folded cell";
+    }
+    if (jitter > 0.3) {
+      EXPECT_GT(t.folded_cut, 0) << "the strongest distortion was meant to fold cells";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace warpslice

@@ -46,7 +46,7 @@ endif()
 
 warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp
                    elements/element_interface_test.cpp elements/polynomial_map_test.cpp
-                   elements/hex8_jacobian_test.cpp)
+                   elements/hex8_jacobian_test.cpp elements/element_registry_test.cpp)
 # Replaces the global operator new to count allocations: its own binary.
 warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <numbers>
+#include <random>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -195,13 +197,31 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
   const Mesh tets = structured_tet_mesh({7, 10, 10}, Vec3(60.0 / 7, 9.0, 9.0), Vec3::Zero());
   const Mesh quadratic = quadratic_tet_mesh(tets);
   const Mesh hexes = structured_hex_mesh({12, 18, 18}, Vec3::Constant(5.0), Vec3::Zero());
+  // The same hexahedra as an engineering mesh has them: every node, boundary ones too, moved by up
+  // to 0.75 mm and by a gentle swirl about the long axis, so faces curve and planes cut some
+  // cells in patterns no convex cell has.
+  const Mesh distorted_hexes = [&] {
+    std::mt19937_64 rng(12);
+    std::uniform_real_distribution<double> shift(-0.75, 0.75);
+    std::vector<Vec3> nodes(hexes.rest_nodes().begin(), hexes.rest_nodes().end());
+    const Vec3 centre(30.0, 45.0, 45.0);
+    for (Vec3& n : nodes) {
+      const Vec3 d = n - centre;
+      const double angle = 0.05 * std::sin(std::numbers::pi * d.x() / 30.0);
+      const double c = std::cos(angle), s = std::sin(angle);
+      n = centre + Vec3(d.x(), c * d.y() - s * d.z(), s * d.y() + c * d.z()) + Vec3(shift(rng), shift(rng), shift(rng));
+    }
+    return Mesh(std::move(nodes), ElementType::Hex8, {hexes.connectivity().begin(), hexes.connectivity().end()},
+                "distorted hexahedra");
+  }();
   struct Case {
     std::string name;
     const Mesh* mesh;
     bool quadratic_undeforming;
   };
   const Case cases[] = {{"linear tets", &tets, false}, {"10-node tets, corner rule", &quadratic, false},
-                        {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false}};
+                        {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false},
+                        {"hexahedra, distorted", &distorted_hexes, false}};
   const double tolerances[] = {1e-9, 1e-6, 1e-4, 1e-3, 1e-2};
   int done = 0;
   for (const double depth : {5.0, 20.0}) {
@@ -215,13 +235,14 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
       const auto [slicer_ms, floor_ms] =
           alternating_medians(frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
       const SliceStats st = s.stats();
-      const bool curved = c.quadratic_undeforming || c.mesh == &hexes;
+      const bool curved = c.quadratic_undeforming || c.mesh->element_type() == ElementType::Hex8;
       json row{{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
                {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
                {"pixels_inside", st.pixels_inside},
                {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
                {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
-               {"unresolved", st.unresolved_pixels}, {"corner_rule_gap_mean_mm", 0.0}, {"corner_rule_gap_max_mm", 0.0}};
+               {"unresolved", st.unresolved_pixels}, {"hull_searched", st.hull_searched_elements},
+               {"hull_pixels", st.hull_pixels}, {"corner_rule_gap_mean_mm", 0.0}, {"corner_rule_gap_max_mm", 0.0}};
       // The corner rule's error against quadratic undeforming: rest positions of the pixels
       // both map, in mm.
       if (c.quadratic_undeforming) {
@@ -269,7 +290,7 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
         }
       }
       rows.push_back(row);
-      progress(++done / 8.0);
+      progress(++done / (2.0 * static_cast<double>(std::size(cases))));
     }
   }
   return rows;
@@ -277,13 +298,14 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
 
 void print_element_types(const json& rows) {
   fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
-             "moved | unresolved | corner rule off by (mean / max mm) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+             "moved | unresolved | hull-searched cells / pixels found there | corner rule off by (mean / max mm) |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows)
-    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} |\n", r["elements"].get<std::string>(),
+    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} / {} | {} |\n", r["elements"].get<std::string>(),
                r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
                r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
                r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
-               r["unresolved"].get<std::int64_t>(),
+               r["unresolved"].get<std::int64_t>(), r["hull_searched"].get<std::int64_t>(), r["hull_pixels"].get<std::int64_t>(),
                r["corner_rule_gap_max_mm"].get<double>() > 0
                    ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
                    : std::string("-"));

@@ -2,15 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
+#include <optional>
 #include <tuple>
 
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
 #include "warpslice/elements/element_map.hpp"
-#include "warpslice/elements/hex8.hpp"
-#include "warpslice/elements/tet10.hpp"
-#include "warpslice/elements/tet4.hpp"
+#include "warpslice/elements/element_registry.hpp"
+#include "warpslice/elements/hex8_jacobian.hpp"
 
 namespace warpslice {
 namespace {
@@ -37,12 +38,7 @@ double longest_edge(const ElementNodes<Element>& x) {
 template <class Element>
 std::vector<double> jacobian_signs(const ElementNodes<Element>& x) {
   std::vector<double> dets;
-  if constexpr (Element::kNumCorners == 8) {
-    for (const auto& c : Element::kCorners) dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
-  } else {
-    const Vec3 corners[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    for (const Vec3& c : corners) dets.push_back(map_jacobian<Element>(x, c).determinant());
-  }
+  for (const auto& c : Element::kCorners) dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
   for (const QuadraturePoint& q : Element::quadrature()) dets.push_back(map_jacobian<Element>(x, q.xi).determinant());
   return dets;
 }
@@ -67,29 +63,24 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
   auto [positive, negative, checked] = state();
   bool mirrored = false;
   if (negative == checked) {
-    if constexpr (Element::kNumCorners == 8) {
-      std::swap(t[1], t[3]), std::swap(t[5], t[7]);  // (r, s, t) -> (s, r, t)
-    } else {
-      std::swap(t[1], t[2]);
-      if constexpr (Element::kNumNodes == 10) std::swap(t[4], t[6]), std::swap(t[8], t[9]);
-    }
+    std::array<std::int32_t, Element::kNumNodes> mirror;
+    for (int k = 0; k < Element::kNumNodes; ++k) mirror[k] = t[Element::kMirror[k]];
+    std::copy(mirror.begin(), mirror.end(), t);
     mirrored = true;
     std::tie(positive, negative, checked) = state();
   }
+  if constexpr (std::same_as<Element, Hex8>) {
+    if (positive == checked && !hex8_jacobian_is_positive(nodes_of<Element>(x, t)))
+      throw InputError(fmt::format("{}: element {} (hexahedron, nodes {}) folds inside: its Jacobian is positive at "
+                                   "its corners and quadrature points but not everywhere in it",
+                                   source, e, describe()));
+  }
   if (positive == checked) return mirrored;
-  if (Element::kNumNodes == 4)
+  if (Element::kAffine)
     throw InputError(fmt::format("{}: element {} (nodes {}) has zero volume", source, e, describe()));
   throw InputError(fmt::format("{}: element {} ({}, nodes {}) is inverted, twisted or flat: its Jacobian changes sign "
                                "inside it ({} of {} checked points positive)",
-                               source, e, Element::kNumNodes == 8 ? "hexahedron" : "10-node tet", describe(), positive,
-                               checked));
-}
-
-template <class Element>
-constexpr ElementType type_of() {
-  if constexpr (Element::kNumNodes == 4) return ElementType::Tet4;
-  else if constexpr (Element::kNumNodes == 10) return ElementType::Tet10;
-  else return ElementType::Hex8;
+                               source, e, Element::kName, describe(), positive, checked));
 }
 
 // Grid sizes a structured mesh can hold: node and element ids are 32-bit.
@@ -108,28 +99,36 @@ void check_structured_cells(const std::array<int, 3>& cells, const Vec3& cell, i
 }
 
 ElementType type_from_vtk(int vtk, std::size_t cell, const std::string& source) {
-  for (ElementType t : {ElementType::Tet4, ElementType::Tet10, ElementType::Hex8})
-    if (vtk_cell_type(t) == vtk) return t;
-  throw InputError(fmt::format("{}: cell {} has VTK type {}; supported are 10 (tetra), 24 (quadratic tetra) and 12 "
-                               "(hexahedron)",
-                               source, cell, vtk));
+  std::optional<ElementType> type;
+  std::string supported;
+  for_each_element_type([&](auto element) {
+    using Element = decltype(element);
+    if (Element::kVtkCellType == vtk) type = Element::kType;
+    supported += fmt::format("{}{} ({})", supported.empty() ? "" : ", ", Element::kVtkCellType, Element::kName);
+  });
+  if (type) return *type;
+  throw InputError(fmt::format("{}: cell {} has VTK type {}; supported are {}", source, cell, vtk, supported));
 }
 
 }  // namespace
 
 int nodes_per_element(ElementType type) {
-  return type == ElementType::Tet4 ? 4 : type == ElementType::Tet10 ? 10 : 8;
+  return visit_element(type, [](auto element) { return decltype(element)::kNumNodes; });
 }
-int corners_per_element(ElementType type) { return type == ElementType::Hex8 ? 8 : 4; }
-int faces_per_element(ElementType type) { return type == ElementType::Hex8 ? 6 : 4; }
+int corners_per_element(ElementType type) {
+  return visit_element(type, [](auto element) { return decltype(element)::kNumCorners; });
+}
+int faces_per_element(ElementType type) {
+  return visit_element(type, [](auto element) { return decltype(element)::kNumFaces; });
+}
 int vtk_cell_type(ElementType type) {
-  return type == ElementType::Tet4 ? Tet4::kVtkCellType : type == ElementType::Tet10 ? Tet10::kVtkCellType : Hex8::kVtkCellType;
+  return visit_element(type, [](auto element) { return decltype(element)::kVtkCellType; });
 }
 const char* element_type_name(ElementType type) {
-  return type == ElementType::Tet4 ? "linear tet" : type == ElementType::Tet10 ? "10-node tet" : "hexahedron";
+  return visit_element(type, [](auto element) { return decltype(element)::kName; });
 }
 const char* element_type_plural(ElementType type) {
-  return type == ElementType::Tet4 ? "linear tets" : type == ElementType::Tet10 ? "10-node tets" : "hexahedra";
+  return visit_element(type, [](auto element) { return decltype(element)::kPlural; });
 }
 
 Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::string& source)
@@ -144,11 +143,7 @@ Mesh::Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int3
   if (m_connectivity.size() % static_cast<std::size_t>(warpslice::nodes_per_element(type)) != 0)
     throw InputError(fmt::format("{}: {} node ids do not make whole {} of {} nodes each", source,
                                  m_connectivity.size(), element_type_plural(type), warpslice::nodes_per_element(type)));
-  switch (type) {
-    case ElementType::Tet4: build<Tet4>(source); break;
-    case ElementType::Tet10: build<Tet10>(source); break;
-    case ElementType::Hex8: build<Hex8>(source); break;
-  }
+  visit_element(type, [&](auto element) { build<decltype(element)>(source); });
 }
 
 template <class Element>
@@ -217,7 +212,7 @@ void Mesh::build(const std::string& source) {
   for (const BoundaryFace& bf : m_boundary_faces) {
     const auto nodes = element_nodes(static_cast<std::size_t>(bf.element));
     for (int c : Element::kFaces[bf.face]) m_boundary_nodes.push_back(nodes[c]);
-    if constexpr (kN == 10)
+    if constexpr (std::same_as<Element, Tet10>)
       for (int edge : Element::kFaceEdges[bf.face]) m_boundary_nodes.push_back(nodes[Tet10::mid_edge_node(edge)]);
   }
   std::sort(m_boundary_nodes.begin(), m_boundary_nodes.end());
@@ -232,7 +227,7 @@ void Mesh::build(const std::string& source) {
   std::sort(m_edges.begin(), m_edges.end());
   m_edges.erase(std::unique(m_edges.begin(), m_edges.end()), m_edges.end());
 
-  if constexpr (Element::kNumCorners == 4) {
+  if constexpr (std::same_as<typename Element::CornerElement, Tet4>) {
     m_tets.reserve(m_num_elements);
     for (std::size_t e = 0; e < m_num_elements; ++e) {
       const auto t = element_nodes(e);
@@ -243,12 +238,12 @@ void Mesh::build(const std::string& source) {
 
 std::array<std::int32_t, 4> Mesh::face_corners(std::int32_t e, int f) const {
   const auto t = element_nodes(static_cast<std::size_t>(e));
-  if (m_type == ElementType::Hex8) {
-    const auto& face = Hex8::kFaces[f];
-    return {t[face[0]], t[face[1]], t[face[2]], t[face[3]]};
-  }
-  const auto& face = Tet4::kFaces[f];
-  return {t[face[0]], t[face[1]], t[face[2]], -1};
+  return visit_element(m_type, [&](auto element) {
+    using Element = decltype(element);
+    std::array<std::int32_t, 4> corners{-1, -1, -1, -1};
+    for (int c = 0; c < Element::kNodesPerFace; ++c) corners[c] = t[Element::kFaces[f][c]];
+    return corners;
+  });
 }
 
 Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {

@@ -3,17 +3,19 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <concepts>
 #include <cstring>
 #include <limits>
 #include <type_traits>
 
 #include <fmt/format.h>
 
-#include "warpslice/core/cross_section_marker.hpp"
+#include "warpslice/elements/cross_section_marker.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/elements/certified_inverse_map.hpp"
 #include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/element_registry.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/hex8_jacobian.hpp"
 #include "warpslice/elements/tet10.hpp"
@@ -250,6 +252,8 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume) : Slicer(mesh, std::vecto
 
 Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
     : m_mesh(mesh),
+      m_pixel_mapping(visit_element(mesh.element_type(), [](auto element) { return decltype(element)::kPixelMapping; })),
+      m_corners_per_element(corners_per_element(mesh.element_type())),
       m_volumes(std::move(volumes)),
       m_node_frame(mesh.num_nodes(), 0),
       m_node_on_plane(mesh.num_nodes()),
@@ -302,8 +306,8 @@ const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
 }
 
 std::span<const std::int32_t> Slicer::corners(std::int32_t element) const {
-  if (m_mesh.element_type() == ElementType::Hex8) return m_mesh.element_nodes(static_cast<std::size_t>(element));
-  return m_mesh.tets()[element];
+  // Every type lists its corners first (VTK order).
+  return m_mesh.element_nodes(static_cast<std::size_t>(element)).first(static_cast<std::size_t>(m_corners_per_element));
 }
 
 bool Slicer::touches_plane(std::int32_t element) {
@@ -341,7 +345,7 @@ void Slicer::build_cross_section(std::size_t slot) {
   // a 10-node tet's corners are its corner tet's).
   std::array<Vec3, CrossSection::kMaxVertices> reference;
   const auto corner_xi = [](int k) -> Vec3 {
-    return MonomialBasis<std::conditional_t<Element::kNumCorners == 8, Hex8, Tet10>>::node(k);
+    return Vec3(Element::kCorners[k][0], Element::kCorners[k][1], Element::kCorners[k][2]);
   };
   const auto& cycle = CrossSectionMarker<Element>::cycle(above);
   if (cycle.size > 0) {
@@ -396,11 +400,11 @@ void Slicer::build_cross_section(std::size_t slot) {
     if (f == 0) s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
     else m_further_maps[slot * further_frames + f - 1] = map;
   }
-  if (m_mesh.element_type() != ElementType::Tet4) m_reference_maps[slot] = fit_index_map(s, fit, reference);
+  if (m_pixel_mapping != PixelMapping::Affine) m_reference_maps[slot] = fit_index_map(s, fit, reference);
   build_edges(s);
 
   std::uint8_t flags = 0;
-  if constexpr (Element::kNumCorners == 8) {
+  if constexpr (std::same_as<Element, Hex8>) {
     ElementNodes<Element> x;
     for (int k = 0; k < Element::kNumNodes; ++k) x[k] = m_deformed[tet[k]];
     if (!hex8_jacobian_is_positive(x)) flags |= kInvertedSlot | kHullSearchSlot;
@@ -458,7 +462,7 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
 
 void Slicer::compact_cross_sections() {
   const std::size_t further_frames = m_frames.size() - 1;
-  const bool reference = m_mesh.element_type() != ElementType::Tet4;
+  const bool reference = m_pixel_mapping != PixelMapping::Affine;
   std::size_t kept = 0;
   for (std::size_t slot = 0; slot < m_walked.size(); ++slot) {
     if (m_sections[slot].num_vertices == 0) continue;
@@ -550,14 +554,13 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   // sections (and every image) are the same for any thread count.
   m_sections.resize(m_walked.size());
   m_further_maps.resize(m_walked.size() * (m_frames.size() - 1));
-  m_reference_maps.resize(m_mesh.element_type() != ElementType::Tet4 ? m_walked.size() : 0);
+  m_reference_maps.resize(m_pixel_mapping != PixelMapping::Affine ? m_walked.size() : 0);
   m_slot_flags.resize(m_walked.size());
-  const bool hexahedra = m_mesh.element_type() == ElementType::Hex8;
-  parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t k = begin; k < end; ++k) {
-      if (hexahedra) build_cross_section<Hex8>(static_cast<std::size_t>(k));
-      else build_cross_section<Tet4>(static_cast<std::size_t>(k));
-    }
+  visit_element(m_mesh.element_type(), [&](auto element) {
+    using Corner = typename decltype(element)::CornerElement;  // elements are cut by their corners
+    parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t k = begin; k < end; ++k) build_cross_section<Corner>(static_cast<std::size_t>(k));
+    });
   });
   compact_cross_sections();
   m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
@@ -857,8 +860,8 @@ std::vector<SliceStats> Slicer::slice_planes(std::span<const ImagePlane> planes,
 }
 
 bool Slicer::maps_per_pixel(const SliceOptions& options) const {
-  const ElementType type = m_mesh.element_type();
-  return type == ElementType::Hex8 || (type == ElementType::Tet10 && options.quadratic_undeforming);
+  return m_pixel_mapping == PixelMapping::PerPixel ||
+         (m_pixel_mapping == PixelMapping::AffineOrPerPixel && options.quadratic_undeforming);
 }
 
 void Slicer::split_rows_into_bands(int bands, const SliceOptions& options) {
@@ -998,12 +1001,12 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
         const auto fill = [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
           const CrossSection& s = m_sections[section];
           if (per_pixel) {
-            if (type == ElementType::Hex8)
-              fill_curved_span<Hex8>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
-                                     rest_positions.data(), claims);
-            else
-              fill_curved_span<Tet10>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
-                                      rest_positions.data(), claims);
+            visit_element(type, [&](auto element) {
+              using Element = decltype(element);
+              if constexpr (Element::kPixelMapping != PixelMapping::Affine)
+                fill_curved_span<Element>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
+                                          rest_positions.data(), claims);
+            });
             return;
           }
           const Vec3 row_index = s.index_at_origin + static_cast<double>(row) * s.index_per_j;

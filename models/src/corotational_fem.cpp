@@ -3,8 +3,7 @@
 #include "corotated_element.hpp"
 #include "newton.hpp"
 #include "warpslice/core/parallel.hpp"
-#include "warpslice/elements/hex8.hpp"
-#include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/element_registry.hpp"
 
 namespace warpslice {
 
@@ -104,12 +103,9 @@ class CorotationalModel final : public CorotationalFem::Impl {
 
 std::unique_ptr<CorotationalFem::Impl> make_model(const Mesh& mesh, const MaterialMap& materials, NewtonOptions options,
                                                   VolumetricIntegration integration) {
-  switch (mesh.element_type()) {
-    case ElementType::Tet4: return std::make_unique<CorotationalModel<Tet4>>(mesh, materials, options, integration);
-    case ElementType::Tet10: return std::make_unique<CorotationalModel<Tet10>>(mesh, materials, options, integration);
-    case ElementType::Hex8: return std::make_unique<CorotationalModel<Hex8>>(mesh, materials, options, integration);
-  }
-  return nullptr;
+  return visit_element(mesh.element_type(), [&](auto element) -> std::unique_ptr<CorotationalFem::Impl> {
+    return std::make_unique<CorotationalModel<decltype(element)>>(mesh, materials, options, integration);
+  });
 }
 
 }  // namespace

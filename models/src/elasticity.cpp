@@ -3,9 +3,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/elements/hex8.hpp"
-#include "warpslice/elements/tet10.hpp"
-#include "warpslice/elements/tet4.hpp"
+#include "warpslice/elements/element_registry.hpp"
 
 namespace warpslice::models_detail {
 
@@ -23,12 +21,8 @@ Eigen::MatrixXd stiffness_of(const Mesh& mesh, std::size_t e, const Material& m,
 
 Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Material& material,
                                   VolumetricIntegration integration) {
-  switch (mesh.element_type()) {
-    case ElementType::Tet4: return stiffness_of<Tet4>(mesh, e, material, integration);
-    case ElementType::Tet10: return stiffness_of<Tet10>(mesh, e, material, integration);
-    case ElementType::Hex8: return stiffness_of<Hex8>(mesh, e, material, integration);
-  }
-  return {};
+  return visit_element(mesh.element_type(),
+                       [&](auto element) { return stiffness_of<decltype(element)>(mesh, e, material, integration); });
 }
 
 double force_floor(const Mesh& mesh, double stiffness) {

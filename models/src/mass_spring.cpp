@@ -4,6 +4,7 @@
 
 #include "newton.hpp"
 #include "spring_cells.hpp"
+#include "warpslice/elements/element_registry.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice {
@@ -52,12 +53,7 @@ struct MassSpring::Impl {
   // k = sum over the sub-tets around it of w E V / L0^2.
   static std::vector<Spring> spring_network(const Mesh& m, const MaterialMap& materials) {
     materials.validate(m, "materials");
-    switch (m.element_type()) {
-      case ElementType::Tet4: return springs_of<Tet4>(m, materials);
-      case ElementType::Tet10: return springs_of<Tet10>(m, materials);
-      case ElementType::Hex8: return springs_of<Hex8>(m, materials);
-    }
-    return {};
+    return visit_element(m.element_type(), [&](auto element) { return springs_of<decltype(element)>(m, materials); });
   }
 
   template <class Element>

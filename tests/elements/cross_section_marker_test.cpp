@@ -1,4 +1,4 @@
-#include "warpslice/core/cross_section_marker.hpp"
+#include "warpslice/elements/cross_section_marker.hpp"
 
 #include <set>
 

@@ -10,6 +10,7 @@
 
 #include "warpslice/core/types.hpp"
 #include "warpslice/core/unstructured_grid.hpp"
+#include "warpslice/elements/element_type.hpp"
 
 namespace warpslice {
 
@@ -19,8 +20,7 @@ struct BoundaryFace {
   std::int32_t face;
 };
 
-/// The element types a mesh can hold (elements/: Tet4, Tet10, Hex8).
-enum class ElementType : std::uint8_t { Tet4, Tet10, Hex8 };
+// The element types a mesh can hold are elements/element_registry.hpp's; these read its traits.
 int nodes_per_element(ElementType type);
 int corners_per_element(ElementType type);
 int faces_per_element(ElementType type);

@@ -263,6 +263,8 @@ class Slicer {
   };
 
   const Mesh& m_mesh;
+  PixelMapping m_pixel_mapping;  // the mesh's element type's
+  int m_corners_per_element;
   std::vector<const Volume*> m_volumes;
   std::vector<VolumeFrame> m_frames;     // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
   std::vector<int> m_frame_of_volume;

@@ -183,12 +183,12 @@ InverseMapResult inverse_map(const Map& x, double size, const Eigen::Vector3d& p
     result.converged = true;
     // A curved element's map can fold outside it: a preimage outside does not rule out one
     // inside, which the fallback below looks for.
-    if (Element::kNumCorners == 4 && Element::kNumNodes == 4) return result;
+    if (Element::kAffine) return result;
     if (Element::contains(result.xi, 1e-9)) return result;
   }
   InverseMapResult fallback;
   fallback.iterations = result.iterations;
-  if constexpr (Element::kMultilinear && Element::kNumCorners == 8) {
+  if constexpr (Element::kMultilinear && Element::kReferenceCube) {
     fallback.converged = fallback.bracketed = element_detail::bracket(x, p, options, fallback, size);
   } else {
     // The corner tet's barycentric coordinates: exact for straight edges, close for mildly curved.

@@ -6,11 +6,18 @@
 
 #include <Eigen/Dense>
 
+#include "warpslice/elements/element_type.hpp"
 #include "warpslice/elements/quadrature.hpp"
 
 namespace warpslice {
 
 struct Hex8 {
+  static constexpr ElementType kType = ElementType::Hex8;
+  static constexpr const char* kName = "hexahedron";
+  static constexpr const char* kPlural = "hexahedra";
+  using CornerElement = Hex8;
+  /// Faces curve once deformed: no affine map holds a section.
+  static constexpr PixelMapping kPixelMapping = PixelMapping::PerPixel;
   static constexpr int kNumNodes = 8;
   static constexpr int kNumCorners = 8;
   static constexpr int kNumEdges = 12;
@@ -20,10 +27,15 @@ struct Hex8 {
   /// The map is trilinear: the image of any parametric sub-box lies in the convex hull of its
   /// mapped corners (what the bracketing inverse map relies on).
   static constexpr bool kMultilinear = true;
+  static constexpr bool kAffine = false;
+  static constexpr bool kReferenceCube = true;
 
   /// Corner k sits at parametric (r, s, t) = kCorners[k]: bottom face 0-1-2-3, top 4-5-6-7 above it.
   static constexpr std::array<std::array<int, 3>, kNumCorners> kCorners{
       {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}}};
+
+  /// (r, s, t) -> (s, r, t): corners 1 and 3, 5 and 7 swapped, reverses the orientation.
+  static constexpr std::array<int, kNumNodes> kMirror{0, 3, 2, 1, 4, 7, 6, 5};
 
   /// Edges as corner pairs, in VTK's edge order.
   static constexpr std::array<std::array<int, 2>, kNumEdges> kEdges{

@@ -14,6 +14,12 @@
 namespace warpslice {
 
 struct Tet10 {
+  static constexpr ElementType kType = ElementType::Tet10;
+  static constexpr const char* kName = "10-node tet";
+  static constexpr const char* kPlural = "10-node tets";
+  using CornerElement = Tet4;
+  /// By the corner tet's affine map (the paper's rule), or through the curved map when asked.
+  static constexpr PixelMapping kPixelMapping = PixelMapping::AffineOrPerPixel;
   static constexpr int kNumNodes = 10;
   static constexpr int kNumCorners = 4;
   static constexpr int kNumEdges = 6;
@@ -22,6 +28,12 @@ struct Tet10 {
   static constexpr int kVtkCellType = 24;
   /// The map is quadratic: sub-boxes do not bracket it by their corners.
   static constexpr bool kMultilinear = false;
+  static constexpr bool kAffine = false;
+  static constexpr bool kReferenceCube = false;
+
+  static constexpr auto kCorners = Tet4::kCorners;
+  /// Corners 1 and 2 swapped, and with them the nodes on edges (0,1) and (0,2), (1,3) and (2,3).
+  static constexpr std::array<int, kNumNodes> kMirror{0, 2, 1, 3, 6, 5, 4, 7, 9, 8};
 
   static constexpr auto kEdges = Tet4::kEdges;
   static constexpr auto kFaces = Tet4::kFaces;

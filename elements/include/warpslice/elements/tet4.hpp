@@ -4,11 +4,17 @@
 #include <cmath>
 #include <Eigen/Dense>
 
+#include "warpslice/elements/element_type.hpp"
 #include "warpslice/elements/quadrature.hpp"
 
 namespace warpslice {
 
 struct Tet4 {
+  static constexpr ElementType kType = ElementType::Tet4;
+  static constexpr const char* kName = "linear tet";
+  static constexpr const char* kPlural = "linear tets";
+  using CornerElement = Tet4;
+  static constexpr PixelMapping kPixelMapping = PixelMapping::Affine;
   static constexpr int kNumNodes = 4;
   static constexpr int kNumCorners = 4;
   static constexpr int kNumEdges = 6;
@@ -17,6 +23,13 @@ struct Tet4 {
   static constexpr int kVtkCellType = 10;
   /// The map is affine: the inverse map is one solve.
   static constexpr bool kMultilinear = true;
+  static constexpr bool kAffine = true;
+  static constexpr bool kReferenceCube = false;
+
+  /// Corner k at reference coordinates kCorners[k] (the barycentric coordinates of corners 1..3).
+  static constexpr std::array<std::array<int, 3>, kNumCorners> kCorners{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  /// Swapping corners 1 and 2 reverses the orientation.
+  static constexpr std::array<int, kNumNodes> kMirror{0, 2, 1, 3};
 
   /// Edges as corner pairs, in VTK's edge order.
   static constexpr std::array<std::array<int, 2>, kNumEdges> kEdges{{{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}}};

@@ -1,9 +1,12 @@
 #include "warpslice/core/mesh.hpp"
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
 
 namespace warpslice {
@@ -137,6 +140,33 @@ TEST(Mesh, MirroredHexahedraAreReorientedTwistedOnesAreErrors) {
   for (int k = 4; k < 8; ++k) flat[k].z() = 0.0;
   EXPECT_THROW(Mesh(flat, ElementType::Hex8, unit_hex()), InputError);
   EXPECT_THROW(Mesh(unit_cube_nodes(), ElementType::Hex8, {0, 1, 2, 3, 4, 5, 6}), InputError);  // 7 ids
+}
+
+TEST(Mesh, AHexahedronPositiveAtItsCheckedPointsButFoldedInsideIsAnError) {
+  // Drawn at random until one is positive at its corners and Gauss points but folds between them.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.55, 0.55);
+  for (int trial = 0; trial < 20000; ++trial) {
+    auto nodes = unit_cube_nodes();
+    for (Vec3& p : nodes) p += Vec3(u(rng), u(rng), u(rng));
+    ElementNodes<Hex8> x;
+    std::copy(nodes.begin(), nodes.end(), x.begin());
+    bool positive_where_checked = true;
+    for (const auto& c : Hex8::kCorners)
+      positive_where_checked = positive_where_checked && map_jacobian<Hex8>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.01;
+    for (const QuadraturePoint& q : Hex8::quadrature())
+      positive_where_checked = positive_where_checked && map_jacobian<Hex8>(x, q.xi).determinant() > 0.01;
+    double lowest = INFINITY;
+    for (int a = 0; a <= 16; ++a)
+      for (int b = 0; b <= 16; ++b)
+        for (int c = 0; c <= 16; ++c) lowest = std::min(lowest, map_jacobian<Hex8>(x, Vec3(a, b, c) / 16.0).determinant());
+    if (!positive_where_checked || lowest > -0.01) continue;
+    const std::string error = error_of([&] { Mesh(nodes, ElementType::Hex8, unit_hex(), "fold.vtu"); });
+    EXPECT_NE(error.find("fold.vtu: element 0"), std::string::npos) << error;
+    EXPECT_NE(error.find("folds inside"), std::string::npos) << error;
+    return;
+  }
+  FAIL() << "no cell positive where checked but folded inside was drawn";
 }
 
 TEST(Mesh, TenNodeTetsKeepTheirMidEdgeNodesAndAFoldedOneIsAnError) {

@@ -24,6 +24,7 @@
 #include "usage_error.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/models/model_factory.hpp"
 
 namespace {
 
@@ -189,7 +190,7 @@ int main(int argc, char** argv) {
           ->check(cli::integer_in(1, 100000));
   cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(cli::positive_number());
   cli.add_option("--model", model, "deformation model instead of the scene's")
-      ->check(cli::one_of({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+      ->check(cli::one_of(model_names(kDeformationModels)));
   std::optional<std::string> probe, modality, window_preset;
   std::vector<std::string> overlays;
   cli.add_option("--probe", probe, "probe preset instead of the scene's probe")->check(cli::one_of(probe_preset_names()));

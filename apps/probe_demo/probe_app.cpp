@@ -13,12 +13,12 @@
 #include "scripted_path.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/modalities/scan_geometry.hpp"
+#include "warpslice/models/model_factory.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice::probe_demo {
 namespace {
 
-const char* const kModels[] = {"none", "condensed-linear", "linear", "corotational", "mass-spring"};
 const int kSampleCounts[] = {1, 3, 5, 7};
 
 }  // namespace
@@ -76,8 +76,8 @@ bool ProbeApp::start() {
   m_surface = std::make_unique<SurfaceFollower>(*mesh);
   m_controller = std::make_unique<ProbeController>(*pose, m_surface.get());
   m_view = std::make_unique<WireframeView>(*mesh);
-  for (std::size_t k = 0; k < std::size(kModels); ++k)
-    if (m_settings.model == kModels[k]) m_model = static_cast<int>(k);
+  for (std::size_t k = 0; k < kDeformationModels.size(); ++k)
+    if (m_settings.model == kDeformationModels[k]) m_model = static_cast<int>(k);
   m_depth_mm = float(m_settings.probe.depth_mm);
   m_focal_width_mm = float(m_settings.ultrasound.beam.focal_width_mm);
   for (std::size_t k = 0; k < std::size(kSampleCounts); ++k)
@@ -247,8 +247,8 @@ void ProbeApp::controls_panel() {
     ++m_settings.probe_version;
     m_dirty = true;
   }
-  if (ImGui::Combo("model", &m_model, kModels, static_cast<int>(std::size(kModels)))) {
-    m_settings.model = kModels[m_model];
+  if (ImGui::Combo("model", &m_model, kDeformationModels.data(), static_cast<int>(kDeformationModels.size()))) {
+    m_settings.model = kDeformationModels[static_cast<std::size_t>(m_model)];
     m_dirty = true;
   }
   ImGui::NextColumn();

@@ -9,6 +9,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
+#include "warpslice/models/model_factory.hpp"
 
 namespace warpslice {
 namespace {
@@ -144,12 +145,10 @@ void read_model(const Section& top, Scene& scene) {
   const Section model = top.object("model", {"type", "setup", "integration", "tolerance"});
   scene.newton.tolerance = model.number("tolerance", scene.newton.tolerance, 1e-14, 1e-2);
   if (model.has("type")) scene.model = model.string("type");
-  static const char* const kModels[] = {"none", "condensed-linear", "linear", "corotational", "mass-spring"};
   bool known = false;
-  for (const char* m : kModels) known = known || scene.model == m;
+  for (const char* m : kDeformationModels) known = known || scene.model == m;
   if (!known)
-    model.fail("type", fmt::format("\"{}\" is not a model: use none, condensed-linear, linear, corotational or mass-spring",
-                                   scene.model));
+    model.fail("type", fmt::format("\"{}\" is not a model: use {}", scene.model, model_name_list(kDeformationModels)));
   if (model.has("setup")) {
     if (model.at("setup").is_string()) {
       scene.setup_file = relative_to(scene.file, model.string("setup"));

@@ -207,7 +207,6 @@ void ScenePlayer::set_model(const std::string& model) {
 void ScenePlayer::build_model(const std::string& model) {
   const std::string name = m_scene.file.string();
   std::unique_ptr<DeformationSource> source;
-  std::unique_ptr<ProbeCondensation> condensation;
   if (model != "none" && !m_have_setup)
     throw InputError(fmt::format("{}: the {} model needs a \"setup\" (materials and fixed nodes) for the mesh {}", name,
                                  model, m_scene.mesh ? m_scene.mesh->string() : "phantom"));
@@ -236,13 +235,12 @@ void ScenePlayer::build_model(const std::string& model) {
     if (m_notice)
       m_notice(fmt::format("condensing linear FEM onto the {} nodes the probe {}", candidates.size(),
                            m_scene.reach == ProbeReach::Mesh ? "can touch (the free surface)" : "touches"));
-    condensation = std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates,
-                                                       m_scene.integration);
+    source = std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates,
+                                                 m_scene.integration);
   } else if (model != "none") {
     source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration, m_scene.newton);
   }
   m_model = std::move(source);
-  m_condensation = std::move(condensation);
 }
 
 ProbeFace ScenePlayer::face_at(const ProbePose& pose) const {
@@ -255,22 +253,17 @@ ProbeFace ScenePlayer::face_at(const ProbePose& pose) const {
 std::vector<Vec3> ScenePlayer::deform(const ProbePose& pose, SceneFrame& frame) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<Vec3> x(m_mesh->rest_nodes().begin(), m_mesh->rest_nodes().end());
-  if (!m_model && !m_condensation) return x;
+  if (!m_model) return x;
   const std::vector<PrescribedDisplacement> contact = probe_contact(*m_mesh, face_at(pose));
   frame.contact_nodes = contact.size();
-  std::vector<Vec3> u(m_mesh->num_nodes(), Vec3::Zero());
-  if (m_condensation) {
-    if (!contact.empty()) m_condensation->displacements(contact, {}, u);
-  } else {
-    BoundaryConditions bc = m_conditions;
-    bc.prescribed.insert(bc.prescribed.end(), contact.begin(), contact.end());
-    m_model->set_boundary_conditions(bc);
-    frame.solve = m_model->solve();
-    if (!frame.solve.converged)
-      throw InputError(fmt::format("{}: frame {} (t = {} s): the {} model did not converge: {}", m_scene.file.string(),
-                                   frame.index, frame.time_s, m_model->name(), frame.solve.message));
-    std::copy(m_model->displacements().begin(), m_model->displacements().end(), u.begin());
-  }
+  BoundaryConditions bc = m_conditions;
+  bc.prescribed.insert(bc.prescribed.end(), contact.begin(), contact.end());
+  m_model->set_boundary_conditions(bc);
+  frame.solve = m_model->solve();
+  if (!frame.solve.converged)
+    throw InputError(fmt::format("{}: frame {} (t = {} s): the {} model did not converge: {}", m_scene.file.string(),
+                                 frame.index, frame.time_s, m_model->name(), frame.solve.message));
+  const std::span<const Vec3> u = m_model->displacements();
   for (std::size_t n = 0; n < x.size(); ++n) x[n] += u[n];
   frame.deform_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return x;

@@ -18,8 +18,6 @@
 
 namespace warpslice {
 
-class ProbeCondensation;
-
 struct SceneFrame {
   std::size_t index = 0;
   double time_s = 0;
@@ -91,7 +89,6 @@ class ScenePlayer {
   MaterialMap m_materials;
   bool m_have_setup = false;  // materials and fixed nodes known: a model can be built
   std::unique_ptr<DeformationSource> m_model;
-  std::unique_ptr<ProbeCondensation> m_condensation;
   std::unique_ptr<UltrasoundSimulator> m_simulator;
   std::vector<Vec3> m_deformed;
 };

@@ -14,6 +14,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/models/model_factory.hpp"
 
 int main(int argc, char** argv) {
   using namespace warpslice;
@@ -72,8 +73,8 @@ int main(int argc, char** argv) {
   auto* deform_cmd = app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
   deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .node/.ele)")->required();
   deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")->required();
-  deform_cmd->add_option("--model", deform.model, "linear, corotational or mass-spring")
-      ->check(one_of({"linear", "corotational", "mass-spring"}))->capture_default_str();
+  deform_cmd->add_option("--model", deform.model, model_name_list(kStandaloneDeformationModels))
+      ->check(one_of(model_names(kStandaloneDeformationModels)))->capture_default_str();
   deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
   deform_cmd->add_option("--probe", deform.probe,
                          "imaging probe JSON (as slice --probe) whose face presses the tissue; its centre is where the "
@@ -132,7 +133,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--reach", run.reach, "where the probe may go (replaces the scene's \"reach\")")
       ->check(one_of({"trajectory", "mesh"}));
   run_cmd->add_option("--model", run.model, "the deformation model (replaces the scene's)")
-      ->check(one_of({"none", "condensed-linear", "linear", "corotational", "mass-spring"}));
+      ->check(one_of(model_names(kDeformationModels)));
 
   CompareArgs compare;
   auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");

@@ -73,11 +73,12 @@ struct ProbeCondensation::Impl {
   // block of the candidates in contact only, however many candidates there are: the others are
   // free and carry no force, which a compliance basis states by leaving their columns out.
   Eigen::MatrixXd compliance;
+  std::vector<bool> fixed;  // per node: held when the basis was formed
 };
 
 ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
                                      std::span<const std::int32_t> candidates, VolumetricIntegration integration)
-    : m(std::make_unique<Impl>()) {
+    : DeformationSource(mesh), m(std::make_unique<Impl>()) {
   if (candidates.empty()) throw InputError("probe condensation: no candidate nodes");
   m->candidates.assign(candidates.begin(), candidates.end());
   m->candidate_slot.assign(mesh.num_nodes(), -1);
@@ -92,6 +93,9 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
       throw InputError(fmt::format("probe condensation: node {} is both fixed and a probe candidate", n));
   BoundaryConditions bc;
   bc.fixed.assign(fixed.begin(), fixed.end());
+  m->fixed.assign(mesh.num_nodes(), false);
+  for (std::int32_t n : fixed)
+    if (n >= 0 && static_cast<std::size_t>(n) < mesh.num_nodes()) m->fixed[static_cast<std::size_t>(n)] = true;
   LinearFem fem(mesh, materials, integration);
   fem.set_boundary_conditions(bc);
   auto& impl = *fem.m;
@@ -113,6 +117,37 @@ ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materi
 ProbeCondensation::~ProbeCondensation() = default;
 
 std::span<const std::int32_t> ProbeCondensation::candidates() const { return m->candidates; }
+
+void ProbeCondensation::set_boundary_conditions(const BoundaryConditions& bc) {
+  const std::string source = "condensed-linear";
+  bc.validate(m_mesh.num_nodes(), source);
+  for (std::int32_t n : bc.fixed)
+    if (!m->fixed[static_cast<std::size_t>(n)])
+      throw InputError(fmt::format("{}: node {} is fixed, but the model was condensed without it held; condense "
+                                   "again with it, or use linear",
+                                   source, n));
+  if (!bc.forces.empty())
+    throw InputError(fmt::format("{}: {} nodal forces given; the condensed model takes the probe's prescribed "
+                                 "displacements only (use linear for loads)",
+                                 source, bc.forces.size()));
+  for (const PrescribedDisplacement& p : bc.prescribed) {
+    if (m->candidate_slot[static_cast<std::size_t>(p.node)] < 0)
+      throw InputError(fmt::format("{}: node {} is prescribed but is not one of the {} probe candidates the model "
+                                   "was condensed for",
+                                   source, p.node, m->candidates.size()));
+    if (!p.u[0] || !p.u[1] || !p.u[2])
+      throw InputError(fmt::format("{}: prescribed node {} needs all three components", source, p.node));
+  }
+  m_contact = bc.prescribed;
+}
+
+SolveReport ProbeCondensation::solve() {
+  const auto start = std::chrono::steady_clock::now();
+  displacements(m_contact, {}, m_u);
+  SolveReport report;
+  report.seconds = seconds_since(start);
+  return report;
+}
 
 void ProbeCondensation::displacements(std::span<const PrescribedDisplacement> contact,
                                       std::span<const std::int32_t> nodes, std::span<Vec3> u) const {

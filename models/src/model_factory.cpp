@@ -13,7 +13,16 @@ std::unique_ptr<DeformationSource> make_deformation_model(const std::string& nam
   if (name == "linear") return std::make_unique<LinearFem>(mesh, materials, integration);
   if (name == "corotational") return std::make_unique<CorotationalFem>(mesh, materials, newton, integration);
   if (name == "mass-spring") return std::make_unique<MassSpring>(mesh, materials, newton);
-  throw InputError(fmt::format("model \"{}\": use linear, corotational or mass-spring", name));
+  throw InputError(fmt::format("model \"{}\": use {}", name, model_name_list(kStandaloneDeformationModels)));
+}
+
+std::vector<std::string> model_names(std::span<const char* const> models) { return {models.begin(), models.end()}; }
+
+std::string model_name_list(std::span<const char* const> models) {
+  std::string list;
+  for (std::size_t k = 0; k < models.size(); ++k)
+    list += fmt::format("{}{}", k == 0 ? "" : k + 1 == models.size() ? " or " : ", ", models[k]);
+  return list;
 }
 
 }  // namespace warpslice

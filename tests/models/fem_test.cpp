@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <type_traits>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -331,6 +332,56 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
   std::vector<Vec3> none(mesh.num_nodes(), Vec3::Ones());
   fast.displacements({}, {}, none);
   EXPECT_EQ(max_error(std::vector<Vec3>(mesh.num_nodes(), Vec3::Zero()), none), 0.0) << "no contact, no motion";
+}
+
+TEST(Fem, ProbeCondensationIsADeformationSourceThatRefusesConditionsItWasNotCondensedFor) {
+  const Mesh mesh = testing::box_mesh(4, 4, 3, 1.0, Vec3::Zero(), 0.15, 4);
+  const MaterialMap materials = MaterialMap::uniform(mesh, kGel);
+  std::vector<std::int32_t> fixed, candidates;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const Vec3& x = mesh.rest_nodes()[n];
+    if (x.z() == 0.0) fixed.push_back(static_cast<std::int32_t>(n));
+    if (x.z() == 3.0) candidates.push_back(static_cast<std::int32_t>(n));
+  }
+  ProbeCondensation condensed(mesh, materials, fixed, candidates);
+  DeformationSource& source = condensed;
+  EXPECT_EQ(source.name(), "condensed-linear");
+  LinearFem full(mesh, materials);
+  BoundaryConditions bc;
+  bc.fixed = fixed;
+  for (std::size_t k = 0; k < candidates.size(); k += 2) bc.prescribed.push_back({candidates[k], {0.1, -0.05, -0.4}});
+  source.set_boundary_conditions(bc);
+  EXPECT_TRUE(source.solve().converged);
+  full.set_boundary_conditions(bc);
+  ASSERT_TRUE(full.solve().converged);
+  double scale = 0.0;
+  for (const Vec3& v : full.displacements()) scale = std::max(scale, v.norm());
+  EXPECT_GT(scale, 0.1);
+  EXPECT_LT(max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
+            1e-9 * scale);
+
+  BoundaryConditions loaded = bc;
+  loaded.forces.push_back({candidates[1], Vec3(0, 0, -1)});
+  EXPECT_THROW(source.set_boundary_conditions(loaded), InputError);
+  BoundaryConditions off_candidates = bc;
+  for (std::size_t n = 0; n < mesh.num_nodes() && off_candidates.prescribed.size() == bc.prescribed.size(); ++n)
+    if (mesh.rest_nodes()[n].z() == 1.0) off_candidates.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, 0.0}});
+  BoundaryConditions extra_fixed = bc;
+  extra_fixed.fixed.push_back(candidates[1]);
+  BoundaryConditions partial = bc;
+  partial.prescribed[0].u[2].reset();
+  for (const BoundaryConditions* refused : {&off_candidates, &extra_fixed, &partial}) EXPECT_THROW(source.set_boundary_conditions(*refused), InputError);
+  // A refused set leaves the last one in place.
+  EXPECT_TRUE(source.solve().converged);
+  EXPECT_LT(max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
+            1e-9 * scale);
+  // Sources keep the mesh by reference: temporaries do not compile.
+  static_assert(!std::is_constructible_v<LinearFem, Mesh&&, MaterialMap>);
+  static_assert(!std::is_constructible_v<CorotationalFem, Mesh&&, MaterialMap>);
+  static_assert(!std::is_constructible_v<MassSpring, Mesh&&, MaterialMap>);
+  static_assert(!std::is_constructible_v<ProbeCondensation, Mesh&&, const MaterialMap&, std::span<const std::int32_t>,
+                                         std::span<const std::int32_t>>);
+  static_assert(std::is_constructible_v<LinearFem, const Mesh&, MaterialMap>);
 }
 
 TEST(MassSpring, RigidMotionIsStrainFree) {

@@ -10,6 +10,7 @@ namespace warpslice {
 class AnalyticField : public DeformationSource {
  public:
   AnalyticField(const Mesh& mesh, std::string name, std::function<Vec3(const Vec3&)> displacement);
+  AnalyticField(const Mesh&&, std::string, std::function<Vec3(const Vec3&)>) = delete;  // keeps the mesh by reference
   std::string name() const override { return m_name; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
   SolveReport solve() override;
@@ -34,12 +35,16 @@ class AffineMap {
   Vec3 m_translation;
 };
 
+// Each field keeps the mesh by reference: a temporary mesh is refused.
 AnalyticField affine_field(const Mesh& mesh, const AffineMap& map);
+AnalyticField affine_field(const Mesh&&, const AffineMap&) = delete;
 /// Rigid rotation by `angle` (radians) about `axis` through `centre`.
 AnalyticField rigid_rotation_field(const Mesh& mesh, const Vec3& axis, double angle, const Vec3& centre);
+AnalyticField rigid_rotation_field(const Mesh&&, const Vec3&, double, const Vec3&) = delete;
 /// Pure bending of a beam along x about the y axis with curvature `curvature` (1/mm), the
 /// neutral axis at z = z0: X = (x, y, z) -> ((R - (z - z0)) sin(x/R), y, ...), R = 1/curvature.
 AnalyticField bending_field(const Mesh& mesh, double curvature, double z0);
+AnalyticField bending_field(const Mesh&&, double, double) = delete;
 
 /// A smooth, non-inverting stand-in for a probe pressing into the top (z = top_z) of a block whose
 /// bottom (z = bottom_z) is fixed: the surface under the probe moves `depth` mm along the probe
@@ -58,5 +63,6 @@ struct IndentationParameters {
 /// Throws InputError for an invalid parameter set.
 Vec3 indentation_displacement(const IndentationParameters& p, const Vec3& rest);
 AnalyticField indentation_field(const Mesh& mesh, const IndentationParameters& parameters);
+AnalyticField indentation_field(const Mesh&&, const IndentationParameters&) = delete;
 
 }  // namespace warpslice

@@ -46,6 +46,7 @@ class PrescribedField final : public DeformationSource {
  public:
   /// Throws InputError naming `source` unless `displacement` has 3 finite components per node.
   PrescribedField(const Mesh& mesh, const DataArray& displacement, const std::string& source);
+  PrescribedField(const Mesh&&, const DataArray&, const std::string&) = delete;  // keeps the mesh by reference
   std::string name() const override { return "prescribed"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
   SolveReport solve() override { return {}; }

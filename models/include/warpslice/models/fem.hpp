@@ -23,6 +23,7 @@ struct NewtonOptions {
 class LinearFem final : public DeformationSource {
  public:
   LinearFem(const Mesh& mesh, MaterialMap materials, VolumetricIntegration integration = VolumetricIntegration::Full);
+  LinearFem(const Mesh&&, MaterialMap, VolumetricIntegration = VolumetricIntegration::Full) = delete;  // kept by reference
   ~LinearFem() override;
   std::string name() const override { return "linear"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
@@ -37,14 +38,23 @@ class LinearFem final : public DeformationSource {
 /// The paper's real-time path: precomputes, once, the mesh's response to a unit force on every
 /// component of the nodes a probe can touch (with `fixed` nodes held: a compliance basis), so that
 /// a frame costs one small dense solve and product instead of a sparse solve, and only for the
-/// nodes the frame needs.
-class ProbeCondensation {
+/// nodes the frame needs. As a DeformationSource ("condensed-linear") it takes the conditions
+/// it was condensed for: fixed nodes among those it holds, every prescribed node a candidate with
+/// all three components, no forces; solve() then gives every node's displacement.
+class ProbeCondensation final : public DeformationSource {
  public:
   /// `candidates`: every node the probe may touch. Cost: 3 x candidates sparse solves.
   ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
                     std::span<const std::int32_t> candidates,
                     VolumetricIntegration integration = VolumetricIntegration::Full);
-  ~ProbeCondensation();
+  ProbeCondensation(const Mesh&&, const MaterialMap&, std::span<const std::int32_t>, std::span<const std::int32_t>,
+                    VolumetricIntegration = VolumetricIntegration::Full) = delete;  // keeps the mesh by reference
+  ~ProbeCondensation() override;
+  std::string name() const override { return "condensed-linear"; }
+  /// Throws InputError for a fixed node it was not condensed with, a prescribed node that is not
+  /// a candidate or lacks a component, or any force (the basis holds no load but the probe's).
+  void set_boundary_conditions(const BoundaryConditions& bc) override;
+  SolveReport solve() override;
   /// Displacements of `nodes` (all nodes if empty) when the candidates in `contact` move as
   /// prescribed and the other candidates are free (no force). Every contact node must be a
   /// candidate, with all three components given, once. Cost: a dense solve over the contact
@@ -57,6 +67,7 @@ class ProbeCondensation {
  private:
   struct Impl;
   std::unique_ptr<Impl> m;
+  std::vector<PrescribedDisplacement> m_contact;  // of the last set_boundary_conditions
 };
 
 /// Corotational FEM on every element type: each element's small-strain stiffness (full or B-bar,
@@ -73,6 +84,8 @@ class CorotationalFem final : public DeformationSource {
  public:
   CorotationalFem(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {},
                   VolumetricIntegration integration = VolumetricIntegration::Full);
+  CorotationalFem(const Mesh&&, MaterialMap, NewtonOptions = {},
+                  VolumetricIntegration = VolumetricIntegration::Full) = delete;  // keeps the mesh by reference
   ~CorotationalFem() override;
   std::string name() const override { return "corotational"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;
@@ -94,6 +107,7 @@ class CorotationalFem final : public DeformationSource {
 class MassSpring final : public DeformationSource {
  public:
   MassSpring(const Mesh& mesh, MaterialMap materials, NewtonOptions options = {});
+  MassSpring(const Mesh&&, MaterialMap, NewtonOptions = {}) = delete;  // keeps the mesh by reference
   ~MassSpring() override;
   std::string name() const override { return "mass-spring"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;

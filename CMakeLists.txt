@@ -16,6 +16,7 @@ option(WARPSLICE_BUILD_PROBE_APP "Build warpslice-probe, the live probe demo (ne
 option(WARPSLICE_WITH_TETGEN "Build warpslice::tetgen (links TetGen, AGPL-3+)" ON)
 option(WARPSLICE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WARPSLICE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; the fuzz preset)" OFF)
+option(WARPSLICE_DCHECKS "Keep the debug-only hot-path checks (WS_DCHECK) in an optimized build" OFF)
 option(WARPSLICE_THREAD_SANITIZE "Build the multi-threaded tests with ThreadSanitizer (clang, libomp and Archer; the thread-sanitize preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -45,6 +46,10 @@ elseif(WARPSLICE_FUZZ)
 elseif(WARPSLICE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(WARPSLICE_DCHECKS)
+  add_compile_definitions(WARPSLICE_DCHECKS)
 endif()
 
 add_subdirectory(elements)

@@ -1,7 +1,6 @@
 #include "warpslice/core/slicer.hpp"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <concepts>
 #include <cstring>
@@ -11,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/elements/cross_section_marker.hpp"
+#include "warpslice/core/dcheck.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/elements/certified_inverse_map.hpp"
@@ -164,6 +164,7 @@ void row_spans(const Polygon& s, double y, std::int64_t width, Emit&& emit) {
   const auto w = static_cast<double>(width);
   // Clamp first (NaN-safe) so that far-away geometry cannot overflow the conversion.
   const auto column = [w](double x) { return fast_ceil(x > 0.0 ? std::min(x, w) : 0.0); };
+  WS_DCHECK(count <= Polygon::kMaxVertices);
   if (count == 2) {  // the common case: a convex outline crossed twice, with opposite windings
     const std::int64_t a = column(crossings[0].x), b = column(crossings[1].x);
     if (a < b) emit(a, b);
@@ -239,10 +240,14 @@ void for_each_polygon_span(std::span<const Polygon> polygons, const std::vector<
                            double x_begin, double x_end) {
   for (std::int64_t k = start[row]; k < start[row + 1]; ++k) {
     const std::int32_t index = items[k];
+    WS_DCHECK(index >= 0 && static_cast<std::size_t>(index) < polygons.size());
     const Polygon& s = polygons[index];
     // Its pixels are the columns in [ceil(x_min), ceil(x_max)) at most.
     if (s.x_max < x_begin || s.x_min >= x_end) continue;
-    row_spans(s, static_cast<double>(row), width, [&](std::int64_t begin, std::int64_t end) { visit(index, begin, end); });
+    row_spans(s, static_cast<double>(row), width, [&](std::int64_t begin, std::int64_t end) {
+      WS_DCHECK(0 <= begin && begin < end && end <= width);
+      visit(index, begin, end);
+    });
   }
 }
 
@@ -327,7 +332,7 @@ void Slicer::build_cross_section(std::size_t slot) {
   const std::span<const std::int32_t> tet = corners(element);
   // The walk has projected every corner of the element: read the cache only.
   const auto node = [this](std::int32_t n) -> const NodeOnPlane& {
-    assert(m_node_frame[n] == m_frame && "the walk projects every corner of a walked element");
+    WS_DCHECK(m_node_frame[n] == m_frame);  // the walk projects every corner of a walked element
     return m_node_on_plane[n];
   };
   unsigned above = 0;
@@ -445,9 +450,10 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
   for (int a = 0; a < Element::kNumCorners; ++a) {
     const NodeOnPlane& na = m_node_on_plane[nodes[a]];
     if (!(na.distance >= 0.0)) continue;
-    for (int b = 0; b < Element::kNumCorners && count < HullSection::kMaxVertices; ++b) {
+    for (int b = 0; b < Element::kNumCorners; ++b) {
       const NodeOnPlane& nb = m_node_on_plane[nodes[b]];
       if (!(nb.distance < 0.0)) continue;
+      WS_DCHECK(count < HullSection::kMaxVertices);  // at most 4 corners above times 4 below
       const double t = na.distance / (na.distance - nb.distance);
       points[count++] = na.pixel + t * (nb.pixel - na.pixel);
     }
@@ -672,6 +678,8 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
                               std::int64_t begin, std::int64_t end, const SliceOptions& options, SliceImage& image,
                               SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const {
   const std::int64_t width = m_plane.size[0];
+  WS_DCHECK(0 <= begin && begin <= end && end <= width && 0 <= row && row < m_plane.size[1]);
+  WS_DCHECK(&s >= m_sections.data() && &s < m_sections.data() + m_sections.size());
   const VolumeFrame& frame = m_frames[0];
   // The maps of the section's element and of the last neighbour a pixel crossed into, so that
   // a pixel beyond a face does not make the next one rebuild the section's element.

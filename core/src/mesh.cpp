@@ -70,9 +70,11 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
     std::tie(positive, negative, checked) = state();
   }
   if constexpr (std::same_as<Element, Hex8>) {
-    if (positive == checked && !hex8_jacobian_is_positive(nodes_of<Element>(x, t)))
-      throw InputError(fmt::format("{}: element {} (hexahedron, nodes {}) folds inside: its Jacobian is positive at "
-                                   "its corners and quadrature points but not everywhere in it",
+    // A generous budget: a rest mesh is checked once, and a cell left undecided would be refused.
+    if (positive == checked && !hex8_jacobian_is_positive(nodes_of<Element>(x, t), 4096))
+      throw InputError(fmt::format("{}: element {} (hexahedron, nodes {}) folds inside, or comes within rounding of "
+                                   "it: its Jacobian is positive at its corners and quadrature points but not "
+                                   "everywhere in it",
                                    source, e, describe()));
   }
   if (positive == checked) return mirrored;

@@ -159,12 +159,12 @@ void row_spans(const Polygon& s, double y, std::int64_t width, Emit&& emit) {
   for (int k = 0; k < s.num_edges; ++k) {
     const CrossSection::Edge& e = s.edges[k];
     if (y < e.lower_y || y >= e.upper_y) continue;
+    WS_DCHECK(count < Polygon::kMaxVertices);
     crossings[count++] = {e.lower_x + (y - e.lower_y) * e.dx_dy, e.winding};
   }
   const auto w = static_cast<double>(width);
   // Clamp first (NaN-safe) so that far-away geometry cannot overflow the conversion.
   const auto column = [w](double x) { return fast_ceil(x > 0.0 ? std::min(x, w) : 0.0); };
-  WS_DCHECK(count <= Polygon::kMaxVertices);
   if (count == 2) {  // the common case: a convex outline crossed twice, with opposite windings
     const std::int64_t a = column(crossings[0].x), b = column(crossings[1].x);
     if (a < b) emit(a, b);
@@ -464,6 +464,7 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
     return;
   }
   build_edges(h);
+  ++m_stats.hull_searched_elements;
 }
 
 void Slicer::compact_cross_sections() {
@@ -483,10 +484,7 @@ void Slicer::compact_cross_sections() {
       if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
       ++m_stats.inverted_elements;
     }
-    if ((flags & kHullSearchSlot) != 0) {
-      ++m_stats.hull_searched_elements;
-      build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
-    }
+    if ((flags & kHullSearchSlot) != 0) build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
     ++kept;
   }
   m_sections.resize(kept);
@@ -816,12 +814,14 @@ void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, s
                                      std::uint8_t* claims) const {
   const auto x = static_cast<double>(i), y = static_cast<double>(row);
   // A cell holds the pixel only if the projection of its corners' hull, which the bounding box
-  // of its corners' projections holds, does.
+  // of its corners' projections holds, does (widened past the rounding of the projections).
+  // Unresolved pixels are rare, so every cut cell is looked at.
+  constexpr double kSlack = 1e-7;  // pixels
   bool every_cell_excluded = true;
   for (const CrossSection& s : m_sections) {
     Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
     for (const std::int32_t n : corners(s.element)) lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
-    if (x < lo.x() || x > hi.x() || y < lo.y() || y > hi.y()) continue;
+    if (x < lo.x() - kSlack || x > hi.x() + kSlack || y < lo.y() - kSlack || y > hi.y() + kSlack) continue;
     claims[i] = kFreePixel;
     fill_curved_span<Hex8>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions, claims);
     if (claims[i] == kClaimedPixel) return;

@@ -121,17 +121,25 @@ std::span<const std::int32_t> ProbeCondensation::candidates() const { return m->
 void ProbeCondensation::set_boundary_conditions(const BoundaryConditions& bc) {
   const std::string source = "condensed-linear";
   bc.validate(m_mesh.num_nodes(), source);
-  for (std::int32_t n : bc.fixed)
-    if (!m->fixed[static_cast<std::size_t>(n)])
-      throw InputError(fmt::format("{}: node {} is fixed, but the model was condensed without it held; condense "
-                                   "again with it, or use linear",
-                                   source, n));
+  // The basis holds exactly the nodes it was condensed with: fewer would be other conditions.
+  std::vector<bool> fixed(m_mesh.num_nodes(), false);
+  for (std::int32_t n : bc.fixed) fixed[static_cast<std::size_t>(n)] = true;
+  for (std::size_t n = 0; n < fixed.size(); ++n)
+    if (fixed[n] != m->fixed[n])
+      throw InputError(fmt::format("{}: node {} is {}fixed, but the model was condensed with it {}; condense again "
+                                   "with these fixed nodes, or use linear",
+                                   source, n, fixed[n] ? "" : "not ", fixed[n] ? "free" : "held"));
   if (!bc.forces.empty())
     throw InputError(fmt::format("{}: {} nodal forces given; the condensed model takes the probe's prescribed "
                                  "displacements only (use linear for loads)",
                                  source, bc.forces.size()));
+  std::vector<bool> seen(m->candidates.size(), false);
   for (const PrescribedDisplacement& p : bc.prescribed) {
-    if (m->candidate_slot[static_cast<std::size_t>(p.node)] < 0)
+    const std::int32_t slot = m->candidate_slot[static_cast<std::size_t>(p.node)];
+    if (slot >= 0 && seen[static_cast<std::size_t>(slot)])
+      throw InputError(fmt::format("{}: node {} is prescribed twice", source, p.node));
+    if (slot >= 0) seen[static_cast<std::size_t>(slot)] = true;
+    if (slot < 0)
       throw InputError(fmt::format("{}: node {} is prescribed but is not one of the {} probe candidates the model "
                                    "was condensed for",
                                    source, p.node, m->candidates.size()));

@@ -368,9 +368,14 @@ TEST(Fem, ProbeCondensationIsADeformationSourceThatRefusesConditionsItWasNotCond
     if (mesh.rest_nodes()[n].z() == 1.0) off_candidates.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, 0.0}});
   BoundaryConditions extra_fixed = bc;
   extra_fixed.fixed.push_back(candidates[1]);
+  BoundaryConditions fewer_fixed = bc;
+  fewer_fixed.fixed.pop_back();
   BoundaryConditions partial = bc;
   partial.prescribed[0].u[2].reset();
-  for (const BoundaryConditions* refused : {&off_candidates, &extra_fixed, &partial}) EXPECT_THROW(source.set_boundary_conditions(*refused), InputError);
+  BoundaryConditions twice = bc;
+  twice.prescribed.push_back(twice.prescribed.front());
+  for (const BoundaryConditions* refused : {&off_candidates, &extra_fixed, &fewer_fixed, &partial, &twice})
+    EXPECT_THROW(source.set_boundary_conditions(*refused), InputError);
   // A refused set leaves the last one in place.
   EXPECT_TRUE(source.solve().converged);
   EXPECT_LT(max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),

@@ -143,9 +143,12 @@ struct SliceStats {
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
   /// Hexahedra whose corner section may not hold every pixel of theirs: cut in a pattern no convex
   /// cell has, folded, or with a curved boundary face across the plane. Their pixels are also
-  /// sought over the plane's cut of the convex hull of their corners, which holds all of them.
+  /// sought over the plane's cut of the convex hull of their corners (Slicer::hull_sections(),
+  /// one per cell counted here), which holds all of them.
   std::int64_t hull_searched_elements = 0;
-  std::int64_t hull_pixels = 0;            ///< pixels that search found, outside every corner section
+  /// pixels no corner section's element held that the hull search (or, for a pixel no element
+  /// could map back, the search of every cut cell around it) gave an element
+  std::int64_t hull_pixels = 0;
   // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):
   std::int64_t newton_iterations = 0;      ///< over all pixels
   int max_newton_iterations = 0;           ///< for one pixel, all elements it tried together

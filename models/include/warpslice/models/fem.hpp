@@ -39,8 +39,8 @@ class LinearFem final : public DeformationSource {
 /// component of the nodes a probe can touch (with `fixed` nodes held: a compliance basis), so that
 /// a frame costs one small dense solve and product instead of a sparse solve, and only for the
 /// nodes the frame needs. As a DeformationSource ("condensed-linear") it takes the conditions
-/// it was condensed for: fixed nodes among those it holds, every prescribed node a candidate with
-/// all three components, no forces; solve() then gives every node's displacement.
+/// it was condensed for: the same fixed nodes, every prescribed node a candidate with all three
+/// components, once, and no forces; solve() then gives every node's displacement.
 class ProbeCondensation final : public DeformationSource {
  public:
   /// `candidates`: every node the probe may touch. Cost: 3 x candidates sparse solves.
@@ -51,8 +51,9 @@ class ProbeCondensation final : public DeformationSource {
                     VolumetricIntegration = VolumetricIntegration::Full) = delete;  // keeps the mesh by reference
   ~ProbeCondensation() override;
   std::string name() const override { return "condensed-linear"; }
-  /// Throws InputError for a fixed node it was not condensed with, a prescribed node that is not
-  /// a candidate or lacks a component, or any force (the basis holds no load but the probe's).
+  /// Throws InputError for fixed nodes other than those it was condensed with, a prescribed node
+  /// that is not a candidate, lacks a component or comes twice, or any force (the basis holds no
+  /// load but the probe's); the last accepted conditions stay.
   void set_boundary_conditions(const BoundaryConditions& bc) override;
   SolveReport solve() override;
   /// Displacements of `nodes` (all nodes if empty) when the candidates in `contact` move as

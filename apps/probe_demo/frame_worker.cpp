@@ -72,7 +72,8 @@ bool FrameWorker::failed() const {
 
 void FrameWorker::wait_idle() {
   std::unique_lock lock(m_mutex);
-  m_idle.wait(lock, [this] { return m_failed || (m_loaded && !m_pending && m_finished_sequence + 1 >= m_next_sequence); });
+  m_idle.wait(lock,
+              [this] { return m_failed || (m_loaded && !m_pending && m_finished_sequence + 1 >= m_next_sequence); });
 }
 
 void FrameWorker::run() {

@@ -84,12 +84,13 @@ HeadlessSummary run_headless(Scene scene, const HeadlessOptions& options,
   summary.frames = times.size();
   summary.medians = timings.medians();
   const StageMedians& m = summary.medians;
-  write_file_atomically(options.out / "timings.json",
-                        fmt::format("{{\"frames\": {}, \"model\": \"{}\", \"median_ms\": {{\"deformation\": {:.4f}, "
-                                    "\"slicing\": {:.4f}, \"acoustics\": {:.4f}, \"display\": {:.4f}, \"total\": {:.4f}}}, "
-                                    "\"frames_per_second\": {:.2f}}}\n",
-                                    summary.frames, scene.model, 1e3 * m.deformation, 1e3 * m.slicing,
-                                    1e3 * m.acoustics, 1e3 * m.display, 1e3 * m.total, m.total > 0 ? 1.0 / m.total : 0.0));
+  write_file_atomically(
+      options.out / "timings.json",
+      fmt::format("{{\"frames\": {}, \"model\": \"{}\", \"median_ms\": {{\"deformation\": {:.4f}, "
+                  "\"slicing\": {:.4f}, \"acoustics\": {:.4f}, \"display\": {:.4f}, \"total\": {:.4f}}}, "
+                  "\"frames_per_second\": {:.2f}}}\n",
+                  summary.frames, scene.model, 1e3 * m.deformation, 1e3 * m.slicing, 1e3 * m.acoustics, 1e3 * m.display,
+                  1e3 * m.total, m.total > 0 ? 1.0 / m.total : 0.0));
   return summary;
 }
 

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "live_renderer.hpp"
-#include "stage_timings.hpp"
 #include "scene.hpp"
+#include "stage_timings.hpp"
 
 namespace warpslice::probe_demo {
 
@@ -18,13 +18,13 @@ struct HeadlessOptions {
   double fps = 30.0;
   std::optional<std::filesystem::path> trajectory;  ///< a tracker CSV instead of the scripted path
   std::filesystem::path out = "probe_frames";
-  std::optional<std::string> model;                 ///< instead of the scene's
+  std::optional<std::string> model;  ///< instead of the scene's
   ViewOptions view;
 };
 
 struct HeadlessSummary {
   std::size_t frames = 0;
-  StageMedians medians;  ///< over the frames
+  StageMedians medians;            ///< over the frames
   std::filesystem::path path_csv;  ///< the path driven, as a tracker CSV
 };
 

@@ -27,8 +27,8 @@ std::array<std::uint8_t, 3> element_colour(std::int32_t id) {
 }  // namespace
 
 std::vector<std::uint8_t> compose_rgba(int width, int height, std::span<const std::uint8_t> grey,
-                                       std::span<const std::int32_t> element_ids, std::span<const std::int32_t> inverted,
-                                       const Overlays& overlays) {
+                                       std::span<const std::int32_t> element_ids,
+                                       std::span<const std::int32_t> inverted, const Overlays& overlays) {
   if (width < 0 || height < 0) return {};
   const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   if (grey.size() < n) return {};  // not an image of this size

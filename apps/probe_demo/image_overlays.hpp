@@ -17,7 +17,7 @@ struct Overlays {
 /// RGBA (4 bytes a pixel, row-major) from `grey` and the per-pixel element ids (negative: no
 /// element; may be empty when no overlay needs them). `inverted` lists inverted element ids.
 std::vector<std::uint8_t> compose_rgba(int width, int height, std::span<const std::uint8_t> grey,
-                                       std::span<const std::int32_t> element_ids, std::span<const std::int32_t> inverted,
-                                       const Overlays& overlays);
+                                       std::span<const std::int32_t> element_ids,
+                                       std::span<const std::int32_t> inverted, const Overlays& overlays);
 
 }  // namespace warpslice::probe_demo

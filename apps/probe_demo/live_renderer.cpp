@@ -52,8 +52,10 @@ LiveSettings LiveRenderer::initial_settings() const {
   s.ultrasound = scene.ultrasound;
   s.model = scene.model;
   if (scene.source == SceneSource::Mr) s.modality = Modality::VolumeSlice;  // no ultrasound from MR
-  if (scene.source == SceneSource::Ct) s.window = ct_window_preset("ct-soft-tissue");
-  else s.window = percentile_window(m_player->volume());
+  if (scene.source == SceneSource::Ct)
+    s.window = ct_window_preset("ct-soft-tissue");
+  else
+    s.window = percentile_window(m_player->volume());
   return s;
 }
 
@@ -98,7 +100,8 @@ std::string LiveRenderer::apply(const LiveSettings& settings) {
   return warning;
 }
 
-LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence, double time_s) {
+LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settings, std::uint64_t sequence,
+                               double time_s) {
   LiveFrame out;
   out.warning = apply(settings);
   out.sequence = sequence;
@@ -131,9 +134,11 @@ LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settin
     const DisplayWindow window = settings.window.display();
     SliceOptions options;
     // Labels are categories: nearest, never a blend of two labels.
-    options.interpolation = m_player->scene().source == SceneSource::Labels ? Interpolation::Nearest : Interpolation::Linear;
+    options.interpolation =
+        m_player->scene().source == SceneSource::Labels ? Interpolation::Nearest : Interpolation::Linear;
     options.element_ids = true;
-    options.background = window.low;  // beyond the mesh or the volume is black, as a viewer shows what lies beyond the data
+    options.background =
+        window.low;  // beyond the mesh or the volume is black, as a viewer shows what lies beyond the data
     const auto start = std::chrono::steady_clock::now();
     out.stats = m_slicer->slice(out.plane, m_player->deformed_nodes(), options, m_slice);
     out.slice_seconds = seconds_since(start);

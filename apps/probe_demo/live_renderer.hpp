@@ -36,7 +36,7 @@ struct LiveSettings {
 
 /// What the command line can set before the first frame (the window's controls set the same).
 struct ViewOptions {
-  std::optional<std::string> probe_preset;   ///< probe_preset_names()
+  std::optional<std::string> probe_preset;  ///< probe_preset_names()
   std::optional<Modality> modality;
   std::optional<std::string> window_preset;  ///< ct_window_preset_names(), for a CT slice
   std::optional<Overlays> overlays;

@@ -1,7 +1,7 @@
 // warpslice-probe: move an ultrasound probe over deforming tissue and watch the image live; or,
 // with --headless, drive the scripted path (or a tracker CSV) and write the frames.
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <new>
@@ -10,12 +10,12 @@
 
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <GLFW/glfw3.h>
-#include <fmt/format.h>
-#include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
+#include <fmt/format.h>
+#include <imgui.h>
+#include <CLI/CLI.hpp>
 
 #include "cli_validators.hpp"
 #include "headless_run.hpp"
@@ -34,23 +34,26 @@ using namespace warpslice::probe_demo;
 int headless(const Scene& scene, const std::filesystem::path& replay_scene, const HeadlessOptions& options) {
   const HeadlessSummary s =
       run_headless(scene, options, [](const std::string& line) { fmt::print(stderr, "warpslice-probe: {}\n", line); });
-  fmt::print("warpslice-probe: {} frames in {} (median per frame {:.2f} ms: {:.2f} deformation, {:.2f} slicing, {:.2f} "
-             "acoustics, {:.2f} display; {:.0f} frames per second)\n",
-             s.frames, options.out.string(), 1e3 * s.medians.total, 1e3 * s.medians.deformation, 1e3 * s.medians.slicing,
-             1e3 * s.medians.acoustics, 1e3 * s.medians.display, s.medians.total > 0 ? 1.0 / s.medians.total : 0.0);
+  fmt::print(
+      "warpslice-probe: {} frames in {} (median per frame {:.2f} ms: {:.2f} deformation, {:.2f} slicing, {:.2f} "
+      "acoustics, {:.2f} display; {:.0f} frames per second)\n",
+      s.frames, options.out.string(), 1e3 * s.medians.total, 1e3 * s.medians.deformation, 1e3 * s.medians.slicing,
+      1e3 * s.medians.acoustics, 1e3 * s.medians.display, s.medians.total > 0 ? 1.0 / s.medians.total : 0.0);
   // warpslice run images the scene's own probe in B-mode: the same frames only without those options.
-  const bool same_frames = !options.view.probe_preset && !options.view.modality.has_value() &&
-                           scene.source != SceneSource::Mr;
+  const bool same_frames =
+      !options.view.probe_preset && !options.view.modality.has_value() && scene.source != SceneSource::Mr;
   fmt::print("replay{}: warpslice run {} --trajectory {} --fps {} --reach mesh --model {}\n",
              same_frames ? " (the same frames, bit for bit)" : " (with the scene's probe, in B-mode)",
              replay_scene.string(), s.path_csv.string(), options.fps, options.model.value_or(scene.model));
   return 0;
 }
 
-int window(const Scene& scene, const std::filesystem::path& replay_scene, const std::optional<std::filesystem::path>& screenshot,
-           bool builtin, int frames, double fps, int width, int height, const ViewOptions& view, bool live_timing) {
+int window(const Scene& scene, const std::filesystem::path& replay_scene,
+           const std::optional<std::filesystem::path>& screenshot, bool builtin, int frames, double fps, int width,
+           int height, const ViewOptions& view, bool live_timing) {
   if (!glfwInit()) {
-    std::fprintf(stderr, "warpslice-probe: error: cannot open a window (no display? use --headless, or run under xvfb-run)\n");
+    std::fprintf(stderr,
+                 "warpslice-probe: error: cannot open a window (no display? use --headless, or run under xvfb-run)\n");
     return 1;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -124,16 +127,17 @@ int window(const Scene& scene, const std::filesystem::path& replay_scene, const 
         const StageMedians m = app.scripted_timings().medians();
         std::filesystem::path report = *screenshot;
         report.replace_extension(".json");
-        write_file_atomically(report, fmt::format("{{\"window\": [{}, {}], \"image\": {{\"x\": {}, \"y\": {}, \"scale\": {}, "
-                                                  "\"width\": {}, \"height\": {}}}, \"frames_drawn\": {}, "
-                                                  "\"images_shown\": {}, \"last_sequence\": {}, \"scripted_frames\": {}, "
-                                                  "\"scripted_seconds\": {:.4f}, \"interface_frames\": {}, \"interface_seconds\": {:.4f}, \"median_ms\": {{\"deformation\": {:.3f}, "
-                                                  "\"slicing\": {:.3f}, \"acoustics\": {:.3f}, \"display\": {:.3f}}}}}\n",
-                                                  fb_width, fb_height, r.x, r.y, r.scale, r.width, r.height, r.frames_drawn,
-                                                  r.images_shown, r.last_sequence, app.scripted_frames_done(),
-                                                  r.scripted_seconds, r.interface_frames, r.interface_seconds,
-                                                  1e3 * m.deformation, 1e3 * m.slicing, 1e3 * m.acoustics,
-                                                  1e3 * m.display));
+        write_file_atomically(
+            report,
+            fmt::format("{{\"window\": [{}, {}], \"image\": {{\"x\": {}, \"y\": {}, \"scale\": {}, "
+                        "\"width\": {}, \"height\": {}}}, \"frames_drawn\": {}, "
+                        "\"images_shown\": {}, \"last_sequence\": {}, \"scripted_frames\": {}, "
+                        "\"scripted_seconds\": {:.4f}, \"interface_frames\": {}, \"interface_seconds\": {:.4f}, "
+                        "\"median_ms\": {{\"deformation\": {:.3f}, "
+                        "\"slicing\": {:.3f}, \"acoustics\": {:.3f}, \"display\": {:.3f}}}}}\n",
+                        fb_width, fb_height, r.x, r.y, r.scale, r.width, r.height, r.frames_drawn, r.images_shown,
+                        r.last_sequence, app.scripted_frames_done(), r.scripted_seconds, r.interface_frames,
+                        r.interface_seconds, 1e3 * m.deformation, 1e3 * m.slicing, 1e3 * m.acoustics, 1e3 * m.display));
         std::printf("wrote %s (%d x %d) and %s\n", screenshot->c_str(), fb_width, fb_height, report.c_str());
         break;
       }
@@ -169,8 +173,9 @@ int main(int argc, char** argv) {
     setenv("OMP_WAIT_POLICY", "passive", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: then go on as we are
   }
-  CLI::App cli{"warpslice-probe: a live ultrasound probe over deforming tissue (B-mode, or CT/MR slices, through the "
-               "deformation)"};
+  CLI::App cli{
+      "warpslice-probe: a live ultrasound probe over deforming tissue (B-mode, or CT/MR slices, through the "
+      "deformation)"};
   std::optional<std::filesystem::path> scene_file, screenshot, trajectory;
   std::optional<std::string> model;
   std::filesystem::path out = "probe_frames";
@@ -178,26 +183,33 @@ int main(int argc, char** argv) {
   int frames = 60, width = 1400, height = 820;
   double fps = 30.0;
   cli.add_option("--scene", scene_file, "scene JSON (as for `warpslice run`); default: the demo phantom");
-  cli.add_flag("--headless", headless_run, "no window: drive the scripted path (or --trajectory) and write the frames to --out");
+  cli.add_flag("--headless", headless_run,
+               "no window: drive the scripted path (or --trajectory) and write the frames to --out");
   cli.add_option("--out", out, "folder for the headless frames, their path (probe_path.csv) and timings.json");
   cli.add_option("--trajectory", trajectory, "headless: a tracker CSV to drive instead of the scripted path");
-  cli.add_option("--screenshot", screenshot, "open the window, run --frames frames of the scripted path, save it as PNG "
-                                             "(and the image panel's place as .json) and quit");
-  cli.add_flag("--live-timing", live_timing, "with --screenshot: do not wait for each image (as a live hand), to time "
-                                             "the window; the .json gives the image and interface rates");
+  cli.add_option("--screenshot", screenshot,
+                 "open the window, run --frames frames of the scripted path, save it as PNG "
+                 "(and the image panel's place as .json) and quit");
+  cli.add_flag("--live-timing", live_timing,
+               "with --screenshot: do not wait for each image (as a live hand), to time "
+               "the window; the .json gives the image and interface rates");
   auto* frames_option =
-      cli.add_option("--frames", frames, "frames of the scripted path (with --trajectory: at most this many; default all)")
+      cli.add_option("--frames", frames,
+                     "frames of the scripted path (with --trajectory: at most this many; default all)")
           ->check(cli::integer_in(1, 100000));
   cli.add_option("--fps", fps, "frame rate of the scripted path and of a replay")->check(cli::positive_number());
   cli.add_option("--model", model, "deformation model instead of the scene's")
       ->check(cli::one_of(model_names(kDeformationModels)));
   std::optional<std::string> probe, modality, window_preset;
   std::vector<std::string> overlays;
-  cli.add_option("--probe", probe, "probe preset instead of the scene's probe")->check(cli::one_of(probe_preset_names()));
-  cli.add_option("--modality", modality, "bmode (default) or slice: the scene's volume (CT, labels, echo) through the "
-                                         "deformation")
+  cli.add_option("--probe", probe, "probe preset instead of the scene's probe")
+      ->check(cli::one_of(probe_preset_names()));
+  cli.add_option("--modality", modality,
+                 "bmode (default) or slice: the scene's volume (CT, labels, echo) through the "
+                 "deformation")
       ->check(cli::one_of({"bmode", "slice"}));
-  cli.add_option("--window", window_preset, "CT window preset of a slice")->check(cli::one_of(ct_window_preset_names()));
+  cli.add_option("--window", window_preset, "CT window preset of a slice")
+      ->check(cli::one_of(ct_window_preset_names()));
   cli.add_option("--overlay", overlays, "ids, edges, inverted (default) or none; repeatable")
       ->check(cli::one_of({"ids", "edges", "inverted", "none"}));
   cli.add_option("--width", width, "window width")->check(cli::integer_in(320, 8192));

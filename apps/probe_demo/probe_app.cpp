@@ -11,10 +11,10 @@
 
 #include "headless_run.hpp"
 #include "scripted_path.hpp"
+#include "warpslice/core/error.hpp"
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/modalities/scan_geometry.hpp"
 #include "warpslice/models/model_factory.hpp"
-#include "warpslice/core/error.hpp"
 
 namespace warpslice::probe_demo {
 namespace {
@@ -71,7 +71,8 @@ bool ProbeApp::start() {
   }
   if (m_view_options.window_preset) {
     const std::vector<std::string> names = ct_window_preset_names();
-    m_window_preset = static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.window_preset) - names.begin());
+    m_window_preset =
+        static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.window_preset) - names.begin());
   }
   m_surface = std::make_unique<SurfaceFollower>(*mesh);
   m_controller = std::make_unique<ProbeController>(*pose, m_surface.get());
@@ -86,7 +87,8 @@ bool ProbeApp::start() {
   for (const DisplayStep& step : m_settings.ultrasound.display.steps()) {
     if (const auto* log = std::get_if<LogCompression>(&step)) m_range_db = float(log->dynamic_range_db);
     if (const auto* gain = std::get_if<OverallGain>(&step)) m_gain_db = float(gain->gain_db);
-    if (const auto* tgc = std::get_if<TimeGainCompensation>(&step)) m_tgc_db = float(tgc->gain_db(m_settings.probe.depth_mm));
+    if (const auto* tgc = std::get_if<TimeGainCompensation>(&step))
+      m_tgc_db = float(tgc->gain_db(m_settings.probe.depth_mm));
   }
   m_gain_db += m_range_db / 2;  // the slider is relative to mid grey for a median envelope
   if (m_scripted) {
@@ -180,7 +182,8 @@ void ProbeApp::view_panel() {
     Probe p = m_settings.probe;
     p.pose = m_frame->pose;
     const ProbeFace face = p.contact_face(0.0);
-    const std::vector<Vec3> face_line{face.centre - face.half_length * face.lateral, face.centre + face.half_length * face.lateral};
+    const std::vector<Vec3> face_line{face.centre - face.half_length * face.lateral,
+                                      face.centre + face.half_length * face.lateral};
     // The field of view: down the first scan line, across the deepest point, up the last, back across the face.
     std::vector<Vec3> fan;
     try {
@@ -203,8 +206,9 @@ void ProbeApp::view_panel() {
 
 void ProbeApp::controls_panel() {
   ImGui::Begin("Controls");
-  ImGui::TextUnformatted("arrows: slide   W/S: press / lift   Q/E: rotate   A/D: tilt   Z/C: rock   shift: fine   R: "
-                         "reset   drag the image: slide / press   wheel on it: rotate   drag the 3-D view: orbit");
+  ImGui::TextUnformatted(
+      "arrows: slide   W/S: press / lift   Q/E: rotate   A/D: tilt   Z/C: rock   shift: fine   R: "
+      "reset   drag the image: slide / press   wheel on it: rotate   drag the 3-D view: orbit");
   if (!m_started) {
     ImGui::TextWrapped("%s", m_load_error ? m_load_error->c_str() : m_worker.status().c_str());
     ImGui::End();
@@ -237,7 +241,8 @@ void ProbeApp::controls_panel() {
     ++m_settings.probe_version;
     rebuild_display();  // the TGC ramp spans the new depth
   }
-  ImGui::SliderFloat("focal width (mm)", &m_focal_width_mm, 0.5f, float(m_settings.ultrasound.beam.aperture_mm), "%.1f");
+  ImGui::SliderFloat("focal width (mm)", &m_focal_width_mm, 0.5f, float(m_settings.ultrasound.beam.aperture_mm),
+                     "%.1f");
   const bool focal = ImGui::IsItemDeactivatedAfterEdit();
   const char* samples[] = {"1 (a plain slice)", "3", "5", "7"};
   const bool sampled = ImGui::Combo("elevational samples", &m_samples_index, samples, 4);
@@ -273,12 +278,13 @@ void ProbeApp::controls_panel() {
   } else {
     const std::vector<std::string> names = ct_window_preset_names();
     if (m_scene.source == SceneSource::Ct &&
-        ImGui::Combo("window preset", &m_window_preset,
-                     [](void* data, int k, const char** out) {
-                       *out = (*static_cast<const std::vector<std::string>*>(data))[static_cast<std::size_t>(k)].c_str();
-                       return true;
-                     },
-                     const_cast<std::vector<std::string>*>(&names), static_cast<int>(names.size()))) {
+        ImGui::Combo(
+            "window preset", &m_window_preset,
+            [](void* data, int k, const char** out) {
+              *out = (*static_cast<const std::vector<std::string>*>(data))[static_cast<std::size_t>(k)].c_str();
+              return true;
+            },
+            const_cast<std::vector<std::string>*>(&names), static_cast<int>(names.size()))) {
       m_settings.window = ct_window_preset(names[static_cast<std::size_t>(m_window_preset)]);
       m_dirty = true;
     }
@@ -307,8 +313,8 @@ void ProbeApp::controls_panel() {
                 f.model.c_str(), f.contact_nodes);
     ImGui::Text("%.2f ms slicing, %.2f ms acoustics, %.2f ms display", 1e3 * m.slicing, 1e3 * m.acoustics,
                 1e3 * m.display);
-    ImGui::Text("%.0f images/s, %.0f UI frames/s; frame %llu, image %llu", m_image_rate, double(ImGui::GetIO().Framerate),
-                static_cast<unsigned long long>(m_report.frames_drawn),
+    ImGui::Text("%.0f images/s, %.0f UI frames/s; frame %llu, image %llu", m_image_rate,
+                double(ImGui::GetIO().Framerate), static_cast<unsigned long long>(m_report.frames_drawn),
                 static_cast<unsigned long long>(m_report.images_shown));
     ImGui::Text("indentation %.1f mm%s, %lld cut elements, %lld inverted", m_controller->indentation_mm(),
                 m_controller->over_surface() ? "" : " (off the body)", static_cast<long long>(f.stats.cut_elements),
@@ -323,10 +329,11 @@ void ProbeApp::controls_panel() {
       try {
         m_recorder.write_csv("probe_path.csv");
         if (m_builtin) write_file_atomically(m_replay_scene, default_probe_scene_json());
-        m_message = fmt::format("wrote probe_path.csv ({} poses); replay: warpslice run {} --trajectory probe_path.csv "
-                                "--reach mesh --model {} (with the scene's probe and display; poses off the mesh "
-                                "are errors there)",
-                                m_recorder.size(), m_replay_scene.string(), m_settings.model);
+        m_message = fmt::format(
+            "wrote probe_path.csv ({} poses); replay: warpslice run {} --trajectory probe_path.csv "
+            "--reach mesh --model {} (with the scene's probe and display; poses off the mesh "
+            "are errors there)",
+            m_recorder.size(), m_replay_scene.string(), m_settings.model);
         fmt::print("warpslice-probe: {}\n", m_message);
       } catch (const std::exception& e) {
         m_message = e.what();

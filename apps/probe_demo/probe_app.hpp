@@ -32,8 +32,8 @@ struct ImagePanelReport {
   float x = 0, y = 0;
   int scale = 1, width = 0, height = 0;
   std::uint64_t frames_drawn = 0, images_shown = 0, last_sequence = 0;
-  double scripted_seconds = 0;  ///< wall time from the first scripted frame's request to the last one shown
-  double interface_seconds = 0; ///< wall time of the interface frames over the same span
+  double scripted_seconds = 0;   ///< wall time from the first scripted frame's request to the last one shown
+  double interface_seconds = 0;  ///< wall time of the interface frames over the same span
   std::uint64_t interface_frames = 0;
 };
 

@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 
-
 namespace warpslice::probe_demo {
 namespace {
 
@@ -38,8 +37,9 @@ bool ProbeController::settle(ProbePose moved, double indentation) {
   if (m_surface) {
     // Contact-following: the face goes back to the surface under it, at the same indentation.
     // The crossing nearest where the surface was (the part of the body the probe is on).
-    const auto entry = m_surface->entry_distance(moved.centre - m_reach * moved.axis, moved.axis,
-                                                 m_over_surface ? std::optional<double>(m_reach - indentation) : std::nullopt);
+    const auto entry =
+        m_surface->entry_distance(moved.centre - m_reach * moved.axis, moved.axis,
+                                  m_over_surface ? std::optional<double>(m_reach - indentation) : std::nullopt);
     m_over_surface = entry.has_value();
     if (entry) moved.centre += (indentation - (m_reach - *entry)) * moved.axis;
   }

@@ -29,9 +29,10 @@ ProbeTrajectory replayed_path(const std::vector<TimedPose>& path) {
 
 std::vector<TimedPose> scripted_path(ProbeController& controller, int frames, double fps) {
   if (frames < 1 || !(fps > 0) || !std::isfinite(fps))
-    throw InputError(fmt::format("scripted probe path: need at least one frame and a positive frame rate, got {} "
-                                 "frames at {} fps",
-                                 frames, fps));
+    throw InputError(
+        fmt::format("scripted probe path: need at least one frame and a positive frame rate, got {} "
+                    "frames at {} fps",
+                    frames, fps));
   std::vector<TimedPose> path;
   path.reserve(static_cast<std::size_t>(frames));
   for (int k = 0; k < frames; ++k) {

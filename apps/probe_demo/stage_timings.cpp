@@ -26,7 +26,8 @@ void StageTimings::add(const LiveFrame& f) {
 
 StageMedians StageTimings::medians() const {
   std::vector<double> total(m_deformation.size());
-  for (std::size_t k = 0; k < total.size(); ++k) total[k] = m_deformation[k] + m_slicing[k] + m_acoustics[k] + m_display[k];
+  for (std::size_t k = 0; k < total.size(); ++k)
+    total[k] = m_deformation[k] + m_slicing[k] + m_acoustics[k] + m_display[k];
   return {median(m_deformation), median(m_slicing), median(m_acoustics), median(m_display), median(total)};
 }
 

@@ -36,8 +36,8 @@ void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::
   }
   if (ImGui::IsItemHovered()) m_distance *= std::pow(0.9, ImGui::GetIO().MouseWheel);
   // Orbit camera looking at the target, z up.
-  const Vec3 eye = m_target + m_distance * Vec3(std::cos(m_pitch) * std::cos(m_yaw), std::cos(m_pitch) * std::sin(m_yaw),
-                                                std::sin(m_pitch));
+  const Vec3 eye = m_target + m_distance * Vec3(std::cos(m_pitch) * std::cos(m_yaw),
+                                                std::cos(m_pitch) * std::sin(m_yaw), std::sin(m_pitch));
   const Vec3 forward = (m_target - eye).normalized();
   const Vec3 right = forward.cross(Vec3(0, 0, 1)).normalized();
   const Vec3 up = right.cross(forward);
@@ -53,7 +53,8 @@ void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::
   draw->AddRectFilled(origin, ImVec2(origin.x + size.x, origin.y + size.y), IM_COL32(24, 26, 30, 255));
   for (const auto& [a, b] : m_edges) draw->AddLine(project(x[a]), project(x[b]), IM_COL32(150, 160, 175, 120));
   // The image plane's outline, and the probe's face.
-  const Vec3 du = plane.u * plane.spacing[0] * double(plane.size[0] - 1), dv = plane.v * plane.spacing[1] * double(plane.size[1] - 1);
+  const Vec3 du = plane.u * plane.spacing[0] * double(plane.size[0] - 1),
+             dv = plane.v * plane.spacing[1] * double(plane.size[1] - 1);
   const ImVec2 corners[4] = {project(plane.origin), project(plane.origin + du), project(plane.origin + du + dv),
                              project(plane.origin + dv)};
   draw->AddPolyline(corners, 4, IM_COL32(90, 200, 255, 110), ImDrawFlags_Closed, 1.0f);
@@ -63,7 +64,8 @@ void WireframeView::draw(std::span<const Vec3> x, const ImagePlane& plane, std::
     // The fan is not convex seen at an angle: fill it as triangles from its first point.
     for (std::size_t k = 1; k + 1 < outline.size(); ++k)
       draw->AddTriangleFilled(outline[0], outline[k], outline[k + 1], IM_COL32(90, 200, 255, 40));
-    draw->AddPolyline(outline.data(), static_cast<int>(outline.size()), IM_COL32(90, 200, 255, 255), ImDrawFlags_Closed, 2.0f);
+    draw->AddPolyline(outline.data(), static_cast<int>(outline.size()), IM_COL32(90, 200, 255, 255), ImDrawFlags_Closed,
+                      2.0f);
   }
   for (std::size_t k = 0; k + 1 < probe_face.size(); ++k)
     draw->AddLine(project(probe_face[k]), project(probe_face[k + 1]), IM_COL32(255, 190, 60, 255), 3.0f);

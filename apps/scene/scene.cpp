@@ -36,14 +36,17 @@ class Section {
   bool has(const char* key) const { return m_j.contains(key); }
   const json& at(const char* key) const { return m_j.at(key); }
   std::string key_path(const char* key) const { return m_path.empty() ? key : m_path + "." + key; }
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(fmt::format("{}: {}: {}", m_file, where(), what)); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(fmt::format("{}: {}: {}", m_file, where(), what));
+  }
   [[noreturn]] void fail(const char* key, const std::string& what) const {
     throw InputError(fmt::format("{}: {}: {}", m_file, key_path(key), what));
   }
   double number(const char* key, double fallback, double lo = -1e300, double hi = 1e300) const {
     if (!has(key)) return fallback;
     const json& v = at(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(key, fmt::format("must be a finite number, found {}", v.dump()));
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      fail(key, fmt::format("must be a finite number, found {}", v.dump()));
     const double x = v.get<double>();
     if (x < lo || x > hi) fail(key, fmt::format("must lie in [{}, {}], found {}", lo, hi, x));
     return x;
@@ -108,7 +111,9 @@ void read_mesh(const Section& top, Scene& scene) {
 
 void read_source(const Section& top, Scene& scene) {
   if (!top.has("source"))
-    top.fail("\"source\" is missing ({\"echo\": ...}, {\"ct\": ...}, {\"labels\": ...}, {\"mr\": ...} or {\"demo_phantom\": {}})");
+    top.fail(
+        "\"source\" is missing ({\"echo\": ...}, {\"ct\": ...}, {\"labels\": ...}, {\"mr\": ...} or {\"demo_phantom\": "
+        "{}})");
   const Section source = top.object("source", {"echo", "ct", "labels", "mr", "speckle", "demo_phantom"});
   int kinds = 0;
   for (const char* k : {"echo", "ct", "labels", "mr", "demo_phantom"}) kinds += source.has(k) ? 1 : 0;
@@ -163,9 +168,12 @@ void read_model(const Section& top, Scene& scene) {
   }
   if (model.has("integration")) {
     const std::string i = model.string("integration");
-    if (i == "full") scene.integration = VolumetricIntegration::Full;
-    else if (i == "b-bar") scene.integration = VolumetricIntegration::MeanDilatation;
-    else model.fail("integration", fmt::format("\"{}\": use full or b-bar", i));
+    if (i == "full")
+      scene.integration = VolumetricIntegration::Full;
+    else if (i == "b-bar")
+      scene.integration = VolumetricIntegration::MeanDilatation;
+    else
+      model.fail("integration", fmt::format("\"{}\": use full or b-bar", i));
   }
 }
 
@@ -201,8 +209,9 @@ void read_ultrasound(const Section& top, Scene& scene) {
   u.beam.focal_width_mm = std::min(u.beam.focal_width_mm, u.beam.aperture_mm);
   u.acoustic.frequency_mhz = scene.probe.type() == ProbeType::Linear ? 7.5 : 3.5;
   if (!top.has("ultrasound")) return;
-  const Section s = top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "pulse_length_mm",
-                                              "interpolation", "off_plane_interpolation", "scan_lines", "beam", "threads"});
+  const Section s =
+      top.object("ultrasound", {"frequency_mhz", "reflection_gain", "scatter_gain", "pulse_length_mm", "interpolation",
+                                "off_plane_interpolation", "scan_lines", "beam", "threads"});
   u.acoustic.pulse_length_mm = s.number("pulse_length_mm", u.acoustic.pulse_length_mm, 0.0, 20.0);
   u.acoustic.frequency_mhz = s.number("frequency_mhz", u.acoustic.frequency_mhz, 0.1, 100.0);
   u.acoustic.reflection_gain = s.number("reflection_gain", u.acoustic.reflection_gain, 0.0, 1e6);
@@ -212,10 +221,14 @@ void read_ultrasound(const Section& top, Scene& scene) {
   const auto interpolation = [&](const char* key, Interpolation& target) {
     if (!s.has(key)) return;
     const std::string i = s.string(key);
-    if (i == "nearest") target = Interpolation::Nearest;
-    else if (i == "linear") target = Interpolation::Linear;
-    else if (i == "cubic") target = Interpolation::Cubic;
-    else s.fail(key, fmt::format("\"{}\": use nearest, linear or cubic", i));
+    if (i == "nearest")
+      target = Interpolation::Nearest;
+    else if (i == "linear")
+      target = Interpolation::Linear;
+    else if (i == "cubic")
+      target = Interpolation::Cubic;
+    else
+      s.fail(key, fmt::format("\"{}\": use nearest, linear or cubic", i));
   };
   interpolation("interpolation", u.interpolation);
   interpolation("off_plane_interpolation", u.off_plane_interpolation);
@@ -235,7 +248,8 @@ void read_display(const Section& top, Scene& scene) {
   if (!top.has("display")) {
     steps = {OverallGain{-30.0}, LogCompression{60.0}, GreyMap{}};
   } else {
-    const Section d = top.object("display", {"decompress_db", "tgc", "gain_db", "dynamic_range_db", "grey_map", "background"});
+    const Section d =
+        top.object("display", {"decompress_db", "tgc", "gain_db", "dynamic_range_db", "grey_map", "background"});
     if (d.has("decompress_db")) steps.emplace_back(LogDecompression{d.number("decompress_db", 50.0)});
     if (d.has("tgc")) steps.emplace_back(TimeGainCompensation{d.pairs("tgc")});
     const double range = d.number("dynamic_range_db", 60.0);
@@ -251,7 +265,8 @@ void read_display(const Section& top, Scene& scene) {
 void read_output(const Section& top, Scene& scene) {
   scene.output_folder = relative_to(scene.file, "frames");
   if (!top.has("output")) return;
-  const Section o = top.object("output", {"folder", "png", "mha", "exr", "element_ids", "contact_sheet", "speckle_volume"});
+  const Section o =
+      top.object("output", {"folder", "png", "mha", "exr", "element_ids", "contact_sheet", "speckle_volume"});
   if (o.has("folder")) scene.output_folder = relative_to(scene.file, o.string("folder"));
   scene.png = o.boolean("png", true);
   scene.exr = o.boolean("exr", false);
@@ -285,24 +300,30 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
   Scene scene;
   scene.file = file;
   const std::string name = file.string();
-  const Section top(j, "", name,
-                    {"mesh", "source", "tissues", "model", "probe", "trajectory", "reach", "ultrasound", "display", "output"});
+  const Section top(
+      j, "", name,
+      {"mesh", "source", "tissues", "model", "probe", "trajectory", "reach", "ultrasound", "display", "output"});
   read_mesh(top, scene);
   read_source(top, scene);
   if (top.has("tissues")) {
     if (scene.source != SceneSource::Ct && scene.source != SceneSource::Labels)
       top.fail("tissues", "applies to ct and labels sources only");
-    if (top.at("tissues").is_string()) scene.tissues = read_tissue_table(relative_to(file, top.string("tissues")));
-    else scene.tissues = parse_tissue_table_json(top.at("tissues").dump(), name + ": tissues");
+    if (top.at("tissues").is_string())
+      scene.tissues = read_tissue_table(relative_to(file, top.string("tissues")));
+    else
+      scene.tissues = parse_tissue_table_json(top.at("tissues").dump(), name + ": tissues");
   }
   read_model(top, scene);
   read_probe(top, scene);
   read_trajectory(top, scene);
   if (top.has("reach")) {
     const std::string reach = top.string("reach");
-    if (reach == "trajectory") scene.reach = ProbeReach::Trajectory;
-    else if (reach == "mesh") scene.reach = ProbeReach::Mesh;
-    else top.fail("reach", fmt::format("\"{}\": use trajectory or mesh", reach));
+    if (reach == "trajectory")
+      scene.reach = ProbeReach::Trajectory;
+    else if (reach == "mesh")
+      scene.reach = ProbeReach::Mesh;
+    else
+      top.fail("reach", fmt::format("\"{}\": use trajectory or mesh", reach));
   }
   read_ultrasound(top, scene);
   read_display(top, scene);

@@ -42,11 +42,11 @@
 #include <vector>
 
 #include "warpslice/elements/element_stiffness.hpp"
-#include "warpslice/models/fem.hpp"
 #include "warpslice/modalities/probe.hpp"
 #include "warpslice/modalities/probe_trajectory.hpp"
 #include "warpslice/modalities/tissue_table.hpp"
 #include "warpslice/modalities/ultrasound_simulator.hpp"
+#include "warpslice/models/fem.hpp"
 
 namespace warpslice {
 
@@ -81,11 +81,11 @@ struct Scene {
 
   std::filesystem::path output_folder = "frames";
   bool png = true;
-  std::optional<std::string> mha;            ///< a multi-frame sequence file in the output folder
+  std::optional<std::string> mha;  ///< a multi-frame sequence file in the output folder
   bool exr = false;
   bool element_ids = false;
-  std::optional<std::string> contact_sheet;  ///< one PNG of up to 12 frames
-  std::optional<std::string> speckle_volume; ///< where to keep a synthesized speckle envelope (.mha)
+  std::optional<std::string> contact_sheet;   ///< one PNG of up to 12 frames
+  std::optional<std::string> speckle_volume;  ///< where to keep a synthesized speckle envelope (.mha)
 };
 
 /// Parses and checks a scene; InputError naming the file and the key (e.g. "scene.json:

@@ -11,16 +11,16 @@
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/modalities/speckle_volume.hpp"
 #include "warpslice/models/fem.hpp"
 #include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/probe_contact.hpp"
 #include "warpslice/models/setup_file.hpp"
-#include "warpslice/modalities/speckle_volume.hpp"
 
 namespace warpslice {
 namespace {
 
-constexpr double kSpeckleMargin = 10.0;              // mm beyond what the probe images, for the deformation
+constexpr double kSpeckleMargin = 10.0;  // mm beyond what the probe images, for the deformation
 constexpr std::int64_t kMaxSpeckleVoxels = 200'000'000;
 
 struct Box {
@@ -91,17 +91,19 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
       probe.pose = scene.trajectory.at(m_times[k]);
       probe.validate(fmt::format("{}: trajectory frame {} (t = {} s)", name, k, m_times[k]));
       if (slicer.slice(probe.image_plane(), m_mesh->rest_nodes(), options, image).pixels_inside == 0)
-        throw InputError(fmt::format("{}: trajectory frame {} (t = {} s): the probe at ({:.4g}, {:.4g}, {:.4g}) looking "
-                                     "along ({:.3g}, {:.3g}, {:.3g}) images no part of the mesh",
-                                     name, k, m_times[k], probe.pose.centre.x(), probe.pose.centre.y(),
-                                     probe.pose.centre.z(), probe.pose.axis.x(), probe.pose.axis.y(), probe.pose.axis.z()));
+        throw InputError(
+            fmt::format("{}: trajectory frame {} (t = {} s): the probe at ({:.4g}, {:.4g}, {:.4g}) looking "
+                        "along ({:.3g}, {:.3g}, {:.3g}) images no part of the mesh",
+                        name, k, m_times[k], probe.pose.centre.x(), probe.pose.centre.y(), probe.pose.centre.z(),
+                        probe.pose.axis.x(), probe.pose.axis.y(), probe.pose.axis.z()));
     }
   }
 
   // Volumes.
   UltrasoundSettings settings = scene.ultrasound;
   if (scene.source == SceneSource::DemoPhantom) {
-    m_volume = demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm, report("synthesizing the phantom's speckle"));
+    m_volume =
+        demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm, report("synthesizing the phantom's speckle"));
   } else if (scene.source == SceneSource::Echo || scene.source == SceneSource::Mr) {
     m_volume = read_volume(scene.volume);
   } else {
@@ -142,10 +144,11 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
       for (int a = 0; a < 3; ++a)
         o.geometry.size[a] = static_cast<std::int64_t>(std::ceil((hi[a] - lo[a]) / scene.speckle_spacing_mm)) + 1;
       if (o.geometry.num_voxels() > kMaxSpeckleVoxels)
-        throw InputError(fmt::format("{}: source.speckle: {} x {} x {} voxels at {} mm is too many (limit {}); give a "
-                                     "coarser spacing_mm",
-                                     name, o.geometry.size[0], o.geometry.size[1], o.geometry.size[2],
-                                     scene.speckle_spacing_mm, kMaxSpeckleVoxels));
+        throw InputError(
+            fmt::format("{}: source.speckle: {} x {} x {} voxels at {} mm is too many (limit {}); give a "
+                        "coarser spacing_mm",
+                        name, o.geometry.size[0], o.geometry.size[1], o.geometry.size[2], scene.speckle_spacing_mm,
+                        kMaxSpeckleVoxels));
       o.seed = scene.speckle_seed;
       // The tissue's echogenicity multiplies the speckle per frame; its scatterer density shapes it here.
       const TissueTable& tissues = scene.tissues;
@@ -168,7 +171,8 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
   if (!scene.setup_text.empty()) {
     const std::string source = scene.setup_file ? scene.setup_file->string() : name + ": model.setup";
     const DeformationSetup setup = parse_setup_json(scene.setup_text, source, *m_mesh, m_grid);
-    if (setup.probe) throw InputError(fmt::format("{}: a scene's probe comes from its trajectory, not the setup", source));
+    if (setup.probe)
+      throw InputError(fmt::format("{}: a scene's probe comes from its trajectory, not the setup", source));
     m_materials = setup.materials;
     m_conditions = setup.conditions;
     m_have_setup = true;
@@ -183,7 +187,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
 void ScenePlayer::build_simulator(const Probe& probe, const UltrasoundSettings& settings) {
   if (m_scene.source == SceneSource::Mr) {
     settings.beam.validate(m_scene.file.string() + ": ultrasound.beam");  // the simulator checks it otherwise
-    m_simulator.reset();  // MR is sliced only
+    m_simulator.reset();                                                  // MR is sliced only
   } else if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
     m_simulator = std::make_unique<UltrasoundSimulator>(
         *m_mesh, m_volume, m_scene.source == SceneSource::Ct ? AnatomyKind::Ct : AnatomyKind::Labels, m_speckle,
@@ -212,9 +216,10 @@ void ScenePlayer::build_model(const std::string& model) {
                                  model, m_scene.mesh ? m_scene.mesh->string() : "phantom"));
   if (model == "condensed-linear") {
     if (!m_conditions.prescribed.empty() || !m_conditions.forces.empty())
-      throw InputError(fmt::format("{}: model.type condensed-linear takes fixed nodes only (no prescribed "
-                                   "displacements or forces besides the probe); use linear for those",
-                                   name));
+      throw InputError(
+          fmt::format("{}: model.type condensed-linear takes fixed nodes only (no prescribed "
+                      "displacements or forces besides the probe); use linear for those",
+                      name));
     // The nodes the probe can touch: the condensation is exact for each of them, and costs a
     // frame nothing per candidate out of contact.
     std::vector<std::int32_t> candidates;
@@ -235,8 +240,8 @@ void ScenePlayer::build_model(const std::string& model) {
     if (m_notice)
       m_notice(fmt::format("condensing linear FEM onto the {} nodes the probe {}", candidates.size(),
                            m_scene.reach == ProbeReach::Mesh ? "can touch (the free surface)" : "touches"));
-    source = std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates,
-                                                 m_scene.integration);
+    source =
+        std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates, m_scene.integration);
   } else if (model != "none") {
     source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration, m_scene.newton);
   }
@@ -269,7 +274,9 @@ std::vector<Vec3> ScenePlayer::deform(const ProbePose& pose, SceneFrame& frame) 
   return x;
 }
 
-SceneFrame ScenePlayer::render(std::size_t k) { return render_frame(m_scene.trajectory.at(m_times.at(k)), m_times.at(k), k); }
+SceneFrame ScenePlayer::render(std::size_t k) {
+  return render_frame(m_scene.trajectory.at(m_times.at(k)), m_times.at(k), k);
+}
 
 SceneFrame ScenePlayer::render_pose(const ProbePose& pose, double time_s) { return render_frame(pose, time_s, 0); }
 
@@ -287,9 +294,10 @@ SceneFrame ScenePlayer::deform_frame(const ProbePose& pose, double time_s, std::
 
 SceneFrame ScenePlayer::render_frame(const ProbePose& pose, double time_s, std::size_t index) {
   if (!m_simulator)
-    throw InputError(fmt::format("{}: an mr source makes no ultrasound; it is sliced only (warpslice-probe --modality "
-                                 "slice, or warpslice slice)",
-                                 m_scene.file.string()));
+    throw InputError(
+        fmt::format("{}: an mr source makes no ultrasound; it is sliced only (warpslice-probe --modality "
+                    "slice, or warpslice slice)",
+                    m_scene.file.string()));
   SceneFrame frame = deform_frame(pose, time_s, index);
   frame.image = &m_simulator->render(frame.pose, m_deformed);
   return frame;

@@ -85,7 +85,8 @@ json bench_scale(int frames, bool quick, const demo::PhantomGeometry& geometry, 
                  const IndentationParameters& probe, ImagePlane plane, const std::function<void(double)>& progress) {
   const std::array<int, 3> cubes = quick ? std::array<int, 3>{12, 18, 18} : std::array<int, 3>{34, 50, 50};
   const std::int64_t side = quick ? 256 : 1024;
-  const Mesh mesh = structured_tet_mesh(cubes, geometry.size.cwiseQuotient(Vec3(cubes[0], cubes[1], cubes[2])), Vec3::Zero());
+  const Mesh mesh =
+      structured_tet_mesh(cubes, geometry.size.cwiseQuotient(Vec3(cubes[0], cubes[1], cubes[2])), Vec3::Zero());
   const std::vector<Vec3> deformed = indented(mesh, probe);
   plane.spacing = {plane.spacing[0] * double(plane.size[0] - 1) / double(side - 1),
                    plane.spacing[1] * double(plane.size[1] - 1) / double(side - 1)};
@@ -103,9 +104,16 @@ json bench_scale(int frames, bool quick, const demo::PhantomGeometry& geometry, 
     const std::int64_t inside = slicer.stats().pixels_inside;
     const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed, threads); });
     const std::int64_t cut = slicer.stats().cut_elements;
-    rows.push_back({{"threads", threads}, {"tets", mesh.num_elements()}, {"image", {side, side}},
-                    {"cut_elements", cut}, {"section_rows", slicer.stats().section_rows}, {"pixels_inside", inside},
-                    {"slicer_ms", slicer_ms}, {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms},
+    rows.push_back({{"threads", threads},
+                    {"tets", mesh.num_elements()},
+                    {"image", {side, side}},
+                    {"cut_elements", cut},
+                    {"section_rows", slicer.stats().section_rows},
+                    {"pixels_inside", inside},
+                    {"slicer_ms", slicer_ms},
+                    {"cut_ms", cut_ms},
+                    {"floor_ms", floor_ms},
+                    {"ratio", slicer_ms / floor_ms},
                     {"us_per_cut_element", 1e3 * cut_ms / double(std::max<std::int64_t>(1, cut))},
                     {"ns_per_pixel", 1e6 * slicer_ms / double(plane.num_pixels())}});
     progress(++done / 2.0);
@@ -119,8 +127,10 @@ const char* scale_progress_label(bool quick) {
 }
 
 void print_scale(const json& rows) {
-  fmt::print("\n| image | tets | cut elements | threads | slicer ms | of which cut ms | µs per cut element | floor ms | slicer / floor |\n"
-             "|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\n| image | tets | cut elements | threads | slicer ms | of which cut ms | µs per cut element | floor ms | "
+      "slicer / floor |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows)
     fmt::print("| {} x {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.2f} |\n", r["image"][0].get<int>(),
                r["image"][1].get<int>(), r["tets"].get<int>(), r["cut_elements"].get<int>(), r["threads"].get<int>(),
@@ -140,7 +150,8 @@ json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std:
       set_span_kernel(kernel);
       f();
     };
-    const auto medians = alternating_medians(frames, [&] { with(SpanKernel::Best); }, [&] { with(SpanKernel::Scalar); });
+    const auto medians = alternating_medians(
+        frames, [&] { with(SpanKernel::Best); }, [&] { with(SpanKernel::Scalar); });
     set_span_kernel(chosen);
     return medians;
   };
@@ -158,9 +169,14 @@ json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std:
       o.interpolation = interp;
       o.threads = 1;
       const auto [best_ms, scalar_ms] = best_and_scalar([&] { affine_reslice(*v, plane, o, image); });
-      json row{{"voxels", type}, {"interpolation", interpolation_name(interp)}, {"kernel", best_span_kernel_name()},
-               {"floor_ms", best_ms}, {"scalar_floor_ms", scalar_ms}, {"ns_per_pixel", 1e6 * best_ms / pixels},
-               {"scalar_ns_per_pixel", 1e6 * scalar_ms / pixels}, {"speedup", scalar_ms / best_ms}};
+      json row{{"voxels", type},
+               {"interpolation", interpolation_name(interp)},
+               {"kernel", best_span_kernel_name()},
+               {"floor_ms", best_ms},
+               {"scalar_floor_ms", scalar_ms},
+               {"ns_per_pixel", 1e6 * best_ms / pixels},
+               {"scalar_ns_per_pixel", 1e6 * scalar_ms / pixels},
+               {"speedup", scalar_ms / best_ms}};
       if (v == &volume) {
         const auto [slicer_ms, scalar_slicer_ms] = best_and_scalar([&] { slicer.slice(plane, deformed, o, image); });
         row["slicer_ms"] = slicer_ms;
@@ -172,16 +188,17 @@ json bench_span_kernels(int frames, const Volume& volume, const Mesh& mesh, std:
 }
 
 void print_span_kernels(const json& rows) {
-  fmt::print("\n| voxels | interpolation | kernel | floor ms | scalar floor ms | ns per pixel (scalar) | speed-up | slicer ms "
-             "(scalar) |\n|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\n| voxels | interpolation | kernel | floor ms | scalar floor ms | ns per pixel (scalar) | speed-up | slicer ms "
+      "(scalar) |\n|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows)
     fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.2f} ({:.2f}) | {:.2f} | {} |\n", r["voxels"].get<std::string>(),
                r["interpolation"].get<std::string>(), r["kernel"].get<std::string>(), r["floor_ms"].get<double>(),
-               r["scalar_floor_ms"].get<double>(), r["ns_per_pixel"].get<double>(), r["scalar_ns_per_pixel"].get<double>(),
-               r["speedup"].get<double>(),
-               r.contains("slicer_ms") ? fmt::format("{:.3f} ({:.3f})", r["slicer_ms"].get<double>(),
-                                                     r["scalar_slicer_ms"].get<double>())
-                                       : std::string("-"));
+               r["scalar_floor_ms"].get<double>(), r["ns_per_pixel"].get<double>(),
+               r["scalar_ns_per_pixel"].get<double>(), r["speedup"].get<double>(),
+               r.contains("slicer_ms")
+                   ? fmt::format("{:.3f} ({:.3f})", r["slicer_ms"].get<double>(), r["scalar_slicer_ms"].get<double>())
+                   : std::string("-"));
 }
 
 // Element types at equal pixels and similar element counts: the phantom's block meshed with
@@ -219,8 +236,10 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
     const Mesh* mesh;
     bool quadratic_undeforming;
   };
-  const Case cases[] = {{"linear tets", &tets, false}, {"10-node tets, corner rule", &quadratic, false},
-                        {"10-node tets, quadratic undeforming", &quadratic, true}, {"hexahedra", &hexes, false},
+  const Case cases[] = {{"linear tets", &tets, false},
+                        {"10-node tets, corner rule", &quadratic, false},
+                        {"10-node tets, quadratic undeforming", &quadratic, true},
+                        {"hexahedra", &hexes, false},
                         {"hexahedra, distorted", &distorted_hexes, false}};
   const double tolerances[] = {1e-9, 1e-6, 1e-4, 1e-3, 1e-2};
   int done = 0;
@@ -232,17 +251,25 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
       Slicer s(*c.mesh, volume);
       SliceOptions o = linear;
       o.quadratic_undeforming = c.quadratic_undeforming;
-      const auto [slicer_ms, floor_ms] =
-          alternating_medians(frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
+      const auto [slicer_ms, floor_ms] = alternating_medians(
+          frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
       const SliceStats st = s.stats();
       const bool curved = c.quadratic_undeforming || c.mesh->element_type() == ElementType::Hex8;
-      json row{{"elements", c.name}, {"indentation_mm", depth}, {"count", c.mesh->num_elements()},
-               {"cut_elements", st.cut_elements}, {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms},
+      json row{{"elements", c.name},
+               {"indentation_mm", depth},
+               {"count", c.mesh->num_elements()},
+               {"cut_elements", st.cut_elements},
+               {"slicer_ms", slicer_ms},
+               {"floor_ms", floor_ms},
                {"pixels_inside", st.pixels_inside},
                {"newton_per_pixel", double(st.newton_iterations) / double(std::max<std::int64_t>(st.pixels_inside, 1))},
-               {"newton_max", st.max_newton_iterations}, {"reassigned", st.reassigned_pixels},
-               {"unresolved", st.unresolved_pixels}, {"hull_searched", st.hull_searched_elements},
-               {"hull_pixels", st.hull_pixels}, {"corner_rule_gap_mean_mm", 0.0}, {"corner_rule_gap_max_mm", 0.0}};
+               {"newton_max", st.max_newton_iterations},
+               {"reassigned", st.reassigned_pixels},
+               {"unresolved", st.unresolved_pixels},
+               {"hull_searched", st.hull_searched_elements},
+               {"hull_pixels", st.hull_pixels},
+               {"corner_rule_gap_mean_mm", 0.0},
+               {"corner_rule_gap_max_mm", 0.0}};
       // The corner rule's error against quadratic undeforming: rest positions of the pixels
       // both map, in mm.
       if (c.quadratic_undeforming) {
@@ -255,7 +282,8 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
         double gap_mean = 0.0, gap_max = 0.0;
         std::int64_t both = 0;
         for (std::size_t k = 0; 3 * k < a.rest_points.size(); ++k) {
-          const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]), pb = Eigen::Map<const Vec3>(&b.rest_points[3 * k]);
+          const Vec3 pa = Eigen::Map<const Vec3>(&a.rest_points[3 * k]),
+                     pb = Eigen::Map<const Vec3>(&b.rest_points[3 * k]);
           if (!pa.allFinite() || !pb.allFinite()) continue;
           const double d = (pa - pb).norm();
           gap_mean += d, gap_max = std::max(gap_max, d), ++both;
@@ -282,11 +310,15 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
             if (pa.allFinite() && pb.allFinite()) worst = std::max(worst, (pa - pb).norm());
           }
           loose.rest_points = false;
-          const auto [tolerance_ms, tolerance_floor_ms] =
-              alternating_medians(frames, [&] { s.slice(p, x, loose, image); }, [&] { affine_reslice(volume, p, o, image); });
+          const auto [tolerance_ms, tolerance_floor_ms] = alternating_medians(
+              frames, [&] { s.slice(p, x, loose, image); }, [&] { affine_reslice(volume, p, o, image); });
           row["map_tolerance"].push_back(
-              {{"tolerance_mm", tolerance}, {"ms", tolerance_ms}, {"floor_ms", tolerance_floor_ms}, {"worst_error_mm", worst},
-               {"newton_per_pixel", double(at.newton_iterations) / double(std::max<std::int64_t>(at.pixels_inside, 1))}});
+              {{"tolerance_mm", tolerance},
+               {"ms", tolerance_ms},
+               {"floor_ms", tolerance_floor_ms},
+               {"worst_error_mm", worst},
+               {"newton_per_pixel",
+                double(at.newton_iterations) / double(std::max<std::int64_t>(at.pixels_inside, 1))}});
         }
       }
       rows.push_back(row);
@@ -297,20 +329,24 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
 }
 
 void print_element_types(const json& rows) {
-  fmt::print("\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
-             "moved | unresolved | hull-searched cells / pixels found there | corner rule off by (mean / max mm) |\n"
-             "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\n| elements | indentation mm | count | cut | slicer ms | floor ms | pixels inside | Newton per pixel (max) | "
+      "moved | unresolved | hull-searched cells / pixels found there | corner rule off by (mean / max mm) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows)
-    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} / {} | {} |\n", r["elements"].get<std::string>(),
-               r["indentation_mm"].get<double>(), r["count"].get<int>(), r["cut_elements"].get<int>(),
-               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["pixels_inside"].get<std::int64_t>(),
-               r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(), r["reassigned"].get<std::int64_t>(),
-               r["unresolved"].get<std::int64_t>(), r["hull_searched"].get<std::int64_t>(), r["hull_pixels"].get<std::int64_t>(),
+    fmt::print("| {} | {} | {} | {} | {:.3f} | {:.3f} | {} | {:.2f} ({}) | {} | {} | {} / {} | {} |\n",
+               r["elements"].get<std::string>(), r["indentation_mm"].get<double>(), r["count"].get<int>(),
+               r["cut_elements"].get<int>(), r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(),
+               r["pixels_inside"].get<std::int64_t>(), r["newton_per_pixel"].get<double>(), r["newton_max"].get<int>(),
+               r["reassigned"].get<std::int64_t>(), r["unresolved"].get<std::int64_t>(),
+               r["hull_searched"].get<std::int64_t>(), r["hull_pixels"].get<std::int64_t>(),
                r["corner_rule_gap_max_mm"].get<double>() > 0
-                   ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(), r["corner_rule_gap_max_mm"].get<double>())
+                   ? fmt::format("{:.4f} / {:.4f}", r["corner_rule_gap_mean_mm"].get<double>(),
+                                 r["corner_rule_gap_max_mm"].get<double>())
                    : std::string("-"));
-  fmt::print("\n| curved elements | indentation mm | map tolerance mm | ms | floor ms | slicer / floor | Newton per pixel | "
-             "worst rest-position error mm |\n|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "\n| curved elements | indentation mm | map tolerance mm | ms | floor ms | slicer / floor | Newton per pixel | "
+      "worst rest-position error mm |\n|---|---|---|---|---|---|---|---|\n");
   for (const json& r : rows) {
     if (!r.contains("map_tolerance")) continue;
     for (const json& t : r["map_tolerance"])
@@ -326,11 +362,15 @@ void print_element_types(const json& rows) {
 int run_bench(const BenchArgs& args) {
   const int frames = args.quick ? 5 : args.frames;
   const int all = resolve_thread_count(0);
-  const auto alternate = [](int n, std::function<void()> a, std::function<void()> b) { return alternating_medians(n, a, b); };
+  const auto alternate = [](int n, std::function<void()> a, std::function<void()> b) {
+    return alternating_medians(n, a, b);
+  };
   if (args.only == "ultrasound") {
     const json report{{"ultrasound", bench_ultrasound(frames, args.quick, alternate)}};
-    if (args.json) fmt::print("{}\n", report.dump(2));
-    else print_ultrasound(report["ultrasound"]);
+    if (args.json)
+      fmt::print("{}\n", report.dump(2));
+    else
+      print_ultrasound(report["ultrasound"]);
     return 0;
   }
   const demo::PhantomGeometry geometry;
@@ -341,28 +381,40 @@ int run_bench(const BenchArgs& args) {
   const Volume volume = demo::phantom_bmode_volume(geometry, args.quick ? 0.5 : 0.25);
   const std::vector<Vec3> deformed = indented(mesh, probe);
   json report;
-  report["scene"] = {{"nodes", mesh.num_nodes()}, {"tets", mesh.num_elements()},
-                     {"image", {plane.size[0], plane.size[1]}}, {"probe_tilt_deg", 30}, {"indentation_mm", 5},
-                     {"volume_voxels", volume.geometry().num_voxels()}, {"threads_all", all}, {"frames", frames}};
+  report["scene"] = {{"nodes", mesh.num_nodes()},
+                     {"tets", mesh.num_elements()},
+                     {"image", {plane.size[0], plane.size[1]}},
+                     {"probe_tilt_deg", 30},
+                     {"indentation_mm", 5},
+                     {"volume_voxels", volume.geometry().num_voxels()},
+                     {"threads_all", all},
+                     {"frames", frames}};
 
   if (args.only == "curved") {
     Progress progress("bench: element types and map tolerances");
     const json rows = bench_element_types(frames, geometry, volume, [&](double f) { progress.update(f); });
-    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"element_types", rows}}.dump(2));
-    else print_element_types(rows);
+    if (args.json)
+      fmt::print("{}\n", json{{"scene", report["scene"]}, {"element_types", rows}}.dump(2));
+    else
+      print_element_types(rows);
     return 0;
   }
   if (args.only == "scale") {
     Progress progress(scale_progress_label(args.quick));
-    const json rows = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
-    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"scale", rows}}.dump(2));
-    else print_scale(rows);
+    const json rows =
+        bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
+    if (args.json)
+      fmt::print("{}\n", json{{"scene", report["scene"]}, {"scale", rows}}.dump(2));
+    else
+      print_scale(rows);
     return 0;
   }
   if (args.only == "kernels") {
     const json rows = bench_span_kernels(frames, volume, mesh, deformed, plane);
-    if (args.json) fmt::print("{}\n", json{{"scene", report["scene"]}, {"span_kernels", rows}}.dump(2));
-    else print_span_kernels(rows);
+    if (args.json)
+      fmt::print("{}\n", json{{"scene", report["scene"]}, {"span_kernels", rows}}.dump(2));
+    else
+      print_span_kernels(rows);
     return 0;
   }
 
@@ -385,9 +437,14 @@ int run_bench(const BenchArgs& args) {
         const double slicer_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, o, image); });
         const double cut_ms = median_ms(frames, [&] { slicer.cut(plane, deformed, threads); });
         const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, o, image); });
-        report["frame"].push_back({{"interpolation", interpolation_name(interp)}, {"threads", threads},
-                                   {"cut_elements", slicer.stats().cut_elements}, {"slicer_ms", slicer_ms},
-                                   {"section_rows", slicer.stats().section_rows}, {"cut_ms", cut_ms}, {"floor_ms", floor_ms}, {"ratio", slicer_ms / floor_ms}});
+        report["frame"].push_back({{"interpolation", interpolation_name(interp)},
+                                   {"threads", threads},
+                                   {"cut_elements", slicer.stats().cut_elements},
+                                   {"slicer_ms", slicer_ms},
+                                   {"section_rows", slicer.stats().section_rows},
+                                   {"cut_ms", cut_ms},
+                                   {"floor_ms", floor_ms},
+                                   {"ratio", slicer_ms / floor_ms}});
         progress.update(++done / 4.0);
       }
   }
@@ -407,8 +464,11 @@ int run_bench(const BenchArgs& args) {
                    plane.spacing[1] * double(plane.size[1] - 1) / double(p.size[1] - 1)};
       const double slicer_ms = median_ms(frames, [&] { slicer.slice(p, deformed, linear, image); });
       const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, p, linear, image); });
-      report["pixels"].push_back({{"fraction", f}, {"pixels", p.num_pixels()}, {"slicer_ms", slicer_ms},
-                                  {"floor_ms", floor_ms}, {"ns_per_pixel", 1e6 * slicer_ms / double(p.num_pixels())}});
+      report["pixels"].push_back({{"fraction", f},
+                                  {"pixels", p.num_pixels()},
+                                  {"slicer_ms", slicer_ms},
+                                  {"floor_ms", floor_ms},
+                                  {"ns_per_pixel", 1e6 * slicer_ms / double(p.num_pixels())}});
       progress.update(++done / double(std::size(fractions)));
     }
   }
@@ -417,14 +477,17 @@ int run_bench(const BenchArgs& args) {
     Progress progress("bench: time against cut-element count (remeshing)");
     const double volumes[] = {1500.0, 400.0, 100.0, 25.0};
     int done = 0;
-    for (const double v : (args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>(std::begin(volumes), std::end(volumes)))) {
+    for (const double v : (args.quick ? std::vector<double>{1500.0, 400.0}
+                                      : std::vector<double>(std::begin(volumes), std::end(volumes)))) {
       const Mesh fine = demo::phantom_mesh(geometry, v);
       const std::vector<Vec3> x = indented(fine, probe);
       Slicer s(fine, volume);
       const double slicer_ms = median_ms(frames, [&] { s.slice(plane, x, linear, image); });
       const double floor_ms = median_ms(frames, [&] { affine_reslice(volume, plane, linear, image); });
-      report["cut_elements"].push_back({{"tets", fine.num_elements()}, {"cut_elements", s.stats().cut_elements},
-                                        {"slicer_ms", slicer_ms}, {"floor_ms", floor_ms}});
+      report["cut_elements"].push_back({{"tets", fine.num_elements()},
+                                        {"cut_elements", s.stats().cut_elements},
+                                        {"slicer_ms", slicer_ms},
+                                        {"floor_ms", floor_ms}});
       progress.update(++done / (args.quick ? 2.0 : 4.0));
     }
   }
@@ -438,17 +501,21 @@ int run_bench(const BenchArgs& args) {
     const double base_ms = median_ms(frames, [&] { slicer.slice(plane, deformed, linear, image); });
     progress.update(0.5);
     const double big_ms = median_ms(frames, [&] { s.slice(plane, x, linear, image); });
-    report["uncut_elements"] = {{"small_tets", mesh.num_elements()}, {"large_tets", big.num_elements()},
+    report["uncut_elements"] = {{"small_tets", mesh.num_elements()},
+                                {"large_tets", big.num_elements()},
                                 {"small_boundary_faces", mesh.boundary_faces().size()},
                                 {"large_boundary_faces", big.boundary_faces().size()},
-                                {"cut_elements", s.stats().cut_elements}, {"small_ms", base_ms}, {"large_ms", big_ms},
+                                {"cut_elements", s.stats().cut_elements},
+                                {"small_ms", base_ms},
+                                {"large_ms", big_ms},
                                 {"growth", big_ms / base_ms}};
   }
 
   // 4b. Speed at scale: a megapixel through half a million tets.
   {
     Progress progress(scale_progress_label(args.quick));
-    report["scale"] = bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
+    report["scale"] =
+        bench_scale(frames, args.quick, geometry, volume, probe, plane, [&](double f) { progress.update(f); });
   }
 
   // 5. Element types, and the map tolerance of the curved ones.
@@ -486,13 +553,18 @@ int run_bench(const BenchArgs& args) {
     fan_slicer.slice(fan_plane, x, masked, image);
     const std::int64_t fan_inside = fan_slicer.stats().pixels_inside;
     const auto [rect_ms, fan_ms] = alternating_medians(
-        frames, [&] { fan_slicer.slice(fan_plane, x, linear, image); }, [&] { fan_slicer.slice(fan_plane, x, masked, image); });
+        frames, [&] { fan_slicer.slice(fan_plane, x, linear, image); },
+        [&] { fan_slicer.slice(fan_plane, x, masked, image); });
     const auto [rect_floor_ms, fan_floor_ms] = alternating_medians(
-        frames, [&] { affine_reslice(noise, fan_plane, linear, image); }, [&] { affine_reslice(noise, fan_plane, masked, image); });
+        frames, [&] { affine_reslice(noise, fan_plane, linear, image); },
+        [&] { affine_reslice(noise, fan_plane, masked, image); });
     report["modalities"]["fan"] = {{"image", {fan_plane.size[0], fan_plane.size[1]}},
-                                   {"rect_pixels_inside", rect_inside}, {"fan_pixels_inside", fan_inside},
+                                   {"rect_pixels_inside", rect_inside},
+                                   {"fan_pixels_inside", fan_inside},
                                    {"area_fraction", double(fan.num_pixels()) / double(fan_plane.num_pixels())},
-                                   {"rect_ms", rect_ms}, {"fan_ms", fan_ms}, {"rect_floor_ms", rect_floor_ms},
+                                   {"rect_ms", rect_ms},
+                                   {"fan_ms", fan_ms},
+                                   {"rect_floor_ms", rect_floor_ms},
                                    {"fan_floor_ms", fan_floor_ms}};
     progress.update(0.2);
 
@@ -524,9 +596,11 @@ int run_bench(const BenchArgs& args) {
           }
         });
     const auto [one_ms, floor_one_ms] = alternating_medians(
-        frames, [&] { slicer.slice(plane, deformed, linear, image); }, [&] { affine_reslice(volume, plane, linear, image); });
-    report["modalities"]["slab"] = {{"samples", 8}, {"thickness_mm", 4.0}, {"slab_ms", slab_ms},
-                                    {"eight_singles_ms", eight_ms}, {"single_ms", one_ms}, {"single_floor_ms", floor_one_ms}};
+        frames, [&] { slicer.slice(plane, deformed, linear, image); },
+        [&] { affine_reslice(volume, plane, linear, image); });
+    report["modalities"]["slab"] = {{"samples", 8},        {"thickness_mm", 4.0},
+                                    {"slab_ms", slab_ms},  {"eight_singles_ms", eight_ms},
+                                    {"single_ms", one_ms}, {"single_floor_ms", floor_one_ms}};
     progress.update(0.6);
 
     // Two volumes on one grid through one mapping, against two slicers.
@@ -568,7 +642,8 @@ int run_bench(const BenchArgs& args) {
     voxels.reserve(static_cast<std::size_t>(g.num_voxels()));
     for (std::int64_t k = 0; k < g.size[2]; ++k)
       for (std::int64_t j = 0; j < g.size[1]; ++j)
-        for (std::int64_t i = 0; i < g.size[0]; ++i) voxels.push_back(static_cast<float>(f(g.world_from_index(Vec3(double(i), double(j), double(k))))));
+        for (std::int64_t i = 0; i < g.size[0]; ++i)
+          voxels.push_back(static_cast<float>(f(g.world_from_index(Vec3(double(i), double(j), double(k))))));
     const Volume analytic(g, std::move(voxels), "analytic volume");
     struct Error {
       double rms = 0, max = 0;
@@ -590,8 +665,9 @@ int run_bench(const BenchArgs& args) {
     // sampled by rule, up to the 1e-9 tolerance of a pixel on the mesh boundary).
     const auto f_inside = [&](const Vec3& rest) {
       const Vec3 q = g.index_from_world(rest);
-      const bool inside = rest.allFinite() && (q.array() >= 0.0).all() &&
-                          (q.array() <= Vec3(double(g.size[0] - 1), double(g.size[1] - 1), double(g.size[2] - 1)).array()).all();
+      const bool inside =
+          rest.allFinite() && (q.array() >= 0.0).all() &&
+          (q.array() <= Vec3(double(g.size[0] - 1), double(g.size[1] - 1), double(g.size[2] - 1)).array()).all();
       return inside ? f(rest) : std::numeric_limits<double>::quiet_NaN();
     };
     // Interpolation order: f at each pixel's exact rest position (linear tets map exactly).
@@ -602,11 +678,12 @@ int run_bench(const BenchArgs& args) {
       o.element_ids = o.rest_points = true;
       SliceImage a;
       exact.slice(plane, deformed, o, a);
-      const Error e = error_against(a, [&](std::size_t k) { return f_inside(Eigen::Map<const Vec3>(&a.rest_points[3 * k])); });
+      const Error e =
+          error_against(a, [&](std::size_t k) { return f_inside(Eigen::Map<const Vec3>(&a.rest_points[3 * k])); });
       o.element_ids = o.rest_points = false;
       const double ms = median_ms(frames, [&] { exact.slice(plane, deformed, o, image); });
-      report["accuracy"]["interpolation"].push_back({{"interpolation", interpolation_name(interp)}, {"ms", ms},
-                                                     {"rms", e.rms}, {"max", e.max}});
+      report["accuracy"]["interpolation"].push_back(
+          {{"interpolation", interpolation_name(interp)}, {"ms", ms}, {"rms", e.rms}, {"max", e.max}});
     }
     progress.update(0.3);
     // The corner rule on 10-node tets (20 mm indentation) against the curved element's exact map.
@@ -627,13 +704,14 @@ int run_bench(const BenchArgs& args) {
         ref.quadratic_undeforming = true;
         s.slice(p, x, ref, reference);
         // Against f at the exact rest position (the curved map, solved to 1e-12 by Newton).
-        const Error e = error_against(a, [&](std::size_t k) {
-          return f_inside(Eigen::Map<const Vec3>(&reference.rest_points[3 * k]));
-        });
+        const Error e = error_against(
+            a, [&](std::size_t k) { return f_inside(Eigen::Map<const Vec3>(&reference.rest_points[3 * k])); });
         o.element_ids = o.rest_points = false;
         const double ms = median_ms(frames, [&] { s.slice(p, x, o, image); });
-        report["accuracy"]["tet10"].push_back({{"mapping", curved ? "quadratic undeforming" : "corner rule"}, {"ms", ms},
-                                               {"rms", e.rms}, {"max", e.max}});
+        report["accuracy"]["tet10"].push_back({{"mapping", curved ? "quadratic undeforming" : "corner rule"},
+                                               {"ms", ms},
+                                               {"rms", e.rms},
+                                               {"max", e.max}});
       }
     }
     progress.update(0.6);
@@ -650,7 +728,8 @@ int run_bench(const BenchArgs& args) {
         SliceImage a;
         exact.slice(plane, deformed, o, a);
         const Error e = error_against(a, [&](std::size_t k) {
-          return reference.element_ids[k] >= 0 ? double(reference.intensity[k]) : std::numeric_limits<double>::quiet_NaN();
+          return reference.element_ids[k] >= 0 ? double(reference.intensity[k])
+                                               : std::numeric_limits<double>::quiet_NaN();
         });
         SliceOptions timed = o;
         timed.element_ids = false;
@@ -666,63 +745,71 @@ int run_bench(const BenchArgs& args) {
     return 0;
   }
   const json& sc = report["scene"];
-  fmt::print("scene: {} nodes, {} tets; image {} x {}; probe tilt 30 deg, 5 mm indentation; {} frames per median; "
-             "{} threads = all\n\n",
-             sc["nodes"].get<int>(), sc["tets"].get<int>(), plane.size[0], plane.size[1], frames, all);
+  fmt::print(
+      "scene: {} nodes, {} tets; image {} x {}; probe tilt 30 deg, 5 mm indentation; {} frames per median; "
+      "{} threads = all\n\n",
+      sc["nodes"].get<int>(), sc["tets"].get<int>(), plane.size[0], plane.size[1], frames, all);
   print_span_kernels(report["span_kernels"]);
   fmt::print("\n");
-  fmt::print("| interpolation | threads | cut elements | slicer ms | of which cut ms | floor ms | slicer / floor |\n"
-             "|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "| interpolation | threads | cut elements | slicer ms | of which cut ms | floor ms | slicer / floor |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (const json& r : report["frame"])
     fmt::print("| {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} |\n", r["interpolation"].get<std::string>(),
                r["threads"].get<int>(), r["cut_elements"].get<int>(), r["slicer_ms"].get<double>(),
                r["cut_ms"].get<double>(), r["floor_ms"].get<double>(), r["ratio"].get<double>());
   fmt::print("\n| pixels (fraction) | slicer ms | floor ms | ns per pixel |\n|---|---|---|---|\n");
   for (const json& r : report["pixels"])
-    fmt::print("| {} ({:.0f} %) | {:.3f} | {:.3f} | {:.1f} |\n", r["pixels"].get<std::int64_t>(), 100 * r["fraction"].get<double>(),
-               r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(), r["ns_per_pixel"].get<double>());
+    fmt::print("| {} ({:.0f} %) | {:.3f} | {:.3f} | {:.1f} |\n", r["pixels"].get<std::int64_t>(),
+               100 * r["fraction"].get<double>(), r["slicer_ms"].get<double>(), r["floor_ms"].get<double>(),
+               r["ns_per_pixel"].get<double>());
   fmt::print("\n| mesh tets | cut elements | slicer ms | floor ms |\n|---|---|---|---|\n");
   for (const json& r : report["cut_elements"])
     fmt::print("| {} | {} | {:.3f} | {:.3f} |\n", r["tets"].get<int>(), r["cut_elements"].get<int>(),
                r["slicer_ms"].get<double>(), r["floor_ms"].get<double>());
   const json& u = report["uncut_elements"];
-  fmt::print("\n| mesh | tets | boundary faces | slicer ms |\n|---|---|---|---|\n| phantom | {} | {} | {:.3f} |\n"
-             "| phantom + far block | {} | {} | {:.3f} |\n\ngrowth: {:.3f}x\n",
-             u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
-             u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
-             u["growth"].get<double>());
+  fmt::print(
+      "\n| mesh | tets | boundary faces | slicer ms |\n|---|---|---|---|\n| phantom | {} | {} | {:.3f} |\n"
+      "| phantom + far block | {} | {} | {:.3f} |\n\ngrowth: {:.3f}x\n",
+      u["small_tets"].get<int>(), u["small_boundary_faces"].get<int>(), u["small_ms"].get<double>(),
+      u["large_tets"].get<int>(), u["large_boundary_faces"].get<int>(), u["large_ms"].get<double>(),
+      u["growth"].get<double>());
   print_scale(report["scale"]);
   print_element_types(report["element_types"]);
   const json& m = report["modalities"];
   const json& fan = m["fan"];
   const double fraction = fan["area_fraction"].get<double>();
-  fmt::print("\n| convex C5-2 fan, {} x {} pixels | slicer ms | floor ms | pixels sampled |\n|---|---|---|---|\n"
-             "| whole rectangle | {:.3f} | {:.3f} | {} |\n| field of view ({:.1f} % of it) | {:.3f} | {:.3f} | {} |\n"
-             "| fan / rectangle | {:.3f} | {:.3f} | |\n",
-             fan["image"][0].get<int>(), fan["image"][1].get<int>(), fan["rect_ms"].get<double>(),
-             fan["rect_floor_ms"].get<double>(), fan["rect_pixels_inside"].get<std::int64_t>(), 100 * fraction,
-             fan["fan_ms"].get<double>(), fan["fan_floor_ms"].get<double>(), fan["fan_pixels_inside"].get<std::int64_t>(),
-             fan["fan_ms"].get<double>() / fan["rect_ms"].get<double>(),
-             fan["fan_floor_ms"].get<double>() / fan["rect_floor_ms"].get<double>());
-  fmt::print("\n| frame | ms | against separate frames |\n|---|---|---|\n"
-             "| biplane (2 planes, one call) | {:.3f} | {:.3f} of 2 single frames |\n"
-             "| slab, 8 samples over 4 mm | {:.3f} | {:.3f} of 8 single frames ({:.2f} single frames; a single frame is "
-             "{:.2f} floors) |\n"
-             "| 2 volumes through one mapping | {:.3f} | {:.3f} of 2 slicers |\n",
-             m["biplane"]["biplane_ms"].get<double>(),
-             m["biplane"]["biplane_ms"].get<double>() / m["biplane"]["two_singles_ms"].get<double>(),
-             m["slab"]["slab_ms"].get<double>(), m["slab"]["slab_ms"].get<double>() / m["slab"]["eight_singles_ms"].get<double>(),
-             m["slab"]["slab_ms"].get<double>() / m["slab"]["single_ms"].get<double>(),
-             m["slab"]["single_ms"].get<double>() / m["slab"]["single_floor_ms"].get<double>(),
-             m["volumes"]["two_volumes_one_mapping_ms"].get<double>(),
-             m["volumes"]["two_volumes_one_mapping_ms"].get<double>() / m["volumes"]["two_slicers_ms"].get<double>());
+  fmt::print(
+      "\n| convex C5-2 fan, {} x {} pixels | slicer ms | floor ms | pixels sampled |\n|---|---|---|---|\n"
+      "| whole rectangle | {:.3f} | {:.3f} | {} |\n| field of view ({:.1f} % of it) | {:.3f} | {:.3f} | {} |\n"
+      "| fan / rectangle | {:.3f} | {:.3f} | |\n",
+      fan["image"][0].get<int>(), fan["image"][1].get<int>(), fan["rect_ms"].get<double>(),
+      fan["rect_floor_ms"].get<double>(), fan["rect_pixels_inside"].get<std::int64_t>(), 100 * fraction,
+      fan["fan_ms"].get<double>(), fan["fan_floor_ms"].get<double>(), fan["fan_pixels_inside"].get<std::int64_t>(),
+      fan["fan_ms"].get<double>() / fan["rect_ms"].get<double>(),
+      fan["fan_floor_ms"].get<double>() / fan["rect_floor_ms"].get<double>());
+  fmt::print(
+      "\n| frame | ms | against separate frames |\n|---|---|---|\n"
+      "| biplane (2 planes, one call) | {:.3f} | {:.3f} of 2 single frames |\n"
+      "| slab, 8 samples over 4 mm | {:.3f} | {:.3f} of 8 single frames ({:.2f} single frames; a single frame is "
+      "{:.2f} floors) |\n"
+      "| 2 volumes through one mapping | {:.3f} | {:.3f} of 2 slicers |\n",
+      m["biplane"]["biplane_ms"].get<double>(),
+      m["biplane"]["biplane_ms"].get<double>() / m["biplane"]["two_singles_ms"].get<double>(),
+      m["slab"]["slab_ms"].get<double>(),
+      m["slab"]["slab_ms"].get<double>() / m["slab"]["eight_singles_ms"].get<double>(),
+      m["slab"]["slab_ms"].get<double>() / m["slab"]["single_ms"].get<double>(),
+      m["slab"]["single_ms"].get<double>() / m["slab"]["single_floor_ms"].get<double>(),
+      m["volumes"]["two_volumes_one_mapping_ms"].get<double>(),
+      m["volumes"]["two_volumes_one_mapping_ms"].get<double>() / m["volumes"]["two_slicers_ms"].get<double>());
   fmt::print("\n| interpolation | slicer ms | floor ms |\n|---|---|---|\n");
   for (const json& r : m["interpolation"])
     fmt::print("| {} | {:.3f} | {:.3f} |\n", r["interpolation"].get<std::string>(), r["slicer_ms"].get<double>(),
                r["floor_ms"].get<double>());
   const json& acc = report["accuracy"];
-  fmt::print("\nspeed against error, analytic volume (100 + 40 sin sin sin, 6 mm wavelength, 0.5 mm voxels; grey levels):\n"
-             "\n| what | variant | ms | RMS error | max error |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "\nspeed against error, analytic volume (100 + 40 sin sin sin, 6 mm wavelength, 0.5 mm voxels; grey levels):\n"
+      "\n| what | variant | ms | RMS error | max error |\n|---|---|---|---|---|\n");
   for (const json& r : acc["interpolation"])
     fmt::print("| interpolation | {} | {:.3f} | {:.4f} | {:.4f} |\n", r["interpolation"].get<std::string>(),
                r["ms"].get<double>(), r["rms"].get<double>(), r["max"].get<double>());
@@ -730,8 +817,8 @@ int run_bench(const BenchArgs& args) {
     fmt::print("| 10-node tets, 20 mm indentation | {} | {:.3f} | {:.4f} | {:.4f} |\n", r["mapping"].get<std::string>(),
                r["ms"].get<double>(), r["rms"].get<double>(), r["max"].get<double>());
   for (const json& r : acc["slab"])
-    fmt::print("| 4 mm mean slab, against 129 samples | {} samples | {:.3f} | {:.4f} | {:.4f} |\n", r["samples"].get<int>(),
-               r["ms"].get<double>(), r["rms"].get<double>(), r["max"].get<double>());
+    fmt::print("| 4 mm mean slab, against 129 samples | {} samples | {:.3f} | {:.4f} | {:.4f} |\n",
+               r["samples"].get<int>(), r["ms"].get<double>(), r["rms"].get<double>(), r["max"].get<double>());
   print_ultrasound(report["ultrasound"]);
   return 0;
 }

@@ -30,7 +30,8 @@ struct ConvexScene {
     probe.spacing_mm = 0.26;
     probe.elevation_mm = 10.0;
     for (const Vec3& x : mesh.rest_nodes())
-      deformed.push_back(x + Vec3(0.8 * std::sin(0.05 * x.z()), 0.3 * std::cos(0.07 * x.x()), 0.6 * std::sin(0.04 * x.x())));
+      deformed.push_back(
+          x + Vec3(0.8 * std::sin(0.05 * x.z()), 0.3 * std::cos(0.07 * x.x()), 0.6 * std::sin(0.04 * x.x())));
   }
   VolumeGeometry grid(double spacing) const {
     VolumeGeometry g;
@@ -49,9 +50,10 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 namespace {
 
-json bench_ultrasound_on(double cube, int frames, bool quick,
-                         const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate,
-                         Progress& progress, double at, double share) {
+json bench_ultrasound_on(
+    double cube, int frames, bool quick,
+    const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate,
+    Progress& progress, double at, double share) {
   json r;
   const ConvexScene s(cube);
   const auto report = [&](double f) { progress.update(at + share * f); };
@@ -86,9 +88,13 @@ json bench_ultrasound_on(double cube, int frames, bool quick,
   SliceOptions counted;
   counted.field_of_view = &fov;
   counter.slice(s.probe.image_plane(), s.deformed, counted, cut_image);
-  r["scene"] = {{"image", {grid.width, grid.height}}, {"fov_pixels", fov.num_pixels()}, {"tets", s.mesh.num_elements()},
-                {"cube_mm", cube}, {"cut_elements", counter.stats().cut_elements},
-                {"echo_voxels", bmode.geometry().num_voxels()}, {"threads", resolve_thread_count(0)}};
+  r["scene"] = {{"image", {grid.width, grid.height}},
+                {"fov_pixels", fov.num_pixels()},
+                {"tets", s.mesh.num_elements()},
+                {"cube_mm", cube},
+                {"cut_elements", counter.stats().cut_elements},
+                {"echo_voxels", bmode.geometry().num_voxels()},
+                {"threads", resolve_thread_count(0)}};
 
   // The chain against the slice alone.
   {
@@ -101,7 +107,9 @@ json bench_ultrasound_on(double cube, int frames, bool quick,
         frames, [&] { slicer.slice(s.probe.image_plane(), s.deformed, o, image); },
         [&] { one.render(s.probe.pose, s.deformed); });
     const UltrasoundFrame& f = one.render(s.probe.pose, s.deformed);
-    r["chain"] = {{"slice_ms", slice_ms}, {"frame_ms", frame_ms}, {"display_ms", 1e3 * f.display_seconds},
+    r["chain"] = {{"slice_ms", slice_ms},
+                  {"frame_ms", frame_ms},
+                  {"display_ms", 1e3 * f.display_seconds},
                   {"overhead", frame_ms / slice_ms - 1.0}};
   }
   report(0.45);
@@ -116,15 +124,20 @@ json bench_ultrasound_on(double cube, int frames, bool quick,
           frames, [&] { one.render(s.probe.pose, s.deformed); }, [&] { thick.render(s.probe.pose, s.deformed); });
       std::int64_t sampled = 0;
       for (int k = 0; k < n; ++k) sampled += thick.sampled_pixels(k);
-      r["elevation"].push_back({{"samples", n}, {"one_ms", one_ms}, {"ms", n_ms}, {"ratio", n_ms / one_ms},
-                                {"pixels_sampled", sampled}, {"pixels_one", one.sampled_pixels(0)}});
+      r["elevation"].push_back({{"samples", n},
+                                {"one_ms", one_ms},
+                                {"ms", n_ms},
+                                {"ratio", n_ms / one_ms},
+                                {"pixels_sampled", sampled},
+                                {"pixels_one", one.sampled_pixels(0)}});
     }
   }
   report(0.65);
   // Ultrasound from CT (speckle envelope through the same mapping), 1 and 5 samples.
   for (const int n : {1, 5}) {
     UltrasoundSettings from_ct = settings;
-    from_ct.display = DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {120.0, 30.0}}}, OverallGain{-30.0}, LogCompression{60.0}});
+    from_ct.display =
+        DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {120.0, 30.0}}}, OverallGain{-30.0}, LogCompression{60.0}});
     from_ct.beam.samples = n;
     UltrasoundSimulator sim(s.mesh, ct, AnatomyKind::Ct, envelope, TissueTable::defaults(), s.probe, from_ct);
     double slice = 0, acoustic = 0, display = 0;
@@ -135,8 +148,11 @@ json bench_ultrasound_on(double cube, int frames, bool quick,
           slice += f.slice_seconds, acoustic += f.acoustic_seconds, display += f.display_seconds;
         });
     const double n_frames = frames + 3;
-    r["ct"].push_back({{"samples", n}, {"ms", std::min(ms, again_ms)}, {"fps", 1e3 / std::min(ms, again_ms)},
-                       {"slice_ms", 1e3 * slice / n_frames}, {"acoustic_ms", 1e3 * acoustic / n_frames},
+    r["ct"].push_back({{"samples", n},
+                       {"ms", std::min(ms, again_ms)},
+                       {"fps", 1e3 / std::min(ms, again_ms)},
+                       {"slice_ms", 1e3 * slice / n_frames},
+                       {"acoustic_ms", 1e3 * acoustic / n_frames},
                        {"display_ms", 1e3 * display / n_frames}});
   }
   report(0.85);
@@ -145,8 +161,9 @@ json bench_ultrasound_on(double cube, int frames, bool quick,
 
 }  // namespace
 
-json bench_ultrasound(int frames, bool quick,
-                      const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate) {
+json bench_ultrasound(
+    int frames, bool quick,
+    const std::function<std::pair<double, double>(int, std::function<void()>, std::function<void()>)>& alternate) {
   json r;
   Progress progress("bench: ultrasound chain (convex probe, elevational beam, CT to ultrasound, a whole run)");
   // Elements of 10 mm (about the paper's phantom's) and of 5 mm: the per-section cost shows.
@@ -170,7 +187,9 @@ json bench_ultrasound(int frames, bool quick,
     const auto start = std::chrono::steady_clock::now();
     for (std::size_t k = 0; k < player.num_frames(); ++k) deform += player.render(k).deform_seconds;
     const double total = seconds_since(start);
-    r["run"] = {{"frames", player.num_frames()}, {"seconds", total}, {"fps", double(player.num_frames()) / total},
+    r["run"] = {{"frames", player.num_frames()},
+                {"seconds", total},
+                {"fps", double(player.num_frames()) / total},
                 {"deform_ms", 1e3 * deform / double(player.num_frames())}};
   }
   return r;
@@ -178,32 +197,37 @@ json bench_ultrasound(int frames, bool quick,
 
 void print_ultrasound(const json& report) {
   for (const json& u : report["meshes"]) {
-  const json& sc = u["scene"];
-  fmt::print("\nultrasound: convex R 40 mm, 50 deg, 120 mm deep, {} x {} pixels ({} in the fan), {} tets ({} mm cubes, {} "
-             "cut), {} threads\n",
-             sc["image"][0].get<int>(), sc["image"][1].get<int>(), sc["fov_pixels"].get<std::int64_t>(),
-             sc["tets"].get<int>(), sc["cube_mm"].get<double>(), sc["cut_elements"].get<std::int64_t>(),
-             sc["threads"].get<int>());
-  const json& c = u["chain"];
-  fmt::print("\n| B-mode frame (8-bit echo volume) | ms |\n|---|---|\n| slice alone | {:.3f} |\n"
-             "| slice + display chain (decompress, TGC, gain, log, grey) | {:.3f} |\n| chain overhead | {:.1f} % |\n",
-             c["slice_ms"].get<double>(), c["frame_ms"].get<double>(), 100 * c["overhead"].get<double>());
-  fmt::print("\n| elevational samples | ms | of one plane | pixels sampled (one plane) |\n|---|---|---|---|\n");
-  for (const json& e : u["elevation"])
-    fmt::print("| {} | {:.3f} | {:.2f} | {} ({}) |\n", e["samples"].get<int>(), e["ms"].get<double>(),
-               e["ratio"].get<double>(), e["pixels_sampled"].get<std::int64_t>(), e["pixels_one"].get<std::int64_t>());
-  fmt::print("\n| CT to ultrasound | ms per frame | frames per second | slicing ms | acoustics ms | display ms |\n"
-             "|---|---|---|---|---|---|\n");
-  for (const json& e : u["ct"])
-    fmt::print("| {} elevational samples | {:.3f} | {:.0f} | {:.3f} | {:.3f} | {:.3f} |\n", e["samples"].get<int>(),
-               e["ms"].get<double>(), e["fps"].get<double>(), e["slice_ms"].get<double>(), e["acoustic_ms"].get<double>(),
-               e["display_ms"].get<double>());
+    const json& sc = u["scene"];
+    fmt::print(
+        "\nultrasound: convex R 40 mm, 50 deg, 120 mm deep, {} x {} pixels ({} in the fan), {} tets ({} mm cubes, {} "
+        "cut), {} threads\n",
+        sc["image"][0].get<int>(), sc["image"][1].get<int>(), sc["fov_pixels"].get<std::int64_t>(),
+        sc["tets"].get<int>(), sc["cube_mm"].get<double>(), sc["cut_elements"].get<std::int64_t>(),
+        sc["threads"].get<int>());
+    const json& c = u["chain"];
+    fmt::print(
+        "\n| B-mode frame (8-bit echo volume) | ms |\n|---|---|\n| slice alone | {:.3f} |\n"
+        "| slice + display chain (decompress, TGC, gain, log, grey) | {:.3f} |\n| chain overhead | {:.1f} % |\n",
+        c["slice_ms"].get<double>(), c["frame_ms"].get<double>(), 100 * c["overhead"].get<double>());
+    fmt::print("\n| elevational samples | ms | of one plane | pixels sampled (one plane) |\n|---|---|---|---|\n");
+    for (const json& e : u["elevation"])
+      fmt::print("| {} | {:.3f} | {:.2f} | {} ({}) |\n", e["samples"].get<int>(), e["ms"].get<double>(),
+                 e["ratio"].get<double>(), e["pixels_sampled"].get<std::int64_t>(),
+                 e["pixels_one"].get<std::int64_t>());
+    fmt::print(
+        "\n| CT to ultrasound | ms per frame | frames per second | slicing ms | acoustics ms | display ms |\n"
+        "|---|---|---|---|---|---|\n");
+    for (const json& e : u["ct"])
+      fmt::print("| {} elevational samples | {:.3f} | {:.0f} | {:.3f} | {:.3f} | {:.3f} |\n", e["samples"].get<int>(),
+                 e["ms"].get<double>(), e["fps"].get<double>(), e["slice_ms"].get<double>(),
+                 e["acoustic_ms"].get<double>(), e["display_ms"].get<double>());
   }
   const json& run = report["run"];
-  fmt::print("\nwhole run (phantom sweep, condensed linear FEM, 5 samples): {} frames in {:.3f} s, {:.0f} frames per "
-             "second, {:.3f} ms deformation per frame\n",
-             run["frames"].get<std::size_t>(), run["seconds"].get<double>(), run["fps"].get<double>(),
-             run["deform_ms"].get<double>());
+  fmt::print(
+      "\nwhole run (phantom sweep, condensed linear FEM, 5 samples): {} frames in {:.3f} s, {:.0f} frames per "
+      "second, {:.3f} ms deformation per frame\n",
+      run["frames"].get<std::size_t>(), run["seconds"].get<double>(), run["fps"].get<double>(),
+      run["deform_ms"].get<double>());
 }
 
 }  // namespace warpslice::cli

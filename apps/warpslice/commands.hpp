@@ -28,13 +28,13 @@ struct SliceArgs {
   int repeat = 1;
   int threads = 0;
   float background = 0.0f;
-  bool quadratic_undeforming = false;  ///< 10-node tets: map pixels through the curved element
-  double map_tolerance_mm = 1e-9;      ///< per-pixel undeforming: certified rest-position accuracy
-  double slab_mm = 0.0;                ///< thick slab along the plane normal
+  bool quadratic_undeforming = false;    ///< 10-node tets: map pixels through the curved element
+  double map_tolerance_mm = 1e-9;        ///< per-pixel undeforming: certified rest-position accuracy
+  double slab_mm = 0.0;                  ///< thick slab along the plane normal
   std::optional<std::string> slab_mode;  ///< mean (default), max, min
   int slab_samples = 0;                  ///< 0: odd, and enough for half the finest voxel spacing between samples
   std::optional<double> window, level;
-  std::string window_preset;           ///< ct-brain, ct-soft-tissue, ct-lung, ct-bone, mr
+  std::string window_preset;  ///< ct-brain, ct-soft-tissue, ct-lung, ct-bone, mr
 };
 int run_slice(const SliceArgs& args);
 
@@ -51,9 +51,9 @@ int run_deform(const DeformArgs& args);
 
 struct MeshArgs {
   std::filesystem::path out;
-  std::string elements;  ///< hex, tet or tet10; empty: hex for --box and --labels, tet otherwise
+  std::string elements;                      ///< hex, tet or tet10; empty: hex for --box and --labels, tet otherwise
   std::optional<std::array<double, 3>> box;  ///< mm
-  std::array<double, 3> origin{0, 0, 0};      ///< the box's lowest corner (mm)
+  std::array<double, 3> origin{0, 0, 0};     ///< the box's lowest corner (mm)
   std::array<int, 3> cells{10, 10, 10};
   std::optional<std::filesystem::path> labels;  ///< labelled voxel volume
   int block = 1;
@@ -95,7 +95,7 @@ int run_scene(const RunArgs& args);
 
 struct CompareArgs {
   bool json = false;
-  bool quick = false;  ///< two coarse meshes and a coarser reference, to check that it runs
+  bool quick = false;                        ///< two coarse meshes and a coarser reference, to check that it runs
   std::optional<std::filesystem::path> svg;  ///< time against error plot
 };
 int run_compare(const CompareArgs& args);

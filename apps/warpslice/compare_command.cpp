@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "warpslice/models/model_factory.hpp"
 #include "demo_scene.hpp"
 #include "svg_plot.hpp"
 #include "terminal.hpp"
@@ -18,6 +17,7 @@
 #include "warpslice/core/io/output_set.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/models/fem.hpp"
+#include "warpslice/models/model_factory.hpp"
 
 namespace warpslice::cli {
 
@@ -26,7 +26,9 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point start) { return std::chrono::duration<double, std::milli>(Clock::now() - start).count(); }
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -69,7 +71,9 @@ double largest_rest_point_gap(const SliceImage& a, const SliceImage& b) {
   double worst = 0.0;
   for (std::size_t k = 0; k < a.element_ids.size(); ++k)
     if (a.element_ids[k] >= 0 && b.element_ids[k] >= 0)
-      worst = std::max(worst, (Eigen::Map<const Vec3>(&a.rest_points[3 * k]) - Eigen::Map<const Vec3>(&b.rest_points[3 * k])).norm());
+      worst = std::max(
+          worst,
+          (Eigen::Map<const Vec3>(&a.rest_points[3 * k]) - Eigen::Map<const Vec3>(&b.rest_points[3 * k])).norm());
   return worst;
 }
 
@@ -128,12 +132,14 @@ int run_compare(const CompareArgs& args) {
     };
     std::vector<double> path;
     for (std::size_t k = 0; k + 1 < depths.size(); ++k)
-      for (int s = 0; s < steps_per_image; ++s) path.push_back(depths[k] + (depths[k + 1] - depths[k]) * s / steps_per_image);
+      for (int s = 0; s < steps_per_image; ++s)
+        path.push_back(depths[k] + (depths[k + 1] - depths[k]) * s / steps_per_image);
     path.push_back(depths.back());
     auto at_image = [&](std::size_t step) { return step % static_cast<std::size_t>(steps_per_image) == 0; };
     if (model == "linear-fast") {
       const auto start = Clock::now();
-      const ProbeCondensation fem(mesh, materials, fixed, probe_candidates(mesh, demo::probe_face(geometry, tilt, 0), 10.0));
+      const ProbeCondensation fem(mesh, materials, fixed,
+                                  probe_candidates(mesh, demo::probe_face(geometry, tilt, 0), 10.0));
       run.setup_ms = ms_since(start);
       for (std::size_t step = 0; step < path.size(); ++step) {
         const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);
@@ -145,9 +151,12 @@ int run_compare(const CompareArgs& args) {
     } else {
       // "linear-full", "linear-b-bar", "corotational", "corotational-b-bar", "mass-spring".
       const bool b_bar = model.ends_with("-b-bar");
-      const std::string kind = model.starts_with("linear") ? "linear" : b_bar ? model.substr(0, model.size() - 6) : model;
+      const std::string kind = model.starts_with("linear") ? "linear"
+                               : b_bar                     ? model.substr(0, model.size() - 6)
+                                                           : model;
       const auto start = Clock::now();
-      auto fem = make_deformation_model(kind, mesh, materials, b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
+      auto fem = make_deformation_model(kind, mesh, materials,
+                                        b_bar ? VolumetricIntegration::MeanDilatation : VolumetricIntegration::Full);
       run.setup_ms = ms_since(start);
       for (std::size_t step = 0; step < path.size(); ++step) {
         const ProbeFace probe = demo::probe_face(geometry, tilt, path[step]);
@@ -175,7 +184,8 @@ int run_compare(const CompareArgs& args) {
 
   // The reference mesh is also the finest linear one, so that its rows isolate the linear
   // model's own error; the nonlinear models run on the coarser meshes.
-  const std::vector<double> volumes = args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0, 3.0};
+  const std::vector<double> volumes =
+      args.quick ? std::vector<double>{1500.0, 400.0} : std::vector<double>{1500.0, 400.0, 100.0, 25.0, 3.0};
   const double reference_volume = volumes.back() / (args.quick ? 4.0 : 1.0);
   notice(fmt::format("compare: reference = corotational FEM on the phantom meshed at {} mm^3", reference_volume));
   const Mesh reference_mesh = demo::phantom_mesh(geometry, reference_volume);
@@ -185,11 +195,11 @@ int run_compare(const CompareArgs& args) {
   }();
   const double largest_u = reference.largest_displacement;
   json report;
-  report["reference"] = {{"model", "corotational"}, {"nodes", reference.nodes}, {"tets", reference.tets},
-                         {"largest_displacement_mm", largest_u},
+  report["reference"] = {{"model", "corotational"},        {"nodes", reference.nodes},
+                         {"tets", reference.tets},         {"largest_displacement_mm", largest_u},
                          {"frame_ms", reference.frame_ms}, {"converged", reference.converged}};
-  report["sequence"] = {{"tilt_deg", tilt}, {"image_depths_mm", depths}, {"step_mm", 1.0 / kStepsPerImage},
-                        {"image", {220, 410}}};
+  report["sequence"] = {
+      {"tilt_deg", tilt}, {"image_depths_mm", depths}, {"step_mm", 1.0 / kStepsPerImage}, {"image", {220, 410}}};
   const std::vector<std::string> models = {"linear-fast", "linear-full", "corotational", "mass-spring"};
   {
     Progress progress("compare: models x meshes");
@@ -206,9 +216,17 @@ int run_compare(const CompareArgs& args) {
           ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
           nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
         }
-        report["runs"].push_back({{"model", model}, {"elements", run.elements}, {"nodes", run.nodes}, {"tets", run.tets}, {"setup_ms", run.setup_ms},
-                                  {"frame_ms", run.frame_ms}, {"iterations_per_step", double(run.iterations) / double(run.steps)}, {"converged", run.converged},
-                                  {"displacement_error", gap / largest_u}, {"mean_ssd", ssd}, {"mean_nmi", nmi}});
+        report["runs"].push_back({{"model", model},
+                                  {"elements", run.elements},
+                                  {"nodes", run.nodes},
+                                  {"tets", run.tets},
+                                  {"setup_ms", run.setup_ms},
+                                  {"frame_ms", run.frame_ms},
+                                  {"iterations_per_step", double(run.iterations) / double(run.steps)},
+                                  {"converged", run.converged},
+                                  {"displacement_error", gap / largest_u},
+                                  {"mean_ssd", ssd},
+                                  {"mean_nmi", nmi}});
         progress.update(++done / double(volumes.size() * models.size()));
       }
     }
@@ -246,10 +264,16 @@ int run_compare(const CompareArgs& args) {
         ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
         nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
       }
-      report["runs"].push_back({{"model", run.model}, {"elements", run.elements}, {"nodes", run.nodes}, {"tets", run.tets},
-                                {"setup_ms", run.setup_ms}, {"frame_ms", run.frame_ms},
+      report["runs"].push_back({{"model", run.model},
+                                {"elements", run.elements},
+                                {"nodes", run.nodes},
+                                {"tets", run.tets},
+                                {"setup_ms", run.setup_ms},
+                                {"frame_ms", run.frame_ms},
                                 {"iterations_per_step", double(run.iterations) / double(run.steps)},
-                                {"converged", run.converged}, {"displacement_error", gap / largest_u}, {"mean_ssd", ssd},
+                                {"converged", run.converged},
+                                {"displacement_error", gap / largest_u},
+                                {"mean_ssd", ssd},
                                 {"mean_nmi", nmi}});
       progress.update(++done / double(element_runs.size()));
     }
@@ -263,14 +287,18 @@ int run_compare(const CompareArgs& args) {
     fmt::print("{}\n", report.dump(2));
     return 0;
   }
-  fmt::print("reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per 1 mm step); probe tilt {} deg, 0 to 10 mm "
-             "in {} mm steps, 220 x 410 images at every mm\n\n",
-             reference.nodes, reference.tets, reference.frame_ms, tilt, 1.0 / kStepsPerImage);
-  fmt::print("| model | elements | nodes | elements count | setup ms | ms per step | iterations per step | displacement error | image MSD | image NMI |\n"
-             "|---|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print(
+      "reference: corotational FEM, {} nodes, {} tets ({:.1f} ms per 1 mm step); probe tilt {} deg, 0 to 10 mm "
+      "in {} mm steps, 220 x 410 images at every mm\n\n",
+      reference.nodes, reference.tets, reference.frame_ms, tilt, 1.0 / kStepsPerImage);
+  fmt::print(
+      "| model | elements | nodes | elements count | setup ms | ms per step | iterations per step | displacement error "
+      "| image MSD | image NMI |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
   for (const json& r : report["runs"])
-    fmt::print("| {}{} | {} | {} | {} | {:.1f} | {:.3f} | {:.1f} | {:.2f} % | {:.1f} | {:.3f} |\n", r["model"].get<std::string>(),
-               r["converged"].get<bool>() ? "" : " (not converged)", r["elements"].get<std::string>(), r["nodes"].get<int>(), r["tets"].get<int>(),
+    fmt::print("| {}{} | {} | {} | {} | {:.1f} | {:.3f} | {:.1f} | {:.2f} % | {:.1f} | {:.3f} |\n",
+               r["model"].get<std::string>(), r["converged"].get<bool>() ? "" : " (not converged)",
+               r["elements"].get<std::string>(), r["nodes"].get<int>(), r["tets"].get<int>(),
                r["setup_ms"].get<double>(), r["frame_ms"].get<double>(), r["iterations_per_step"].get<double>(),
                100 * r["displacement_error"].get<double>(), r["mean_ssd"].get<double>(), r["mean_nmi"].get<double>());
   return 0;

@@ -9,15 +9,16 @@
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/core/io/output_set.hpp"
+#include "warpslice/modalities/probe_file.hpp"
 #include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/setup_file.hpp"
-#include "warpslice/modalities/probe_file.hpp"
 
 namespace warpslice::cli {
 
 int run_deform(const DeformArgs& args) {
   const std::string ext = file_extension(args.out);
-  if (ext != ".vtu" && ext != ".vtk") throw InputError(fmt::format("{}: the output mesh must be .vtu or .vtk", args.out.string()));
+  if (ext != ".vtu" && ext != ".vtk")
+    throw InputError(fmt::format("{}: the output mesh must be .vtu or .vtk", args.out.string()));
   OutputSet outputs;
   outputs.add_input(args.mesh);
   outputs.add_input(args.setup);
@@ -28,9 +29,10 @@ int run_deform(const DeformArgs& args) {
   std::vector<bool> used(mesh.num_nodes(), false);
   for (std::int32_t n : mesh.connectivity()) used[n] = true;
   if (const auto unused = std::count(used.begin(), used.end(), false); unused > 0)
-    throw InputError(fmt::format("{}: {} points belong to no element; the deformation models need every point in "
-                                 "an element (nothing would hold it)",
-                                 args.mesh.string(), unused));
+    throw InputError(
+        fmt::format("{}: {} points belong to no element; the deformation models need every point in "
+                    "an element (nothing would hold it)",
+                    args.mesh.string(), unused));
   DeformationSetup setup = read_setup_file(args.setup, mesh, grid);
   if (args.probe) {
     if (setup.probe)
@@ -53,25 +55,28 @@ int run_deform(const DeformArgs& args) {
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();
   fmt::print("{}: {} nodes, {} {}; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
-             mesh.num_elements(), element_type_plural(mesh.element_type()), 1e3 * report.seconds, report.iterations, report.residual,
-             report.message.empty() ? "" : "; ", report.message);
+             mesh.num_elements(), element_type_plural(mesh.element_type()), 1e3 * report.seconds, report.iterations,
+             report.residual, report.message.empty() ? "" : "; ", report.message);
   if (!report.converged)
-    throw InputError(fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));
+    throw InputError(
+        fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));
   // Points are the rest nodes as read; reoriented tets change no node, so the array lines up.
   for (std::size_t n = 0; n < model->displacements().size(); ++n)
     if (!model->displacements()[n].allFinite())
-      throw InputError(fmt::format("{} model on {}: the displacement of node {} is not finite (forces or prescribed "
-                                   "displacements too large for the model); nothing written",
-                                   model->name(), args.setup.string(), n));
+      throw InputError(
+          fmt::format("{} model on {}: the displacement of node {} is not finite (forces or prescribed "
+                      "displacements too large for the model); nothing written",
+                      model->name(), args.setup.string(), n));
   // A finite but absurd answer (a force of 1e300 mN) is as wrong as an infinite one.
   Vec3 lo = mesh.rest_nodes()[0], hi = lo;
   for (const Vec3& p : mesh.rest_nodes()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const double size = (hi - lo).norm();
   for (std::size_t n = 0; n < model->displacements().size(); ++n)
     if (model->displacements()[n].norm() > 100.0 * size)
-      throw InputError(fmt::format("{} model on {}: node {} moves {:.3g} mm, more than 100 times the mesh's size ({:.3g} "
-                                   "mm): the loads are not physical; nothing written",
-                                   model->name(), args.setup.string(), n, model->displacements()[n].norm(), size));
+      throw InputError(
+          fmt::format("{} model on {}: node {} moves {:.3g} mm, more than 100 times the mesh's size ({:.3g} "
+                      "mm): the loads are not physical; nothing written",
+                      model->name(), args.setup.string(), n, model->displacements()[n].norm(), size));
   DataArray& u = grid.point_data["displacement"];
   u.components = 3;
   u.values.clear();

@@ -56,7 +56,8 @@ int run_demo(const DemoArgs& args) {
     const auto candidates = probe_candidates(mesh, demo::probe_face(geometry, tilt, 0.0), 10.0);
     const auto start = std::chrono::steady_clock::now();
     const ProbeCondensation fem(mesh, materials, fixed, candidates);
-    notice(fmt::format("demo: {} deg tilt: linear FEM condensed onto {} probe nodes in {:.0f} ms", tilt, candidates.size(),
+    notice(fmt::format("demo: {} deg tilt: linear FEM condensed onto {} probe nodes in {:.0f} ms", tilt,
+                       candidates.size(),
                        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count()));
     for (const double depth : {0.0, 5.0, 10.0}) {
       const ProbeFace probe = demo::probe_face(geometry, tilt, depth);
@@ -78,11 +79,12 @@ int run_demo(const DemoArgs& args) {
       ++frames;
     }
   }
-  fmt::print("demo: {} frames in {}; reference volume {}; re-slice any of them with\n"
-             "  warpslice slice --mesh {}/tilt30_indent10mm_mesh.vtu --volume {}/reference_volume.mha "
-             "--plane {}/tilt30_indent10mm_plane.json --out frame.png\n",
-             frames, args.out.string(), (args.out / "reference_volume.mha").string(), args.out.string(),
-             args.out.string(), args.out.string());
+  fmt::print(
+      "demo: {} frames in {}; reference volume {}; re-slice any of them with\n"
+      "  warpslice slice --mesh {}/tilt30_indent10mm_mesh.vtu --volume {}/reference_volume.mha "
+      "--plane {}/tilt30_indent10mm_plane.json --out frame.png\n",
+      frames, args.out.string(), (args.out / "reference_volume.mha").string(), args.out.string(), args.out.string(),
+      args.out.string());
   return 0;
 }
 

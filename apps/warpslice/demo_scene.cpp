@@ -17,19 +17,21 @@ constexpr int kCircleSegments = 12;
 Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius_edge_ratio, bool quadratic) {
   PiecewiseLinearComplex plc;
   // Box corners: index bit 0 -> x, bit 1 -> y, bit 2 -> z.
-  for (int c = 0; c < 8; ++c) plc.points.emplace_back(c & 1 ? g.size.x() : 0.0, c & 2 ? g.size.y() : 0.0, c & 4 ? g.size.z() : 0.0);
+  for (int c = 0; c < 8; ++c)
+    plc.points.emplace_back(c & 1 ? g.size.x() : 0.0, c & 2 ? g.size.y() : 0.0, c & 4 ? g.size.z() : 0.0);
   // Inclusion circles on the front (y = 0) and back (y = size.y) faces.
   const auto circle = [&](double y) {
     std::vector<std::int32_t> ids;
     for (int s = 0; s < kCircleSegments; ++s) {
       const double a = 2.0 * std::numbers::pi * s / kCircleSegments;
       ids.push_back(static_cast<std::int32_t>(plc.points.size()));
-      plc.points.emplace_back(g.inclusion_x + g.inclusion_radius * std::cos(a), y, g.inclusion_z + g.inclusion_radius * std::sin(a));
+      plc.points.emplace_back(g.inclusion_x + g.inclusion_radius * std::cos(a), y,
+                              g.inclusion_z + g.inclusion_radius * std::sin(a));
     }
     return ids;
   };
   const auto front = circle(0.0), back = circle(g.size.y());
-  plc.facets.push_back({{{0, 1, 3, 2}}});           // bottom z = 0
+  plc.facets.push_back({{{0, 1, 3, 2}}});  // bottom z = 0
   PiecewiseLinearComplex::Facet top{{{4, 5, 7, 6}}};
   for (double dx = -g.contact_half_length; dx <= g.contact_half_length + 1e-9; dx += g.contact_spacing)
     for (double dy = -g.contact_half_width; dy <= g.contact_half_width + 1e-9; dy += g.contact_spacing) {
@@ -37,10 +39,10 @@ Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius
       plc.points.emplace_back(g.size.x() / 2 + dx, g.size.y() / 2 + dy, g.size.z());
     }
   plc.facets.push_back(top);
-  plc.facets.push_back({{{0, 2, 6, 4}}});           // x = 0
-  plc.facets.push_back({{{1, 3, 7, 5}}});           // x = max
-  plc.facets.push_back({{{0, 1, 5, 4}, front}});    // y = 0, with the inclusion's outline embedded
-  plc.facets.push_back({{{2, 3, 7, 6}, back}});     // y = max
+  plc.facets.push_back({{{0, 2, 6, 4}}});         // x = 0
+  plc.facets.push_back({{{1, 3, 7, 5}}});         // x = max
+  plc.facets.push_back({{{0, 1, 5, 4}, front}});  // y = 0, with the inclusion's outline embedded
+  plc.facets.push_back({{{2, 3, 7, 6}, back}});   // y = max
   for (int s = 0; s < kCircleSegments; ++s) {
     const int t = (s + 1) % kCircleSegments;
     plc.facets.push_back({{{front[s], front[t], back[t], back[s]}}});
@@ -60,7 +62,8 @@ SpeckleVolumeOptions phantom_speckle_options(const PhantomGeometry& g, double la
                                              const std::function<void(double)>& progress) {
   SpeckleVolumeOptions o;
   o.geometry.spacing = {lateral_spacing, 2.0 * lateral_spacing, lateral_spacing};
-  for (int a = 0; a < 3; ++a) o.geometry.size[a] = static_cast<std::int64_t>(std::floor(g.size[a] / o.geometry.spacing[a])) + 1;
+  for (int a = 0; a < 3; ++a)
+    o.geometry.size[a] = static_cast<std::int64_t>(std::floor(g.size[a] / o.geometry.spacing[a])) + 1;
   o.echogenicity = [g](const Vec3& p) { return g.in_inclusion(p) ? 0.35 : 1.0; };
   o.progress = progress;
   return o;
@@ -68,11 +71,13 @@ SpeckleVolumeOptions phantom_speckle_options(const PhantomGeometry& g, double la
 
 }  // namespace
 
-Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing, const std::function<void(double)>& progress) {
+Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
+                            const std::function<void(double)>& progress) {
   return make_speckle_volume(phantom_speckle_options(g, lateral_spacing, progress));
 }
 
-Volume phantom_envelope_volume(const PhantomGeometry& g, double lateral_spacing, const std::function<void(double)>& progress) {
+Volume phantom_envelope_volume(const PhantomGeometry& g, double lateral_spacing,
+                               const std::function<void(double)>& progress) {
   return make_speckle_envelope(phantom_speckle_options(g, lateral_spacing, progress));
 }
 

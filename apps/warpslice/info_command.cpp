@@ -37,7 +37,8 @@ json volume_info(const Volume& volume) {
           {"spacing", vec(g.spacing)},
           {"origin", vec(g.origin)},
           {"direction_columns", direction},
-          {"centre", vec(g.world_from_index(Vec3(double(g.size[0] - 1), double(g.size[1] - 1), double(g.size[2] - 1)) / 2))},
+          {"centre",
+           vec(g.world_from_index(Vec3(double(g.size[0] - 1), double(g.size[1] - 1), double(g.size[2] - 1)) / 2))},
           {"voxel_centre_bounds", {vec(lo), vec(hi)}},
           {"value_range", {low, high}}};
 }

@@ -9,8 +9,8 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_validators.hpp"
-#include "usage_error.hpp"
 #include "commands.hpp"
+#include "usage_error.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
 #include "warpslice/core/slicer.hpp"
@@ -24,10 +24,12 @@ int main(int argc, char** argv) {
 
   SliceArgs slice;
   auto* slice_cmd = app.add_subcommand("slice", "synthesize one image of a deformed mesh over a reference volume");
-  slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")->required();
-  slice_cmd->add_option("--volume", slice.volumes,
-                        "reference volume (.mha, .mhd, .nii, .nii.gz, or a DICOM series folder); repeat for co-registered "
-                        "volumes sampled through one mapping, one --out each")
+  slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")
+      ->required();
+  slice_cmd
+      ->add_option("--volume", slice.volumes,
+                   "reference volume (.mha, .mhd, .nii, .nii.gz, or a DICOM series folder); repeat for co-registered "
+                   "volumes sampled through one mapping, one --out each")
       ->required();
   auto* plane_option = slice_cmd->add_option("--plane", slice.plane, "image plane JSON");
   auto* probe_option = slice_cmd->add_option(
@@ -37,21 +39,25 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--probe-background", slice.probe_background,
                         "intensity outside the probe's field of view (element id -3)");
   slice_cmd->add_option("--out", slice.outs, "image out (.mha, .exr, .png), one per --volume")->required();
-  const std::map<std::string, Interpolation> interpolations{{"nearest", Interpolation::Nearest},
-                                                             {"linear", Interpolation::Linear},
-                                                             {"cubic", Interpolation::Cubic}};
+  const std::map<std::string, Interpolation> interpolations{
+      {"nearest", Interpolation::Nearest}, {"linear", Interpolation::Linear}, {"cubic", Interpolation::Cubic}};
   slice_cmd->add_option("--interp", slice.interpolation, "nearest, linear (trilinear) or cubic (Catmull-Rom)")
       ->transform(named(interpolations));
-  slice_cmd->add_option("--element-ids", slice.element_ids, "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
+  slice_cmd->add_option(
+      "--element-ids", slice.element_ids,
+      "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
   slice_cmd->add_flag("--quadratic-undeforming", slice.quadratic_undeforming,
                       "10-node tets: map each pixel back through the curved element, not its corner tet");
-  slice_cmd->add_option("--map-tolerance", slice.map_tolerance_mm,
-                        "hexahedra and --quadratic-undeforming: certified accuracy of each pixel's rest position (mm, "
-                        "1e-12 to 1); looser is faster")
+  slice_cmd
+      ->add_option("--map-tolerance", slice.map_tolerance_mm,
+                   "hexahedra and --quadratic-undeforming: certified accuracy of each pixel's rest position (mm, "
+                   "1e-12 to 1); looser is faster")
       ->check(number_in(kMinMapTolerance, kMaxMapTolerance, " mm"))
       ->capture_default_str();
-  slice_cmd->add_option("--rest-points", slice.rest_points, "rest position per pixel out (.mha, 3 x float64, NaN outside)");
-  slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")->capture_default_str();
+  slice_cmd->add_option("--rest-points", slice.rest_points,
+                        "rest position per pixel out (.mha, 3 x float64, NaN outside)");
+  slice_cmd->add_option("--displacement-array", slice.displacement_array, "point data array holding u")
+      ->capture_default_str();
   slice_cmd->add_option("--repeat", slice.repeat, "synthesize N times and print the median ms per frame")
       ->check(integer_in(1, 100000));
   slice_cmd->add_option("--threads", slice.threads, "threads (0: all)")->check(integer_in(0, 4096));
@@ -59,58 +65,75 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--slab-mm", slice.slab_mm, "thick slab: thickness along the plane normal (mm)");
   slice_cmd->add_option("--slab-mode", slice.slab_mode, "mean, max (MIP) or min (MinIP)")
       ->check(one_of({"mean", "max", "min"}));
-  slice_cmd->add_option("--slab-samples", slice.slab_samples,
-                        "parallel planes across the slab (default: half the smallest voxel spacing apart)")
+  slice_cmd
+      ->add_option("--slab-samples", slice.slab_samples,
+                   "parallel planes across the slab (default: half the smallest voxel spacing apart)")
       ->check(integer_in(0, 4095));
   slice_cmd->add_option("--window", slice.window, "PNG display window width (e.g. HU)");
   slice_cmd->add_option("--level", slice.level, "PNG display window centre (e.g. HU)");
-  slice_cmd->add_option("--window-preset", slice.window_preset,
-                        "PNG display: ct-brain (W80 L40), ct-soft-tissue (W400 L40), ct-lung (W1500 L-600), ct-bone "
-                        "(W2500 L480), or mr (the volume's 1-99 % percentiles)")
+  slice_cmd
+      ->add_option("--window-preset", slice.window_preset,
+                   "PNG display: ct-brain (W80 L40), ct-soft-tissue (W400 L40), ct-lung (W1500 L-600), ct-bone "
+                   "(W2500 L480), or mr (the volume's 1-99 % percentiles)")
       ->check(one_of({"ct-brain", "ct-soft-tissue", "ct-lung", "ct-bone", "mr"}));
 
   DeformArgs deform;
-  auto* deform_cmd = app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
+  auto* deform_cmd =
+      app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
   deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .node/.ele)")->required();
-  deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")->required();
+  deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")
+      ->required();
   deform_cmd->add_option("--model", deform.model, model_name_list(kStandaloneDeformationModels))
-      ->check(one_of(model_names(kStandaloneDeformationModels)))->capture_default_str();
+      ->check(one_of(model_names(kStandaloneDeformationModels)))
+      ->capture_default_str();
   deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
   deform_cmd->add_option("--probe", deform.probe,
                          "imaging probe JSON (as slice --probe) whose face presses the tissue; its centre is where the "
                          "pressed face is");
-  deform_cmd->add_option("--indentation", deform.indentation, "how far the --probe face has pressed in along its axis (mm)");
-  const std::map<std::string, VolumetricIntegration> integrations{
-      {"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}};
-  deform_cmd->add_option("--integration", deform.integration,
-                         "linear and corotational models: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
+  deform_cmd->add_option("--indentation", deform.indentation,
+                         "how far the --probe face has pressed in along its axis (mm)");
+  const std::map<std::string, VolumetricIntegration> integrations{{"full", VolumetricIntegration::Full},
+                                                                  {"b-bar", VolumetricIntegration::MeanDilatation}};
+  deform_cmd
+      ->add_option(
+          "--integration", deform.integration,
+          "linear and corotational models: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
       ->transform(named(integrations));
 
   MeshArgs mesh;
-  auto* mesh_cmd = app.add_subcommand(
-      "mesh", "make a mesh: a structured box, hexahedra from labelled voxels, tets inside a closed surface, or the demo phantom");
+  auto* mesh_cmd = app.add_subcommand("mesh",
+                                      "make a mesh: a structured box, hexahedra from labelled voxels, tets inside a "
+                                      "closed surface, or the demo phantom");
   mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk)")->required();
-  mesh_cmd->add_option("--elements", mesh.elements, "hex, tet or tet10 (default: hex for --box and --labels, tet otherwise)")
+  mesh_cmd
+      ->add_option("--elements", mesh.elements,
+                   "hex, tet or tet10 (default: hex for --box and --labels, tet otherwise)")
       ->check(one_of({"hex", "tet", "tet10"}));
   mesh_cmd->add_option("--box", mesh.box, "box of X Y Z mm from the origin");
   mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")
       ->check(integer_in(1, 100000))
       ->capture_default_str();
   mesh_cmd->add_option("--origin", mesh.origin, "the box's lowest corner X Y Z mm (with --box)");
-  mesh_cmd->add_option("--labels", mesh.labels, "labelled voxel volume (.mha, .mhd, .nii, .nii.gz): one hexahedron per voxel");
+  mesh_cmd->add_option("--labels", mesh.labels,
+                       "labelled voxel volume (.mha, .mhd, .nii, .nii.gz): one hexahedron per voxel");
   mesh_cmd->add_option("--block", mesh.block, "voxels per hexahedron edge (with --labels)")
       ->check(integer_in(1, 100000))
       ->capture_default_str();
   mesh_cmd->add_option("--label", mesh.keep_labels, "labels to mesh (repeatable; default: all but the background)");
   mesh_cmd->add_option("--background", mesh.background, "label of empty voxels")->capture_default_str();
-  mesh_cmd->add_option("--surface", mesh.surface, "closed triangle surface (.stl, .obj, .off, .ply), filled with tets by TetGen");
+  mesh_cmd->add_option("--surface", mesh.surface,
+                       "closed triangle surface (.stl, .obj, .off, .ply), filled with tets by TetGen");
   mesh_cmd->add_flag("--phantom", mesh.phantom, "the demo phantom, tetrahedralized by TetGen");
-  mesh_cmd->add_option("--max-volume", mesh.max_volume, "TetGen largest element volume, mm^3 (with --surface, --phantom)")->capture_default_str();
-  mesh_cmd->add_option("--quality", mesh.quality, "TetGen radius-edge ratio bound (with --surface, --phantom)")->capture_default_str();
+  mesh_cmd
+      ->add_option("--max-volume", mesh.max_volume, "TetGen largest element volume, mm^3 (with --surface, --phantom)")
+      ->capture_default_str();
+  mesh_cmd->add_option("--quality", mesh.quality, "TetGen radius-edge ratio bound (with --surface, --phantom)")
+      ->capture_default_str();
 
   InfoArgs info;
   auto* info_cmd = app.add_subcommand("info", "print a volume's or a mesh's geometry as JSON");
-  info_cmd->add_option("file", info.file, "volume (.mha, .mhd, .nii, .nii.gz, DICOM folder) or mesh (.vtu, .vtk, .node)")
+  info_cmd
+      ->add_option("file", info.file, "volume (.mha, .mhd, .nii, .nii.gz, DICOM folder) or mesh (.vtu, .vtk, .node)")
       ->required();
 
   DemoArgs demo;
@@ -120,14 +143,17 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--threads", demo.threads, "threads (0: all)")->check(integer_in(0, 4096));
 
   RunArgs run;
-  auto* run_cmd = app.add_subcommand("run", "play a scene file: a probe moving along its trajectory over deforming tissue, "
-                                            "every frame imaged (B-mode, or ultrasound from CT or labels) and written");
-  run_cmd->add_option("scene", run.scene, "scene JSON (mesh, volumes, model, probe, trajectory, display, outputs)")->required();
+  auto* run_cmd = app.add_subcommand("run",
+                                     "play a scene file: a probe moving along its trajectory over deforming tissue, "
+                                     "every frame imaged (B-mode, or ultrasound from CT or labels) and written");
+  run_cmd->add_option("scene", run.scene, "scene JSON (mesh, volumes, model, probe, trajectory, display, outputs)")
+      ->required();
   run_cmd->add_option("--out", run.out, "output folder (replaces the scene's)");
   run_cmd->add_option("--threads", run.threads, "threads (0: all)")->check(integer_in(0, 4096));
   run_cmd->add_option("--frames", run.frames, "only the first N frames")->check(integer_in(0, 100000000));
-  run_cmd->add_option("--trajectory", run.trajectory, "a tracker CSV (time_s, x_mm, y_mm, z_mm, qw, qx, qy, qz) "
-                                                      "replacing the scene's trajectory, e.g. a path warpslice-probe recorded");
+  run_cmd->add_option("--trajectory", run.trajectory,
+                      "a tracker CSV (time_s, x_mm, y_mm, z_mm, qw, qx, qy, qz) "
+                      "replacing the scene's trajectory, e.g. a path warpslice-probe recorded");
   run_cmd->add_option("--fps", run.fps, "frames per second along the trajectory (replaces the scene's)")
       ->check(positive_number());
   run_cmd->add_option("--reach", run.reach, "where the probe may go (replaces the scene's \"reach\")")
@@ -142,13 +168,16 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--svg", compare.svg, "write a time-against-error plot (.svg)");
 
   BenchArgs bench;
-  auto* bench_cmd = app.add_subcommand("bench", "time the slicer against a plain affine reslice on the demo scene, and the ultrasound chain");
+  auto* bench_cmd = app.add_subcommand(
+      "bench", "time the slicer against a plain affine reslice on the demo scene, and the ultrasound chain");
   bench_cmd->add_flag("--json", bench.json, "print the results as JSON");
   bench_cmd->add_option("--frames", bench.frames, "frames per median")->check(integer_in(1, 100000));
   bench_cmd->add_flag("--quick", bench.quick, "a short run that checks the benchmark works");
-  bench_cmd->add_option("--only", bench.only, "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run) "
-                                              "kernels (the span kernels against the scalar loop), curved (element types and map tolerances) "
-                                              "or scale (a 1024 x 1024 image through 510 000 tets)")
+  bench_cmd
+      ->add_option("--only", bench.only,
+                   "only one section: ultrasound (the B-mode chain, CT to ultrasound, a run) "
+                   "kernels (the span kernels against the scalar loop), curved (element types and map tolerances) "
+                   "or scale (a 1024 x 1024 image through 510 000 tets)")
       ->check(one_of({"ultrasound", "kernels", "curved", "scale"}));
 
   std::string max_memory;
@@ -174,7 +203,8 @@ int main(int argc, char** argv) {
       known = known || sub->get_name() == argv[1];
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
-    if (!known) return cli::usage_error(kProgram, fmt::format("unknown subcommand \"{}\" (the subcommands: {})", argv[1], names));
+    if (!known)
+      return cli::usage_error(kProgram, fmt::format("unknown subcommand \"{}\" (the subcommands: {})", argv[1], names));
   }
   if (const auto status = cli::parse_command_line(app, argc, argv, kProgram, [](const CLI::ParseError& e) {
         const std::string message = e.what();
@@ -194,8 +224,10 @@ int main(int argc, char** argv) {
     if (*compare_cmd) return run_compare(compare);
     if (*bench_cmd) return run_bench(bench);
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "warpslice: error: out of memory (the memory budget is %s; lower the work, or check what "
-                 "the inputs announce)\n", human_bytes(static_cast<double>(memory_budget())).c_str());
+    std::fprintf(stderr,
+                 "warpslice: error: out of memory (the memory budget is %s; lower the work, or check what "
+                 "the inputs announce)\n",
+                 human_bytes(static_cast<double>(memory_budget())).c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice: error: %s\n", printable(e.what(), 2000).c_str());

@@ -10,16 +10,17 @@
 #include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/io/mesh_file.hpp"
 #include "warpslice/core/io/output_set.hpp"
-#include "warpslice/core/memory_budget.hpp"
-#include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/io/surface_file.hpp"
+#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/core/memory_budget.hpp"
 #include "warpslice/core/voxel_mesh.hpp"
 #include "warpslice/tetgen/tetrahedralize.hpp"
 
 namespace warpslice::cli {
 
 int run_mesh(const MeshArgs& args) {
-  const int sources = int(args.box.has_value()) + int(args.labels.has_value()) + int(args.surface.has_value()) + int(args.phantom);
+  const int sources =
+      int(args.box.has_value()) + int(args.labels.has_value()) + int(args.surface.has_value()) + int(args.phantom);
   if (sources != 1) throw InputError("mesh: give exactly one of --box, --labels, --surface and --phantom");
   const bool tetrahedralized = args.surface || args.phantom;
   const std::string elements = !args.elements.empty() ? args.elements : tetrahedralized ? "tet" : "hex";
@@ -32,9 +33,12 @@ int run_mesh(const MeshArgs& args) {
   const std::string out_ext = file_extension(args.out);
   if (out_ext != ".vtu" && out_ext != ".vtk")
     throw InputError(fmt::format("{}: meshes are written as .vtu or .vtk", args.out.string()));
-  if (!(args.max_volume >= 0.0) || !std::isfinite(args.max_volume) || !(args.quality >= 1.0) || !std::isfinite(args.quality))
-    throw InputError(fmt::format("mesh: --max-volume must be a finite number >= 0 and --quality a finite number >= 1, "
-                                 "got {} and {}", args.max_volume, args.quality));
+  if (!(args.max_volume >= 0.0) || !std::isfinite(args.max_volume) || !(args.quality >= 1.0) ||
+      !std::isfinite(args.quality))
+    throw InputError(
+        fmt::format("mesh: --max-volume must be a finite number >= 0 and --quality a finite number >= 1, "
+                    "got {} and {}",
+                    args.max_volume, args.quality));
   Mesh mesh = [&] {
     if (args.box) {
       const auto& box = *args.box;
@@ -47,9 +51,10 @@ int run_mesh(const MeshArgs& args) {
       const double n_elements = n_cells * (elements == "hex" ? 1.0 : 6.0);
       const double per_element = elements == "hex" ? 8.0 : elements == "tet" ? 4.0 : 10.0;
       if (n_nodes > 2e9 || n_elements * per_element > 2e9)
-        throw InputError(fmt::format("mesh: --cells {} {} {} ({} {:.3g} elements, {:.3g} nodes) is beyond the 2e9 "
-                                     "node and connectivity entries a mesh can index",
-                                     cells[0], cells[1], cells[2], elements, n_elements, n_nodes));
+        throw InputError(
+            fmt::format("mesh: --cells {} {} {} ({} {:.3g} elements, {:.3g} nodes) is beyond the 2e9 "
+                        "node and connectivity entries a mesh can index",
+                        cells[0], cells[1], cells[2], elements, n_elements, n_nodes));
       require_memory(n_elements * (per_element * 24.0 + 40.0) + n_nodes * 100.0,
                      fmt::format("mesh: --cells {} {} {} ({:.3g} {} elements, {:.3g} nodes)", cells[0], cells[1],
                                  cells[2], n_elements, elements, n_nodes));
@@ -70,7 +75,8 @@ int run_mesh(const MeshArgs& args) {
       Progress progress("mesh: voxels to hexahedra");
       return hex_mesh_from_labels(labels, options, args.labels->string(), [&](double f) { progress.update(f); });
     }
-    if (elements == "hex") throw InputError("mesh: --surface and --phantom are tetrahedralized; --elements must be tet or tet10");
+    if (elements == "hex")
+      throw InputError("mesh: --surface and --phantom are tetrahedralized; --elements must be tet or tet10");
     const bool quadratic = elements == "tet10";
     if (args.surface) {
       const TriangleSurface surface = read_surface_file(*args.surface);
@@ -80,10 +86,11 @@ int run_mesh(const MeshArgs& args) {
       options.quadratic = quadratic;
       ElapsedTime elapsed("mesh: TetGen");
       options.waiting = [&](double seconds) { elapsed.update(seconds); };
-      notice(fmt::format("mesh: tetrahedralizing {} ({} points, {} triangles, {:.6g} mm^3 inside; TetGen, max volume {} "
-                         "mm^3, radius-edge ratio {}{})",
-                         args.surface->string(), surface.points.size(), surface.triangles.size(),
-                         std::abs(enclosed_volume(surface)), args.max_volume, args.quality, quadratic ? ", -o2" : ""));
+      notice(
+          fmt::format("mesh: tetrahedralizing {} ({} points, {} triangles, {:.6g} mm^3 inside; TetGen, max volume {} "
+                      "mm^3, radius-edge ratio {}{})",
+                      args.surface->string(), surface.points.size(), surface.triangles.size(),
+                      std::abs(enclosed_volume(surface)), args.max_volume, args.quality, quadratic ? ", -o2" : ""));
       return tetrahedralize(surface, options);
     }
     notice(fmt::format("mesh: tetrahedralizing the demo phantom (TetGen, max volume {} mm^3, radius-edge ratio {}{})",

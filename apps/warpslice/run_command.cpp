@@ -25,22 +25,25 @@ class SequenceFile {
  public:
   void add(const UltrasoundFrame& f, double time_s) {
     const ImagePlane& p = f.plane;
-    if (m_frames == 0) m_plane = p;
+    if (m_frames == 0)
+      m_plane = p;
     else if (p.size != m_plane.size)
       throw InputError("sequence: frames of different sizes");  // the probe's shape is fixed: cannot happen
     const Vec3 n = p.normal();
     const Vec3 cu = p.u * p.spacing[0], cv = p.v * p.spacing[1];
-    m_header += fmt::format("Seq_Frame{0:04d}_ImageToReferenceTransform = {1} {2} {3} {4} {5} {6} {7} {8} {9} {10} {11} {12} 0 0 0 1\n"
-                            "Seq_Frame{0:04d}_ImageToReferenceTransformStatus = OK\n"
-                            "Seq_Frame{0:04d}_Timestamp = {13}\nSeq_Frame{0:04d}_ImageStatus = OK\n",
-                            m_frames, cu.x(), cv.x(), n.x(), p.origin.x(), cu.y(), cv.y(), n.y(), p.origin.y(), cu.z(),
-                            cv.z(), n.z(), p.origin.z(), time_s);
+    m_header += fmt::format(
+        "Seq_Frame{0:04d}_ImageToReferenceTransform = {1} {2} {3} {4} {5} {6} {7} {8} {9} {10} {11} {12} 0 0 0 1\n"
+        "Seq_Frame{0:04d}_ImageToReferenceTransformStatus = OK\n"
+        "Seq_Frame{0:04d}_Timestamp = {13}\nSeq_Frame{0:04d}_ImageStatus = OK\n",
+        m_frames, cu.x(), cv.x(), n.x(), p.origin.x(), cu.y(), cv.y(), n.y(), p.origin.y(), cu.z(), cv.z(), n.z(),
+        p.origin.z(), time_s);
     m_pixels.insert(m_pixels.end(), f.grey.begin(), f.grey.end());
     ++m_frames;
   }
   void write(const std::filesystem::path& path) const {
     std::string text = fmt::format(
-        "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+        "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\nBinaryDataByteOrderMSB = "
+        "False\n"
         "CenterOfRotation = 0 0 0\nCompressedData = False\nDimSize = {} {} {}\nElementNumberOfChannels = 1\n"
         "ElementSpacing = 1 1 1\nElementType = MET_UCHAR\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n"
         "UltrasoundImageOrientation = MF\nUltrasoundImageType = BRIGHTNESS\n",
@@ -87,7 +90,8 @@ class ContactSheet {
       const std::int64_t x0 = kGutter + (t % kColumns) * (tw + kGutter), y0 = kGutter + (t / kColumns) * (th + kGutter);
       for (std::int64_t j = 0; j < th; ++j)
         for (std::int64_t i = 0; i < tw; ++i)
-          sheet[static_cast<std::size_t>((y0 + j) * width + x0 + i)] = m_tiles[static_cast<std::size_t>(t)].pixels[static_cast<std::size_t>(j * tw + i)];
+          sheet[static_cast<std::size_t>((y0 + j) * width + x0 + i)] =
+              m_tiles[static_cast<std::size_t>(t)].pixels[static_cast<std::size_t>(j * tw + i)];
     }
     ImagePlane plane;
     plane.size = {width, height};
@@ -140,9 +144,10 @@ int run_scene(const RunArgs& args) {
   if (args.reach) scene.reach = *args.reach == "mesh" ? ProbeReach::Mesh : ProbeReach::Trajectory;
   if (args.model) scene.model = *args.model;
   if (scene.source == SceneSource::Mr)
-    throw InputError(fmt::format("{}: an mr source makes no ultrasound; open it with warpslice-probe --scene (its slice "
-                                 "view), or slice it with warpslice slice",
-                                 args.scene.string()));
+    throw InputError(
+        fmt::format("{}: an mr source makes no ultrasound; open it with warpslice-probe --scene (its slice "
+                    "view), or slice it with warpslice slice",
+                    args.scene.string()));
   std::unique_ptr<Progress> step;
   std::string step_label;
   ScenePlayer player(
@@ -158,7 +163,8 @@ int run_scene(const RunArgs& args) {
   std::error_code error;
   std::filesystem::create_directories(scene.output_folder, error);
   if (error || !std::filesystem::is_directory(scene.output_folder))
-    throw IoError(fmt::format("{}: cannot create the output folder: {}", scene.output_folder.string(), error.message()));
+    throw IoError(
+        fmt::format("{}: cannot create the output folder: {}", scene.output_folder.string(), error.message()));
 
   SequenceFile sequence;
   ContactSheet sheet(frames);
@@ -183,10 +189,11 @@ int run_scene(const RunArgs& args) {
   if (scene.speckle_volume) write_metaimage(scene.output_folder / *scene.speckle_volume, player.speckle(), true);
   if (scene.contact_sheet) sheet.write(scene.output_folder / *scene.contact_sheet);
   const double n = double(frames), total = deform + slice + acoustic + display;
-  fmt::print("run: {} frames in {} ({:.1f} frames per second: per frame {:.2f} ms deformation ({}, up to {} contact "
-             "nodes), {:.2f} ms slicing, {:.2f} ms acoustics, {:.2f} ms display)\n",
-             frames, scene.output_folder.string(), n / total, 1e3 * deform / n, scene.model, most_contact, 1e3 * slice / n,
-             1e3 * acoustic / n, 1e3 * display / n);
+  fmt::print(
+      "run: {} frames in {} ({:.1f} frames per second: per frame {:.2f} ms deformation ({}, up to {} contact "
+      "nodes), {:.2f} ms slicing, {:.2f} ms acoustics, {:.2f} ms display)\n",
+      frames, scene.output_folder.string(), n / total, 1e3 * deform / n, scene.model, most_contact, 1e3 * slice / n,
+      1e3 * acoustic / n, 1e3 * display / n);
   return 0;
 }
 

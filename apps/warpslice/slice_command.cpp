@@ -1,7 +1,7 @@
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
-#include <chrono>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -22,7 +22,8 @@
 namespace warpslice::cli {
 namespace {
 
-void require_extension(const std::filesystem::path& path, std::initializer_list<const char*> allowed, const char* what) {
+void require_extension(const std::filesystem::path& path, std::initializer_list<const char*> allowed,
+                       const char* what) {
   const std::string ext = file_extension(path);
   for (const char* a : allowed)
     if (ext == a) return;
@@ -39,17 +40,17 @@ int run_slice(const SliceArgs& args) {
     throw InputError(fmt::format("slice: give one --out per --volume ({} volumes, {} outputs)", args.volumes.size(),
                                  args.outs.size()));
   for (const auto& out : args.outs) require_extension(out, {".mha", ".mhd", ".exr", ".png"}, "the image");
-  if (args.window.has_value() != args.level.has_value())
-    throw InputError("slice: give --window and --level together");
+  if (args.window.has_value() != args.level.has_value()) throw InputError("slice: give --window and --level together");
   if (args.window && !args.window_preset.empty())
     throw InputError("slice: give either --window/--level or --window-preset");
   const bool windowed = args.window.has_value() || !args.window_preset.empty();
   if (windowed)
     for (const auto& out : args.outs)
       if (file_extension(out) != ".png")
-        throw InputError(fmt::format("{}: window/level sets the 8-bit display of .png output; .mha and .exr keep the "
-                                     "physical values",
-                                     out.string()));
+        throw InputError(
+            fmt::format("{}: window/level sets the 8-bit display of .png output; .mha and .exr keep the "
+                        "physical values",
+                        out.string()));
   if (args.element_ids) require_extension(*args.element_ids, {".mha", ".mhd"}, "the element-id image");
   if (args.rest_points) require_extension(*args.rest_points, {".mha", ".mhd"}, "the rest-point image");
   // All outputs are written together at the end, or none; none may be an input or another output.
@@ -105,7 +106,8 @@ int run_slice(const SliceArgs& args) {
   }
   if (args.slab_mm != 0.0) {
     if (!std::isfinite(args.slab_mm) || args.slab_mm < 0.0)
-      throw InputError(fmt::format("--slab-mm: the slab thickness must be a finite number >= 0 mm, got {}", args.slab_mm));
+      throw InputError(
+          fmt::format("--slab-mm: the slab thickness must be a finite number >= 0 mm, got {}", args.slab_mm));
     double finest = std::numeric_limits<double>::infinity();
     for (const Volume& v : volumes) finest = std::min(finest, v.geometry().spacing.minCoeff());
     // Odd, so that the middle sample (whose element ids and rest points the slab reports) lies
@@ -115,7 +117,9 @@ int run_slice(const SliceArgs& args) {
     options.slab.samples = args.slab_samples != 0 ? args.slab_samples
                            : needed > 4095.0      ? 4095
                                                   : std::max(3, static_cast<int>(needed) | 1);
-    options.slab.mode = args.slab_mode == "max" ? SlabMode::Max : args.slab_mode == "min" ? SlabMode::Min : SlabMode::Mean;
+    options.slab.mode = args.slab_mode == "max"   ? SlabMode::Max
+                        : args.slab_mode == "min" ? SlabMode::Min
+                                                  : SlabMode::Mean;
     try {
       options.slab.validate();
     } catch (const InputError& e) {
@@ -157,28 +161,32 @@ int run_slice(const SliceArgs& args) {
   if (options.slab.samples > 1)
     fmt::print("{} mm {} slab of {} samples\n", options.slab.thickness_mm, slab_mode_name(options.slab.mode),
                options.slab.samples);
-  fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh{}\n",
-             outs, plane.size[0], plane.size[1], interpolation_name(args.interpolation),
-             stats.cut_elements, stats.pixels_inside, probe ? field_of_view.num_pixels() : plane.num_pixels(),
+  fmt::print("wrote {} ({} x {} pixels, {} interpolation): {} cut elements, {} of {} pixels inside the mesh{}\n", outs,
+             plane.size[0], plane.size[1], interpolation_name(args.interpolation), stats.cut_elements,
+             stats.pixels_inside, probe ? field_of_view.num_pixels() : plane.num_pixels(),
              probe ? fmt::format(" and the {} probe's field of view", probe_type_name(probe->type())) : "");
   if (args.element_ids)
     fmt::print("wrote {} (element id per pixel, -1 outside the mesh, -2 unresolved, -3 outside the field of view)\n",
                args.element_ids->string());
   if (stats.newton_iterations > 0)
-    fmt::print("per-pixel undeforming ({}): {:.2f} Newton iterations per pixel (max {}), {} pixels moved to the "
-               "element that holds them\n",
-               element_type_plural(mesh.element_type()),
-               double(stats.newton_iterations) / double(std::max<std::int64_t>(stats.pixels_inside, 1)),
-               stats.max_newton_iterations, stats.reassigned_pixels);
+    fmt::print(
+        "per-pixel undeforming ({}): {:.2f} Newton iterations per pixel (max {}), {} pixels moved to the "
+        "element that holds them\n",
+        element_type_plural(mesh.element_type()),
+        double(stats.newton_iterations) / double(std::max<std::int64_t>(stats.pixels_inside, 1)),
+        stats.max_newton_iterations, stats.reassigned_pixels);
   if (stats.unresolved_pixels > 0)
-    notice(fmt::format("warning: {} pixels could not be mapped back to the rest state (background; element id -2; "
-                       "first pixel indices: {})",
-                       stats.unresolved_pixels, fmt::join(stats.first_unresolved, ", ")));
-  if (args.rest_points) fmt::print("wrote {} (rest position per pixel in mm, NaN outside)\n", args.rest_points->string());
+    notice(
+        fmt::format("warning: {} pixels could not be mapped back to the rest state (background; element id -2; "
+                    "first pixel indices: {})",
+                    stats.unresolved_pixels, fmt::join(stats.first_unresolved, ", ")));
+  if (args.rest_points)
+    fmt::print("wrote {} (rest position per pixel in mm, NaN outside)\n", args.rest_points->string());
   if (stats.inverted_elements > 0)
-    notice(fmt::format("warning: {} cut elements are inverted by the deformation (first: {}); pixels in them map "
-                       "through a folded element",
-                       stats.inverted_elements, fmt::join(stats.first_inverted, ", ")));
+    notice(
+        fmt::format("warning: {} cut elements are inverted by the deformation (first: {}); pixels in them map "
+                    "through a folded element",
+                    stats.inverted_elements, fmt::join(stats.first_inverted, ", ")));
   if (args.repeat > 1) {
     std::nth_element(milliseconds.begin(), milliseconds.begin() + milliseconds.size() / 2, milliseconds.end());
     fmt::print("median {:.3f} ms per frame over {} frames (file I/O excluded)\n", milliseconds[milliseconds.size() / 2],

@@ -116,7 +116,8 @@ std::string call_isolated(const std::function<std::string()>& work, const std::s
                           const IsolationLimits& limits) {
   int fds[2];
   // Close-on-exec: a program another thread starts must not hold the pipe open.
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw IoError(fmt::format("{}: cannot create a pipe: {}", what, std::strerror(errno)));
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw IoError(fmt::format("{}: cannot create a pipe: {}", what, std::strerror(errno)));
   const double address_bytes =
       address_space_bytes() + (limits.bytes > 0.0 ? limits.bytes : static_cast<double>(memory_budget()));
   const pid_t child = ::fork();
@@ -158,8 +159,9 @@ std::string call_isolated(const std::function<std::string()>& work, const std::s
   if (WIFSIGNALED(status))
     throw InputError(fmt::format("{}: the reader crashed on it (signal {}: {})", what, WTERMSIG(status),
                                  strsignal(WTERMSIG(status))));
-  if (answer.empty()) throw InputError(fmt::format("{}: the reader stopped without an answer (exit status {})", what,
-                                                   WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  if (answer.empty())
+    throw InputError(fmt::format("{}: the reader stopped without an answer (exit status {})", what,
+                                 WIFEXITED(status) ? WEXITSTATUS(status) : -1));
   if (answer[0] == '-') throw InputError(fmt::format("{}: {}", what, answer.substr(1)));
   answer.erase(0, 1);
   return answer;

@@ -54,11 +54,16 @@ std::uint64_t parse_memory_size(const std::string& text) {
   std::string unit = text.substr(used);
   for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   double scale = -1.0;
-  if (unit.empty() || unit == "B") scale = 1.0;
-  else if (unit == "K" || unit == "KB" || unit == "KIB") scale = 1024.0;
-  else if (unit == "M" || unit == "MB" || unit == "MIB") scale = 1024.0 * 1024.0;
-  else if (unit == "G" || unit == "GB" || unit == "GIB") scale = 1024.0 * 1024.0 * 1024.0;
-  else if (unit == "T" || unit == "TB" || unit == "TIB") scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
+  if (unit.empty() || unit == "B")
+    scale = 1.0;
+  else if (unit == "K" || unit == "KB" || unit == "KIB")
+    scale = 1024.0;
+  else if (unit == "M" || unit == "MB" || unit == "MIB")
+    scale = 1024.0 * 1024.0;
+  else if (unit == "G" || unit == "GB" || unit == "GIB")
+    scale = 1024.0 * 1024.0 * 1024.0;
+  else if (unit == "T" || unit == "TB" || unit == "TIB")
+    scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
   const double bytes = value * scale;
   if (used == 0 || scale < 0.0 || !(bytes >= 1.0) || bytes > 1.8e19)
     throw InputError(fmt::format("--max-memory: \"{}\" is not a memory size (e.g. 512M, 8G)", text));

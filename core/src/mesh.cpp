@@ -38,7 +38,8 @@ double longest_edge(const ElementNodes<Element>& x) {
 template <class Element>
 std::vector<double> jacobian_signs(const ElementNodes<Element>& x) {
   std::vector<double> dets;
-  for (const auto& c : Element::kCorners) dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
+  for (const auto& c : Element::kCorners)
+    dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
   for (const QuadraturePoint& q : Element::quadrature()) dets.push_back(map_jacobian<Element>(x, q.xi).determinant());
   return dets;
 }
@@ -72,32 +73,35 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
   if constexpr (std::same_as<Element, Hex8>) {
     // A generous budget: a rest mesh is checked once, and a cell left undecided would be refused.
     if (positive == checked && !hex8_jacobian_is_positive(nodes_of<Element>(x, t), 4096))
-      throw InputError(fmt::format("{}: element {} (hexahedron, nodes {}) folds inside, or comes within rounding of "
-                                   "it: its Jacobian is positive at its corners and quadrature points but not "
-                                   "everywhere in it",
-                                   source, e, describe()));
+      throw InputError(
+          fmt::format("{}: element {} (hexahedron, nodes {}) folds inside, or comes within rounding of "
+                      "it: its Jacobian is positive at its corners and quadrature points but not "
+                      "everywhere in it",
+                      source, e, describe()));
   }
   if (positive == checked) return mirrored;
   if (Element::kAffine)
     throw InputError(fmt::format("{}: element {} (nodes {}) has zero volume", source, e, describe()));
-  throw InputError(fmt::format("{}: element {} ({}, nodes {}) is inverted, twisted or flat: its Jacobian changes sign "
-                               "inside it ({} of {} checked points positive)",
-                               source, e, Element::kName, describe(), positive, checked));
+  throw InputError(
+      fmt::format("{}: element {} ({}, nodes {}) is inverted, twisted or flat: its Jacobian changes sign "
+                  "inside it ({} of {} checked points positive)",
+                  source, e, Element::kName, describe(), positive, checked));
 }
 
 // Grid sizes a structured mesh can hold: node and element ids are 32-bit.
 void check_structured_cells(const std::array<int, 3>& cells, const Vec3& cell, int elements_per_cell) {
   const auto [nx, ny, nz] = cells;
   if (nx < 1 || ny < 1 || nz < 1 || !(cell.minCoeff() > 0.0))
-    throw InputError(fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}",
-                                 nx, ny, nz));
+    throw InputError(
+        fmt::format("structured mesh: need at least one cell of positive size per axis, got {} x {} x {}", nx, ny, nz));
   const double nodes = double(nx + 1) * double(ny + 1) * double(nz + 1);
   const double elements = double(nx) * double(ny) * double(nz) * elements_per_cell;
   constexpr double kLimit = 2e8;  // far below the 32-bit id range, and about 30 GiB of elements
   if (nodes > kLimit || elements > kLimit)
-    throw InputError(fmt::format("structured mesh: {} x {} x {} cells make {:.3g} nodes and {:.3g} elements, more than "
-                                 "the {:.0e} a mesh may hold",
-                                 nx, ny, nz, nodes, elements, kLimit));
+    throw InputError(
+        fmt::format("structured mesh: {} x {} x {} cells make {:.3g} nodes and {:.3g} elements, more than "
+                    "the {:.0e} a mesh may hold",
+                    nx, ny, nz, nodes, elements, kLimit));
 }
 
 ElementType type_from_vtk(int vtk, std::size_t cell, const std::string& source) {
@@ -140,11 +144,12 @@ Mesh::Mesh(std::vector<Vec3> rest_nodes, std::vector<Tet> tets, const std::strin
   build<Tet4>(source);
 }
 
-Mesh::Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity, const std::string& source)
+Mesh::Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity,
+           const std::string& source)
     : m_rest_nodes(std::move(rest_nodes)), m_type(type), m_connectivity(std::move(connectivity)) {
   if (m_connectivity.size() % static_cast<std::size_t>(warpslice::nodes_per_element(type)) != 0)
-    throw InputError(fmt::format("{}: {} node ids do not make whole {} of {} nodes each", source,
-                                 m_connectivity.size(), element_type_plural(type), warpslice::nodes_per_element(type)));
+    throw InputError(fmt::format("{}: {} node ids do not make whole {} of {} nodes each", source, m_connectivity.size(),
+                                 element_type_plural(type), warpslice::nodes_per_element(type)));
   visit_element(type, [&](auto element) { build<decltype(element)>(source); });
 }
 
@@ -154,7 +159,8 @@ void Mesh::build(const std::string& source) {
   m_num_elements = m_connectivity.size() / kN;
   if (m_rest_nodes.empty()) throw InputError(fmt::format("{}: the mesh has no nodes", source));
   if (m_num_elements == 0) throw InputError(fmt::format("{}: the mesh has no elements", source));
-  if (m_rest_nodes.size() > static_cast<std::size_t>(INT32_MAX) || m_num_elements > static_cast<std::size_t>(INT32_MAX / kF))
+  if (m_rest_nodes.size() > static_cast<std::size_t>(INT32_MAX) ||
+      m_num_elements > static_cast<std::size_t>(INT32_MAX / kF))
     throw InputError(fmt::format("{}: too many nodes or elements", source));
   for (std::size_t n = 0; n < m_rest_nodes.size(); ++n)
     if (!m_rest_nodes[n].allFinite())
@@ -166,8 +172,8 @@ void Mesh::build(const std::string& source) {
     std::int32_t* t = m_connectivity.data() + kN * e;
     for (int k = 0; k < kN; ++k) {
       if (t[k] < 0 || t[k] >= num_nodes)
-        throw InputError(fmt::format("{}: element {} refers to node {}, but node ids run from 0 to {}", source, e,
-                                     t[k], num_nodes - 1));
+        throw InputError(fmt::format("{}: element {} refers to node {}, but node ids run from 0 to {}", source, e, t[k],
+                                     num_nodes - 1));
       for (int l = 0; l < k; ++l)
         if (t[k] == t[l]) throw InputError(fmt::format("{}: element {} uses node {} twice", source, e, t[k]));
     }
@@ -196,11 +202,12 @@ void Mesh::build(const std::string& source) {
     std::size_t end = k + 1;
     while (end < faces.size() && faces[end].nodes == faces[k].nodes) ++end;
     if (end - k > 2)
-      throw InputError(fmt::format("{}: face ({} {} {}{}) is shared by {} elements (first {} and {}); a volume mesh "
-                                   "shares each face between at most two",
-                                   source, faces[k].nodes[0], faces[k].nodes[1], faces[k].nodes[2],
-                                   Element::kNodesPerFace == 4 ? fmt::format(" {}", faces[k].nodes[3]) : "", end - k,
-                                   faces[k].element, faces[k + 1].element));
+      throw InputError(
+          fmt::format("{}: face ({} {} {}{}) is shared by {} elements (first {} and {}); a volume mesh "
+                      "shares each face between at most two",
+                      source, faces[k].nodes[0], faces[k].nodes[1], faces[k].nodes[2],
+                      Element::kNodesPerFace == 4 ? fmt::format(" {}", faces[k].nodes[3]) : "", end - k,
+                      faces[k].element, faces[k + 1].element));
     if (end - k == 2) {
       m_face_neighbors[kF * faces[k].element + faces[k].face] = faces[k + 1].element;
       m_face_neighbors[kF * faces[k + 1].element + faces[k + 1].face] = faces[k].element;
@@ -209,8 +216,9 @@ void Mesh::build(const std::string& source) {
     }
     k = end;
   }
-  std::sort(m_boundary_faces.begin(), m_boundary_faces.end(),
-            [](const BoundaryFace& a, const BoundaryFace& b) { return a.element != b.element ? a.element < b.element : a.face < b.face; });
+  std::sort(m_boundary_faces.begin(), m_boundary_faces.end(), [](const BoundaryFace& a, const BoundaryFace& b) {
+    return a.element != b.element ? a.element < b.element : a.face < b.face;
+  });
   for (const BoundaryFace& bf : m_boundary_faces) {
     const auto nodes = element_nodes(static_cast<std::size_t>(bf.element));
     for (int c : Element::kFaces[bf.face]) m_boundary_nodes.push_back(nodes[c]);
@@ -257,9 +265,10 @@ Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {
   for (std::size_t c = 0; c < grid.num_cells(); ++c) {
     const ElementType cell_type = type_from_vtk(grid.cell_types[c], c, source);
     if (cell_type != type)
-      throw InputError(fmt::format("{}: cell {} is a {} but cell 0 is a {}: one element type per mesh (a mixed mesh "
-                                   "needs transition elements to conform)",
-                                   source, c, element_type_name(cell_type), element_type_name(type)));
+      throw InputError(
+          fmt::format("{}: cell {} is a {} but cell 0 is a {}: one element type per mesh (a mixed mesh "
+                      "needs transition elements to conform)",
+                      source, c, element_type_name(cell_type), element_type_name(type)));
     const std::int64_t first = grid.cell_offsets[c];
     const std::int64_t count = grid.cell_offsets[c + 1] - first;
     if (count != expected)
@@ -279,8 +288,8 @@ Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {
     labels.reserve(it->second.values.size());
     for (double v : it->second.values) labels.push_back(static_cast<std::int32_t>(std::lround(v)));
     if (it->second.components != 1)
-      throw InputError(fmt::format("{}: cell data material_id must have 1 component, has {}", source,
-                                   it->second.components));
+      throw InputError(
+          fmt::format("{}: cell data material_id must have 1 component, has {}", source, it->second.components));
     mesh.set_labels(std::move(labels), source);
   }
   return mesh;
@@ -301,8 +310,8 @@ std::pair<Vec3, Vec3> Mesh::rest_bounds() const {
 
 std::vector<Vec3> deformed_nodes(const Mesh& mesh, const DataArray& displacement, const std::string& source) {
   if (displacement.components != 3)
-    throw InputError(fmt::format("{}: displacement must have 3 components per node, has {}", source,
-                                 displacement.components));
+    throw InputError(
+        fmt::format("{}: displacement must have 3 components per node, has {}", source, displacement.components));
   if (displacement.num_tuples() != mesh.num_nodes())
     throw InputError(fmt::format("{}: expected {} displacement vectors (one per node) but got {}", source,
                                  mesh.num_nodes(), displacement.num_tuples()));
@@ -310,8 +319,8 @@ std::vector<Vec3> deformed_nodes(const Mesh& mesh, const DataArray& displacement
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     const Vec3 u(displacement.values[3 * n], displacement.values[3 * n + 1], displacement.values[3 * n + 2]);
     if (!u.allFinite())
-      throw InputError(fmt::format("{}: displacement of node {} is not finite ({}, {}, {})", source, n, u.x(), u.y(),
-                                   u.z()));
+      throw InputError(
+          fmt::format("{}: displacement of node {} is not finite ({}, {}, {})", source, n, u.x(), u.y(), u.z()));
     x[n] = mesh.rest_nodes()[n] + u;
   }
   return x;
@@ -344,7 +353,9 @@ Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
   for (int k = 0; k <= nz; ++k)
     for (int j = 0; j <= ny; ++j)
       for (int i = 0; i <= nx; ++i) nodes.push_back(origin + cell.cwiseProduct(Vec3(i, j, k)));
-  auto id = [&, nx = nx, ny = ny](int i, int j, int k) { return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k)); };
+  auto id = [&, nx = nx, ny = ny](int i, int j, int k) {
+    return static_cast<std::int32_t>(i + (nx + 1) * (j + (ny + 1) * k));
+  };
   // Paths from corner (0,0,0) to (1,1,1), one per order of the axes.
   constexpr int kPaths[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   std::vector<Mesh::Tet> tets;

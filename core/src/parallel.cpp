@@ -6,9 +6,7 @@
 
 namespace warpslice {
 
-int resolve_thread_count(int requested) {
-  return requested > 0 ? requested : std::max(1, omp_get_max_threads());
-}
+int resolve_thread_count(int requested) { return requested > 0 ? requested : std::max(1, omp_get_max_threads()); }
 
 namespace {
 // The index of the running body's thread in its parallel_for, kept by parallel_for itself (not

@@ -38,7 +38,8 @@ bool use_avx2() { return span_kernel() != SpanKernel::Scalar && cpu_has_avx2(); 
 
 bool use_avx2_span(const GridAxes& axes) {
   if (!use_avx2()) return false;
-  const double voxels = static_cast<double>(axes.n[0]) * static_cast<double>(axes.n[1]) * static_cast<double>(axes.n[2]);
+  const double voxels =
+      static_cast<double>(axes.n[0]) * static_cast<double>(axes.n[1]) * static_cast<double>(axes.n[2]);
   return voxels <= static_cast<double>(std::numeric_limits<std::int32_t>::max());
 }
 

@@ -9,18 +9,18 @@
 
 #include <fmt/format.h>
 
-#include "warpslice/elements/cross_section_marker.hpp"
+#include "span_kernels.hpp"
 #include "warpslice/core/dcheck.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/elements/certified_inverse_map.hpp"
+#include "warpslice/elements/cross_section_marker.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/element_registry.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/hex8_jacobian.hpp"
 #include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
-#include "span_kernels.hpp"
 
 namespace warpslice {
 namespace {
@@ -36,7 +36,6 @@ void reset_keeping_capacity(SliceStats& s) {
   s.first_inverted = std::move(inverted);
   s.first_unresolved = std::move(unresolved);
 }
-
 
 // A pixel whose reference coordinates leave the element by less than this (reference units)
 // belongs to it: both elements sharing a face accept a pixel on it, so none is bounced back.
@@ -95,7 +94,8 @@ FitVertices fit_vertices(const CrossSection& s) {
   return best;
 }
 
-IndexMap fit_index_map(const CrossSection& s, const FitVertices& f, const std::array<Vec3, CrossSection::kMaxVertices>& index) {
+IndexMap fit_index_map(const CrossSection& s, const FitVertices& f,
+                       const std::array<Vec3, CrossSection::kMaxVertices>& index) {
   IndexMap m;
   const Vec2 x0 = s.vertices[f.a];
   const Vec3 q0 = index[f.a];
@@ -167,8 +167,10 @@ void row_spans(const Polygon& s, double y, std::int64_t width, Emit&& emit) {
   const auto column = [w](double x) { return fast_ceil(x > 0.0 ? std::min(x, w) : 0.0); };
   if (count == 2) {  // the common case: a convex outline crossed twice, with opposite windings
     const std::int64_t a = column(crossings[0].x), b = column(crossings[1].x);
-    if (a < b) emit(a, b);
-    else if (b < a) emit(b, a);
+    if (a < b)
+      emit(a, b);
+    else if (b < a)
+      emit(b, a);
     return;
   }
   for (int k = 1; k < count; ++k)  // insertion sort: a handful of crossings
@@ -214,7 +216,8 @@ std::int64_t bin_polygon_rows(std::span<const Polygon> polygons, std::int64_t wi
   start.assign(static_cast<std::size_t>(height + 1), 0);
   auto row_range = [&](const Polygon& s) -> std::pair<std::int64_t, std::int64_t> {
     double ylo = s.vertices[0].y(), yhi = ylo;
-    for (int k = 1; k < s.num_vertices; ++k) ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
+    for (int k = 1; k < s.num_vertices; ++k)
+      ylo = std::min(ylo, s.vertices[k].y()), yhi = std::max(yhi, s.vertices[k].y());
     if (!(s.x_max > 0.0) || !(s.x_min <= static_cast<double>(width - 1))) return {0, 0};
     return {clamped_ceil(ylo, 0, height), clamped_ceil(yhi, 0, height)};
   };
@@ -257,7 +260,8 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume) : Slicer(mesh, std::vecto
 
 Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
     : m_mesh(mesh),
-      m_pixel_mapping(visit_element(mesh.element_type(), [](auto element) { return decltype(element)::kPixelMapping; })),
+      m_pixel_mapping(
+          visit_element(mesh.element_type(), [](auto element) { return decltype(element)::kPixelMapping; })),
       m_corners_per_element(corners_per_element(mesh.element_type())),
       m_volumes(std::move(volumes)),
       m_node_frame(mesh.num_nodes(), 0),
@@ -402,8 +406,10 @@ void Slicer::build_cross_section(std::size_t slot) {
     for (int c = 0; c < s.num_vertices; ++c)
       index[c] = from[c] == to[c] ? rest[from[c]] : Vec3(rest[from[c]] + weight[c] * (rest[to[c]] - rest[from[c]]));
     const IndexMap map = fit_index_map(s, fit, index);
-    if (f == 0) s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
-    else m_further_maps[slot * further_frames + f - 1] = map;
+    if (f == 0)
+      s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
+    else
+      m_further_maps[slot * further_frames + f - 1] = map;
   }
   if (m_pixel_mapping != PixelMapping::Affine) m_reference_maps[slot] = fit_index_map(s, fit, reference);
   build_edges(s);
@@ -424,7 +430,8 @@ void Slicer::build_cross_section(std::size_t slot) {
       if (m_mesh.face_neighbor(element, f) >= 0) continue;
       const auto& face = Element::kFaces[f];
       double lo = node(tet[face[0]]).distance, hi = lo;
-      for (int c = 1; c < 4; ++c) lo = std::min(lo, node(tet[face[c]]).distance), hi = std::max(hi, node(tet[face[c]]).distance);
+      for (int c = 1; c < 4; ++c)
+        lo = std::min(lo, node(tet[face[c]]).distance), hi = std::max(hi, node(tet[face[c]]).distance);
       if (!(lo < 0.0 && hi > 0.0)) continue;
       // Planar within a billionth of its size: no pixel centre lies between the face and its chord.
       const Vec3 a = x[face[0]], b = x[face[1]], c = x[face[2]], d = x[face[3]];
@@ -432,7 +439,8 @@ void Slicer::build_cross_section(std::size_t slot) {
       const double size = std::max((c - a).norm(), (d - b).norm());
       if (std::abs((b - a).dot(normal)) > 1e-9 * size * normal.norm()) flags |= kHullSearchSlot;
     }
-  } else if (!(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) > 0.0)) {
+  } else if (!(Tet4::six_signed_volume(m_deformed[tet[0]], m_deformed[tet[1]], m_deformed[tet[2]], m_deformed[tet[3]]) >
+               0.0)) {
     flags |= kInvertedSlot;
   }
   m_slot_flags[slot] = flags;
@@ -484,7 +492,8 @@ void Slicer::compact_cross_sections() {
       if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
       ++m_stats.inverted_elements;
     }
-    if ((flags & kHullSearchSlot) != 0) build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
+    if ((flags & kHullSearchSlot) != 0)
+      build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
     ++kept;
   }
   m_sections.resize(kept);
@@ -562,9 +571,10 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   m_slot_flags.resize(m_walked.size());
   visit_element(m_mesh.element_type(), [&](auto element) {
     using Corner = typename decltype(element)::CornerElement;  // elements are cut by their corners
-    parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
-      for (std::int64_t k = begin; k < end; ++k) build_cross_section<Corner>(static_cast<std::size_t>(k));
-    });
+    parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk,
+                 [&](std::int64_t begin, std::int64_t end) {
+                   for (std::int64_t k = begin; k < end; ++k) build_cross_section<Corner>(static_cast<std::size_t>(k));
+                 });
   });
   compact_cross_sections();
   m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
@@ -574,7 +584,8 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
 void Slicer::bin_rows() {
   const std::int64_t height = m_plane.size[1];
   const std::int64_t width = m_plane.size[0];
-  m_stats.section_rows = bin_polygon_rows<CrossSection>(m_sections, width, height, m_row_start, m_row_sections, m_row_cursor);
+  m_stats.section_rows =
+      bin_polygon_rows<CrossSection>(m_sections, width, height, m_row_start, m_row_sections, m_row_cursor);
   if (m_hulls.empty()) {
     m_hull_row_start.clear();
     return;
@@ -584,15 +595,16 @@ void Slicer::bin_rows() {
 
 template <class Visit>
 void Slicer::for_each_span_in_row(std::int64_t row, Visit&& visit, double x_begin, double x_end) const {
-  for_each_polygon_span<CrossSection>(m_sections, m_row_start, m_row_sections, row, m_plane.size[0], visit, x_begin, x_end);
+  for_each_polygon_span<CrossSection>(m_sections, m_row_start, m_row_sections, row, m_plane.size[0], visit, x_begin,
+                                      x_end);
 }
 
 std::vector<PixelSpan> Slicer::pixel_spans() const {
   std::vector<PixelSpan> spans;
   for (std::int64_t row = 0; row < m_plane.size[1]; ++row)
     for_each_span_in_row(row, [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
-      spans.push_back({static_cast<std::int32_t>(row), static_cast<std::int32_t>(begin),
-                       static_cast<std::int32_t>(end), section});
+      spans.push_back(
+          {static_cast<std::int32_t>(row), static_cast<std::int32_t>(begin), static_cast<std::int32_t>(end), section});
     });
   return spans;
 }
@@ -684,9 +696,9 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
   struct Loaded {
     std::int32_t element = -1;
     PolynomialMap<Element> deformed_map, rest_map;
-    double size = 0.0;          // the deformed element's extent, the scale of inverse_map's tolerances
-    double rest_scale = 0.0;    // sum_d max|dX/dxi_d|: turns reference error into rest-frame mm
-    InverseNormHint hint;       // the last ||J^-1|| formed in it, and where
+    double size = 0.0;        // the deformed element's extent, the scale of inverse_map's tolerances
+    double rest_scale = 0.0;  // sum_d max|dX/dxi_d|: turns reference error into rest-frame mm
+    InverseNormHint hint;     // the last ||J^-1|| formed in it, and where
   };
   std::array<Loaded, 2> slots;
   const auto load = [&](std::int32_t e) -> Loaded& {
@@ -694,7 +706,8 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
     if (slot.element == e) return slot;
     const auto nodes = m_mesh.element_nodes(static_cast<std::size_t>(e));
     ElementNodes<Element> deformed, rest;
-    for (int k = 0; k < Element::kNumNodes; ++k) deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
+    for (int k = 0; k < Element::kNumNodes; ++k)
+      deformed[k] = m_deformed[nodes[k]], rest[k] = m_mesh.rest_nodes()[nodes[k]];
     slot.deformed_map = PolynomialMap<Element>(deformed);
     slot.size = element_detail::element_size<Element>(deformed);
     slot.rest_map = PolynomialMap<Element>(rest);
@@ -745,8 +758,8 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
     Vec3 xi = start;
     for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
       Loaded& in = load(element);
-      const CertifiedInverseResult c = certified_inverse_map<Element>(in.deformed_map, in.rest_scale, p, start,
-                                                                      options.map_tolerance_mm, in.hint);
+      const CertifiedInverseResult c =
+          certified_inverse_map<Element>(in.deformed_map, in.rest_scale, p, start, options.map_tolerance_mm, in.hint);
       iterations += c.iterations;
       Vec3 answer = c.xi;
       if (!c.certified || Element::exit_face(c.xi, kInsideTolerance) >= 0) {
@@ -762,8 +775,10 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
         break;
       }
       const std::int32_t next = m_mesh.face_neighbor(element, face);
-      if (next < 0) outside = true;
-      else element = next, start = Element::centroid();
+      if (next < 0)
+        outside = true;
+      else
+        element = next, start = Element::centroid();
     }
     if (!found && (source == SpanSource::FoldedHull || source == SpanSource::LastResort)) {
       // A folded cell can hold the pixel although Newton left it: search the cell itself (the
@@ -773,8 +788,10 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
       whole_cell.bracket_margin = 0.0;
       const InverseMapResult r = inverse_map<Element>(in.deformed_map, in.size, p, Element::centroid(), whole_cell);
       iterations += r.iterations;
-      if (r.converged && Element::exit_face(r.xi, kInsideTolerance) < 0) found = true, outside = false, element = s.element, xi = r.xi;
-      else excluded = r.excluded;
+      if (r.converged && Element::exit_face(r.xi, kInsideTolerance) < 0)
+        found = true, outside = false, element = s.element, xi = r.xi;
+      else
+        excluded = r.excluded;
     }
     stats.newton_iterations += iterations;
     stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
@@ -789,8 +806,10 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
     }
     if (found) {
       claims[i] = kClaimedPixel;
-      if (source != SpanSource::CornerSection) ++stats.hull_pixels;
-      else if (element != s.element) ++stats.reassigned_pixels;
+      if (source != SpanSource::CornerSection)
+        ++stats.hull_pixels;
+      else if (element != s.element)
+        ++stats.reassigned_pixels;
       const Vec3 x_rest = load(element).rest_map.point(xi);
       rest_positions[i] = x_rest;
       const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
@@ -809,9 +828,9 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
 }
 
 template <class Sampler>
-void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i, const SliceOptions& options,
-                                     SliceImage& image, SliceStats& stats, Vec3* rest_positions,
-                                     std::uint8_t* claims) const {
+void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i,
+                                     const SliceOptions& options, SliceImage& image, SliceStats& stats,
+                                     Vec3* rest_positions, std::uint8_t* claims) const {
   const auto x = static_cast<double>(i), y = static_cast<double>(row);
   // A cell holds the pixel only if the projection of its corners' hull, which the bounding box
   // of its corners' projections holds, does (widened past the rounding of the projections).
@@ -820,10 +839,12 @@ void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, s
   bool every_cell_excluded = true;
   for (const CrossSection& s : m_sections) {
     Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (const std::int32_t n : corners(s.element)) lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
+    for (const std::int32_t n : corners(s.element))
+      lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
     if (x < lo.x() - kSlack || x > hi.x() + kSlack || y < lo.y() - kSlack || y > hi.y() + kSlack) continue;
     claims[i] = kFreePixel;
-    fill_curved_span<Hex8>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions, claims);
+    fill_curved_span<Hex8>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions,
+                           claims);
     if (claims[i] == kClaimedPixel) return;
     every_cell_excluded = every_cell_excluded && claims[i] == kFreePixel;
   }
@@ -834,9 +855,9 @@ void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, s
 // One sample of a fused slab: how its values combine into the output layers.
 struct Slicer::SlabPass {
   SlabMode mode;
-  double weight;      // mean: the sample's weight; max/min: > 0 if the sample takes part
-  bool central;       // writes the element ids and rest positions
-  double* sums;       // mean: running weighted sums, layer-major (layers x pixels)
+  double weight;  // mean: the sample's weight; max/min: > 0 if the sample takes part
+  bool central;   // writes the element ids and rest positions
+  double* sums;   // mean: running weighted sums, layer-major (layers x pixels)
   std::uint16_t* covered;
 };
 
@@ -845,9 +866,12 @@ SliceStats Slicer::slice(const ImagePlane& plane, std::span<const Vec3> deformed
   plane.validate("image plane");
   check_field_of_view(plane, options);
   options.validate();
-  if (options.slab.samples == 1) slice_plane(plane, deformed_nodes, options, image);
-  else if (maps_per_pixel(options)) reduce_slab(plane, deformed_nodes, options, image);
-  else fuse_slab(plane, deformed_nodes, options, image);
+  if (options.slab.samples == 1)
+    slice_plane(plane, deformed_nodes, options, image);
+  else if (maps_per_pixel(options))
+    reduce_slab(plane, deformed_nodes, options, image);
+  else
+    fuse_slab(plane, deformed_nodes, options, image);
   return m_stats;
 }
 
@@ -857,7 +881,8 @@ std::vector<SliceStats> Slicer::slice_planes(std::span<const ImagePlane> planes,
   if (images.size() != planes.size())
     throw InputError(fmt::format("slice_planes: {} images for {} planes", images.size(), planes.size()));
   if (!fields_of_view.empty() && fields_of_view.size() != planes.size())
-    throw InputError(fmt::format("slice_planes: {} fields of view for {} planes", fields_of_view.size(), planes.size()));
+    throw InputError(
+        fmt::format("slice_planes: {} fields of view for {} planes", fields_of_view.size(), planes.size()));
   std::vector<SliceStats> stats;
   SliceOptions o = options;
   for (std::size_t k = 0; k < planes.size(); ++k) {
@@ -926,7 +951,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   for (ChunkStats& c : chunk_stats) reset_keeping_capacity(c.stats);
   // Scratch rows per thread, not per chunk: a thread's rows stay in its core's cache. A loop
   // never runs more threads than it has chunks of rows, so a large thread count costs nothing.
-  const std::int64_t workers = std::min<std::int64_t>(resolve_thread_count(options.threads), static_cast<std::int64_t>(chunk_stats.size()));
+  const std::int64_t workers =
+      std::min<std::int64_t>(resolve_thread_count(options.threads), static_cast<std::int64_t>(chunk_stats.size()));
   const std::size_t scratch_size = static_cast<std::size_t>(workers) * static_cast<std::size_t>(width);
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (per_pixel && m_claim_rows.size() < scratch_size) m_claim_rows.resize(scratch_size);
@@ -939,11 +965,13 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   // A row of intensities and nothing else, sampled in one call: the call writes every pixel
   // between its spans' ends (a gap's NaN index samples the background), so only the pixels
   // beyond them are cleared, after the spans are known.
-  const bool clear_after = batch_rows && options.field_of_view == nullptr && !options.element_ids && !options.rest_points;
+  const bool clear_after =
+      batch_rows && options.field_of_view == nullptr && !options.element_ids && !options.rest_points;
   if (batch_rows && m_index_rows.size() < 3 * scratch_size) m_index_rows.resize(3 * scratch_size);
 
   // A slab pass samples each layer's span into a scratch row, then combines it into the output.
-  const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end, const float* values) {
+  const auto combine = [&](std::size_t layer, std::int64_t row, std::int64_t begin, std::int64_t end,
+                           const float* values) {
     // Locals and restrict: the loops must not reload the weight or fear that the outputs alias.
     const std::int64_t first = row * width;
     const double weight = pass->weight;
@@ -993,10 +1021,12 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
       // allocates nothing.
       const auto worker = static_cast<std::size_t>(worker_index());
       const std::span<Vec3> rest_positions =
-          per_pixel ? std::span<Vec3>(m_rest_rows).subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+          per_pixel ? std::span<Vec3>(m_rest_rows)
+                          .subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                     : std::span<Vec3>();
       const std::span<float> scratch =
-          pass != nullptr ? std::span<float>(m_scratch_rows).subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
+          pass != nullptr ? std::span<float>(m_scratch_rows)
+                                .subspan(worker * static_cast<std::size_t>(width), static_cast<std::size_t>(width))
                           : std::span<float>();
       std::uint8_t* const claims = per_pixel ? m_claim_rows.data() + worker * static_cast<std::size_t>(width) : nullptr;
       double* const index_x = batch_rows ? m_index_rows.data() + 3 * worker * static_cast<std::size_t>(width) : nullptr;
@@ -1030,7 +1060,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
             std::uint16_t* __restrict covered = pass->covered + row * width;
             for (std::int64_t i = begin; i < end; ++i) ++covered[i];
           }
-          if (m_volumes.size() > 1) fill_further(static_cast<std::size_t>(section), row, begin, end, nullptr, scratch.data());
+          if (m_volumes.size() > 1)
+            fill_further(static_cast<std::size_t>(section), row, begin, end, nullptr, scratch.data());
           stats.pixels_inside += end - begin;
           if (!write_ids) return;
           if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, s.element);
@@ -1054,7 +1085,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
         if (batch_rows) std::memset(index_x, 0xFF, static_cast<std::size_t>(width) * sizeof(double));
         if (per_pixel) {  // no pixel of the row claimed yet, and none with a rest position
           std::memset(claims, kFreePixel, static_cast<std::size_t>(width));
-          std::fill(rest_positions.begin(), rest_positions.end(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+          std::fill(rest_positions.begin(), rest_positions.end(),
+                    Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
         }
         row_begin_used = width, row_end_used = 0;
         for_each_span_in_row(
@@ -1088,7 +1120,8 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
             ++stats.unresolved_pixels;
             if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);
             image.intensity[static_cast<std::size_t>(pixel)] = options.background;
-            for (auto& further : image.further_intensities) further[static_cast<std::size_t>(pixel)] = options.background;
+            for (auto& further : image.further_intensities)
+              further[static_cast<std::size_t>(pixel)] = options.background;
             if (options.element_ids) image.element_ids[static_cast<std::size_t>(pixel)] = kUnresolvedPixel;
           }
           if (m_volumes.size() > 1) fill_further(0, row, 0, width, rest_positions.data(), nullptr);
@@ -1159,8 +1192,8 @@ void Slicer::fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_n
   // Start from "outside" everywhere; max and min start from the identity of their reduction.
   SliceOptions start = options;
   if (slab.mode != SlabMode::Mean)
-    start.background = slab.mode == SlabMode::Max ? -std::numeric_limits<float>::infinity()
-                                                  : std::numeric_limits<float>::infinity();
+    start.background =
+        slab.mode == SlabMode::Max ? -std::numeric_limits<float>::infinity() : std::numeric_limits<float>::infinity();
   parallel_for(plane.size[1], options.threads, kRowChunk, [&](std::int64_t row_begin, std::int64_t row_end) {
     for (std::int64_t row = row_begin; row < row_end; ++row) clear_row(start, width, row, image);
   });
@@ -1203,7 +1236,8 @@ void Slicer::fuse_slab(const ImagePlane& plane, std::span<const Vec3> deformed_n
         continue;
       }
       if (options.field_of_view != nullptr && !options.field_of_view->contains(p % width, p / width)) continue;
-      for (std::size_t v = 0; v < layers; ++v) (v == 0 ? image.intensity : image.further_intensities[v - 1])[q] = options.background;
+      for (std::size_t v = 0; v < layers; ++v)
+        (v == 0 ? image.intensity : image.further_intensities[v - 1])[q] = options.background;
       if (options.element_ids) image.element_ids[q] = kOutsideMesh;
       if (options.rest_points)
         Eigen::Map<Vec3>(image.rest_points.data() + 3 * p).setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -1249,8 +1283,10 @@ void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed
       const std::int64_t begin = row_begin * plane.size[0], end = row_end * plane.size[0];
       std::int32_t* id = m_slab_id.data();
       for (std::int64_t p = begin; p < end; ++p) {
-        if (ids[p] < 0) id[p] = std::min(id[p], ids[p]);
-        else if (k == central && id[p] >= 0) id[p] = ids[p];
+        if (ids[p] < 0)
+          id[p] = std::min(id[p], ids[p]);
+        else if (k == central && id[p] >= 0)
+          id[p] = ids[p];
       }
       for (std::size_t v = 0; v < layers; ++v) {
         const float* in = layer(m_slab_sample, v).data();
@@ -1277,9 +1313,11 @@ void Slicer::reduce_slab(const ImagePlane& plane, std::span<const Vec3> deformed
       const float missed = id == kOutsideFieldOfView ? options.outside_field_value : options.background;
       for (std::size_t v = 0; v < layers; ++v) {
         float& out = layer(image, v)[static_cast<std::size_t>(p)];
-        if (id < 0) out = missed;
+        if (id < 0)
+          out = missed;
         else if (slab.mode == SlabMode::Mean)
-          out = static_cast<float>(m_slab_sum[v * static_cast<std::size_t>(n) + static_cast<std::size_t>(p)] / weight_sum);
+          out = static_cast<float>(m_slab_sum[v * static_cast<std::size_t>(n) + static_cast<std::size_t>(p)] /
+                                   weight_sum);
       }
       if (options.element_ids) image.element_ids[static_cast<std::size_t>(p)] = id;
       if (options.rest_points && id < 0)
@@ -1348,7 +1386,8 @@ void affine_reslice(const Volume& volume, const ImagePlane& plane, const SliceOp
         if (options.field_of_view != nullptr) clear_row(options, width, row, image);
         within_field(options, row, 0, width, [&](std::int64_t begin, std::int64_t end) {
           fill_span(sampler, row_index, per_i, begin, end, intensity);
-          if (options.element_ids) std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, kOutsideMesh);
+          if (options.element_ids)
+            std::fill_n(image.element_ids.begin() + row * width + begin, end - begin, kOutsideMesh);
           if (options.rest_points) {
             double* rest = image.rest_points.data() + 3 * (row * width);
             for (std::int64_t i = begin; i < end; ++i)

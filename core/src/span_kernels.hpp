@@ -34,7 +34,8 @@ bool use_avx2_span(const GridAxes& axes);
 bool use_avx2();
 
 // Four consecutive pixels' continuous indices along one axis: origin + (i + lane) * step.
-[[gnu::target("avx2"), gnu::always_inline]] inline __m256d lane_coordinates(double origin, double step, std::int64_t i) {
+[[gnu::target("avx2"), gnu::always_inline]] inline __m256d lane_coordinates(double origin, double step,
+                                                                            std::int64_t i) {
   const __m256d di = _mm256_add_pd(_mm256_set1_pd(static_cast<double>(i)), _mm256_set_pd(3.0, 2.0, 1.0, 0.0));
   return _mm256_add_pd(_mm256_set1_pd(origin), _mm256_mul_pd(di, _mm256_set1_pd(step)));
 }
@@ -46,7 +47,8 @@ bool use_avx2();
 
 // Lanes whose index lies in [0, last] (false for NaN), as the scalar GridAxes::inside.
 [[gnu::target("avx2"), gnu::always_inline]] inline __m256d inside_axis(__m256d c, double last) {
-  return _mm256_and_pd(_mm256_cmp_pd(c, _mm256_setzero_pd(), _CMP_GE_OQ), _mm256_cmp_pd(c, _mm256_set1_pd(last), _CMP_LE_OQ));
+  return _mm256_and_pd(_mm256_cmp_pd(c, _mm256_setzero_pd(), _CMP_GE_OQ),
+                       _mm256_cmp_pd(c, _mm256_set1_pd(last), _CMP_LE_OQ));
 }
 
 // lo + t * (hi - lo), lane by lane, as the scalar sampler blends.
@@ -56,15 +58,20 @@ bool use_avx2();
 
 // Voxel k past each of four lanes' lower corners, as four doubles.
 template <class Voxel>
-[[gnu::target("avx2"), gnu::always_inline]] inline __m256d corner_lanes(const Voxel* p0, const Voxel* p1, const Voxel* p2, const Voxel* p3,
-                                                    std::int64_t k) {
-  if constexpr (std::is_same_v<Voxel, float>) return _mm256_cvtps_pd(_mm_setr_ps(p0[k], p1[k], p2[k], p3[k]));
-  else return _mm256_cvtepi32_pd(_mm_setr_epi32(p0[k], p1[k], p2[k], p3[k]));
+[[gnu::target("avx2"), gnu::always_inline]] inline __m256d corner_lanes(const Voxel* p0, const Voxel* p1,
+                                                                        const Voxel* p2, const Voxel* p3,
+                                                                        std::int64_t k) {
+  if constexpr (std::is_same_v<Voxel, float>)
+    return _mm256_cvtps_pd(_mm_setr_ps(p0[k], p1[k], p2[k], p3[k]));
+  else
+    return _mm256_cvtepi32_pd(_mm_setr_epi32(p0[k], p1[k], p2[k], p3[k]));
 }
 
 // The lanes' inside mask as a float blend mask: a true lane is an all-ones double, a NaN with
 // its sign bit set, which the conversion keeps; blendv reads only the sign.
-[[gnu::target("avx2"), gnu::always_inline]] inline __m128 as_float_mask(__m256d inside) { return _mm256_cvtpd_ps(inside); }
+[[gnu::target("avx2"), gnu::always_inline]] inline __m128 as_float_mask(__m256d inside) {
+  return _mm256_cvtpd_ps(inside);
+}
 
 // The line a span samples: continuous index (x0, y0, z0) + i * (dx, dy, dz).
 struct SpanLine {
@@ -77,8 +84,8 @@ struct LaneBlock {
   int mask;
 };
 
-[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, __m256d x, __m256d y, __m256d z,
-                                                                       __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, __m256d x, __m256d y,
+                                                                        __m256d z, __m256d valid) {
   LaneBlock b;
   b.x = x, b.y = y, b.z = z;
   b.inside = _mm256_and_pd(_mm256_and_pd(inside_axis(b.x, a.last[0]), inside_axis(b.y, a.last[1])),
@@ -89,8 +96,8 @@ struct LaneBlock {
   return b;
 }
 
-[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const SpanLine& line, std::int64_t i,
-                                                                       __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const SpanLine& line,
+                                                                        std::int64_t i, __m256d valid) {
   return lane_block(a, lane_coordinates(line.x0, line.dx, i), lane_coordinates(line.y0, line.dy, i),
                     lane_coordinates(line.z0, line.dz, i), valid);
 }
@@ -128,8 +135,8 @@ inline void line_points(bool avx2, const SpanLine& line, std::int64_t begin, std
 struct PointRows {
   const double *x, *y, *z;
 };
-[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const PointRows& rows, std::int64_t i,
-                                                                       __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline LaneBlock lane_block(const GridAxes& a, const PointRows& rows,
+                                                                        std::int64_t i, __m256d valid) {
   const __m256d x = _mm256_maskload_pd(rows.x + i, _mm256_castpd_si256(valid));
   const __m256d y = _mm256_maskload_pd(rows.y + i, _mm256_castpd_si256(valid));
   const __m256d z = _mm256_maskload_pd(rows.z + i, _mm256_castpd_si256(valid));
@@ -137,8 +144,8 @@ struct PointRows {
 }
 
 // Voxel offsets ix + iy * stride1 + iz * stride2 of four lanes (they fit 32 bits: use_avx2_span).
-[[gnu::target("avx2"), gnu::always_inline]] inline void lane_offsets(const GridAxes& a, __m128i ix, __m128i iy, __m128i iz,
-                                                 std::int32_t offset[4]) {
+[[gnu::target("avx2"), gnu::always_inline]] inline void lane_offsets(const GridAxes& a, __m128i ix, __m128i iy,
+                                                                     __m128i iz, std::int32_t offset[4]) {
   const __m128i stride1 = _mm_set1_epi32(static_cast<std::int32_t>(a.stride[1]));
   const __m128i stride2 = _mm_set1_epi32(static_cast<std::int32_t>(a.stride[2]));
   _mm_storeu_si128(reinterpret_cast<__m128i*>(offset),
@@ -146,8 +153,9 @@ struct PointRows {
 }
 
 template <class Voxel, class Source>
-[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const NearestSampler<Voxel>& s, const Source& line,
-                                                    std::int64_t i, __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const NearestSampler<Voxel>& s,
+                                                                       const Source& line, std::int64_t i,
+                                                                       __m256d valid) {
   const LaneBlock b = lane_block(s.axes, line, i, valid);
   if (b.mask == 0) return _mm_set1_ps(s.background);
   const __m256d half = _mm256_set1_pd(0.5);
@@ -160,8 +168,9 @@ template <class Voxel, class Source>
 }
 
 template <class Voxel, class Source>
-[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const TrilinearSampler<Voxel>& s, const Source& line,
-                                                      std::int64_t i, __m256d valid) {
+[[gnu::target("avx2"), gnu::always_inline]] inline __m128 sample_block(const TrilinearSampler<Voxel>& s,
+                                                                       const Source& line, std::int64_t i,
+                                                                       __m256d valid) {
   const GridAxes& a = s.axes;
   const LaneBlock b = lane_block(a, line, i, valid);
   if (b.mask == 0) return _mm_set1_ps(s.background);
@@ -192,8 +201,8 @@ template <class Voxel, class Source>
 // Whole blocks of four, then the last one to three pixels as a block whose extra lanes are
 // neither sampled nor stored (a masked store does not touch them): no scalar tail per span.
 template <class Sampler, class Source>
-[[gnu::target("avx2"), gnu::always_inline]] inline void blocks_avx2(const Sampler& s, const Source& line, std::int64_t begin,
-                                                std::int64_t end, float* out) {
+[[gnu::target("avx2"), gnu::always_inline]] inline void blocks_avx2(const Sampler& s, const Source& line,
+                                                                    std::int64_t begin, std::int64_t end, float* out) {
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   std::int64_t i = begin;
   for (; i + 4 <= end; i += 4) _mm_storeu_ps(out + i, sample_block(s, line, i, all));
@@ -236,8 +245,8 @@ namespace warpslice::detail {
 /// Samples pixels [begin, end) at the indices given per pixel (x[i], y[i], z[i]); a NaN index
 /// samples the background. Bit-identical to the sampler called pixel by pixel.
 template <class Sampler>
-[[gnu::always_inline]] inline void sample_points(const Sampler& sampler, const double* x, const double* y, const double* z,
-                                                 std::int64_t begin, std::int64_t end, float* out) {
+[[gnu::always_inline]] inline void sample_points(const Sampler& sampler, const double* x, const double* y,
+                                                 const double* z, std::int64_t begin, std::int64_t end, float* out) {
   if constexpr (kHasAvx2Blocks<Sampler>) {
     if (use_avx2_span(sampler.axes)) return points_avx2(sampler, PointRows{x, y, z}, begin, end, out);
   }

@@ -22,8 +22,8 @@ const char* voxel_type_name(VoxelType type) {
 void VolumeGeometry::validate(const std::string& source) const {
   for (int a = 0; a < 3; ++a) {
     if (size[a] <= 0)
-      throw InputError(fmt::format("{}: size must be positive on every axis, got {} x {} x {}", source, size[0],
-                                   size[1], size[2]));
+      throw InputError(
+          fmt::format("{}: size must be positive on every axis, got {} x {} x {}", source, size[0], size[1], size[2]));
     if (!(spacing[a] > 0.0) || !std::isfinite(spacing[a]))
       throw InputError(fmt::format("{}: spacing must be positive and finite, got ({}, {}, {})", source, spacing[0],
                                    spacing[1], spacing[2]));

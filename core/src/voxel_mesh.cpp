@@ -20,7 +20,8 @@ Mesh hex_mesh_from_labels(const Volume& labels, const VoxelMeshOptions& options,
   const std::int64_t nx = (g.size[0] + b - 1) / b, ny = (g.size[1] + b - 1) / b, nz = (g.size[2] + b - 1) / b;
   auto wanted = [&](std::int32_t label) {
     if (label == options.background) return false;
-    return options.labels.empty() || std::find(options.labels.begin(), options.labels.end(), label) != options.labels.end();
+    return options.labels.empty() ||
+           std::find(options.labels.begin(), options.labels.end(), label) != options.labels.end();
   };
   // The label of each block: its most frequent wanted label.
   std::vector<std::int32_t> block_label(static_cast<std::size_t>(nx * ny * nz), options.background);
@@ -33,7 +34,8 @@ Mesh hex_mesh_from_labels(const Volume& labels, const VoxelMeshOptions& options,
             for (std::int64_t q = i * b; q < std::min<std::int64_t>((i + 1) * b, g.size[0]); ++q) {
               const float v = labels.value(q, r, c);
               if (!(std::abs(v - std::round(v)) == 0.0f) || std::abs(v) > 2e9f)
-                throw InputError(fmt::format("{}: voxel ({}, {}, {}) holds {}, not an integer label", source, q, r, c, v));
+                throw InputError(
+                    fmt::format("{}: voxel ({}, {}, {}) holds {}, not an integer label", source, q, r, c, v));
               const auto label = static_cast<std::int32_t>(std::lround(v));
               if (wanted(label)) ++counts[label];
             }
@@ -45,12 +47,13 @@ Mesh hex_mesh_from_labels(const Volume& labels, const VoxelMeshOptions& options,
   }
   // Past this the face sort alone needs several GiB: a coarser block is the way.
   constexpr std::int64_t kMaxElements = 20'000'000;
-  const auto meshed = std::count_if(block_label.begin(), block_label.end(),
-                                    [&](std::int32_t l) { return l != options.background; });
+  const auto meshed =
+      std::count_if(block_label.begin(), block_label.end(), [&](std::int32_t l) { return l != options.background; });
   if (meshed > kMaxElements)
-    throw InputError(fmt::format("{}: {} labelled blocks would make as many hexahedra, more than {}; use a larger "
-                                 "block (--block)",
-                                 source, meshed, kMaxElements));
+    throw InputError(
+        fmt::format("{}: {} labelled blocks would make as many hexahedra, more than {}; use a larger "
+                    "block (--block)",
+                    source, meshed, kMaxElements));
   // Corners of block (i, j, k) are at voxel-index positions (i b - 1/2, ...), clamped to the grid.
   std::vector<std::int32_t> node_of(static_cast<std::size_t>((nx + 1) * (ny + 1) * (nz + 1)), -1);
   std::vector<Vec3> nodes;
@@ -75,8 +78,9 @@ Mesh hex_mesh_from_labels(const Volume& labels, const VoxelMeshOptions& options,
         element_labels.push_back(label);
       }
   if (element_labels.empty())
-    throw InputError(fmt::format("{}: no voxel carries a label to mesh (background {}{})", source, options.background,
-                                 options.labels.empty() ? "" : fmt::format(", labels {}", fmt::join(options.labels, " "))));
+    throw InputError(
+        fmt::format("{}: no voxel carries a label to mesh (background {}{})", source, options.background,
+                    options.labels.empty() ? "" : fmt::format(", labels {}", fmt::join(options.labels, " "))));
   if (progress) progress(0.9);
   Mesh mesh(std::move(nodes), ElementType::Hex8, std::move(connectivity), source);
   mesh.set_labels(std::move(element_labels), source);

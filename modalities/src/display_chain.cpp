@@ -22,7 +22,8 @@ double piecewise_linear(std::span<const Vec2> points, double x) {
   if (points.empty()) return 0.0;
   if (!(x > points.front().x())) return points.front().y();  // NaN too
   if (x >= points.back().x()) return points.back().y();
-  const auto upper = std::upper_bound(points.begin(), points.end(), x, [](double v, const Vec2& p) { return v < p.x(); });
+  const auto upper =
+      std::upper_bound(points.begin(), points.end(), x, [](double v, const Vec2& p) { return v < p.x(); });
   const Vec2& b = *upper;
   const Vec2& a = *(upper - 1);
   if (b.x() == a.x()) return b.y();
@@ -39,7 +40,8 @@ double fast_log2(double x) {
   double m = std::bit_cast<double>((bits & 0x000f'ffff'ffff'ffffull) | 0x3ff0'0000'0000'0000ull);  // [1, 2)
   if (m > std::numbers::sqrt2) m *= 0.5, ++exponent;
   const double s = (m - 1.0) / (m + 1.0), s2 = s * s;
-  const double series = 1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 + s2 * (1.0 / 11 + s2 / 13)))));
+  const double series =
+      1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 + s2 * (1.0 / 11 + s2 / 13)))));
   return static_cast<double>(exponent) + 2.0 * s * series / std::numbers::ln2;
 }
 
@@ -54,7 +56,8 @@ inline float fast_db(float x) {
   const auto exponent = static_cast<float>((bits >> 23) - 127);
   const float m = std::bit_cast<float>((bits & 0x007fffff) | 0x3f800000);
   const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
-  const float ln_m = 2.0f * s * (1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9 + s2 / 11)))));
+  const float ln_m =
+      2.0f * s * (1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9 + s2 / 11)))));
   return static_cast<float>(kDbPerLog2) * (exponent + ln_m * static_cast<float>(1.0 / std::numbers::ln2));
 }
 
@@ -89,8 +92,10 @@ void check_points(std::span<const Vec2> points, const std::string& source, const
     const Vec2& p = points[k];
     require(std::isfinite(p.x()) && std::isfinite(p.y()), source, fmt::format("{}: point {} is not finite", step, k));
     require(p.x() >= x_lo && p.x() <= x_hi && p.y() >= y_lo && p.y() <= y_hi, source,
-            fmt::format("{}: point {} ({}, {}) is outside [{}, {}] x [{}, {}]", step, k, p.x(), p.y(), x_lo, x_hi, y_lo, y_hi));
-    require(k == 0 || p.x() >= points[k - 1].x(), source, fmt::format("{}: points must be sorted, point {} is not", step, k));
+            fmt::format("{}: point {} ({}, {}) is outside [{}, {}] x [{}, {}]", step, k, p.x(), p.y(), x_lo, x_hi, y_lo,
+                        y_hi));
+    require(k == 0 || p.x() >= points[k - 1].x(), source,
+            fmt::format("{}: points must be sorted, point {} is not", step, k));
   }
 }
 
@@ -101,10 +106,11 @@ double TimeGainCompensation::gain_db(double depth_mm) const { return piecewise_l
 double GreyMap::grey(double level) const { return piecewise_linear(level_grey, level); }
 
 const char* display_step_name(const DisplayStep& step) {
-  return std::visit(Overloaded{[](const LogDecompression&) { return "decompress"; },
-                               [](const TimeGainCompensation&) { return "tgc"; }, [](const OverallGain&) { return "gain"; },
-                               [](const LogCompression&) { return "log"; }, [](const GreyMap&) { return "grey_map"; }},
-                    step);
+  return std::visit(
+      Overloaded{[](const LogDecompression&) { return "decompress"; },
+                 [](const TimeGainCompensation&) { return "tgc"; }, [](const OverallGain&) { return "gain"; },
+                 [](const LogCompression&) { return "log"; }, [](const GreyMap&) { return "grey_map"; }},
+      step);
 }
 
 DisplayChain::DisplayChain() : DisplayChain({OverallGain{0.0}, LogCompression{60.0}, GreyMap{}}) {}
@@ -116,32 +122,33 @@ DisplayChain::DisplayChain(std::vector<DisplayStep> steps, std::uint8_t backgrou
     const DisplayStep& step = m_steps[k];
     const std::string at = fmt::format("step {} (\"{}\")", k, display_step_name(step));
     require(!mapped, source, fmt::format("{} comes after the grey map, which must be last", at));
-    std::visit(Overloaded{[&](const LogDecompression& s) {
-                            require(k == 0, source, at + " must be the first step");
-                            require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0, source,
-                                    at + ": dynamic_range_db must be a positive number");
-                          },
-                          [&](const TimeGainCompensation& s) {
-                            require(!compressed, source, at + ": gains act on the envelope, before the log compression");
-                            check_points(s.depth_gain_db, source, "tgc", 0.0, 1e6, -200.0, 200.0);
-                          },
-                          [&](const OverallGain& s) {
-                            require(!compressed, source, at + ": gains act on the envelope, before the log compression");
-                            require(std::isfinite(s.gain_db) && std::abs(s.gain_db) <= 200.0, source,
-                                    at + ": gain_db must be a number within +-200 dB");
-                          },
-                          [&](const LogCompression& s) {
-                            require(!compressed, source, at + ": there can be only one log compression");
-                            require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0 && s.dynamic_range_db <= 400,
-                                    source, at + ": dynamic_range_db must lie in (0, 400] dB");
-                            compressed = true;
-                          },
-                          [&](const GreyMap& s) {
-                            require(compressed, source, at + ": the grey map maps display levels, after the log compression");
-                            check_points(s.level_grey, source, "grey_map", 0.0, 1.0, 0.0, 255.0);
-                            mapped = true;
-                          }},
-               step);
+    std::visit(
+        Overloaded{[&](const LogDecompression& s) {
+                     require(k == 0, source, at + " must be the first step");
+                     require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0, source,
+                             at + ": dynamic_range_db must be a positive number");
+                   },
+                   [&](const TimeGainCompensation& s) {
+                     require(!compressed, source, at + ": gains act on the envelope, before the log compression");
+                     check_points(s.depth_gain_db, source, "tgc", 0.0, 1e6, -200.0, 200.0);
+                   },
+                   [&](const OverallGain& s) {
+                     require(!compressed, source, at + ": gains act on the envelope, before the log compression");
+                     require(std::isfinite(s.gain_db) && std::abs(s.gain_db) <= 200.0, source,
+                             at + ": gain_db must be a number within +-200 dB");
+                   },
+                   [&](const LogCompression& s) {
+                     require(!compressed, source, at + ": there can be only one log compression");
+                     require(std::isfinite(s.dynamic_range_db) && s.dynamic_range_db > 0 && s.dynamic_range_db <= 400,
+                             source, at + ": dynamic_range_db must lie in (0, 400] dB");
+                     compressed = true;
+                   },
+                   [&](const GreyMap& s) {
+                     require(compressed, source, at + ": the grey map maps display levels, after the log compression");
+                     check_points(s.level_grey, source, "grey_map", 0.0, 1.0, 0.0, 255.0);
+                     mapped = true;
+                   }},
+        step);
   }
   require(compressed, source, "the chain needs a log compression (\"log\") step");
   fold();
@@ -167,20 +174,25 @@ double DisplayChain::gains_db(double depth_mm) const {
 
 double DisplayChain::level(double value, double depth_mm) const {
   double db;
-  if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
-  else db = kDbPerLog2 * fast_log2(value);
+  if (m_decompress_range_db > 0)
+    db = (value / 255.0 - 1.0) * m_decompress_range_db;
+  else
+    db = kDbPerLog2 * fast_log2(value);
   return std::clamp((db + gains_db(depth_mm) + m_range_db) / m_range_db, 0.0, 1.0);
 }
 
 std::uint8_t DisplayChain::grey_at(double value, double gain_db) const {
   if (m_straight_grey_map) {
     const auto v = static_cast<float>(value);
-    const float db = m_decompress_range_db > 0 ? decompressed_db(v, static_cast<float>(m_decompress_range_db)) : fast_db(v);
+    const float db =
+        m_decompress_range_db > 0 ? decompressed_db(v, static_cast<float>(m_decompress_range_db)) : fast_db(v);
     return straight_grey_db(db, static_cast<float>(gain_db), static_cast<float>(m_range_db));
   }
   double db;
-  if (m_decompress_range_db > 0) db = (value / 255.0 - 1.0) * m_decompress_range_db;
-  else db = kDbPerLog2 * fast_log2(value);
+  if (m_decompress_range_db > 0)
+    db = (value / 255.0 - 1.0) * m_decompress_range_db;
+  else
+    db = kDbPerLog2 * fast_log2(value);
   const double level = std::clamp((db + gain_db + m_range_db) / m_range_db, 0.0, 1.0);
   return static_cast<std::uint8_t>(std::clamp(m_grey_map.grey(level), 0.0, 255.0) + 0.5);
 }

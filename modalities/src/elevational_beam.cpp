@@ -20,9 +20,10 @@ void ElevationalBeam::validate(const std::string& source) const {
   positive(focus_depth_mm, "focus_depth_mm");
   positive(focal_width_mm, "focal_width_mm");
   if (focal_width_mm > aperture_mm)
-    throw InputError(fmt::format("{}: elevational beam: the focal width ({} mm) exceeds the aperture ({} mm); a "
-                                 "focused beam is narrowest at its focus",
-                                 source, focal_width_mm, aperture_mm));
+    throw InputError(
+        fmt::format("{}: elevational beam: the focal width ({} mm) exceeds the aperture ({} mm); a "
+                    "focused beam is narrowest at its focus",
+                    source, focal_width_mm, aperture_mm));
   if (samples < 1 || samples > 63 || samples % 2 == 0)
     throw InputError(fmt::format("{}: elevational beam: samples must be odd, 1 to 63, got {}", source, samples));
 }

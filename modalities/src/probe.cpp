@@ -21,13 +21,17 @@ struct Bounds {
 
 Bounds bounds_of(const Probe& p) {
   const double d = p.depth_mm;
-  return std::visit(Overloaded{[&](const LinearProbe& s) { return Bounds{s.width_mm / 2, 0.0, d}; },
+  return std::visit(Overloaded{[&](const LinearProbe& s) {
+                                 return Bounds{s.width_mm / 2, 0.0, d};
+                               },
                                [&](const CurvilinearProbe& s) {
                                  const double h = s.fov_deg * kDegree / 2, r = s.radius_mm;
                                  // The top corners are the inner arc's ends, the bottom the outer arc's middle.
                                  return Bounds{(r + d) * std::sin(h), r * std::cos(h) - r, d};
                                },
-                               [&](const PhasedProbe& s) { return Bounds{d * std::sin(s.fov_deg * kDegree / 2), 0.0, d}; }},
+                               [&](const PhasedProbe& s) {
+                                 return Bounds{d * std::sin(s.fov_deg * kDegree / 2), 0.0, d};
+                               }},
                     p.shape);
 }
 
@@ -77,10 +81,10 @@ void Probe::validate(const std::string& source) const {
   const double columns = 2.0 * std::floor((b.half_width + kEdgeTolerance) / spacing_mm) + 1.0;
   const double rows = std::floor((b.depth_max - b.depth_min) / spacing_mm) + 2.0;
   if (!(columns * rows <= static_cast<double>(ImagePlane::kMaxPixels)))
-    throw InputError(fmt::format("{}: a {:.4g} x {:.4g} mm field of view at {} mm spacing needs about {:.3g} pixels, "
-                                 "over the limit of {}; use a coarser spacing_mm",
-                                 source, 2 * b.half_width, b.depth_max - b.depth_min, spacing_mm, columns * rows,
-                                 ImagePlane::kMaxPixels));
+    throw InputError(fmt::format(
+        "{}: a {:.4g} x {:.4g} mm field of view at {} mm spacing needs about {:.3g} pixels, "
+        "over the limit of {}; use a coarser spacing_mm",
+        source, 2 * b.half_width, b.depth_max - b.depth_min, spacing_mm, columns * rows, ImagePlane::kMaxPixels));
 }
 
 bool Probe::in_field_of_view(double x, double y) const {
@@ -145,10 +149,11 @@ PixelMask Probe::field_of_view() const {
 }
 
 double Probe::face_half_length() const {
-  return std::visit(Overloaded{[](const LinearProbe& s) { return s.width_mm / 2; },
-                               [](const CurvilinearProbe& s) { return s.radius_mm * std::sin(s.fov_deg * kDegree / 2); },
-                               [](const PhasedProbe& s) { return s.aperture_mm / 2; }},
-                    shape);
+  return std::visit(
+      Overloaded{[](const LinearProbe& s) { return s.width_mm / 2; },
+                 [](const CurvilinearProbe& s) { return s.radius_mm * std::sin(s.fov_deg * kDegree / 2); },
+                 [](const PhasedProbe& s) { return s.aperture_mm / 2; }},
+      shape);
 }
 
 ProbeFace Probe::contact_face(double indentation) const {

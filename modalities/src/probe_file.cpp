@@ -41,9 +41,10 @@ ProbeType parse_type(const std::string& name, const std::string& source) {
     if (name == probe_type_name(t)) return t;
   if (name == "convex") return ProbeType::Curvilinear;
   if (name == "sector") return ProbeType::Phased;
-  throw InputError(fmt::format("{}: \"type\" must be \"linear\", \"curvilinear\" (or \"convex\") or \"phased\" (or "
-                               "\"sector\"), found \"{}\"",
-                               source, name));
+  throw InputError(
+      fmt::format("{}: \"type\" must be \"linear\", \"curvilinear\" (or \"convex\") or \"phased\" (or "
+                  "\"sector\"), found \"{}\"",
+                  source, name));
 }
 
 }  // namespace
@@ -56,15 +57,16 @@ Probe parse_probe_json(const std::string& text, const std::string& source) {
     throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
   }
   if (!j.is_object()) throw InputError(fmt::format("{}: expected a JSON object", source));
-  static const char* const kKeys[] = {"type",       "preset",    "centre",   "axis",    "lateral",    "depth_mm",
-                                      "spacing_mm", "width_mm",  "radius_mm", "fov_deg", "aperture_mm", "elevation_mm"};
+  static const char* const kKeys[] = {"type",       "preset",   "centre",    "axis",    "lateral",     "depth_mm",
+                                      "spacing_mm", "width_mm", "radius_mm", "fov_deg", "aperture_mm", "elevation_mm"};
   for (const auto& [key, value] : j.items()) {
     bool known = false;
     for (const char* k : kKeys) known = known || key == k;
     if (!known)
-      throw InputError(fmt::format("{}: unknown key \"{}\" (expected type, preset, centre, axis, lateral, depth_mm, "
-                                   "spacing_mm, width_mm, radius_mm, fov_deg, aperture_mm, elevation_mm)",
-                                   source, key));
+      throw InputError(
+          fmt::format("{}: unknown key \"{}\" (expected type, preset, centre, axis, lateral, depth_mm, "
+                      "spacing_mm, width_mm, radius_mm, fov_deg, aperture_mm, elevation_mm)",
+                      source, key));
   }
   Probe p;
   bool typed = false;
@@ -87,8 +89,7 @@ Probe parse_probe_json(const std::string& text, const std::string& source) {
       if (type == ProbeType::Curvilinear) p.shape = CurvilinearProbe{};
       if (type == ProbeType::Phased) p.shape = PhasedProbe{};
       // A typed probe without a preset must give its sizes: no silent defaults for geometry.
-      const char* required[] = {"depth_mm", "spacing_mm",
-                                type == ProbeType::Linear ? "width_mm" : "fov_deg",
+      const char* required[] = {"depth_mm", "spacing_mm", type == ProbeType::Linear ? "width_mm" : "fov_deg",
                                 type == ProbeType::Curvilinear ? "radius_mm" : nullptr};
       for (const char* key : required)
         if (key != nullptr && !j.contains(key))
@@ -112,7 +113,10 @@ Probe parse_probe_json(const std::string& text, const std::string& source) {
   double unused = 0.0;
   optional_number(j, "width_mm", linear != nullptr, type, linear ? linear->width_mm : unused, source);
   optional_number(j, "radius_mm", convex != nullptr, type, convex ? convex->radius_mm : unused, source);
-  optional_number(j, "fov_deg", linear == nullptr, type, convex ? convex->fov_deg : phased ? phased->fov_deg : unused,
+  optional_number(j, "fov_deg", linear == nullptr, type,
+                  convex   ? convex->fov_deg
+                  : phased ? phased->fov_deg
+                           : unused,
                   source);
   optional_number(j, "aperture_mm", phased != nullptr, type, phased ? phased->aperture_mm : unused, source);
   p.validate(source);
@@ -124,7 +128,7 @@ Probe read_probe_file(const std::filesystem::path& path) { return parse_probe_js
 std::string probe_to_json(const Probe& p) {
   const auto vec = [](const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); };
   json j = {{"type", probe_type_name(p.type())}, {"centre", vec(p.pose.centre)}, {"axis", vec(p.pose.axis)},
-            {"lateral", vec(p.pose.lateral)},    {"depth_mm", p.depth_mm},      {"spacing_mm", p.spacing_mm},
+            {"lateral", vec(p.pose.lateral)},    {"depth_mm", p.depth_mm},       {"spacing_mm", p.spacing_mm},
             {"elevation_mm", p.elevation_mm}};
   if (const auto* s = std::get_if<LinearProbe>(&p.shape)) j["width_mm"] = s->width_mm;
   if (const auto* s = std::get_if<CurvilinearProbe>(&p.shape)) j["radius_mm"] = s->radius_mm, j["fov_deg"] = s->fov_deg;

@@ -47,9 +47,10 @@ Vec3 json_vector3(const json& j, const char* key, const std::string& where) {
 
 ProbeTrajectory key_poses_from_json(const json& j, const std::string& source) {
   if (!j.is_array())
-    throw InputError(fmt::format("{}: expected a JSON array of key poses {{\"t\": s, \"centre\": [x,y,z], \"axis\": "
-                                 "[..], \"lateral\": [..]}}",
-                                 source));
+    throw InputError(
+        fmt::format("{}: expected a JSON array of key poses {{\"t\": s, \"centre\": [x,y,z], \"axis\": "
+                    "[..], \"lateral\": [..]}}",
+                    source));
   std::vector<TimedPose> keys;
   keys.reserve(j.size());
   for (std::size_t i = 0; i < j.size(); ++i) {
@@ -122,10 +123,10 @@ Eigen::Quaterniond probe_orientation(const ProbePose& pose) {
 ProbePose probe_pose_from(const Vec3& centre, const Eigen::Quaterniond& orientation) {
   const double norm = orientation.norm();
   if (!centre.allFinite() || !orientation.coeffs().allFinite() || !(norm > 0))
-    throw InputError(fmt::format("probe pose: the centre must be finite and the orientation a finite non-zero "
-                                 "quaternion, got centre ({}, {}, {}), quaternion (w, x, y, z) = ({}, {}, {}, {})",
-                                 centre.x(), centre.y(), centre.z(), orientation.w(), orientation.x(),
-                                 orientation.y(), orientation.z()));
+    throw InputError(fmt::format(
+        "probe pose: the centre must be finite and the orientation a finite non-zero "
+        "quaternion, got centre ({}, {}, {}), quaternion (w, x, y, z) = ({}, {}, {}, {})",
+        centre.x(), centre.y(), centre.z(), orientation.w(), orientation.x(), orientation.y(), orientation.z()));
   const Mat3 r = orientation.normalized().toRotationMatrix();
   ProbePose pose;
   pose.centre = centre;
@@ -158,8 +159,8 @@ ProbePose ProbeTrajectory::at(double time_s) const {
   if (time_s >= end_time()) return probe_pose_from(m_keys.back().pose.centre, m_orientations.back());
   // The first key after the time; at a key's own time this picks the segment that starts there,
   // so the fraction is 0 and the key comes back unmixed.
-  const auto next = std::upper_bound(m_keys.begin(), m_keys.end(), time_s,
-                                     [](double t, const TimedPose& k) { return t < k.time_s; });
+  const auto next =
+      std::upper_bound(m_keys.begin(), m_keys.end(), time_s, [](double t, const TimedPose& k) { return t < k.time_s; });
   const auto j = static_cast<std::size_t>(next - m_keys.begin());
   const std::size_t i = j - 1;
   const double f = (time_s - m_keys[i].time_s) / (m_keys[j].time_s - m_keys[i].time_s);
@@ -182,8 +183,7 @@ std::vector<double> ProbeTrajectory::frame_times(double fps) const {
     throw InputError(fmt::format("{}: {} s at {} fps is more than {} frames", m_source, duration, fps, kMaxFrames));
   const auto count = static_cast<std::size_t>(steps) + 1;
   std::vector<double> times(count);
-  for (std::size_t i = 0; i < count; ++i)
-    times[i] = std::min(start_time() + static_cast<double>(i) / fps, end_time());
+  for (std::size_t i = 0; i < count; ++i) times[i] = std::min(start_time() + static_cast<double>(i) / fps, end_time());
   return times;
 }
 
@@ -223,17 +223,18 @@ ProbeTrajectory parse_tracked_poses_csv(const std::string& text, const std::stri
         column[c] = static_cast<std::size_t>(std::find(fields.begin(), fields.end(), kColumns[c]) - fields.begin());
       }
       if (!missing.empty())
-        throw InputError(fmt::format("{}: the header lacks column(s) {} (expected a header line naming the columns "
-                                     "{}, in any order)",
-                                     where, missing, column_list()));
+        throw InputError(
+            fmt::format("{}: the header lacks column(s) {} (expected a header line naming the columns "
+                        "{}, in any order)",
+                        where, missing, column_list()));
       header_fields = fields.size();
       header_line = line_number;
       continue;
     }
 
     if (fields.size() != header_fields)
-      throw InputError(fmt::format("{}: {} fields, but the header (line {}) has {}", where, fields.size(),
-                                   header_line, header_fields));
+      throw InputError(fmt::format("{}: {} fields, but the header (line {}) has {}", where, fields.size(), header_line,
+                                   header_fields));
     std::array<double, kColumns.size()> v{};
     for (std::size_t c = 0; c < kColumns.size(); ++c) {
       const auto value = finite_number(fields[column[c]]);
@@ -243,13 +244,15 @@ ProbeTrajectory parse_tracked_poses_csv(const std::string& text, const std::stri
     }
     const Eigen::Quaterniond q(v[4], v[5], v[6], v[7]);
     if (!(std::abs(q.norm() - 1.0) <= kQuaternionNormTolerance))
-      throw InputError(fmt::format("{}: quaternion (qw, qx, qy, qz) = ({}, {}, {}, {}) has norm {:.6g}, expected 1 to "
-                                   "within {} (a unit rotation, scalar part first)",
-                                   where, v[4], v[5], v[6], v[7], q.norm(), kQuaternionNormTolerance));
+      throw InputError(
+          fmt::format("{}: quaternion (qw, qx, qy, qz) = ({}, {}, {}, {}) has norm {:.6g}, expected 1 to "
+                      "within {} (a unit rotation, scalar part first)",
+                      where, v[4], v[5], v[6], v[7], q.norm(), kQuaternionNormTolerance));
     if (!keys.empty() && !(v[0] > keys.back().time_s))
-      throw InputError(fmt::format("{}: time_s {} is not after the previous row's {} (line {}); times must increase "
-                                   "strictly",
-                                   where, v[0], keys.back().time_s, previous_line));
+      throw InputError(
+          fmt::format("{}: time_s {} is not after the previous row's {} (line {}); times must increase "
+                      "strictly",
+                      where, v[0], keys.back().time_s, previous_line));
     keys.push_back({v[0], probe_pose_from(Vec3(v[1], v[2], v[3]), q)});
     previous_line = line_number;
   }

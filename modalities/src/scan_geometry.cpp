@@ -22,9 +22,10 @@ ScanGeometry::ScanGeometry(const Probe& probe, int lines) : m_type(probe.type())
     m_lines = lines > 0 ? lines : static_cast<int>(std::min<std::int64_t>(grid.width, kMaxLines));
     const double half = static_cast<double>(grid.centre_column) * s;
     if (m_lines < 2 || !(half > 0))
-      throw InputError(fmt::format("scan lines: a {} mm linear probe at {} mm spacing has a single column; it needs "
-                                   "at least two pixels across",
-                                   std::get<LinearProbe>(probe.shape).width_mm, s));
+      throw InputError(
+          fmt::format("scan lines: a {} mm linear probe at {} mm spacing has a single column; it needs "
+                      "at least two pixels across",
+                      std::get<LinearProbe>(probe.shape).width_mm, s));
     m_first = -half;
     m_pitch = 2.0 * half / (m_lines - 1);
     return;

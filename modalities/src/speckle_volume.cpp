@@ -39,9 +39,12 @@ void convolve_axis(std::vector<std::complex<float>>& data, const Index3& size, i
     for (std::int64_t l = begin; l < end; ++l) {
       // Line l starts at the l-th grid point whose coordinate along `axis` is zero.
       std::int64_t start;
-      if (axis == 0) start = l * size[0];
-      else if (axis == 1) start = (l / size[0]) * size[0] * size[1] + l % size[0];
-      else start = l;
+      if (axis == 0)
+        start = l * size[0];
+      else if (axis == 1)
+        start = (l / size[0]) * size[0] * size[1] + l % size[0];
+      else
+        start = l;
       for (std::int64_t t = 0; t < n; ++t) line[t] = data[start + t * stride];
       for (std::int64_t t = 0; t < n; ++t) {
         std::complex<float> acc = 0;
@@ -61,8 +64,8 @@ Volume make_speckle_envelope(const SpeckleVolumeOptions& options) {
   g.validate("speckle volume");
   for (int a = 0; a < 3; ++a)
     if (!(options.psf_sigma[a] > 0.0))
-      throw InputError(fmt::format("speckle volume: PSF sigma must be positive, got ({}, {}, {})",
-                                   options.psf_sigma[0], options.psf_sigma[1], options.psf_sigma[2]));
+      throw InputError(fmt::format("speckle volume: PSF sigma must be positive, got ({}, {}, {})", options.psf_sigma[0],
+                                   options.psf_sigma[1], options.psf_sigma[2]));
   auto report = [&](double f) {
     if (options.progress) options.progress(f);
   };
@@ -84,9 +87,10 @@ Volume make_speckle_envelope(const SpeckleVolumeOptions& options) {
           const double echo = options.echogenicity(x), density = options.scatterer_density(x);
           if (!(echo >= 0.0 && std::isfinite(echo)) || !(density > 0.0 && density <= 1.0)) {
             if (bad[k].empty())
-              bad[k] = fmt::format("speckle volume: at voxel ({}, {}, {}) the echogenicity is {} and the scatterer "
-                                   "density {}: need echogenicity >= 0 and density in (0, 1]",
-                                   i, j, k, echo, density);
+              bad[k] = fmt::format(
+                  "speckle volume: at voxel ({}, {}, {}) the echogenicity is {} and the scatterer "
+                  "density {}: need echogenicity >= 0 and density in (0, 1]",
+                  i, j, k, echo, density);
             continue;
           }
           const float re = normal(rng), im = normal(rng);

@@ -54,13 +54,16 @@ TissueProperties parse_properties(const json& j, TissueProperties t, bool comple
     bool known = with_hu && key == "hu";
     for (const char* k : kKeys) known = known || key == k;
     if (!known)
-      throw InputError(fmt::format("{}: unknown key \"{}\" (expected name, impedance_mrayl, attenuation_db_cm_mhz, "
-                                   "echogenicity, scatterer_density)",
-                                   where, key));
+      throw InputError(
+          fmt::format("{}: unknown key \"{}\" (expected name, impedance_mrayl, attenuation_db_cm_mhz, "
+                      "echogenicity, scatterer_density)",
+                      where, key));
   }
   const auto take = [&](const char* key, double& target) {
-    if (j.contains(key)) target = number(j, key, where);
-    else if (complete) throw InputError(fmt::format("{}: \"{}\" is missing", where, key));
+    if (j.contains(key))
+      target = number(j, key, where);
+    else if (complete)
+      throw InputError(fmt::format("{}: \"{}\" is missing", where, key));
   };
   if (j.contains("name")) {
     if (!j["name"].is_string()) throw InputError(fmt::format("{}: \"name\" must be a string", where));
@@ -80,7 +83,8 @@ void TissueProperties::validate(const std::string& source) const {
   const auto bad = [&](const char* what, double v) {
     return InputError(fmt::format("{}: tissue \"{}\": {} (got {})", source, name, what, v));
   };
-  if (!std::isfinite(impedance_mrayl) || !(impedance_mrayl > 0)) throw bad("impedance_mrayl must be positive", impedance_mrayl);
+  if (!std::isfinite(impedance_mrayl) || !(impedance_mrayl > 0))
+    throw bad("impedance_mrayl must be positive", impedance_mrayl);
   if (!std::isfinite(attenuation_db_cm_mhz) || attenuation_db_cm_mhz < 0)
     throw bad("attenuation_db_cm_mhz must be >= 0", attenuation_db_cm_mhz);
   if (!std::isfinite(echogenicity) || echogenicity < 0) throw bad("echogenicity must be >= 0", echogenicity);
@@ -146,7 +150,8 @@ TissueTable parse_tissue_table_json(const std::string& text, const std::string& 
   TissueTable t = TissueTable::defaults();
   for (const auto& [key, value] : j.items()) {
     if (key == "labels") {
-      if (!value.is_object()) throw InputError(fmt::format("{}: \"labels\" must be an object of label: tissue", source));
+      if (!value.is_object())
+        throw InputError(fmt::format("{}: \"labels\" must be an object of label: tissue", source));
       for (const auto& [label, props] : value.items()) {
         int id = 0;
         std::size_t used = 0;
@@ -167,7 +172,8 @@ TissueTable parse_tissue_table_json(const std::string& text, const std::string& 
       t.ct.clear();
       for (std::size_t k = 0; k < value.size(); ++k) {
         const std::string where = fmt::format("{}: ct point {}", source, k);
-        if (!value[k].is_object() || !value[k].contains("hu")) throw InputError(fmt::format("{}: \"hu\" is missing", where));
+        if (!value[k].is_object() || !value[k].contains("hu"))
+          throw InputError(fmt::format("{}: \"hu\" is missing", where));
         t.ct.push_back({number(value[k], "hu", where), parse_properties(value[k], kSoft, true, where, true)});
       }
     } else if (key == "outside") {

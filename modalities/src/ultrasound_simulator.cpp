@@ -22,7 +22,9 @@ constexpr double kDbPerNeper = 8.685889638065036;  // 20 / ln 10
 // below 2e-8), std::exp beyond: the march takes one per sample, and most are tiny.
 inline double exp_minus(double x) {
   if (x > 0.5) return std::exp(-x);
-  return 1.0 - x * (1.0 - x / 2 * (1.0 - x / 3 * (1.0 - x / 4 * (1.0 - x / 5 * (1.0 - x / 6 * (1.0 - x / 7 * (1.0 - x / 8)))))));
+  return 1.0 -
+         x * (1.0 -
+              x / 2 * (1.0 - x / 3 * (1.0 - x / 4 * (1.0 - x / 5 * (1.0 - x / 6 * (1.0 - x / 7 * (1.0 - x / 8)))))));
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -51,8 +53,9 @@ void for_each_pixel(const PixelMask& mask, int threads, Visit&& visit) {
 
 }  // namespace
 
-UltrasoundSimulator::Lookup UltrasoundSimulator::Lookup::bilinear(double x, double y, std::int64_t width, std::int64_t height,
-                                                                  std::int64_t column, std::int64_t row) {
+UltrasoundSimulator::Lookup UltrasoundSimulator::Lookup::bilinear(double x, double y, std::int64_t width,
+                                                                  std::int64_t height, std::int64_t column,
+                                                                  std::int64_t row) {
   const double cx = std::clamp(x, 0.0, static_cast<double>(width - 1));
   const double cy = std::clamp(y, 0.0, static_cast<double>(height - 1));
   const std::int64_t i = std::min<std::int64_t>(static_cast<std::int64_t>(cx), std::max<std::int64_t>(0, width - 2));
@@ -70,12 +73,14 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& echo, c
                                          UltrasoundSettings settings)
     : UltrasoundSimulator(mesh, Source::Echo, {&echo}, nullptr, TissueTable::defaults(), probe, std::move(settings)) {}
 
-UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& anatomy, AnatomyKind kind, const Volume& speckle,
-                                         TissueTable tissues, const Probe& probe, UltrasoundSettings settings)
+UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, const Volume& anatomy, AnatomyKind kind,
+                                         const Volume& speckle, TissueTable tissues, const Probe& probe,
+                                         UltrasoundSettings settings)
     : UltrasoundSimulator(mesh, kind == AnatomyKind::Ct ? Source::Ct : Source::Labels,
                           kind == AnatomyKind::Ct ? std::vector<const Volume*>{&speckle, &anatomy}
                                                   : std::vector<const Volume*>{&speckle},
-                          kind == AnatomyKind::Labels ? &anatomy : nullptr, std::move(tissues), probe, std::move(settings)) {}
+                          kind == AnatomyKind::Labels ? &anatomy : nullptr, std::move(tissues), probe,
+                          std::move(settings)) {}
 
 UltrasoundSimulator::~UltrasoundSimulator() = default;
 
@@ -92,11 +97,12 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
   m_tissues.validate("tissue table");
   const AcousticSettings& a = m_settings.acoustic;
   if (!std::isfinite(a.frequency_mhz) || !(a.frequency_mhz > 0) || !std::isfinite(a.reflection_gain) ||
-      a.reflection_gain < 0 || !std::isfinite(a.scatter_gain) || a.scatter_gain < 0 || !std::isfinite(a.pulse_length_mm) ||
-      a.pulse_length_mm < 0 || a.pulse_length_mm > 20)
-    throw InputError(fmt::format("ultrasound: frequency_mhz must be positive, the gains >= 0 and the pulse length in "
-                                 "[0, 20] mm, got {} MHz, reflection {}, scatter {}, pulse {} mm",
-                                 a.frequency_mhz, a.reflection_gain, a.scatter_gain, a.pulse_length_mm));
+      a.reflection_gain < 0 || !std::isfinite(a.scatter_gain) || a.scatter_gain < 0 ||
+      !std::isfinite(a.pulse_length_mm) || a.pulse_length_mm < 0 || a.pulse_length_mm > 20)
+    throw InputError(
+        fmt::format("ultrasound: frequency_mhz must be positive, the gains >= 0 and the pulse length in "
+                    "[0, 20] mm, got {} MHz, reflection {}, scatter {}, pulse {} mm",
+                    a.frequency_mhz, a.reflection_gain, a.scatter_gain, a.pulse_length_mm));
   m_fov = m_probe.field_of_view();
   m_sampled = source == Source::Echo ? m_fov : grown_by_one(m_fov);
   const std::int64_t width = m_fov.width(), height = m_fov.height();
@@ -128,10 +134,10 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
       w[p] = static_cast<float>(m_settings.beam.weight(offset, m_depth[p]));
       m_weight_sum[p] += w[p];
     });
-    m_sample_masks.push_back(offset == 0.0 ? m_sampled
-                                           : PixelMask::from_predicate(width, height, [&](std::int64_t i, std::int64_t j) {
-                                               return w[static_cast<std::size_t>(j * width + i)] > 0.0f;
-                                             }));
+    m_sample_masks.push_back(
+        offset == 0.0 ? m_sampled : PixelMask::from_predicate(width, height, [&](std::int64_t i, std::int64_t j) {
+          return w[static_cast<std::size_t>(j * width + i)] > 0.0f;
+        }));
     m_weights.push_back(std::move(w));
   }
 
@@ -152,11 +158,13 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
         for (std::int64_t i = 0; i < g.size[0]; ++i) {
           const float v = labels->value(i, j, k);
           if (v != std::floor(v))
-            throw InputError(fmt::format("label volume: voxel ({}, {}, {}) holds {}, not an integer label", i, j, k, v));
+            throw InputError(
+                fmt::format("label volume: voxel ({}, {}, {}) holds {}, not an integer label", i, j, k, v));
           present[static_cast<std::size_t>(static_cast<int>(v) - m_label_min)] = true;
         }
     for (std::size_t l = 0; l < present.size(); ++l)
-      m_lut.push_back(present[l] ? m_tissues.label(static_cast<int>(l) + m_label_min, "label volume") : m_tissues.outside);
+      m_lut.push_back(present[l] ? m_tissues.label(static_cast<int>(l) + m_label_min, "label volume")
+                                 : m_tissues.outside);
     m_label_slicer = std::make_unique<Slicer>(mesh, *labels);
   }
   if (source != Source::Echo) {
@@ -167,9 +175,10 @@ UltrasoundSimulator::UltrasoundSimulator(const Mesh& mesh, Source source, std::v
     m_central_speckle.assign(n, 0.0f);
     m_depth_samples = static_cast<std::int64_t>(std::floor(m_probe.depth_mm / s + 1e-9)) + 1;
     if (m_scan.num_lines() * m_depth_samples > ImagePlane::kMaxPixels)
-      throw InputError(fmt::format("ultrasound: {} scan lines x {} depth samples is over the limit of {}; use fewer "
-                                   "scan_lines or a coarser spacing",
-                                   m_scan.num_lines(), m_depth_samples, ImagePlane::kMaxPixels));
+      throw InputError(
+          fmt::format("ultrasound: {} scan lines x {} depth samples is over the limit of {}; use fewer "
+                      "scan_lines or a coarser spacing",
+                      m_scan.num_lines(), m_depth_samples, ImagePlane::kMaxPixels));
     const auto polar = static_cast<std::size_t>(m_scan.num_lines() * m_depth_samples);
     m_transmitted.assign(polar, 0.0f);
     m_reflected.assign(polar, 0.0f);
@@ -240,8 +249,10 @@ void UltrasoundSimulator::accumulate_sample(int k, const SliceImage& image, cons
     const float z = w[p] * static_cast<float>(t->impedance_mrayl);
     const float alpha = w[p] * static_cast<float>(t->attenuation_db_cm_mhz);
     const float e = w[p] * static_cast<float>(t->echogenicity);
-    if (first) impedance[p] = z, attenuation[p] = alpha, scatter[p] = e, central_speckle[p] = sp;
-    else impedance[p] += z, attenuation[p] += alpha, scatter[p] += e;
+    if (first)
+      impedance[p] = z, attenuation[p] = alpha, scatter[p] = e, central_speckle[p] = sp;
+    else
+      impedance[p] += z, attenuation[p] += alpha, scatter[p] += e;
   });
 }
 
@@ -281,7 +292,8 @@ void UltrasoundSimulator::march_scan_lines() {
       for (std::int64_t k = 0; k < depth_samples; ++k) {
         double sum = 0.0;
         const std::int64_t lo = std::max<std::int64_t>(0, k - radius), hi = std::min(depth_samples - 1, k + radius);
-        for (std::int64_t q = lo; q <= hi; ++q) sum += pulse[static_cast<std::size_t>(q - k + radius)] * echo[static_cast<std::size_t>(q)];
+        for (std::int64_t q = lo; q <= hi; ++q)
+          sum += pulse[static_cast<std::size_t>(q - k + radius)] * echo[static_cast<std::size_t>(q)];
         reflected[k] = static_cast<float>(sum);
       }
     }
@@ -314,8 +326,10 @@ const UltrasoundFrame& UltrasoundSimulator::render(const ProbePose& pose, std::s
     slice_seconds += seconds_since(slice_start);
     // One plane of an echo volume is the slice itself: the slicer already gives 0 outside the mesh
     // and outside the field of view.
-    if (m_source == Source::Echo && m_offsets.size() == 1) m_frame.envelope.swap(m_image.intensity);
-    else accumulate_sample(static_cast<int>(k), m_image, m_label_slicer ? &m_label_image : nullptr);
+    if (m_source == Source::Echo && m_offsets.size() == 1)
+      m_frame.envelope.swap(m_image.intensity);
+    else
+      accumulate_sample(static_cast<int>(k), m_image, m_label_slicer ? &m_label_image : nullptr);
     if (k == 0) {
       m_frame.stats = stats;
       m_frame.element_ids.swap(m_image.element_ids);  // the slicer refills its buffer next time

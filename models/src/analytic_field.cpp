@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include "warpslice/core/error.hpp"
 
@@ -16,8 +16,7 @@ AnalyticField::AnalyticField(const Mesh& mesh, std::string name, std::function<V
 }
 
 void AnalyticField::set_boundary_conditions(const BoundaryConditions& bc) {
-  if (!bc.empty())
-    throw InputError(fmt::format("{} field: a closed-form field takes no boundary conditions", m_name));
+  if (!bc.empty()) throw InputError(fmt::format("{} field: a closed-form field takes no boundary conditions", m_name));
 }
 
 SolveReport AnalyticField::solve() {
@@ -38,7 +37,8 @@ AnalyticField affine_field(const Mesh& mesh, const AffineMap& map) {
 AnalyticField rigid_rotation_field(const Mesh& mesh, const Vec3& axis, double angle, const Vec3& centre) {
   if (!(axis.norm() > 0.0)) throw InputError("rigid rotation: the axis must be non-zero");
   const Mat3 r = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
-  return AnalyticField(mesh, "rigid-rotation", [r, centre](const Vec3& x) { return Vec3(centre + r * (x - centre) - x); });
+  return AnalyticField(mesh, "rigid-rotation",
+                       [r, centre](const Vec3& x) { return Vec3(centre + r * (x - centre) - x); });
 }
 
 AnalyticField bending_field(const Mesh& mesh, double curvature, double z0) {

@@ -13,8 +13,8 @@ std::vector<std::optional<double>> prescribed_dofs(const BoundaryConditions& bc,
   std::vector<std::optional<double>> dofs(3 * num_nodes);
   auto check_node = [&](std::int32_t n, const char* what) {
     if (n < 0 || static_cast<std::size_t>(n) >= num_nodes)
-      throw InputError(fmt::format("{}: {} node {} is out of range (the mesh has nodes 0 to {})", source, what, n,
-                                   num_nodes - 1));
+      throw InputError(
+          fmt::format("{}: {} node {} is out of range (the mesh has nodes 0 to {})", source, what, n, num_nodes - 1));
   };
   auto set = [&](std::int32_t n, int axis, double value, const char* what) {
     if (!std::isfinite(value))

@@ -45,7 +45,8 @@ class CorotatedElement {
   CorotatedElement(const Nodes& rest, const Matrix& stiffness) : m_rest(rest), m_stiffness(stiffness) {
     ElementNodes<Element> nodes;
     for (int k = 0; k < kNodes; ++k) nodes[k] = rest.col(k);
-    m_gradients = Element::shape_gradients(Element::centroid()) * map_jacobian<Element>(nodes, Element::centroid()).inverse();
+    m_gradients =
+        Element::shape_gradients(Element::centroid()) * map_jacobian<Element>(nodes, Element::centroid()).inverse();
   }
 
   const Matrix& stiffness() const { return m_stiffness; }
@@ -67,12 +68,14 @@ class CorotatedElement {
     Matrix rotated;
     for (int a = 0; a < kNodes; ++a)
       for (int b = 0; b < kNodes; ++b)
-        rotated.template block<3, 3>(3 * a, 3 * b) = s.r * m_stiffness.template block<3, 3>(3 * a, 3 * b) * s.r.transpose();
+        rotated.template block<3, 3>(3 * a, 3 * b) =
+            s.r * m_stiffness.template block<3, 3>(3 * a, 3 * b) * s.r.transpose();
     if (positive || !s.g_invertible) return rotated;
     // In the body frame, for node displacements xi = R^T dx: the rotation turns by w = W xi,
     // dR = R [w]; dz_b = z_b x w + xi_b, df = K dz, and the force's change is R (dh_a - h_a x w).
     Eigen::Matrix<double, 3, kDofs> w_map;
-    for (int b = 0; b < kNodes; ++b) w_map.template middleCols<3>(3 * b) = s.g_inverse * cross(m_gradients.row(b).transpose());
+    for (int b = 0; b < kNodes; ++b)
+      w_map.template middleCols<3>(3 * b) = s.g_inverse * cross(m_gradients.row(b).transpose());
     Eigen::Matrix<double, kDofs, 3> z_cross;
     for (int b = 0; b < kNodes; ++b) z_cross.template middleRows<3>(3 * b) = cross(s.z.col(b));
     const Matrix dz = Matrix::Identity() + z_cross * w_map;

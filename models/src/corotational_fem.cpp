@@ -25,8 +25,12 @@ class CorotationalModel final : public CorotationalFem::Impl {
 
   CorotationalModel(const Mesh& mesh, const MaterialMap& materials, NewtonOptions options,
                     VolumetricIntegration integration)
-      : Impl(mesh.num_nodes()), m_mesh(mesh), m_elements(corotated_elements(mesh, materials, integration)),
-        m_assembly(mesh), m_solver(options, floor_of(mesh, m_elements)), m_element_force(mesh.num_elements()),
+      : Impl(mesh.num_nodes()),
+        m_mesh(mesh),
+        m_elements(corotated_elements(mesh, materials, integration)),
+        m_assembly(mesh),
+        m_solver(options, floor_of(mesh, m_elements)),
+        m_element_force(mesh.num_elements()),
         m_element_energy(mesh.num_elements()),
         m_last_u(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * mesh.num_nodes()))) {}
 
@@ -51,7 +55,8 @@ class CorotationalModel final : public CorotationalFem::Impl {
     m_last_u = u;
     for (std::size_t e = 0; e < m_mesh.num_elements(); ++e) {
       const auto nodes = m_mesh.element_nodes(e);
-      for (int k = 0; k < Corotated::kNodes; ++k) gradient->segment<3>(3 * nodes[k]) += m_element_force[e].template segment<3>(3 * k);
+      for (int k = 0; k < Corotated::kNodes; ++k)
+        gradient->segment<3>(3 * nodes[k]) += m_element_force[e].template segment<3>(3 * k);
     }
     return energy;
   }
@@ -115,7 +120,9 @@ CorotationalFem::CorotationalFem(const Mesh& mesh, MaterialMap materials, Newton
     : DeformationSource(mesh), m(make_model(mesh, materials, options, integration)) {}
 CorotationalFem::~CorotationalFem() = default;
 
-void CorotationalFem::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "corotational FEM"); }
+void CorotationalFem::set_boundary_conditions(const BoundaryConditions& bc) {
+  m->loads.set(bc, m_mesh.num_nodes(), "corotational FEM");
+}
 
 SolveReport CorotationalFem::solve() { return m->solve(m_u); }
 

@@ -30,7 +30,8 @@ struct Loads {
   std::vector<std::optional<double>> prescribed;
   Eigen::VectorXd forces, solved_forces;
   explicit Loads(std::size_t num_nodes)
-      : prescribed(3 * num_nodes), forces(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * num_nodes))),
+      : prescribed(3 * num_nodes),
+        forces(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(3 * num_nodes))),
         solved_forces(forces) {}
   /// Validates (errors name `model`) and takes the conditions; leaves *this unchanged on error.
   void set(const BoundaryConditions& bc, std::size_t num_nodes, const std::string& model) {

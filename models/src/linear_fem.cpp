@@ -36,7 +36,9 @@ LinearFem::LinearFem(const Mesh& mesh, MaterialMap materials, VolumetricIntegrat
     : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials, integration)) {}
 LinearFem::~LinearFem() = default;
 
-void LinearFem::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "linear FEM"); }
+void LinearFem::set_boundary_conditions(const BoundaryConditions& bc) {
+  m->loads.set(bc, m_mesh.num_nodes(), "linear FEM");
+}
 
 SolveReport LinearFem::solve() {
   const auto start = std::chrono::steady_clock::now();
@@ -76,8 +78,9 @@ struct ProbeCondensation::Impl {
   std::vector<bool> fixed;  // per node: held when the basis was formed
 };
 
-ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materials, std::span<const std::int32_t> fixed,
-                                     std::span<const std::int32_t> candidates, VolumetricIntegration integration)
+ProbeCondensation::ProbeCondensation(const Mesh& mesh, const MaterialMap& materials,
+                                     std::span<const std::int32_t> fixed, std::span<const std::int32_t> candidates,
+                                     VolumetricIntegration integration)
     : DeformationSource(mesh), m(std::make_unique<Impl>()) {
   if (candidates.empty()) throw InputError("probe condensation: no candidate nodes");
   m->candidates.assign(candidates.begin(), candidates.end());
@@ -126,13 +129,15 @@ void ProbeCondensation::set_boundary_conditions(const BoundaryConditions& bc) {
   for (std::int32_t n : bc.fixed) fixed[static_cast<std::size_t>(n)] = true;
   for (std::size_t n = 0; n < fixed.size(); ++n)
     if (fixed[n] != m->fixed[n])
-      throw InputError(fmt::format("{}: node {} is {}fixed, but the model was condensed with it {}; condense again "
-                                   "with these fixed nodes, or use linear",
-                                   source, n, fixed[n] ? "" : "not ", fixed[n] ? "free" : "held"));
+      throw InputError(
+          fmt::format("{}: node {} is {}fixed, but the model was condensed with it {}; condense again "
+                      "with these fixed nodes, or use linear",
+                      source, n, fixed[n] ? "" : "not ", fixed[n] ? "free" : "held"));
   if (!bc.forces.empty())
-    throw InputError(fmt::format("{}: {} nodal forces given; the condensed model takes the probe's prescribed "
-                                 "displacements only (use linear for loads)",
-                                 source, bc.forces.size()));
+    throw InputError(
+        fmt::format("{}: {} nodal forces given; the condensed model takes the probe's prescribed "
+                    "displacements only (use linear for loads)",
+                    source, bc.forces.size()));
   std::vector<bool> seen(m->candidates.size(), false);
   for (const PrescribedDisplacement& p : bc.prescribed) {
     const std::int32_t slot = m->candidate_slot[static_cast<std::size_t>(p.node)];
@@ -140,9 +145,10 @@ void ProbeCondensation::set_boundary_conditions(const BoundaryConditions& bc) {
       throw InputError(fmt::format("{}: node {} is prescribed twice", source, p.node));
     if (slot >= 0) seen[static_cast<std::size_t>(slot)] = true;
     if (slot < 0)
-      throw InputError(fmt::format("{}: node {} is prescribed but is not one of the {} probe candidates the model "
-                                   "was condensed for",
-                                   source, p.node, m->candidates.size()));
+      throw InputError(
+          fmt::format("{}: node {} is prescribed but is not one of the {} probe candidates the model "
+                      "was condensed for",
+                      source, p.node, m->candidates.size()));
     if (!p.u[0] || !p.u[1] || !p.u[2])
       throw InputError(fmt::format("{}: prescribed node {} needs all three components", source, p.node));
   }
@@ -168,8 +174,8 @@ void ProbeCondensation::displacements(std::span<const PrescribedDisplacement> co
   Eigen::VectorXd driven(static_cast<Eigen::Index>(3 * contact.size()));
   std::vector<bool> seen(m->candidates.size(), false);
   for (const PrescribedDisplacement& p : contact) {
-    const std::int32_t slot = p.node >= 0 && static_cast<std::size_t>(p.node) < m->candidate_slot.size()
-                                  ? m->candidate_slot[p.node] : -1;
+    const std::int32_t slot =
+        p.node >= 0 && static_cast<std::size_t>(p.node) < m->candidate_slot.size() ? m->candidate_slot[p.node] : -1;
     if (slot < 0) throw InputError(fmt::format("probe condensation: node {} is not a probe candidate", p.node));
     if (!p.u[0] || !p.u[1] || !p.u[2])
       throw InputError(fmt::format("probe condensation: contact node {} needs all three components", p.node));

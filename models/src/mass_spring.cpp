@@ -4,8 +4,8 @@
 
 #include "newton.hpp"
 #include "spring_cells.hpp"
-#include "warpslice/elements/element_registry.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/elements/element_registry.hpp"
 
 namespace warpslice {
 
@@ -18,14 +18,16 @@ struct MassSpring::Impl {
   };
   const Mesh& mesh;
   std::vector<Spring> springs;
-  SparseMatrix hessian;                              // lower triangle over 3N
+  SparseMatrix hessian;                             // lower triangle over 3N
   std::vector<std::array<std::int32_t, 36>> slots;  // per spring, blocks (aa, ab, ba, bb): value index or -1
   NewtonSolver<Impl> solver;
   Loads loads;
   Eigen::VectorXd last_u;
 
   Impl(const Mesh& m, const MaterialMap& materials, NewtonOptions options)
-      : mesh(m), springs(spring_network(m, materials)), solver(options, force_floor(m, stiffest(springs))),
+      : mesh(m),
+        springs(spring_network(m, materials)),
+        solver(options, force_floor(m, stiffest(springs))),
         loads(m.num_nodes()) {
     // The Hessian's pattern: one 3 x 3 block per spring end pair, and every diagonal.
     const auto n = static_cast<Eigen::Index>(3 * m.num_nodes());
@@ -43,8 +45,10 @@ struct MassSpring::Impl {
       for_each_entry(springs[k], [&](int slot, Eigen::Index row, Eigen::Index col) {
         const int* inner = hessian.innerIndexPtr();
         const int* outer = hessian.outerIndexPtr();
-        slots[k][slot] = row < col ? -1
-                                   : static_cast<std::int32_t>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) - inner);
+        slots[k][slot] =
+            row < col
+                ? -1
+                : static_cast<std::int32_t>(std::lower_bound(inner + outer[col], inner + outer[col + 1], row) - inner);
       });
     last_u = Eigen::VectorXd::Zero(n);
   }
@@ -71,10 +75,12 @@ struct MassSpring::Impl {
           pieces.push_back({std::min(t[edge[0]], t[edge[1]]), std::max(t[edge[0]], t[edge[1]]), 0.0, ev});
       }
     }
-    std::sort(pieces.begin(), pieces.end(), [](const Spring& p, const Spring& q) { return std::tie(p.a, p.b) < std::tie(q.a, q.b); });
+    std::sort(pieces.begin(), pieces.end(),
+              [](const Spring& p, const Spring& q) { return std::tie(p.a, p.b) < std::tie(q.a, q.b); });
     std::vector<Spring> out;
     for (const Spring& p : pieces) {
-      if (out.empty() || out.back().a != p.a || out.back().b != p.b) out.push_back({p.a, p.b, (x[p.a] - x[p.b]).norm(), 0.0});
+      if (out.empty() || out.back().a != p.a || out.back().b != p.b)
+        out.push_back({p.a, p.b, (x[p.a] - x[p.b]).norm(), 0.0});
       out.back().stiffness += p.stiffness;
     }
     for (Spring& s : out) {
@@ -97,7 +103,8 @@ struct MassSpring::Impl {
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) visit(9 * (2 * i + j) + 3 * r + c, Eigen::Index(3 * ends[i] + r), Eigen::Index(3 * ends[j] + c));
+          for (int c = 0; c < 3; ++c)
+            visit(9 * (2 * i + j) + 3 * r + c, Eigen::Index(3 * ends[i] + r), Eigen::Index(3 * ends[j] + c));
   }
 
   double evaluate(const Eigen::VectorXd& u, const Eigen::VectorXd& f, Eigen::VectorXd* gradient) {
@@ -147,7 +154,9 @@ MassSpring::MassSpring(const Mesh& mesh, MaterialMap materials, NewtonOptions op
     : DeformationSource(mesh), m(std::make_unique<Impl>(mesh, materials, options)) {}
 MassSpring::~MassSpring() = default;
 
-void MassSpring::set_boundary_conditions(const BoundaryConditions& bc) { m->loads.set(bc, m_mesh.num_nodes(), "mass-spring"); }
+void MassSpring::set_boundary_conditions(const BoundaryConditions& bc) {
+  m->loads.set(bc, m_mesh.num_nodes(), "mass-spring");
+}
 
 SolveReport MassSpring::solve() { return solve_quasi_static(m->solver, *m, m->loads, m_u); }
 

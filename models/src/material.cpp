@@ -12,8 +12,8 @@ MaterialMap MaterialMap::uniform(const Mesh& mesh, const Material& material) {
 
 void MaterialMap::validate(const Mesh& mesh, const std::string& source) const {
   if (element_material.size() != mesh.num_elements())
-    throw InputError(fmt::format("{}: {} element materials for {} elements", source, element_material.size(),
-                                 mesh.num_elements()));
+    throw InputError(
+        fmt::format("{}: {} element materials for {} elements", source, element_material.size(), mesh.num_elements()));
   for (const Material& m : materials)
     if (!(m.youngs_modulus > 0.0) || !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5))
       throw InputError(fmt::format("{}: material \"{}\" needs E > 0 and -1 < nu < 0.5, has E = {} kPa, nu = {}", source,

@@ -68,8 +68,8 @@ class NewtonSolver {
       report.residual = norm / scale;
       if (norm <= m_options.tolerance * scale) return true;
       if (iteration >= m_options.max_iterations) {
-        report.message = fmt::format("no convergence in {} iterations (imbalance {:.3g} of the load scale)",
-                                     iteration, norm / scale);
+        report.message = fmt::format("no convergence in {} iterations (imbalance {:.3g} of the load scale)", iteration,
+                                     norm / scale);
         return false;
       }
       ++report.iterations;
@@ -106,8 +106,10 @@ class NewtonSolver {
       if (!accepted) {
         // At the energy's floor in floating point: the imbalance decides.
         if (norm <= 1e-7 * scale) return true;
-        report.message = fmt::format("the line search found no step that lowers the energy (imbalance {:.3g} of "
-                                     "the load scale)", norm / scale);
+        report.message = fmt::format(
+            "the line search found no step that lowers the energy (imbalance {:.3g} of "
+            "the load scale)",
+            norm / scale);
         return false;
       }
     }
@@ -128,10 +130,12 @@ class NewtonSolver {
     if (change.cwiseAbs().maxCoeff() > 0.0) {
       const std::vector<bool> pattern = constrained_components(prescribed);
       model.evaluate(u, forces, &gradient);
-      bool solved = m_tangent.valid() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
+      bool solved =
+          m_tangent.valid() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
       if (!solved) {
         step = newton_step(model, gradient, pattern);  // factors the tangent at u
-        solved = step.allFinite() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
+        solved =
+            step.allFinite() && m_tangent.solve(Eigen::VectorXd(-(gradient + tangent_times(change))), pattern, step);
       }
       if (solved && step.allFinite()) {
         Eigen::VectorXd plain_gradient;
@@ -145,7 +149,9 @@ class NewtonSolver {
     return model.evaluate(u, forces, &gradient);
   }
 
-  Eigen::VectorXd tangent_times(const Eigen::VectorXd& v) const { return m_tangent_matrix.selfadjointView<Eigen::Lower>() * v; }
+  Eigen::VectorXd tangent_times(const Eigen::VectorXd& v) const {
+    return m_tangent_matrix.selfadjointView<Eigen::Lower>() * v;
+  }
 
   // Factors the exact tangent at the last evaluated state (its positive semi-definite projection
   // if the exact one is not positive definite) and solves for the step.
@@ -163,7 +169,9 @@ class NewtonSolver {
                     const std::vector<std::optional<double>>& prescribed) const {
     double scale = forces.size() > 0 ? forces.cwiseAbs().maxCoeff() : 0.0;
     for (std::size_t d = 0; d < prescribed.size(); ++d)
-      if (prescribed[d]) scale = std::max(scale, std::abs(gradient[static_cast<Eigen::Index>(d)] + forces[static_cast<Eigen::Index>(d)]));
+      if (prescribed[d])
+        scale =
+            std::max(scale, std::abs(gradient[static_cast<Eigen::Index>(d)] + forces[static_cast<Eigen::Index>(d)]));
     return std::max(scale, m_force_floor);
   }
 

@@ -41,15 +41,16 @@ void for_each_touched(const Mesh& mesh, const ProbeFace& p, double depth, Visit&
 }  // namespace
 
 void ProbeFace::validate(const std::string& source) const {
-  if (!centre.allFinite() || !axis.allFinite() || !lateral.allFinite() || !std::isfinite(depth) || !std::isfinite(radius))
+  if (!centre.allFinite() || !axis.allFinite() || !lateral.allFinite() || !std::isfinite(depth) ||
+      !std::isfinite(radius))
     throw InputError(fmt::format("{}: probe values must be finite", source));
   if (!(axis.norm() > 0.0) || !(axis.normalized().cross(lateral).norm() > 1e-6))
     throw InputError(fmt::format("{}: probe axis must be non-zero and not parallel to its lateral direction", source));
   if (!(half_length > 0.0) || !(half_width > 0.0))
     throw InputError(fmt::format("{}: probe half_length and half_width must be positive", source));
   if (radius != 0.0 && !(radius >= half_length))
-    throw InputError(fmt::format("{}: a curved probe's radius ({} mm) must be at least its half length ({} mm)",
-                                 source, radius, half_length));
+    throw InputError(fmt::format("{}: a curved probe's radius ({} mm) must be at least its half length ({} mm)", source,
+                                 radius, half_length));
 }
 
 ProbePose ProbeFace::pressed_pose() const {

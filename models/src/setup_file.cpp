@@ -81,7 +81,8 @@ class Parser {
     for (std::size_t n = 0; n < m_mesh.num_nodes(); ++n) {
       const Vec3& x = m_mesh.rest_nodes()[n];
       if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) continue;
-      if (boundary_only && !std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n))) continue;
+      if (boundary_only && !std::binary_search(boundary.begin(), boundary.end(), static_cast<std::int32_t>(n)))
+        continue;
       ids.push_back(static_cast<std::int32_t>(n));
     }
     if (ids.empty()) fail(where, "selects no node");
@@ -95,7 +96,8 @@ class Parser {
 
 }  // namespace
 
-DeformationSetup parse_setup_json(const std::string& text, const std::string& source, const Mesh& mesh, const UnstructuredGrid& grid) {
+DeformationSetup parse_setup_json(const std::string& text, const std::string& source, const Mesh& mesh,
+                                  const UnstructuredGrid& grid) {
   json j;
   try {
     j = json::parse(text);
@@ -103,7 +105,8 @@ DeformationSetup parse_setup_json(const std::string& text, const std::string& so
     throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
   }
   const Parser p(source, mesh);
-  p.only_keys(j, "", {"units", "materials", "cell_material_field", "cell_material", "fixed", "prescribed", "forces", "probe"});
+  p.only_keys(j, "",
+              {"units", "materials", "cell_material_field", "cell_material", "fixed", "prescribed", "forces", "probe"});
 
   double e_scale = 1.0, force_scale = 1.0;  // to kPa and mN
   if (j.contains("units")) {
@@ -143,7 +146,8 @@ DeformationSetup parse_setup_json(const std::string& text, const std::string& so
       if (!m["id"].is_number_integer()) p.fail(where + ".id", "must be an integer");
       id = m["id"].get<std::int64_t>();
     }
-    if (!by_id.emplace(id, static_cast<std::int32_t>(k)).second) p.fail(where + ".id", fmt::format("repeats id {}", id));
+    if (!by_id.emplace(id, static_cast<std::int32_t>(k)).second)
+      p.fail(where + ".id", fmt::format("repeats id {}", id));
     setup.materials.materials.push_back(material);
   }
   std::vector<double> cell_ids;
@@ -153,7 +157,8 @@ DeformationSetup parse_setup_json(const std::string& text, const std::string& so
     const std::string field = p.text(j["cell_material_field"], "cell_material_field");
     const auto it = grid.cell_data.find(field);
     if (it == grid.cell_data.end() || it->second.components != 1)
-      p.fail("cell_material_field", fmt::format("names \"{}\", which the mesh has no one-component cell array of", field));
+      p.fail("cell_material_field",
+             fmt::format("names \"{}\", which the mesh has no one-component cell array of", field));
     cell_ids = it->second.values;
   } else if (j.contains("cell_material")) {
     if (!j["cell_material"].is_array()) p.fail("cell_material", "must be an array of material ids");
@@ -161,7 +166,8 @@ DeformationSetup parse_setup_json(const std::string& text, const std::string& so
   } else if (setup.materials.materials.size() == 1) {
     cell_ids.assign(mesh.num_elements(), static_cast<double>(by_id.begin()->first));
   } else {
-    p.fail("materials", "lists several materials: say which cells use which with \"cell_material_field\" or \"cell_material\"");
+    p.fail("materials",
+           "lists several materials: say which cells use which with \"cell_material_field\" or \"cell_material\"");
   }
   if (cell_ids.size() != mesh.num_elements())
     p.fail("cell_material", fmt::format("gives {} ids for {} cells", cell_ids.size(), mesh.num_elements()));

@@ -27,14 +27,8 @@ struct SpringCells<Tet4> {
 template <>
 struct SpringCells<Tet10> {
   static constexpr double kWeight = 1.0;
-  static constexpr std::array<std::array<int, 4>, 8> kTets{{{0, 4, 6, 7},
-                                                           {1, 4, 5, 8},
-                                                           {2, 5, 6, 9},
-                                                           {3, 7, 8, 9},
-                                                           {4, 9, 5, 6},
-                                                           {4, 9, 6, 7},
-                                                           {4, 9, 7, 8},
-                                                           {4, 9, 8, 5}}};
+  static constexpr std::array<std::array<int, 4>, 8> kTets{
+      {{0, 4, 6, 7}, {1, 4, 5, 8}, {2, 5, 6, 9}, {3, 7, 8, 9}, {4, 9, 5, 6}, {4, 9, 6, 7}, {4, 9, 7, 8}, {4, 9, 8, 5}}};
 };
 
 /// Springs on the 12 edges alone would leave a hexahedron free to shear. Both five-tet splits
@@ -45,15 +39,15 @@ template <>
 struct SpringCells<Hex8> {
   static constexpr double kWeight = 0.5;
   static constexpr std::array<std::array<int, 4>, 10> kTets{{{0, 2, 5, 7},
-                                                            {1, 0, 2, 5},
-                                                            {3, 0, 2, 7},
-                                                            {4, 0, 5, 7},
-                                                            {6, 2, 5, 7},
-                                                            {1, 3, 4, 6},
-                                                            {0, 1, 3, 4},
-                                                            {2, 1, 3, 6},
-                                                            {5, 1, 4, 6},
-                                                            {7, 3, 4, 6}}};
+                                                             {1, 0, 2, 5},
+                                                             {3, 0, 2, 7},
+                                                             {4, 0, 5, 7},
+                                                             {6, 2, 5, 7},
+                                                             {1, 3, 4, 6},
+                                                             {0, 1, 3, 4},
+                                                             {2, 1, 3, 6},
+                                                             {5, 1, 4, 6},
+                                                             {7, 3, 4, 6}}};
 };
 
 }  // namespace warpslice::models_detail

@@ -31,7 +31,8 @@ StiffnessAssembly::StiffnessAssembly(const Mesh& mesh)
         const int row = dof(t, r), col = dof(t, c);
         if (row < col) continue;
         const int* at = std::lower_bound(inner + outer[col], inner + outer[col + 1], row);
-        m_slots[static_cast<std::size_t>(d * d) * e + static_cast<std::size_t>(d * c + r)] = static_cast<std::int32_t>(at - inner);
+        m_slots[static_cast<std::size_t>(d * d) * e + static_cast<std::size_t>(d * c + r)] =
+            static_cast<std::int32_t>(at - inner);
       }
   }
 }

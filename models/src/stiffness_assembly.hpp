@@ -40,7 +40,7 @@ class StiffnessAssembly {
  private:
   std::size_t m_num_elements;
   int m_element_dofs;
-  SparseMatrix m_matrix;  // lower triangle
+  SparseMatrix m_matrix;              // lower triangle
   std::vector<std::int32_t> m_slots;  // per element, dofs x dofs (column-major): value index or -1 (upper)
 };
 

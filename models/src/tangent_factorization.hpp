@@ -41,9 +41,9 @@ class TangentFactorization {
   double m_factor_seconds = 0.0, m_column_seconds = 0.0;  // measured, to choose between the two
   std::vector<bool> m_base, m_pattern;
   std::vector<std::optional<Eigen::VectorXd>> m_columns;  // per component: A^-1 e_d
-  std::vector<Eigen::Index> m_extra;                     // C: constrained components outside the base
-  Eigen::MatrixXd m_extra_columns;                       // W
-  Eigen::LLT<Eigen::MatrixXd> m_capacitance;             // G
+  std::vector<Eigen::Index> m_extra;                      // C: constrained components outside the base
+  Eigen::MatrixXd m_extra_columns;                        // W
+  Eigen::LLT<Eigen::MatrixXd> m_capacitance;              // G
 };
 
 }  // namespace warpslice::models_detail

@@ -72,8 +72,9 @@ TEST_F(Cli, DemoWritesTwelveFramesAndTheirInputs) {
 TEST_F(Cli, SliceReproducesADemoFrameExactly) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto out = testing::scratch_dir("cli") / "frame.png";
-  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 3", demo("tilt30_indent10mm_mesh.vtu").string(),
-                                demo("reference_volume.mha").string(), demo("tilt30_indent10mm_plane.json").string(), out.string()));
+  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --repeat 3",
+                                   demo("tilt30_indent10mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                                   demo("tilt30_indent10mm_plane.json").string(), out.string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("median"), std::string::npos) << r.output;
   EXPECT_EQ(read_file(out), read_file(demo("tilt30_indent10mm.png")));
@@ -82,10 +83,12 @@ TEST_F(Cli, SliceReproducesADemoFrameExactly) {
 TEST_F(Cli, PlaneMissingTheMeshGivesABackgroundImage) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli");
-  write_file_atomically(dir / "far.json", R"({"origin":[500,0,500],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[8,4]})");
-  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} --background 7",
-                                demo("tilt00_indent00mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
-                                (dir / "far.json").string(), (dir / "far.exr").string(), (dir / "ids.mha").string()));
+  write_file_atomically(dir / "far.json",
+                        R"({"origin":[500,0,500],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[8,4]})");
+  const CliRun r =
+      run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} --background 7",
+                      demo("tilt00_indent00mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                      (dir / "far.json").string(), (dir / "far.exr").string(), (dir / "ids.mha").string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("0 cut elements"), std::string::npos) << r.output;
   EXPECT_EQ(read_exr(dir / "far.exr").pixels, std::vector<float>(32, 7.0f));
@@ -96,9 +99,10 @@ TEST_F(Cli, SliceThroughAConvexProbeImagesItsFanOnly) {
   const auto dir = testing::scratch_dir("cli");
   write_file_atomically(dir / "convex.json", R"({"preset":"convex-c5-2","centre":[30,45,90],"axis":[0,0,-1],)"
                                              R"("lateral":[1,0,0],"depth_mm":80,"spacing_mm":0.5})");
-  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --probe {} --out {} --element-ids {} --probe-background 9",
-                                demo("tilt00_indent05mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
-                                (dir / "convex.json").string(), (dir / "fan.exr").string(), (dir / "ids.mha").string()));
+  const CliRun r =
+      run(fmt::format("slice --mesh {} --volume {} --probe {} --out {} --element-ids {} --probe-background 9",
+                      demo("tilt00_indent05mm_mesh.vtu").string(), demo("reference_volume.mha").string(),
+                      (dir / "convex.json").string(), (dir / "fan.exr").string(), (dir / "ids.mha").string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("curvilinear probe's field of view"), std::string::npos) << r.output;
   const FloatImage fan = read_exr(dir / "fan.exr");
@@ -166,7 +170,8 @@ TEST_F(Cli, SlabsCubicWindowsAndSeveralVolumesFromTheCommandLine) {
 TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli");
-  write_file_atomically(dir / "bad_plane.json", R"({"origin":[0,0,0],"u":[1,0,0],"v":[1,1,0],"spacing":[1,1],"size":[4,4]})");
+  write_file_atomically(dir / "bad_plane.json",
+                        R"({"origin":[0,0,0],"u":[1,0,0],"v":[1,1,0],"spacing":[1,1],"size":[4,4]})");
   // A mesh whose displacement holds a NaN, and one without displacement.
   UnstructuredGrid grid = read_mesh_file(demo("tilt00_indent05mm_mesh.vtu"));
   grid.point_data["displacement"].values[3 * 17 + 1] = std::numeric_limits<double>::quiet_NaN();
@@ -183,19 +188,33 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
     std::string arguments;
     std::string expected;
   } cases[] = {
-      {fmt::format("slice --mesh {}/none.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "none.vtu"},
-      {fmt::format("slice --mesh {} --volume {}/none.nii.gz --plane {} --out {}", mesh, dir.string(), plane, out), "none.nii.gz"},
-      {fmt::format("slice --mesh {} --volume {} --plane {}/bad_plane.json --out {}", mesh, volume, dir.string(), out), "bad_plane.json: u and v must be unit"},
-      {fmt::format("slice --mesh {}/nan.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "displacement of node 17 is not finite"},
-      {fmt::format("slice --mesh {}/bare.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out), "--displacement-array"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/out.tiff", mesh, volume, plane, dir.string()), "out.tiff"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/no/out.png", mesh, volume, plane, dir.string()), "does not exist"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {}/ids.png", mesh, volume, plane, out, dir.string()), "ids.png"},
-      {fmt::format("slice --mesh {} --volume {} --probe {}/wide.json --out {}", mesh, volume, dir.string(), out), "wide.json: fov_deg must lie strictly between 0 and 180"},
-      {fmt::format("slice --mesh {} --volume {} --out {}", mesh, volume, out), "either --plane P.json or --probe P.json"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --probe-background 3", mesh, volume, plane, out), "--probe-background needs --probe"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --slab-samples 8", mesh, volume, plane, out), "need --slab-mm"},
-      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --window -5 --level 40", mesh, volume, plane, out), "window must be a positive number"},
+      {fmt::format("slice --mesh {}/none.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out),
+       "none.vtu"},
+      {fmt::format("slice --mesh {} --volume {}/none.nii.gz --plane {} --out {}", mesh, dir.string(), plane, out),
+       "none.nii.gz"},
+      {fmt::format("slice --mesh {} --volume {} --plane {}/bad_plane.json --out {}", mesh, volume, dir.string(), out),
+       "bad_plane.json: u and v must be unit"},
+      {fmt::format("slice --mesh {}/nan.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out),
+       "displacement of node 17 is not finite"},
+      {fmt::format("slice --mesh {}/bare.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out),
+       "--displacement-array"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/out.tiff", mesh, volume, plane, dir.string()),
+       "out.tiff"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/no/out.png", mesh, volume, plane, dir.string()),
+       "does not exist"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {}/ids.png", mesh, volume, plane, out,
+                   dir.string()),
+       "ids.png"},
+      {fmt::format("slice --mesh {} --volume {} --probe {}/wide.json --out {}", mesh, volume, dir.string(), out),
+       "wide.json: fov_deg must lie strictly between 0 and 180"},
+      {fmt::format("slice --mesh {} --volume {} --out {}", mesh, volume, out),
+       "either --plane P.json or --probe P.json"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --probe-background 3", mesh, volume, plane, out),
+       "--probe-background needs --probe"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --slab-samples 8", mesh, volume, plane, out),
+       "need --slab-mm"},
+      {fmt::format("slice --mesh {} --volume {} --plane {} --out {} --window -5 --level 40", mesh, volume, plane, out),
+       "window must be a positive number"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.arguments);
@@ -220,25 +239,30 @@ TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
     "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
   for (const char* model : {"linear", "corotational", "mass-spring"}) {
     const auto out = dir / fmt::format("{}.vtu", model);
-    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} --out {}", demo("tilt00_indent00mm_mesh.vtu").string(),
-                                     (dir / "setup.json").string(), model, out.string()));
+    const CliRun r =
+        run(fmt::format("deform --mesh {} --setup {} --model {} --out {}", demo("tilt00_indent00mm_mesh.vtu").string(),
+                        (dir / "setup.json").string(), model, out.string()));
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("iterations"), std::string::npos) << r.output;
     const UnstructuredGrid g = read_mesh_file(out);
     double deepest = 0.0;
-    for (std::size_t n = 0; n < g.points.size(); ++n) deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
+    for (std::size_t n = 0; n < g.points.size(); ++n)
+      deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
     EXPECT_NEAR(deepest, -6.0, 1e-9) << model;  // the probe's nodes are moved exactly its depth
     const CliRun slice = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {}", out.string(),
-                                         demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
-                                         (dir / "frame.png").string()));
+                                         demo("reference_volume.mha").string(),
+                                         demo("tilt00_indent05mm_plane.json").string(), (dir / "frame.png").string()));
     EXPECT_EQ(slice.status, 0) << slice.output;
   }
   // Bad setups and a solve that cannot converge: one line, exit 1, no output.
-  write_file_atomically(dir / "floating.json", R"({"materials": [{"E": 15, "nu": 0.45}], "forces": [{"nodes": [0], "f": [0, 0, 1]}]})");
+  write_file_atomically(dir / "floating.json",
+                        R"({"materials": [{"E": 15, "nu": 0.45}], "forces": [{"nodes": [0], "f": [0, 0, 1]}]})");
   write_file_atomically(dir / "typo.json", R"({"materials": [{"E": 15, "nu": 0.45}], "fixd": [0]})");
-  for (const auto& [setup, expected] : {std::pair{"floating.json", "did not converge"}, std::pair{"typo.json", "\"fixd\""}}) {
+  for (const auto& [setup, expected] :
+       {std::pair{"floating.json", "did not converge"}, std::pair{"typo.json", "\"fixd\""}}) {
     const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model corotational --out {}",
-                                     demo("tilt00_indent00mm_mesh.vtu").string(), (dir / setup).string(), (dir / "bad.vtu").string()));
+                                     demo("tilt00_indent00mm_mesh.vtu").string(), (dir / setup).string(),
+                                     (dir / "bad.vtu").string()));
     EXPECT_EQ(r.status, 1) << r.output;
     EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(setup), std::string::npos) << r.output;
@@ -250,7 +274,8 @@ TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
 TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli_elements");
-  write_file_atomically(dir / "setup.json", R"({"materials": [{"name": "gel", "E": 15.0, "nu": 0.49}], "fixed": {"z_max": 0.0},
+  write_file_atomically(dir / "setup.json",
+                        R"({"materials": [{"name": "gel", "E": 15.0, "nu": 0.49}], "fixed": {"z_max": 0.0},
     "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
   for (const auto& [name, arguments] : {std::pair{"hexes", "--box 60 90 90 --cells 6 9 9 --elements hex"},
                                         std::pair{"quadratic", "--box 60 90 90 --cells 4 6 6 --elements tet10"}}) {
@@ -259,30 +284,34 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
   }
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "hexes.vtu"), "hexes.vtu").num_elements(), 6u * 9 * 9);
   for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}})
-  for (const char* model : {"linear", "corotational", "mass-spring"}) {
-    const auto out = dir / fmt::format("{}_{}_deformed.vtu", name, model);
-    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} {} --out {}", (dir / fmt::format("{}.vtu", name)).string(),
-                                     (dir / "setup.json").string(), model, std::string(model) == "mass-spring" ? "" : extra,
-                                     out.string()));
-    ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_NE(r.output.find(element_type_plural(std::string(name) == "hexes" ? ElementType::Hex8 : ElementType::Tet10)),
-              std::string::npos) << r.output;
-    const UnstructuredGrid g = read_mesh_file(out);
-    double deepest = 0.0;
-    for (std::size_t n = 0; n < g.points.size(); ++n) deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
-    EXPECT_NEAR(deepest, -6.0, 1e-9) << name << ", " << model;
-    const CliRun slice = run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} {}", out.string(),
-                                         demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
-                                         (dir / "frame.mha").string(), (dir / "ids.mha").string(),
-                                         std::string(name) == "quadratic" ? "--quadratic-undeforming" : ""));
-    ASSERT_EQ(slice.status, 0) << slice.output;
-    EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
-    EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
-  }
+    for (const char* model : {"linear", "corotational", "mass-spring"}) {
+      const auto out = dir / fmt::format("{}_{}_deformed.vtu", name, model);
+      const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} {} --out {}",
+                                       (dir / fmt::format("{}.vtu", name)).string(), (dir / "setup.json").string(),
+                                       model, std::string(model) == "mass-spring" ? "" : extra, out.string()));
+      ASSERT_EQ(r.status, 0) << r.output;
+      EXPECT_NE(
+          r.output.find(element_type_plural(std::string(name) == "hexes" ? ElementType::Hex8 : ElementType::Tet10)),
+          std::string::npos)
+          << r.output;
+      const UnstructuredGrid g = read_mesh_file(out);
+      double deepest = 0.0;
+      for (std::size_t n = 0; n < g.points.size(); ++n)
+        deepest = std::min(deepest, g.point_data.at("displacement").values[3 * n + 2]);
+      EXPECT_NEAR(deepest, -6.0, 1e-9) << name << ", " << model;
+      const CliRun slice =
+          run(fmt::format("slice --mesh {} --volume {} --plane {} --out {} --element-ids {} {}", out.string(),
+                          demo("reference_volume.mha").string(), demo("tilt00_indent05mm_plane.json").string(),
+                          (dir / "frame.mha").string(), (dir / "ids.mha").string(),
+                          std::string(name) == "quadratic" ? "--quadratic-undeforming" : ""));
+      ASSERT_EQ(slice.status, 0) << slice.output;
+      EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
+      EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
+    }
   // Bad mesh requests: one line, exit 1, nothing written.
-  for (const auto& [arguments, expected] : {std::pair{"--box 60 90 -1 --cells 2 2 2", "sizes must be positive"},
-                                            std::pair{"--box 1 1 1 --phantom", "exactly one of"},
-                                            std::pair{"--labels missing.mha", "missing.mha"}}) {
+  for (const auto& [arguments, expected] :
+       {std::pair{"--box 60 90 -1 --cells 2 2 2", "sizes must be positive"},
+        std::pair{"--box 1 1 1 --phantom", "exactly one of"}, std::pair{"--labels missing.mha", "missing.mha"}}) {
     const CliRun bad = run(fmt::format("mesh {} --out {}", arguments, (dir / "bad.vtu").string()));
     EXPECT_EQ(bad.status, 1) << bad.output;
     EXPECT_NE(bad.output.find(expected), std::string::npos) << bad.output;
@@ -295,9 +324,10 @@ TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
 TEST_F(Cli, MeshFillsAClosedSurfaceAndRefusesAnOpenOne) {
   const auto dir = testing::scratch_dir("cli_surface");
   testing::write_text(dir / "ball.stl", testing::stl_binary_bytes(testing::icosphere(2, 10.0, Vec3(30, 45, 45))));
-  for (const auto& [elements, type] : {std::pair{"", ElementType::Tet4}, std::pair{"--elements tet10", ElementType::Tet10}}) {
-    const CliRun r = run(fmt::format("mesh --surface {} {} --max-volume 20 --out {}", (dir / "ball.stl").string(), elements,
-                                     (dir / "ball.vtu").string()));
+  for (const auto& [elements, type] :
+       {std::pair{"", ElementType::Tet4}, std::pair{"--elements tet10", ElementType::Tet10}}) {
+    const CliRun r = run(fmt::format("mesh --surface {} {} --max-volume 20 --out {}", (dir / "ball.stl").string(),
+                                     elements, (dir / "ball.vtu").string()));
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("tetrahedralizing"), std::string::npos) << r.output;
     const Mesh mesh = Mesh::from_grid(read_mesh_file(dir / "ball.vtu"), "ball.vtu");
@@ -307,7 +337,8 @@ TEST_F(Cli, MeshFillsAClosedSurfaceAndRefusesAnOpenOne) {
   testing::PolygonSoup open = testing::cube_soup(10.0);
   open.faces.pop_back();
   testing::write_text(dir / "open.obj", testing::obj_text(open));
-  const CliRun bad = run(fmt::format("mesh --surface {} --out {}", (dir / "open.obj").string(), (dir / "bad.vtu").string()));
+  const CliRun bad =
+      run(fmt::format("mesh --surface {} --out {}", (dir / "open.obj").string(), (dir / "bad.vtu").string()));
   EXPECT_EQ(bad.status, 1) << bad.output;
   EXPECT_NE(bad.output.find("open.obj"), std::string::npos) << bad.output;
   EXPECT_NE(bad.output.find("not closed"), std::string::npos) << bad.output;
@@ -339,8 +370,9 @@ const char* const kPressingSweep = R"([
 TEST(CliRun, PlaysASceneAlongItsTrajectoryAndWritesEveryOutput) {
   const auto dir = testing::scratch_dir("cli_run");
   std::filesystem::remove_all(dir / "frames");
-  write_file_atomically(dir / "sweep.json",
-                        phantom_scene(kPressingSweep, R"(, "output": {"folder": "frames", "mha": "sweep.mha", "exr": true,
+  write_file_atomically(
+      dir / "sweep.json",
+      phantom_scene(kPressingSweep, R"(, "output": {"folder": "frames", "mha": "sweep.mha", "exr": true,
                                                           "element_ids": true, "contact_sheet": "sheet.png"})"));
   const CliRun r = run("run " + (dir / "sweep.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
@@ -350,7 +382,7 @@ TEST(CliRun, PlaysASceneAlongItsTrajectoryAndWritesEveryOutput) {
   for (int k = 0; k < 5; ++k) {
     const auto stem = dir / "frames" / fmt::format("frame_{:04d}", k);
     frames.push_back(read_png(stem.string() + ".png"));
-    EXPECT_EQ(frames.back().width, 95);   // 38 mm at 0.4 mm
+    EXPECT_EQ(frames.back().width, 95);    // 38 mm at 0.4 mm
     EXPECT_EQ(frames.back().height, 126);  // 50 mm
     EXPECT_EQ(read_exr(stem.string() + ".exr").width, 95);
     EXPECT_TRUE(std::filesystem::exists(stem.string() + "_ids.mha"));
@@ -371,8 +403,9 @@ TEST(CliRun, PlaysASceneAlongItsTrajectoryAndWritesEveryOutput) {
 TEST(CliRun, ATrajectoryOfOnePoseIsOneFrame) {
   const auto dir = testing::scratch_dir("cli_run_one");
   std::filesystem::remove_all(dir / "frames");
-  write_file_atomically(dir / "still.json",
-                        phantom_scene(R"([{"t": 3, "centre": [30, 45, 87], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])"));
+  write_file_atomically(
+      dir / "still.json",
+      phantom_scene(R"([{"t": 3, "centre": [30, 45, 87], "axis": [0, 0, -1], "lateral": [1, 0, 0]}])"));
   const CliRun r = run("run " + (dir / "still.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_0000.png"));
@@ -384,9 +417,10 @@ TEST(CliRun, ATrackersCsvDrivesTheProbe) {
   std::filesystem::remove_all(dir / "frames");
   // A tracker's recording: the probe pressing 5 mm in over a second, looking down -z with its
   // array along x: the frame (lateral, axis, lateral x axis) is a -90 degree turn about x.
-  write_file_atomically(dir / "tracked.csv", "# recorded by a tracker\ntime_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,quality\n"
-                                             "0.0,30,45,90,0.70710678,-0.70710678,0,0,1\n"
-                                             "1.0,30,45,85,0.70710678,-0.70710678,0,0,1\n");
+  write_file_atomically(dir / "tracked.csv",
+                        "# recorded by a tracker\ntime_s,x_mm,y_mm,z_mm,qw,qx,qy,qz,quality\n"
+                        "0.0,30,45,90,0.70710678,-0.70710678,0,0,1\n"
+                        "1.0,30,45,85,0.70710678,-0.70710678,0,0,1\n");
   std::string scene = phantom_scene("[]");
   scene.replace(scene.find(R"("keys": [])"), 10, R"("csv": "tracked.csv")");
   write_file_atomically(dir / "tracked.json", scene);
@@ -398,7 +432,8 @@ TEST(CliRun, ATrackersCsvDrivesTheProbe) {
   const GreyImage last = read_png(dir / "frames" / "frame_0002.png");
   EXPECT_GT(last.pixels[static_cast<std::size_t>((last.height - 2) * last.width + last.width / 2)], 0);
   // A bad row is an error naming the file and its line.
-  write_file_atomically(dir / "tracked.csv", "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz\n0,30,45,90,0,1,0,0\n0,30,45,85,0,1,0,0\n");
+  write_file_atomically(dir / "tracked.csv",
+                        "time_s,x_mm,y_mm,z_mm,qw,qx,qy,qz\n0,30,45,90,0,1,0,0\n0,30,45,85,0,1,0,0\n");
   const CliRun bad = run("run " + (dir / "tracked.json").string());
   EXPECT_EQ(bad.status, 1);
   EXPECT_NE(bad.output.find("tracked.csv"), std::string::npos) << bad.output;
@@ -457,7 +492,8 @@ TEST(CliRun, UltrasoundFromCtWithALinearModelAndItsSpeckleKeptForTheNextRun) {
     for (std::int64_t j = 0; j < g.size[1]; ++j)
       for (std::int64_t i = 0; i < g.size[0]; ++i) hu.push_back(k >= 18 && k <= 19 && i < 20 ? 1200 : 40);
   write_metaimage(dir / "ct.mha", Volume(g, std::move(hu)));
-  write_mesh_file(dir / "block.vtu", to_unstructured_grid(structured_tet_mesh({4, 2, 4}, Vec3::Constant(10.0), Vec3::Zero())));
+  write_mesh_file(dir / "block.vtu",
+                  to_unstructured_grid(structured_tet_mesh({4, 2, 4}, Vec3::Constant(10.0), Vec3::Zero())));
   const auto scene = [&](const std::string& speckle, const std::string& folder, const std::string& keep) {
     return R"({"mesh": "block.vtu", "source": {"ct": "ct.mha", "speckle": )" + speckle + R"(},
       "model": {"type": "linear", "setup": {"materials": [{"name": "tissue", "E": 10, "nu": 0.45}], "fixed": {"z_max": 0}}},
@@ -465,9 +501,11 @@ TEST(CliRun, UltrasoundFromCtWithALinearModelAndItsSpeckleKeptForTheNextRun) {
       "trajectory": {"fps": 1, "keys": [{"t": 0, "centre": [20, 10, 40], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
                                         {"t": 1, "centre": [20, 10, 38], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
       "ultrasound": {"beam": {"aperture_mm": 6, "focus_depth_mm": 15, "focal_width_mm": 2, "samples": 3}},
-      "output": {"folder": ")" + folder + R"(", "exr": true)" + keep + "}}";
+      "output": {"folder": ")" +
+           folder + R"(", "exr": true)" + keep + "}}";
   };
-  write_file_atomically(dir / "first.json", scene(R"({"spacing_mm": 0.5})", "first", R"(, "speckle_volume": "speckle.mha")"));
+  write_file_atomically(dir / "first.json",
+                        scene(R"({"spacing_mm": 0.5})", "first", R"(, "speckle_volume": "speckle.mha")"));
   const CliRun first = run("run " + (dir / "first.json").string());
   ASSERT_EQ(first.status, 0) << first.output;
   EXPECT_NE(first.output.find("run: 2 frames in"), std::string::npos) << first.output;

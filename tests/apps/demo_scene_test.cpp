@@ -52,10 +52,9 @@ TEST(Tetrahedralize, BadInputIsAnErrorNotACrash) {
   plc.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -1}, {0.2, 0.2, 1}, {2, 2, 0}};
   plc.facets = {{{{0, 1, 2}}}, {{{3, 4, 5}}}, {{{0, 1, 5}}}, {{{0, 3, 4}}}};
   EXPECT_THROW(tetrahedralize(plc, {}), InputError);
-  const Mesh tet = tetrahedralize({{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
-                                   {{{{0, 1, 2}}}, {{{0, 1, 3}}}, {{{0, 2, 3}}}, {{{1, 2, 3}}}},
-                                   {}},
-                                  {});
+  const Mesh tet = tetrahedralize(
+      {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {{{{0, 1, 2}}}, {{{0, 1, 3}}}, {{{0, 2, 3}}}, {{{1, 2, 3}}}}, {}},
+      {});
   EXPECT_GE(tet.num_elements(), 1u);
 }
 

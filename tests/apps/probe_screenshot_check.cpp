@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <png.h>
+#include <nlohmann/json.hpp>
 
 #include "warpslice/core/io/image_file.hpp"
 
@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
     return fail("the window rendered " + report.at("scripted_frames").dump() + " scripted frames, not " + argv[4]);
   if (report.at("images_shown").get<int>() < frames || report.at("last_sequence").get<int>() < frames)
     return fail("the image counter did not advance to every frame: " + report.dump());
-  if (report.at("frames_drawn").get<int>() <= frames) return fail("the frame counter did not advance: " + report.dump());
+  if (report.at("frames_drawn").get<int>() <= frames)
+    return fail("the frame counter did not advance: " + report.dump());
 
   // The image panel: every pixel of the headless frame, at the panel's whole zoom.
   const auto& image = report.at("image");
@@ -92,8 +93,9 @@ int main(int argc, char** argv) {
   if (differing > 0)
     return fail(std::to_string(differing) + " of " + std::to_string(frame.width * frame.height) +
                 " image pixels differ from the headless frame");
-  std::printf("probe_screenshot_check: ok: %zu colours, the %d x %d image at zoom %d equals the headless frame, %d "
-              "frames rendered, %d interface frames\n",
-              colours.size(), frame.width, frame.height, scale, frames, report.at("frames_drawn").get<int>());
+  std::printf(
+      "probe_screenshot_check: ok: %zu colours, the %d x %d image at zoom %d equals the headless frame, %d "
+      "frames rendered, %d interface frames\n",
+      colours.size(), frame.width, frame.height, scale, frames, report.at("frames_drawn").get<int>());
   return 0;
 }

@@ -38,7 +38,8 @@ Mesh curved_block() {
   const Mesh box = testing::box_mesh(12, 6, 6, 1.0);
   std::vector<Vec3> nodes(box.rest_nodes().begin(), box.rest_nodes().end());
   for (Vec3& x : nodes) x.z() *= (kHeight + bump(x.x())) / kHeight;
-  return Mesh(std::move(nodes), box.element_type(), {box.connectivity().begin(), box.connectivity().end()}, "curved block");
+  return Mesh(std::move(nodes), box.element_type(), {box.connectivity().begin(), box.connectivity().end()},
+              "curved block");
 }
 
 ProbePose looking_down(const Vec3& centre) {
@@ -151,9 +152,9 @@ TEST(ProbeController, TurnsKeepTheFrameOrthonormalAndTheFaceOnTheSurface) {
 
 TEST(ProbeController, TheImageFollowsTheMouseAndBadInputIsIgnored) {
   ProbeController hand(looking_down({0, 0, 0}), nullptr);  // no body: a free probe
-  EXPECT_TRUE(hand.drag_image(2.0, 0.5));                 // drag right 2 mm, up 0.5 mm
-  EXPECT_NEAR(hand.pose().centre.x(), -2.0, 1e-12);       // the probe slides left: the tissue moves right
-  EXPECT_NEAR(hand.pose().centre.z(), -0.5, 1e-12);       // and presses in along the beam
+  EXPECT_TRUE(hand.drag_image(2.0, 0.5));                  // drag right 2 mm, up 0.5 mm
+  EXPECT_NEAR(hand.pose().centre.x(), -2.0, 1e-12);        // the probe slides left: the tissue moves right
+  EXPECT_NEAR(hand.pose().centre.z(), -0.5, 1e-12);        // and presses in along the beam
   const ProbePose before = hand.pose();
   ProbeInput bad;
   bad.slide_lateral = std::nan("");

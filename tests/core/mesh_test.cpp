@@ -34,8 +34,9 @@ TEST(Mesh, BoxMeshHasConsistentAdjacency) {
     EXPECT_GT(Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]]), 0.0);
   }
   // Euler characteristic of a ball: V - E + F - T = 1.
-  const std::int64_t faces = (4 * static_cast<std::int64_t>(mesh.num_elements()) +
-                              static_cast<std::int64_t>(mesh.boundary_faces().size())) / 2;
+  const std::int64_t faces =
+      (4 * static_cast<std::int64_t>(mesh.num_elements()) + static_cast<std::int64_t>(mesh.boundary_faces().size())) /
+      2;
   EXPECT_EQ(static_cast<std::int64_t>(mesh.num_nodes()) - static_cast<std::int64_t>(mesh.edges().size()) + faces -
                 static_cast<std::int64_t>(mesh.num_elements()),
             1);
@@ -50,9 +51,7 @@ TEST(Mesh, RejectsIndexOutOfRange) {
   }
 }
 
-TEST(Mesh, RejectsRepeatedNode) {
-  EXPECT_THROW(Mesh(unit_tet_nodes(), {{0, 1, 1, 3}}), InputError);
-}
+TEST(Mesh, RejectsRepeatedNode) { EXPECT_THROW(Mesh(unit_tet_nodes(), {{0, 1, 1, 3}}), InputError); }
 
 TEST(Mesh, RejectsZeroVolume) {
   std::vector<Vec3> flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
@@ -122,7 +121,9 @@ TEST(Mesh, StructuredHexMeshHasConsistentAdjacency) {
 }
 
 TEST(Mesh, StructuredMeshesTooLargeToHoldAreErrorsNotAllocations) {
-  const std::string error = error_of([] { structured_hex_mesh({10000, 10000, 10000}, Vec3::Constant(1.0), Vec3::Zero()); });
+  const std::string error = error_of([] {
+    structured_hex_mesh({10000, 10000, 10000}, Vec3::Constant(1.0), Vec3::Zero());
+  });
   EXPECT_NE(error.find("10000 x 10000 x 10000 cells"), std::string::npos) << error;
   EXPECT_THROW(structured_tet_mesh({2000, 2000, 100}, Vec3::Constant(1.0), Vec3::Zero()), InputError);
   EXPECT_THROW(structured_hex_mesh({2, 0, 2}, Vec3::Constant(1.0), Vec3::Zero()), InputError);
@@ -153,13 +154,15 @@ TEST(Mesh, AHexahedronPositiveAtItsCheckedPointsButFoldedInsideIsAnError) {
     std::copy(nodes.begin(), nodes.end(), x.begin());
     bool positive_where_checked = true;
     for (const auto& c : Hex8::kCorners)
-      positive_where_checked = positive_where_checked && map_jacobian<Hex8>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.01;
+      positive_where_checked =
+          positive_where_checked && map_jacobian<Hex8>(x, Vec3(c[0], c[1], c[2])).determinant() > 0.01;
     for (const QuadraturePoint& q : Hex8::quadrature())
       positive_where_checked = positive_where_checked && map_jacobian<Hex8>(x, q.xi).determinant() > 0.01;
     double lowest = INFINITY;
     for (int a = 0; a <= 16; ++a)
       for (int b = 0; b <= 16; ++b)
-        for (int c = 0; c <= 16; ++c) lowest = std::min(lowest, map_jacobian<Hex8>(x, Vec3(a, b, c) / 16.0).determinant());
+        for (int c = 0; c <= 16; ++c)
+          lowest = std::min(lowest, map_jacobian<Hex8>(x, Vec3(a, b, c) / 16.0).determinant());
     if (!positive_where_checked || lowest > -0.01) continue;
     const std::string error = error_of([&] { Mesh(nodes, ElementType::Hex8, unit_hex(), "fold.vtu"); });
     EXPECT_NE(error.find("fold.vtu: element 0"), std::string::npos) << error;

@@ -23,7 +23,8 @@ std::vector<Vec3> deformed(const Mesh& mesh, double t) {
   std::vector<Vec3> x(mesh.num_nodes());
   for (std::size_t n = 0; n < x.size(); ++n) {
     const Vec3& p = mesh.rest_nodes()[n];
-    x[n] = p + Vec3(0.6 * std::sin(0.3 * p.y() + t), 0.4 * std::cos(0.2 * p.x() - t), -0.5 * std::sin(0.25 * p.x() + 0.5 * t));
+    x[n] = p + Vec3(0.6 * std::sin(0.3 * p.y() + t), 0.4 * std::cos(0.2 * p.x() - t),
+                    -0.5 * std::sin(0.25 * p.x() + 0.5 * t));
   }
   return x;
 }

@@ -96,7 +96,8 @@ TEST(SlicerHexahedra, RandomPlanesThroughMildAndStrongDeformationsMatchTheBruteF
     for (int trial = 0; trial < 6; ++trial) {
       const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, amplitude, 1.2);
       const Vec3 u(normal(rng), normal(rng), normal(rng)), v(normal(rng), normal(rng), normal(rng));
-      const ImagePlane plane = testing::plane_through(Vec3(2.0, 2.0, 2.0) + 0.5 * Vec3(normal(rng), normal(rng), normal(rng)), u, v, 0.09, 64);
+      const ImagePlane plane = testing::plane_through(
+          Vec3(2.0, 2.0, 2.0) + 0.5 * Vec3(normal(rng), normal(rng), normal(rng)), u, v, 0.09, 64);
       SliceStats stats;
       const Comparison c = compare_with_brute_force<Hex8>(mesh, x, plane, {}, &stats);
       inside += c.inside, missed += c.missed_on_boundary, iterations += stats.newton_iterations;
@@ -145,7 +146,8 @@ TEST(SlicerHexahedra, AffineDeformationMapsEveryPixelToItsAffinePreimage) {
   const Vec3 b(0.3, -0.2, 0.1);
   std::vector<Vec3> x;
   for (const Vec3& X : mesh.rest_nodes()) x.push_back(a * X + b);
-  const ImagePlane plane = testing::plane_through(a * Vec3(1.5, 2.0, 1.5) + b, Vec3(1, 0.3, 0.2), Vec3(-0.2, 0.1, 1), 0.07, 60);
+  const ImagePlane plane =
+      testing::plane_through(a * Vec3(1.5, 2.0, 1.5) + b, Vec3(1, 0.3, 0.2), Vec3(-0.2, 0.1, 1), 0.07, 60);
   const Volume volume = volume_over(mesh);
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -190,7 +192,9 @@ TEST(SlicerTet10, CornerRuleEqualsTheCornerTetMeshAndQuadraticUndeformingMatches
   std::int64_t both = 0;
   for (std::size_t k = 0; k < exact.element_ids.size(); ++k)
     if (exact.element_ids[k] >= 0 && by_corners.element_ids[k] >= 0) {
-      const double d = (Eigen::Map<const Vec3>(&exact.rest_points[3 * k]) - Eigen::Map<const Vec3>(&by_corners.rest_points[3 * k])).norm();
+      const double d =
+          (Eigen::Map<const Vec3>(&exact.rest_points[3 * k]) - Eigen::Map<const Vec3>(&by_corners.rest_points[3 * k]))
+              .norm();
       worst = std::max(worst, d), sum += d, ++both;
     }
   std::cout << "10-node tets, amplitude 0.12 of the cell: corner rule vs curved element: rest points differ by "
@@ -221,7 +225,8 @@ void expect_rest_points_within_the_map_tolerance(const Mesh& mesh, std::span<con
     for (std::size_t k = 0; k < image.element_ids.size(); ++k) {
       if (image.element_ids[k] < 0 || reference.element_ids[k] < 0) continue;
       worst = std::max(worst, (Eigen::Map<const Vec3>(&image.rest_points[3 * k]) -
-                               Eigen::Map<const Vec3>(&reference.rest_points[3 * k])).norm());
+                               Eigen::Map<const Vec3>(&reference.rest_points[3 * k]))
+                                  .norm());
       ++both;
     }
     EXPECT_GT(both, 1000);
@@ -238,7 +243,8 @@ TEST(SlicerMapTolerance, HexahedraRestPointsStayWithinTheToleranceAndLooserIsChe
   const Mesh mesh = testing::hex_box_mesh(4, 4, 4, 1.0, Vec3::Zero(), 0.15, 3);
   std::mt19937_64 rng(17);
   const std::vector<Vec3> x = testing::smooth_deformation(mesh, rng, 0.2, 1.2);
-  const ImagePlane plane = testing::plane_through(Vec3(2.0, 2.1, 1.9), Vec3(1, 0.2, 0.3), Vec3(-0.1, 1, 0.2), 0.03, 120);
+  const ImagePlane plane =
+      testing::plane_through(Vec3(2.0, 2.1, 1.9), Vec3(1, 0.2, 0.3), Vec3(-0.1, 1, 0.2), 0.03, 120);
   expect_rest_points_within_the_map_tolerance<Hex8>(mesh, x, plane, {});
 }
 
@@ -246,7 +252,8 @@ TEST(SlicerMapTolerance, CurvedTet10RestPointsStayWithinTheToleranceAndLooserIsC
   const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.15, 7));
   std::mt19937_64 rng(43);
   const std::vector<Vec3> x = testing::smooth_deformation(quadratic, rng, 0.12, 1.2);
-  const ImagePlane plane = testing::plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.025, 120);
+  const ImagePlane plane =
+      testing::plane_through(Vec3(1.5, 1.4, 1.6), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.025, 120);
   SliceOptions options;
   options.quadratic_undeforming = true;
   expect_rest_points_within_the_map_tolerance<Tet10>(quadratic, x, plane, options);
@@ -271,15 +278,18 @@ TEST(SlicerMapTolerance, OutOfRangeTolerancesAreRefused) {
 // corner tets: slicer_exactness_test.cpp and the test above).
 struct HexahedraCase {
   using Element = Hex8;
-  static Mesh box(int nx, int ny, int nz, double h, double jitter, const std::function<bool(int, int, int)>& keep = {}) {
+  static Mesh box(int nx, int ny, int nz, double h, double jitter,
+                  const std::function<bool(int, int, int)>& keep = {}) {
     return testing::jittered(structured_hex_mesh({nx, ny, nz}, Vec3::Constant(h), Vec3::Zero(), keep), jitter * h, 5);
   }
   static SliceOptions options() { return {}; }
 };
 struct CurvedTet10Case {
   using Element = Tet10;
-  static Mesh box(int nx, int ny, int nz, double h, double jitter, const std::function<bool(int, int, int)>& keep = {}) {
-    return quadratic_tet_mesh(testing::jittered(structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), Vec3::Zero(), keep), jitter * h, 5));
+  static Mesh box(int nx, int ny, int nz, double h, double jitter,
+                  const std::function<bool(int, int, int)>& keep = {}) {
+    return quadratic_tet_mesh(
+        testing::jittered(structured_tet_mesh({nx, ny, nz}, Vec3::Constant(h), Vec3::Zero(), keep), jitter * h, 5));
   }
   static SliceOptions options() {
     SliceOptions o;
@@ -297,13 +307,16 @@ TYPED_TEST(SlicerHardCases, ElementsMuchSmallerAndMuchLargerThanPixels) {
   using Element = typename TypeParam::Element;
   const Mesh fine = TypeParam::box(8, 8, 8, 0.01, 0.1);
   const std::vector<Vec3> xf(fine.rest_nodes().begin(), fine.rest_nodes().end());
-  EXPECT_GT(compare_with_brute_force<Element>(fine, xf, testing::plane_through(Vec3(0.04, 0.04, 0.041), Vec3(1, 0.2, 0.1),
-                                                                          Vec3(0, 1, 0.3), 0.02, 6),
-                                             TypeParam::options()).inside, 0);
+  EXPECT_GT(compare_with_brute_force<Element>(
+                fine, xf, testing::plane_through(Vec3(0.04, 0.04, 0.041), Vec3(1, 0.2, 0.1), Vec3(0, 1, 0.3), 0.02, 6),
+                TypeParam::options())
+                .inside,
+            0);
   const Mesh coarse = TypeParam::box(1, 1, 1, 10.0, 0.0);
   const std::vector<Vec3> xc(coarse.rest_nodes().begin(), coarse.rest_nodes().end());
   const Comparison c = compare_with_brute_force<Element>(
-      coarse, xc, testing::plane_through(Vec3(5, 5, 5.1), Vec3(1, 0.3, 0.2), Vec3(-0.2, 1, 0.4), 0.1, 64), TypeParam::options());
+      coarse, xc, testing::plane_through(Vec3(5, 5, 5.1), Vec3(1, 0.3, 0.2), Vec3(-0.2, 1, 0.4), 0.1, 64),
+      TypeParam::options());
   EXPECT_EQ(c.inside, 64 * 64);
 }
 
@@ -338,7 +351,8 @@ TYPED_TEST(SlicerHardCases, PlaneMissingTheMeshGivesAnEmptyImage) {
   options.element_ids = options.rest_points = true;
   options.background = -3.0f;
   SliceImage image;
-  const SliceStats stats = slicer.slice(testing::plane_through(Vec3(0, 0, 5), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 16), x, options, image);
+  const SliceStats stats =
+      slicer.slice(testing::plane_through(Vec3(0, 0, 5), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 16), x, options, image);
   EXPECT_EQ(stats.cut_elements, 0);
   EXPECT_EQ(stats.pixels_inside, 0);
   for (float v : image.intensity) EXPECT_EQ(v, -3.0f);
@@ -389,7 +403,8 @@ TYPED_TEST(SlicerHardCases, InvertedElementsAreFlaggedAndNoPixelIsGivenAnElement
     whole_cell.bracket_margin = 0.0;
     const auto nodes = gather<Element>(mesh, x, static_cast<std::size_t>(id));
     InverseMapResult r = inverse_map<Element>(nodes, p, Element::centroid());
-    if (!(r.converged && Element::contains(r.xi, 1e-8))) r = inverse_map<Element>(nodes, p, Element::centroid(), whole_cell);
+    if (!(r.converged && Element::contains(r.xi, 1e-8)))
+      r = inverse_map<Element>(nodes, p, Element::centroid(), whole_cell);
     EXPECT_TRUE(r.converged && Element::contains(r.xi, 1e-8)) << "pixel " << k << " given element " << id;
   }
   EXPECT_GT(given, 1000);

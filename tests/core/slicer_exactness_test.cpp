@@ -5,8 +5,8 @@
 #include <random>
 #include <string>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
@@ -207,8 +207,10 @@ TEST(SlicerExactness, SliverAndNeedleElements) {
 
 TEST(SlicerExactness, ElementsMuchSmallerAndMuchLargerThanPixels) {
   const Mesh fine = box_mesh(16, 16, 16, 0.01);
-  EXPECT_GT(expect_exact(fine, rest(fine), plane_through(Vec3(0.08, 0.08, 0.081), Vec3(1, 0.2, 0.1),
-                                                        Vec3(0, 1, 0.3), 0.04, 6), 1e-9).assigned, 0);
+  EXPECT_GT(expect_exact(fine, rest(fine),
+                         plane_through(Vec3(0.08, 0.08, 0.081), Vec3(1, 0.2, 0.1), Vec3(0, 1, 0.3), 0.04, 6), 1e-9)
+                .assigned,
+            0);
   const Mesh coarse = box_mesh(1, 1, 1, 10.0);
   const auto report = expect_exact(coarse, rest(coarse),
                                    plane_through(Vec3(5, 5, 5.1), Vec3(1, 0.3, 0.2), Vec3(-0.2, 1, 0.4), 0.1, 64));
@@ -217,8 +219,8 @@ TEST(SlicerExactness, ElementsMuchSmallerAndMuchLargerThanPixels) {
 
 TEST(SlicerExactness, PlaneCuttingAUShapeInTwoPieces) {
   // A U: the middle column of cubes is missing above z = 1.
-  const Mesh mesh = box_mesh_if(3, 1, 3, 1.0, Vec3::Zero(), 0.0, 1,
-                                [](int i, int, int k) { return !(i == 1 && k >= 1); });
+  const Mesh mesh =
+      box_mesh_if(3, 1, 3, 1.0, Vec3::Zero(), 0.0, 1, [](int i, int, int k) { return !(i == 1 && k >= 1); });
   ImagePlane p;
   p.origin = {-0.45, -0.45, 2.2};
   p.u = {1, 0, 0};
@@ -261,8 +263,8 @@ TEST(SlicerExactness, PlaneMissingTheMeshGivesAnEmptyImage) {
   options.element_ids = true;
   options.rest_points = true;
   options.background = -3.0f;
-  const auto stats = slicer.slice(plane_through(Vec3(0, 0, 5), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 16), rest(mesh),
-                                  options, image);
+  const auto stats =
+      slicer.slice(plane_through(Vec3(0, 0, 5), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 16), rest(mesh), options, image);
   EXPECT_EQ(stats.cut_elements, 0);
   EXPECT_EQ(stats.pixels_inside, 0);
   for (float v : image.intensity) EXPECT_EQ(v, -3.0f);
@@ -276,13 +278,16 @@ TEST(SlicerExactness, PlaneMissingTheMeshGivesAnEmptyImage) {
 // previous frame's values included.
 TEST(SlicerExactness, IntensityOnlyImagesMatchTheFullyClearedPath) {
   // Cubes missing in a cross pattern leave holes inside rows.
-  const Mesh mesh = box_mesh_if(6, 6, 6, 1.0, Vec3::Zero(), 0.15, 5, [](int i, int j, int) { return i != 2 && j != 3; });
+  const Mesh mesh =
+      box_mesh_if(6, 6, 6, 1.0, Vec3::Zero(), 0.15, 5, [](int i, int j, int) { return i != 2 && j != 3; });
   std::mt19937_64 rng(4);
   const auto x = smooth_deformation(mesh, rng, 0.08);
   const Volume volume = small_volume(mesh);
   Slicer slicer(mesh, volume);
-  const ImagePlane full = plane_through(Vec3(3, 3, 3), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.03, 180);
-  const ImagePlane partial = plane_through(Vec3(5.5, 4.0, 2.5), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.04, 200);
+  const ImagePlane full =
+      plane_through(Vec3(3, 3, 3), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.03, 180);
+  const ImagePlane partial =
+      plane_through(Vec3(5.5, 4.0, 2.5), Vec3(1, 0.1, 0.2).normalized(), Vec3(-0.1, 1, 0).normalized(), 0.04, 200);
   SliceOptions plain;
   plain.background = -7.0f;
   for (const int threads : {1, 2}) {
@@ -445,7 +450,8 @@ TEST(Slicer, ParallelCutIsIdenticalForAnyThreadCount) {
       EXPECT_EQ(0, std::memcmp(image.further_intensities[0].data(), reference.further_intensities[0].data(),
                                4 * reference.further_intensities[0].size()));
       EXPECT_EQ(image.element_ids, reference.element_ids);
-      EXPECT_EQ(0, std::memcmp(image.rest_points.data(), reference.rest_points.data(), 8 * reference.rest_points.size()));
+      EXPECT_EQ(0,
+                std::memcmp(image.rest_points.data(), reference.rest_points.data(), 8 * reference.rest_points.size()));
     }
   }
 }

@@ -104,14 +104,14 @@ std::vector<Vec3> distorted(const Mesh& mesh, double cell, double jitter, std::u
 }
 
 struct OracleComparison {
-  std::int64_t inside = 0;        // pixels the oracle puts strictly inside an element
-  std::int64_t missed = 0;        // of those, left outside (or unresolved) by the slicer
-  std::int64_t wrong_element = 0; // given an element that does not hold them
-  std::int64_t outside_given = 0; // given an element though the oracle finds none, even widened
-  std::int64_t folded_cut = 0;    // cut elements with a non-positive sampled Jacobian
+  std::int64_t inside = 0;         // pixels the oracle puts strictly inside an element
+  std::int64_t missed = 0;         // of those, left outside (or unresolved) by the slicer
+  std::int64_t wrong_element = 0;  // given an element that does not hold them
+  std::int64_t outside_given = 0;  // given an element though the oracle finds none, even widened
+  std::int64_t folded_cut = 0;     // cut elements with a non-positive sampled Jacobian
   std::int64_t inverted_reported = 0;
   std::int64_t unresolved = 0;
-  std::int64_t hull_pixels = 0;   // pixels found outside every corner section
+  std::int64_t hull_pixels = 0;  // pixels found outside every corner section
 };
 
 OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane) {
@@ -131,7 +131,8 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
   const Vec3 normal = plane.normal();
   for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
     double dlo = INFINITY, dhi = -INFINITY;
-    for (const Vec3& p : deformed[e]) dlo = std::min(dlo, (p - plane.origin).dot(normal)), dhi = std::max(dhi, (p - plane.origin).dot(normal));
+    for (const Vec3& p : deformed[e])
+      dlo = std::min(dlo, (p - plane.origin).dot(normal)), dhi = std::max(dhi, (p - plane.origin).dot(normal));
     if (dlo < 0.0 && dhi > 0.0 && sampled_min_jacobian(deformed[e]) <= 0.0) ++c.folded_cut;
   }
   const std::int64_t w = plane.size[0];
@@ -164,9 +165,10 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
         ++c.inside;
         if (id < 0) {
           ++c.missed;
-          if (c.missed <= 5) ADD_FAILURE() << "pixel (" << i << ", " << j << ") inside the mesh was left with id " << id
-                                       << "; element " << holder << " holds it (smallest sampled Jacobian "
-                                       << sampled_min_jacobian(deformed[holder]) << ")";
+          if (c.missed <= 5)
+            ADD_FAILURE() << "pixel (" << i << ", " << j << ") inside the mesh was left with id " << id << "; element "
+                          << holder << " holds it (smallest sampled Jacobian " << sampled_min_jacobian(deformed[holder])
+                          << ")";
         }
       } else if (!loosely && id >= 0) {
         ++c.outside_given;
@@ -180,7 +182,8 @@ struct Tally {
   void add(const OracleComparison& c) {
     total.inside += c.inside, total.missed += c.missed, total.wrong_element += c.wrong_element;
     total.outside_given += c.outside_given, total.folded_cut += c.folded_cut;
-    total.inverted_reported += c.inverted_reported, total.unresolved += c.unresolved, total.hull_pixels += c.hull_pixels;
+    total.inverted_reported += c.inverted_reported, total.unresolved += c.unresolved,
+        total.hull_pixels += c.hull_pixels;
   }
 };
 
@@ -203,11 +206,10 @@ TEST(SlicerHexahedraExactness, MildAndStrongRandomDistortionsAtEveryAngleLoseNoP
       tally.add(compare_with_oracle(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
     }
     const OracleComparison& t = tally.total;
-    std::cout << "hexahedra jittered by " << jitter << " of the cell, 6 planes: " << t.inside
-              << " pixels inside, " << t.missed << " lost, " << t.wrong_element << " in the wrong element, "
-              << t.hull_pixels << " found outside every corner section, " << t.folded_cut
-              << " folded cut cells (sampled), " << t.inverted_reported << " reported inverted, " << t.unresolved
-              << " flagged unresolved (none inside)\n";
+    std::cout << "hexahedra jittered by " << jitter << " of the cell, 6 planes: " << t.inside << " pixels inside, "
+              << t.missed << " lost, " << t.wrong_element << " in the wrong element, " << t.hull_pixels
+              << " found outside every corner section, " << t.folded_cut << " folded cut cells (sampled), "
+              << t.inverted_reported << " reported inverted, " << t.unresolved << " flagged unresolved (none inside)\n";
     EXPECT_GT(t.inside, 10000);
     EXPECT_EQ(t.missed, 0);
     EXPECT_EQ(t.wrong_element, 0);

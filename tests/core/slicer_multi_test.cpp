@@ -5,8 +5,8 @@
 #include <limits>
 #include <random>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
@@ -95,7 +95,9 @@ TEST_P(SlicerMulti, SeveralVolumesThroughOneMappingEqualSeparateSlices) {
 // `min_inside` pixels).
 void expect_slab_equals_reduction_by_hand(const Scene& s, std::int64_t min_inside);
 
-TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) { expect_slab_equals_reduction_by_hand(make_scene(GetParam()), 1000); }
+TEST_P(SlicerMulti, SlabEqualsSeparateSlicesReducedByHand) {
+  expect_slab_equals_reduction_by_hand(make_scene(GetParam()), 1000);
+}
 
 TEST_P(SlicerMulti, SlabThroughFoldedElementsEqualsSeparateSlicesReducedByHand) {
   Scene s = make_scene(GetParam());
@@ -123,9 +125,8 @@ TEST(SlicerRows, SampledAtOnceEqualSpanBySpanThroughGapsFoldsAndAFieldOfView) {
   const Volume volume = testing::random_volume_over(mesh, 4);
   Slicer rows(mesh, volume);
   Slicer spans(mesh, std::vector<const Volume*>{&volume, &volume});
-  const PixelMask disc = PixelMask::from_predicate(110, 110, [](std::int64_t i, std::int64_t j) {
-    return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 48 * 48;
-  });
+  const PixelMask disc = PixelMask::from_predicate(
+      110, 110, [](std::int64_t i, std::int64_t j) { return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 48 * 48; });
   std::int64_t gap_pixels = 0;  // outside the mesh but between two of its spans in a row
   for (const PixelMask* mask : {static_cast<const PixelMask*>(nullptr), &disc})
     for (const Interpolation interp : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic})
@@ -222,9 +223,8 @@ TEST_P(SlicerMulti, SlabsThroughSeveralVolumesAndAFieldOfViewEqualSingleVolumeSl
   const Volume c = oblique_int16_volume();
   Slicer together(s.mesh, std::vector<const Volume*>{&a, &c});
   Slicer alone_a(s.mesh, a), alone_c(s.mesh, c);
-  const PixelMask disc = PixelMask::from_predicate(110, 110, [](std::int64_t i, std::int64_t j) {
-    return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 45 * 45;
-  });
+  const PixelMask disc = PixelMask::from_predicate(
+      110, 110, [](std::int64_t i, std::int64_t j) { return (i - 55) * (i - 55) + (j - 50) * (j - 50) <= 45 * 45; });
   for (const SlabMode mode : {SlabMode::Mean, SlabMode::Max, SlabMode::Min}) {
     SliceOptions options;
     options.element_ids = options.rest_points = true;
@@ -260,10 +260,11 @@ TEST_P(SlicerMulti, SeveralPlanesPerFrameEqualSinglePlanes) {
   const Volume volume = testing::random_volume_over(s.mesh, 9, 6);
   Slicer slicer(s.mesh, volume);
   // A biplane probe: two orthogonal planes through one axis, and a third MPR view.
-  const ImagePlane planes[] = {s.plane,
-                               testing::plane_through(Vec3(3.1, 2.9, 3.05), Vec3(0, 0.2, 1), Vec3(-0.3, 1, 0.1), 0.07, 90),
-                               testing::plane_through(Vec3(2.5, 3.5, 2.8), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.05, 100)};
-  const PixelMask corner = PixelMask::from_predicate(90, 90, [](std::int64_t i, std::int64_t j) { return i + j < 100; });
+  const ImagePlane planes[] = {
+      s.plane, testing::plane_through(Vec3(3.1, 2.9, 3.05), Vec3(0, 0.2, 1), Vec3(-0.3, 1, 0.1), 0.07, 90),
+      testing::plane_through(Vec3(2.5, 3.5, 2.8), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.05, 100)};
+  const PixelMask corner =
+      PixelMask::from_predicate(90, 90, [](std::int64_t i, std::int64_t j) { return i + j < 100; });
   const PixelMask* masks[] = {nullptr, &corner, nullptr};
   SliceOptions options;
   options.element_ids = true;

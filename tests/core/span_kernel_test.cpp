@@ -99,8 +99,9 @@ void check_affine_reslice(const char* type) {
           affine_reslice(volume, plane, o, scalar);
         }
         affine_reslice(volume, plane, o, best);
-        expect_bit_identical(scalar, best, fmt::format("{} {}x{}x{} {} plane {}", type, size[0], size[1], size[2],
-                                                       interpolation_name(interp), plane_number++));
+        expect_bit_identical(scalar, best,
+                             fmt::format("{} {}x{}x{} {} plane {}", type, size[0], size[1], size[2],
+                                         interpolation_name(interp), plane_number++));
       }
     }
     ++seed;
@@ -108,7 +109,8 @@ void check_affine_reslice(const char* type) {
 }
 
 TEST(SpanKernel, AffineResliceIsBitIdenticalToTheScalarLoop) {
-  if (std::string(best_span_kernel_name()) == "scalar") GTEST_SKIP() << "this CPU has no AVX2: only the scalar kernel runs";
+  if (std::string(best_span_kernel_name()) == "scalar")
+    GTEST_SKIP() << "this CPU has no AVX2: only the scalar kernel runs";
   check_affine_reslice<std::uint8_t>("uint8");
   check_affine_reslice<std::int16_t>("int16");
   check_affine_reslice<std::uint16_t>("uint16");
@@ -116,7 +118,8 @@ TEST(SpanKernel, AffineResliceIsBitIdenticalToTheScalarLoop) {
 }
 
 TEST(SpanKernel, SlicerIsBitIdenticalToTheScalarLoop) {
-  if (std::string(best_span_kernel_name()) == "scalar") GTEST_SKIP() << "this CPU has no AVX2: only the scalar kernel runs";
+  if (std::string(best_span_kernel_name()) == "scalar")
+    GTEST_SKIP() << "this CPU has no AVX2: only the scalar kernel runs";
   const Mesh mesh = testing::box_mesh(6, 6, 6, 1.5, Vec3::Zero(), 0.2, 5);
   std::mt19937_64 rng(3);
   const std::vector<Vec3> deformed = testing::smooth_deformation(mesh, rng, 0.4);
@@ -128,7 +131,8 @@ TEST(SpanKernel, SlicerIsBitIdenticalToTheScalarLoop) {
       o.interpolation = interp;
       o.threads = threads;
       o.element_ids = true;
-      const ImagePlane plane = testing::plane_through(Vec3(4.5, 4.5, 4.5), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.05, 203);
+      const ImagePlane plane =
+          testing::plane_through(Vec3(4.5, 4.5, 4.5), Vec3(1, 0.2, 0.1), Vec3(0.1, 0.3, 1), 0.05, 203);
       SliceImage scalar, best;
       {
         ScalarKernelScope scope;

@@ -1,7 +1,7 @@
 #include "warpslice/core/volume.hpp"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/sampling.hpp"

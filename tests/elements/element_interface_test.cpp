@@ -119,7 +119,8 @@ TYPED_TEST(ElementInterface, ShapeFunctionsInterpolateTheNodesAndGradientsMatchD
 TEST(ElementQuadrature, RulesIntegrateTheirDegreeExactly) {
   // Hex8, 2 x 2 x 2 Gauss: exact to degree 3 per variable; int r^3 s^2 t = 1/4 * 1/3 * 1/2.
   double hex = 0.0;
-  for (const QuadraturePoint& q : Hex8::quadrature()) hex += q.weight * std::pow(q.xi.x(), 3) * q.xi.y() * q.xi.y() * q.xi.z();
+  for (const QuadraturePoint& q : Hex8::quadrature())
+    hex += q.weight * std::pow(q.xi.x(), 3) * q.xi.y() * q.xi.y() * q.xi.z();
   EXPECT_NEAR(hex, 1.0 / 24.0, 1e-15);
   // Tet10, degree 3 over the unit tet: int x^2 = 1/60, int x y = 1/120, int x y z = 1/720, int 1 = 1/6.
   double xx = 0.0, xy = 0.0, xyz = 0.0, x3 = 0.0, one = 0.0;
@@ -156,8 +157,9 @@ TYPED_TEST(ElementInterface, InverseMapRecoversReferenceCoordinatesUnderMildAndS
       }
     }
     ASSERT_GT(count, 250);  // strongly curved 10-node tets fold inside more often than not
-    std::cout << "inverse map, distortion " << distortion << ": Newton iterations mean " << double(total) / double(count)
-              << ", max " << worst << ", bracketed " << bracketed << " of " << count << "\n";
+    std::cout << "inverse map, distortion " << distortion << ": Newton iterations mean "
+              << double(total) / double(count) << ", max " << worst << ", bracketed " << bracketed << " of " << count
+              << "\n";
   }
 }
 
@@ -242,7 +244,9 @@ void assembled_patch_test(VolumetricIntegration integration) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j)
       for (int l = 0; l < 2; ++l) {
-        auto corner = [&](int c) { return std::array<int, 3>{2 * (i + (c & 1)), 2 * (j + ((c >> 1) & 1)), 2 * (l + ((c >> 2) & 1))}; };
+        auto corner = [&](int c) {
+          return std::array<int, 3>{2 * (i + (c & 1)), 2 * (j + ((c >> 1) & 1)), 2 * (l + ((c >> 2) & 1))};
+        };
         if constexpr (E::kNumCorners == 8) {
           std::vector<int> hex;
           for (const auto& c : Hex8::kCorners) hex.push_back(node(corner(c[0] + 2 * c[1] + 4 * c[2])));
@@ -258,7 +262,8 @@ void assembled_patch_test(VolumetricIntegration integration) {
             std::vector<int> tet;
             for (int k = 0; k < 4; ++k) tet.push_back(node(c[k]));
             for (const auto& e : Tet10::kEdges)
-              tet.push_back(node({(c[e[0]][0] + c[e[1]][0]) / 2, (c[e[0]][1] + c[e[1]][1]) / 2, (c[e[0]][2] + c[e[1]][2]) / 2}));
+              tet.push_back(
+                  node({(c[e[0]][0] + c[e[1]][0]) / 2, (c[e[0]][1] + c[e[1]][1]) / 2, (c[e[0]][2] + c[e[1]][2]) / 2}));
             elements.push_back(tet);
           }
         }
@@ -280,7 +285,8 @@ void assembled_patch_test(VolumetricIntegration integration) {
     const auto ke = linear_elastic_stiffness<E>(x, 40.0, 8.0, integration, &valid);
     ASSERT_TRUE(valid);
     for (int a = 0; a < E::kNumNodes; ++a)
-      for (int b = 0; b < E::kNumNodes; ++b) k.block<3, 3>(3 * element[a], 3 * element[b]) += ke.template block<3, 3>(3 * a, 3 * b);
+      for (int b = 0; b < E::kNumNodes; ++b)
+        k.block<3, 3>(3 * element[a], 3 * element[b]) += ke.template block<3, 3>(3 * a, 3 * b);
   }
   Eigen::Matrix3d g;
   g << 0.02, -0.01, 0.005, 0.003, -0.015, 0.01, 0.0, 0.004, 0.025;

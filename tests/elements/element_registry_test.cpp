@@ -48,9 +48,8 @@ TEST(ElementRegistry, VisitReachesEachTypeWithItsOwnTraits) {
 }
 
 TEST(ElementRegistry, VisitReturnsMoveOnlyResultsAndRefusesANonType) {
-  const auto made = visit_element(ElementType::Hex8, [](auto element) {
-    return std::make_unique<int>(decltype(element)::kNumFaces);
-  });
+  const auto made = visit_element(ElementType::Hex8,
+                                  [](auto element) { return std::make_unique<int>(decltype(element)::kNumFaces); });
   ASSERT_NE(made, nullptr);
   EXPECT_EQ(*made, 6);
   EXPECT_THROW(visit_element(ElementType::Count, [](auto) {}), std::logic_error);

@@ -49,7 +49,8 @@ TEST(Hex8Jacobian, BernsteinCoefficientsReproduceTheDeterminantEverywhere) {
       double value = 0.0;
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
-          for (int k = 0; k < 3; ++k) value += c[i][j][k] * bernstein(i, xi.x()) * bernstein(j, xi.y()) * bernstein(k, xi.z());
+          for (int k = 0; k < 3; ++k)
+            value += c[i][j][k] * bernstein(i, xi.x()) * bernstein(j, xi.y()) * bernstein(k, xi.z());
       const double expected = map_jacobian<Hex8>(x, xi).determinant();
       EXPECT_NEAR(value, expected, 1e-12 * (1.0 + std::abs(expected)));
     }
@@ -63,7 +64,8 @@ TEST(Hex8Jacobian, VerdictAgreesWithDenseSamplingOnRandomCells) {
     const HexNodes x = perturbed_cube(rng, 0.55);
     const double lowest = sampled_min(x, 24);
     double corners = INFINITY;
-    for (const auto& k : Hex8::kCorners) corners = std::min(corners, map_jacobian<Hex8>(x, Vec3(k[0], k[1], k[2])).determinant());
+    for (const auto& k : Hex8::kCorners)
+      corners = std::min(corners, map_jacobian<Hex8>(x, Vec3(k[0], k[1], k[2])).determinant());
     const bool positive = hex8_jacobian_is_positive(x);
     // The 24^3 grid can miss a fold thinner than its step: only clear cases are compared.
     if (lowest < -1e-3) {

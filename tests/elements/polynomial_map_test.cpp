@@ -145,7 +145,8 @@ TEST(CertifiedInverseMap, ANearlyDegenerateHexahedronWithAFarHintCertifiesOnlyWh
                            Vec3(0.05, 0.05, 0.05)};
       // Off along (1, 1, 1), where the map is flattest near corner 6: a small residual hides a
       // large error, which only the Jacobian there (not the hint's) reveals.
-      const Vec3 start = truth + along(rng) * Vec3::Ones() + Vec3(perturbation(rng), perturbation(rng), perturbation(rng));
+      const Vec3 start =
+          truth + along(rng) * Vec3::Ones() + Vec3(perturbation(rng), perturbation(rng), perturbation(rng));
       const CertifiedInverseResult r = certified_inverse_map<Hex8>(map, rest_scale, p, start, tolerance, hint);
       if (!r.certified) continue;
       ++certified;
@@ -163,7 +164,8 @@ TEST(CertifiedInverseMap, AFlatElementIsNotCertified) {
   }
   const PolynomialMap<Hex8> map(x);
   InverseNormHint hint;
-  const CertifiedInverseResult r = certified_inverse_map<Hex8>(map, 3.0, Vec3(0.5, 0.5, 0.0), Hex8::centroid(), 1e-9, hint);
+  const CertifiedInverseResult r =
+      certified_inverse_map<Hex8>(map, 3.0, Vec3(0.5, 0.5, 0.0), Hex8::centroid(), 1e-9, hint);
   EXPECT_FALSE(r.certified);
   EXPECT_EQ(hint.norm, 0.0);
 }

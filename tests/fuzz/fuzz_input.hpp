@@ -30,7 +30,8 @@ inline std::filesystem::path scratch_file(const std::string& name) {
 
 inline std::filesystem::path write_input(const std::string& name, std::string_view bytes) {
   const auto path = scratch_file(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return path;
 }
 

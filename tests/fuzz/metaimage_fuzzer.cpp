@@ -1,10 +1,9 @@
 // libFuzzer target: MetaImage (.mha, header and LOCAL data, raw and zlib).
-#include "warpslice/core/io/metaimage.hpp"
 #include "fuzz_input.hpp"
+#include "warpslice/core/io/metaimage.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;
-  return fuzz::expect_clean_rejection([&] {
-    read_metaimage(fuzz::write_input("input.mha", fuzz::as_text(data, size)));
-  });
+  return fuzz::expect_clean_rejection(
+      [&] { read_metaimage(fuzz::write_input("input.mha", fuzz::as_text(data, size))); });
 }

@@ -1,10 +1,8 @@
 // libFuzzer target: NIfTI-1/2 (.nii) through the NIfTI library.
-#include "warpslice/core/io/nifti.hpp"
 #include "fuzz_input.hpp"
+#include "warpslice/core/io/nifti.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;
-  return fuzz::expect_clean_rejection([&] {
-    read_nifti(fuzz::write_input("input.nii", fuzz::as_text(data, size)));
-  });
+  return fuzz::expect_clean_rejection([&] { read_nifti(fuzz::write_input("input.nii", fuzz::as_text(data, size))); });
 }

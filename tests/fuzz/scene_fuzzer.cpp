@@ -1,10 +1,9 @@
 // libFuzzer target: scene JSON (warpslice run).
-#include "scene.hpp"
 #include "fuzz_input.hpp"
+#include "scene.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;
-  return fuzz::expect_clean_rejection([&] {
-    parse_scene_json(std::string(fuzz::as_text(data, size)), fuzz::scratch_file("scene.json"));
-  });
+  return fuzz::expect_clean_rejection(
+      [&] { parse_scene_json(std::string(fuzz::as_text(data, size)), fuzz::scratch_file("scene.json")); });
 }

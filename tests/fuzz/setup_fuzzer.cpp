@@ -1,8 +1,8 @@
 // libFuzzer target: deformation setup JSON (materials, fixed, prescribed, forces, probe) against a
 // small hexahedral box with two material labels.
+#include "fuzz_input.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/models/setup_file.hpp"
-#include "fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -2,7 +2,6 @@
 
 #include <functional>
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
 #include <gdcmAttribute.h>
 #include <gdcmImageChangeTransferSyntax.h>
@@ -12,6 +11,7 @@
 #include <gdcmTrace.h>
 #include <gdcmWriter.h>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "io_test_support.hpp"
 #include "warpslice/core/error.hpp"

@@ -18,11 +18,16 @@ TEST(FuzzRegressions, EveryFoundInputIsRefusedCleanly) {
     const std::string reader = path.filename().string().substr(0, path.filename().string().find('_'));
     SCOPED_TRACE(path.string());
     try {
-      if (reader == "surface") read_surface_file(path, IsolationLimits{5.0, 0.0});
-      else if (reader == "volume") read_volume(path);
-      else if (reader == "mesh") read_mesh_file(path);
-      else if (reader == "plane") read_plane_file(path);
-      else ADD_FAILURE() << "unknown reader prefix " << reader;
+      if (reader == "surface")
+        read_surface_file(path, IsolationLimits{5.0, 0.0});
+      else if (reader == "volume")
+        read_volume(path);
+      else if (reader == "mesh")
+        read_mesh_file(path);
+      else if (reader == "plane")
+        read_plane_file(path);
+      else
+        ADD_FAILURE() << "unknown reader prefix " << reader;
       ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
       // The checks before OpenMesh must catch what a PLY or STL header gets wrong themselves: the

@@ -46,7 +46,8 @@ TEST(ImageFiles, MhaPlacesTheImageOnItsPlane) {
 TEST(ImageFiles, BadOutputsAreErrorsAndLeaveNothing) {
   const auto dir = testing::scratch_dir("images");
   const std::vector<float> v(6, 1.0f);
-  testing::expect_error_mentions([&] { write_image_file(dir / "a.tiff", plane_3x2(), v); }, {"a.tiff", "unknown image format"});
+  testing::expect_error_mentions([&] { write_image_file(dir / "a.tiff", plane_3x2(), v); },
+                                 {"a.tiff", "unknown image format"});
   testing::expect_error_mentions([&] { write_image_file(dir / "no" / "a.png", plane_3x2(), v); }, {"a.png"});
   testing::expect_error_mentions([&] { write_image_file(dir / "no" / "a.exr", plane_3x2(), v); }, {"a.exr"});
   testing::expect_error_mentions([&] { write_image_file(dir / "w.png", plane_3x2(), v, {5, 5}); }, {"w.png", "window"});
@@ -54,8 +55,8 @@ TEST(ImageFiles, BadOutputsAreErrorsAndLeaveNothing) {
 }
 
 TEST(PlaneFiles, ParseValidateAndRoundTrip) {
-  const ImagePlane p = parse_plane_json(
-      R"({"origin":[1,2,3],"u":[0,1,0],"v":[0,0,-1],"spacing":[0.5,0.25],"size":[3,2]})", "p.json");
+  const ImagePlane p =
+      parse_plane_json(R"({"origin":[1,2,3],"u":[0,1,0],"v":[0,0,-1],"spacing":[0.5,0.25],"size":[3,2]})", "p.json");
   EXPECT_EQ(p.pixel_centre(2, 1), plane_3x2().pixel_centre(2, 1));
   const ImagePlane back = parse_plane_json(plane_to_json(p), "back.json");
   EXPECT_EQ(back.origin, p.origin);
@@ -68,13 +69,15 @@ TEST(PlaneFiles, ParseValidateAndRoundTrip) {
       {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0.5,1,0],"spacing":[1,1],"size":[2,2]})", "unit vectors"},
       {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,-1],"size":[2,2]})", "spacing must be positive"},
       {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[2.5,2]})", "positive integers"},
-      {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[2,2],"normal":[0,0,1]})", "unknown key \"normal\""},
+      {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[2,2],"normal":[0,0,1]})",
+       "unknown key \"normal\""},
       {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1]})", "\"size\" is missing"},
       {R"({"origin":[0,0,"x"],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[2,2]})", "numbers only"},
       {R"({"origin":[0,0,0],"u":[1,0,0],"v":[0,1,0],"spacing":[1,1],"size":[100000,100000]})", "exceeds the limit"},
       {R"({"origin":[0,0,0)", "not valid JSON"},
   };
-  for (const auto& b : bad) testing::expect_error_mentions([&] { parse_plane_json(b.json, "p.json"); }, {"p.json", b.message});
+  for (const auto& b : bad)
+    testing::expect_error_mentions([&] { parse_plane_json(b.json, "p.json"); }, {"p.json", b.message});
 }
 
 }  // namespace

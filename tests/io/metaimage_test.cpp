@@ -3,8 +3,8 @@
 #include <cstdlib>
 #include <fstream>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "io_test_support.hpp"
 #include "warpslice/core/error.hpp"
@@ -82,12 +82,17 @@ TEST(MetaImage, MalformedFilesGiveErrorsNamingTheFile) {
   } cases[] = {
       {"truncated.mha", good + std::string(20, '\0'), "expected 32 bytes"},
       {"no_data_line.mha", "NDims = 3\nDimSize = 2 2 2\n", "no ElementDataFile"},
-      {"bad_dims.mha", "NDims = 3\nDimSize = 2 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n", "DimSize must hold 3"},
-      {"zero_size.mha", "NDims = 3\nDimSize = 2 0 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n", "size must be positive"},
-      {"type.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG\nElementDataFile = LOCAL\n", "MET_LONG is not supported"},
+      {"bad_dims.mha", "NDims = 3\nDimSize = 2 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n",
+       "DimSize must hold 3"},
+      {"zero_size.mha", "NDims = 3\nDimSize = 2 0 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n",
+       "size must be positive"},
+      {"type.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG\nElementDataFile = LOCAL\n",
+       "MET_LONG is not supported"},
       {"garbage.mha", std::string("\x89PNG\r\n\x1a\n", 8), "not a MetaImage header line"},
-      {"missing_raw.mhd", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\nElementDataFile = nothere.raw\n", "nothere.raw"},
-      {"bad_zlib.mha", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_FLOAT\nCompressedData = True\nElementDataFile = LOCAL\nxxxx",
+      {"missing_raw.mhd", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\nElementDataFile = nothere.raw\n",
+       "nothere.raw"},
+      {"bad_zlib.mha",
+       "NDims = 3\nDimSize = 2 2 2\nElementType = MET_FLOAT\nCompressedData = True\nElementDataFile = LOCAL\nxxxx",
        "corrupt"},
       {"nan.mha", good + std::string("\0\0\xc0\x7f", 4) + std::string(28, '\0'), "not finite"},
   };

@@ -77,7 +77,8 @@ TEST(OutputSet, RefusesInputsAndDuplicatesByIdentity) {
   OutputSet outputs;
   outputs.add_input(dir / "in.mha");
   testing::expect_error_mentions([&] { outputs.claim(dir / "hard.mha", "image"); }, {"overwrite the input"});
-  testing::expect_error_mentions([&] { outputs.claim(dir / "sub" / ".." / "in.mha", "image"); }, {"overwrite the input"});
+  testing::expect_error_mentions([&] { outputs.claim(dir / "sub" / ".." / "in.mha", "image"); },
+                                 {"overwrite the input"});
   outputs.claim(dir / "out.mhd", "image");
   testing::expect_error_mentions([&] { outputs.claim(dir / "out.raw", "ids"); }, {"two outputs"});
   testing::expect_error_mentions([&] { outputs.claim(dir / "sub", "ids"); }, {"folder"});

@@ -22,10 +22,12 @@ std::string error_of(const std::filesystem::path& path) {
 TEST(SurfaceFile, ReadsTheCubeFromEveryFormat) {
   const auto dir = testing::scratch_dir("surfaces");
   const testing::PolygonSoup cube = testing::cube_soup(2.0);
-  const std::vector<std::pair<std::string, std::string>> files = {
-      {"cube.off", testing::off_text(cube)},          {"cube.obj", testing::obj_text(cube)},
-      {"cube.ply", testing::ply_text(cube)},          {"cube.stl", testing::stl_ascii_text(cube)},
-      {"cube_binary.stl", testing::stl_binary_bytes(cube)}, {"CUBE.OFF", testing::off_text(cube)}};
+  const std::vector<std::pair<std::string, std::string>> files = {{"cube.off", testing::off_text(cube)},
+                                                                  {"cube.obj", testing::obj_text(cube)},
+                                                                  {"cube.ply", testing::ply_text(cube)},
+                                                                  {"cube.stl", testing::stl_ascii_text(cube)},
+                                                                  {"cube_binary.stl", testing::stl_binary_bytes(cube)},
+                                                                  {"CUBE.OFF", testing::off_text(cube)}};
   for (const auto& [name, text] : files) {
     testing::write_text(dir / name, text);
     const TriangleSurface s = read_surface_file(dir / name);
@@ -49,7 +51,8 @@ TEST(SurfaceFile, SurfacesThatCannotBoundAVolumeAreErrorsNamingFileAndPlace) {
       {"open.off", testing::off_text(open), "not closed"},
       {"flipped.obj", testing::obj_text(flipped), "oriented against their neighbours"},
       {"flat.off", testing::off_text(flat), "no area"},
-      {"nan.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\nnan 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n", "not a readable off"},
+      {"nan.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\nnan 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n",
+       "not a readable off"},
       {"garbage.ply", "this is not a ply file\n", "not a PLY file"},
       {"empty.stl", "", "at least 84 bytes"},
       {"cube.step", testing::off_text(far), "unknown surface format"}};

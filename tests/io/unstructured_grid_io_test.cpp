@@ -49,13 +49,14 @@ TEST(MeshFiles, ReadWhatMeshioAndTheVtkFormatDocumentWrite) {
 TEST(MeshFiles, RoundTripEveryEncoding) {
   const auto dir = testing::scratch_dir("meshio");
   const UnstructuredGrid g = read_mesh_file(kData / "meshio_ascii.vtu");
-  const VtuWriteOptions options[] = {{VtuEncoding::Ascii, false, false},    {VtuEncoding::Binary, false, false},
-                                     {VtuEncoding::Binary, true, false},    {VtuEncoding::Appended, false, false},
-                                     {VtuEncoding::Appended, true, false},  {VtuEncoding::Appended, false, true},
+  const VtuWriteOptions options[] = {{VtuEncoding::Ascii, false, false},   {VtuEncoding::Binary, false, false},
+                                     {VtuEncoding::Binary, true, false},   {VtuEncoding::Appended, false, false},
+                                     {VtuEncoding::Appended, true, false}, {VtuEncoding::Appended, false, true},
                                      {VtuEncoding::Appended, true, true}};
   for (const auto& o : options) {
     write_vtu(dir / "m.vtu", g, o);
-    expect_fixture(read_vtu(dir / "m.vtu"), fmt::format("encoding {} compress {} base64 {}", int(o.encoding), o.compress, o.base64_appended));
+    expect_fixture(read_vtu(dir / "m.vtu"),
+                   fmt::format("encoding {} compress {} base64 {}", int(o.encoding), o.compress, o.base64_appended));
   }
   write_mesh_file(dir / "m.vtk", g);
   expect_fixture(read_mesh_file(dir / "m.vtk"), "legacy");
@@ -100,7 +101,8 @@ TEST(MeshFiles, MalformedFilesGiveErrorsNamingTheFileAndTheFault) {
       {"lz4.vtu", replaced("byte_order", "compressor=\"vtkLZ4DataCompressor\" byte_order"), "vtkLZ4DataCompressor"},
       {"truncated.vtu", fixture.substr(0, fixture.size() / 2), "not valid XML"},
       {"bad.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET POLYDATA\n", "UNSTRUCTURED_GRID"},
-      {"short.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 float\n0 0 0 1 1\n", "holds at most 6"},
+      {"short.vtk", "# vtk DataFile Version 4.2\nt\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 float\n0 0 0 1 1\n",
+       "holds at most 6"},
       {"m.node", "2 3 0 0\n0 0 0 0\n", "announces 2 points"},
   };
   for (const auto& c : cases) {

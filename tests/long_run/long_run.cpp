@@ -22,8 +22,8 @@
 
 #include "allocation_counter.hpp"
 #include "scene.hpp"
-#include "warpslice/core/error.hpp"
 #include "scene_player.hpp"
+#include "warpslice/core/error.hpp"
 
 namespace {
 // AddressSanitizer holds freed memory in a quarantine that grows resident memory for a while by
@@ -33,7 +33,7 @@ constexpr bool kResidentMemoryChecked = false;
 #else
 constexpr bool kResidentMemoryChecked = true;
 #endif
-}
+}  // namespace
 
 namespace {
 
@@ -67,9 +67,12 @@ int main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     const bool has_value = k + 1 < argc;
-    if (a == "--frames" && has_value) frames = std::atol(argv[++k]);
-    else if (a == "--drift-limit" && has_value) drift_limit = std::atof(argv[++k]);
-    else if (a == "--memory-limit-kib" && has_value) memory_limit_kib = std::atof(argv[++k]);
+    if (a == "--frames" && has_value)
+      frames = std::atol(argv[++k]);
+    else if (a == "--drift-limit" && has_value)
+      drift_limit = std::atof(argv[++k]);
+    else if (a == "--memory-limit-kib" && has_value)
+      memory_limit_kib = std::atof(argv[++k]);
     else {
       std::fprintf(stderr, "usage: warpslice_long_run [--frames N] [--drift-limit MM] [--memory-limit-kib K]\n");
       return 2;
@@ -95,7 +98,8 @@ int main(int argc, char** argv) {
         if (!frame.solve.converged) throw InputError(fmt::format("cycle {} frame {}: {}", c, k, frame.solve.message));
       }
       const std::span<const Vec3> state = player.deformed_nodes();
-      if (c == 0) first_cycle_end.assign(state.begin(), state.end());
+      if (c == 0)
+        first_cycle_end.assign(state.begin(), state.end());
       else
         for (std::size_t n = 0; n < state.size(); ++n) drift = std::max(drift, (state[n] - first_cycle_end[n]).norm());
       if (c >= warm_up) {
@@ -106,18 +110,22 @@ int main(int argc, char** argv) {
         warm_frames += cycle;
       }
       if ((c + 1) % progress_every == 0)
-        std::fprintf(stderr, "\rlong run: cycle %ld of %ld, drift %.3g mm, resident %.0f KiB", c + 1, cycles, drift, resident_kib());
+        std::fprintf(stderr, "\rlong run: cycle %ld of %ld, drift %.3g mm, resident %.0f KiB", c + 1, cycles, drift,
+                     resident_kib());
     }
     std::fprintf(stderr, "\n");
     const double growth = rss_max - rss_warm;
     const bool ok = drift <= drift_limit && (growth <= memory_limit_kib || !kResidentMemoryChecked);
-    std::printf("{\"frames\": %ld, \"cycles\": %ld, \"frames_per_cycle\": %ld, \"drift_mm\": %.3g, \"drift_limit_mm\": %.3g, "
-                "\"resident_kib\": {\"after_warm_up\": %.0f, \"min\": %.0f, \"max\": %.0f, \"growth\": %.0f, \"limit\": %.0f}, "
-                "\"resident_memory_checked\": %s, \"allocations_per_frame_after_warm_up\": %.1f, \"ms_per_frame\": {\"mean\": %.3f, \"slowest\": %.3f}, "
-                "\"ok\": %s}\n",
-                cycles * cycle, cycles, cycle, drift, drift_limit, rss_warm, rss_min, rss_max, growth, memory_limit_kib,
-                kResidentMemoryChecked ? "true" : "false", warm_frames > 0 ? double(warm_allocations) / double(warm_frames) : 0.0, total_ms / double(cycles * cycle),
-                slowest_ms, ok ? "true" : "false");
+    std::printf(
+        "{\"frames\": %ld, \"cycles\": %ld, \"frames_per_cycle\": %ld, \"drift_mm\": %.3g, \"drift_limit_mm\": %.3g, "
+        "\"resident_kib\": {\"after_warm_up\": %.0f, \"min\": %.0f, \"max\": %.0f, \"growth\": %.0f, \"limit\": %.0f}, "
+        "\"resident_memory_checked\": %s, \"allocations_per_frame_after_warm_up\": %.1f, \"ms_per_frame\": {\"mean\": "
+        "%.3f, \"slowest\": %.3f}, "
+        "\"ok\": %s}\n",
+        cycles * cycle, cycles, cycle, drift, drift_limit, rss_warm, rss_min, rss_max, growth, memory_limit_kib,
+        kResidentMemoryChecked ? "true" : "false",
+        warm_frames > 0 ? double(warm_allocations) / double(warm_frames) : 0.0, total_ms / double(cycles * cycle),
+        slowest_ms, ok ? "true" : "false");
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warpslice_long_run: error: %s\n", e.what());

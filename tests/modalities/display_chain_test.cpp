@@ -24,7 +24,7 @@ TEST(DisplayChain, TgcGainLogCompressionAndGreyMapFollowTheirClosedForms) {
       const double grey = level < 0.5 ? 400.0 * level : 200.0 + 110.0 * (level - 0.5);
       EXPECT_EQ(chain.grey(envelope, depth), static_cast<std::uint8_t>(std::lround(grey)));
     }
-  EXPECT_EQ(chain.grey(0.0, 0.0), 0);  // no echo: black
+  EXPECT_EQ(chain.grey(0.0, 0.0), 0);           // no echo: black
   EXPECT_EQ(chain.grey(std::nan(""), 0.0), 0);  // nor a NaN, through a curved map too
   const DisplayChain decompressed({LogDecompression{50.0}, LogCompression{50.0}, curve});
   EXPECT_EQ(decompressed.grey(std::nan(""), 0.0), 0);
@@ -54,10 +54,10 @@ TEST(DisplayChain, ImagesAreThePixelFormulaInsideAndTheBackgroundOutside) {
 }
 
 TEST(DisplayChain, RejectsStepsOutOfOrderOrOutOfRange) {
-  EXPECT_THROW(DisplayChain({OverallGain{3.0}}), InputError);                                   // no log
-  EXPECT_THROW(DisplayChain({LogCompression{60.0}, OverallGain{3.0}}), InputError);             // gain after log
-  EXPECT_THROW(DisplayChain({LogCompression{60.0}, LogCompression{50.0}}), InputError);         // two logs
-  EXPECT_THROW(DisplayChain({LogCompression{60.0}, GreyMap{}, GreyMap{}}), InputError);         // map not last
+  EXPECT_THROW(DisplayChain({OverallGain{3.0}}), InputError);                            // no log
+  EXPECT_THROW(DisplayChain({LogCompression{60.0}, OverallGain{3.0}}), InputError);      // gain after log
+  EXPECT_THROW(DisplayChain({LogCompression{60.0}, LogCompression{50.0}}), InputError);  // two logs
+  EXPECT_THROW(DisplayChain({LogCompression{60.0}, GreyMap{}, GreyMap{}}), InputError);  // map not last
   EXPECT_THROW(DisplayChain({OverallGain{1.0}, LogDecompression{50.0}, LogCompression{60.0}}), InputError);
   EXPECT_THROW(DisplayChain({LogCompression{-1.0}}), InputError);
   EXPECT_THROW(DisplayChain({LogCompression{60.0}, GreyMap{{{0.5, 10.0}, {0.2, 20.0}}}}), InputError);

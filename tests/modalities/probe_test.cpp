@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "test_meshes.hpp"
 #include "random_poses.hpp"
+#include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/modalities/probe_file.hpp"
@@ -39,16 +39,16 @@ double signed_distance_inside(const Probe& p, const Vec3& world) {
   const Vec3 r = world - p.pose.centre;
   const double x = r.dot(p.pose.lateral), y = r.dot(p.pose.axis);
   const double d = p.depth_mm;
-  if (const auto* s = std::get_if<LinearProbe>(&p.shape))
-    return std::min({s->width_mm / 2 - std::abs(x), y, d - y});
+  if (const auto* s = std::get_if<LinearProbe>(&p.shape)) return std::min({s->width_mm / 2 - std::abs(x), y, d - y});
   const bool convex = std::holds_alternative<CurvilinearProbe>(p.shape);
   const double radius = convex ? std::get<CurvilinearProbe>(p.shape).radius_mm : 0.0;
-  const double half = (convex ? std::get<CurvilinearProbe>(p.shape).fov_deg : std::get<PhasedProbe>(p.shape).fov_deg) *
-                      kPi / 360.0;
+  const double half =
+      (convex ? std::get<CurvilinearProbe>(p.shape).fov_deg : std::get<PhasedProbe>(p.shape).fov_deg) * kPi / 360.0;
   const double ya = y + radius, distance = std::hypot(x, ya);
   const double angle = std::atan2(std::abs(x), ya);
   // Distance to the side ray: perpendicular if the point projects onto it, else to the apex.
-  const double side = angle <= half ? distance * std::sin(half - angle) : -distance * std::sin(std::min(angle - half, kPi / 2));
+  const double side =
+      angle <= half ? distance * std::sin(half - angle) : -distance * std::sin(std::min(angle - half, kPi / 2));
   return std::min({side, distance - radius, radius + d - distance});
 }
 
@@ -75,8 +75,8 @@ TEST(Probe, FieldOfViewMatchesAnIndependentMembershipTestOnRandomPoses) {
             ++ambiguous;
             continue;
           }
-          ASSERT_EQ(in, distance > 0.0) << probe_type_name(p.type()) << " trial " << trial << " pixel " << i << ", " << j
-                                        << " distance " << distance;
+          ASSERT_EQ(in, distance > 0.0) << probe_type_name(p.type()) << " trial " << trial << " pixel " << i << ", "
+                                        << j << " distance " << distance;
         }
       EXPECT_EQ(inside, mask.num_pixels());
       // The image is the smallest grid of pixel centres around the field of view's bounding box
@@ -205,8 +205,8 @@ TEST(ProbeFile, ReadsEveryTypeAndRoundTrips) {
       R"({"type":"curvilinear","centre":[0,0,0],"axis":[0,1,0],"lateral":[0,0,1],"depth_mm":100,"spacing_mm":0.5,"radius_mm":40,"fov_deg":60})",
       "p.json");
   EXPECT_EQ(std::get<CurvilinearProbe>(convex.shape).fov_deg, 60.0);
-  const Probe preset = parse_probe_json(R"({"preset":"phased-p4-2","centre":[0,0,0],"axis":[0,1,0],"lateral":[0,0,1],"depth_mm":80})",
-                                        "p.json");
+  const Probe preset = parse_probe_json(
+      R"({"preset":"phased-p4-2","centre":[0,0,0],"axis":[0,1,0],"lateral":[0,0,1],"depth_mm":80})", "p.json");
   EXPECT_EQ(preset.depth_mm, 80.0);
   EXPECT_EQ(std::get<PhasedProbe>(preset.shape).fov_deg, 90.0);
   for (const Probe& p : {linear, convex, preset}) {
@@ -223,24 +223,29 @@ TEST(ProbeFile, BadProbesAreClearErrors) {
     EXPECT_NE(e.find("p.json"), std::string::npos) << body << " -> " << e;
     EXPECT_NE(e.find(fragment), std::string::npos) << body << " -> " << e;
   };
-  expect_error(R"("type":"linear","centre":[0,0,0],"axis":[0,0,-2],"lateral":[1,0,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
-               "unit vectors");
-  expect_error(R"("type":"linear","centre":[0,0,0],"axis":[0,0.6,-0.8],"lateral":[0,1,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
-               "orthogonal");
+  expect_error(
+      R"("type":"linear","centre":[0,0,0],"axis":[0,0,-2],"lateral":[1,0,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
+      "unit vectors");
+  expect_error(
+      R"("type":"linear","centre":[0,0,0],"axis":[0,0.6,-0.8],"lateral":[0,1,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
+      "orthogonal");
   expect_error(R"("type":"phased",)" + pose + R"(,"fov_deg":180)", "between 0 and 180");
   expect_error(R"("type":"curvilinear",)" + pose + R"(,"fov_deg":60,"radius_mm":-3)", "radius_mm must be a positive");
-  expect_error(R"("type":"linear","centre":[0,0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":0,"spacing_mm":0.2,"width_mm":40)",
-               "depth_mm must be a positive");
-  expect_error(R"("type":"linear","centre":[0,0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":500,"spacing_mm":0.001,"width_mm":400)",
-               "over the limit");
+  expect_error(
+      R"("type":"linear","centre":[0,0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":0,"spacing_mm":0.2,"width_mm":40)",
+      "depth_mm must be a positive");
+  expect_error(
+      R"("type":"linear","centre":[0,0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":500,"spacing_mm":0.001,"width_mm":400)",
+      "over the limit");
   expect_error(R"("type":"linear",)" + pose + R"(,"width_mm":40,"radius_mm":3)", "does not apply to a linear probe");
   expect_error(R"("type":"linear",)" + pose, "\"width_mm\" is missing");
   expect_error(R"("type":"linear",)" + pose + R"(,"width_mm":40,"colour":1)", "unknown key \"colour\"");
   expect_error(R"("type":"fan",)" + pose, "\"type\" must be");
   expect_error(R"("preset":"linear-38","type":"phased",)" + pose, "contradicts preset");
   expect_error(pose, "\"type\" or a \"preset\"");
-  expect_error(R"("type":"linear","centre":[0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
-               "\"centre\" must be an array of 3 numbers");
+  expect_error(
+      R"("type":"linear","centre":[0,0],"axis":[0,0,-1],"lateral":[1,0,0],"depth_mm":50,"spacing_mm":0.2,"width_mm":40)",
+      "\"centre\" must be an array of 3 numbers");
   EXPECT_NE(error_of("{"), "");
 }
 
@@ -310,8 +315,9 @@ TEST(ProbeSlice, AMaskOfAnotherSizeIsRefused) {
   options.field_of_view = &mask;
   SliceImage image;
   const std::vector<Vec3> x(mesh.rest_nodes().begin(), mesh.rest_nodes().end());
-  EXPECT_THROW(slicer.slice(testing::plane_through(Vec3(1, 1, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 4), x, options, image),
-               InputError);
+  EXPECT_THROW(
+      slicer.slice(testing::plane_through(Vec3(1, 1, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 4), x, options, image),
+      InputError);
 }
 
 }  // namespace

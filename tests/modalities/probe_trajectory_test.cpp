@@ -151,8 +151,11 @@ TEST(ProbeTrajectory, RejectsBadKeys) {
   expect_error_mentions([&] { ProbeTrajectory({{0, p}, {-1, p}}, "back.json"); }, {"back.json", "key 1"});
   expect_error_mentions([&] { ProbeTrajectory({{NAN, p}}, "nan.json"); }, {"nan.json", "key 0", "finite"});
   const ProbePose long_axis{Vec3::Zero(), Vec3(0, 0, -2), Vec3(1, 0, 0)};
-  expect_error_mentions([&] { ProbeTrajectory({{0, p}, {1, long_axis}}, "pose.json"); },
-                        {"pose.json", "key 1", "unit"});
+  expect_error_mentions(
+      [&] {
+        ProbeTrajectory({{0, p}, {1, long_axis}}, "pose.json");
+      },
+      {"pose.json", "key 1", "unit"});
 }
 
 TEST(ProbeTrajectory, FrameTimes) {

@@ -39,7 +39,8 @@ TEST(TissueTable, BadEntriesNameTheKey) {
   EXPECT_NE(message(R"({"labels": {"x": {}}})").find("\"x\" is not an integer label"), std::string::npos);
   EXPECT_NE(message(R"({"labels": {"1": {"impedance_mrayl": -1}}})").find("impedance_mrayl must be positive"),
             std::string::npos);
-  EXPECT_NE(message(R"({"ct": [{"hu": 0, "impedance_mrayl": 1.5}]})").find("ct point 0: \"attenuation_db_cm_mhz\" is missing"),
+  EXPECT_NE(message(R"({"ct": [{"hu": 0, "impedance_mrayl": 1.5}]})")
+                .find("ct point 0: \"attenuation_db_cm_mhz\" is missing"),
             std::string::npos);
   EXPECT_NE(message(R"({"tissues": {}})").find("unknown key \"tissues\""), std::string::npos);
   EXPECT_NE(message(R"({"outside": {"hu": 0, "impedance_mrayl": 1, "attenuation_db_cm_mhz": 1, "echogenicity": 0}})")

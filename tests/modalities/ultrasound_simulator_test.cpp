@@ -39,7 +39,8 @@ struct Block {
     std::vector<float> v;
     for (std::int64_t k = 0; k < g.size[2]; ++k)
       for (std::int64_t j = 0; j < g.size[1]; ++j)
-        for (std::int64_t i = 0; i < g.size[0]; ++i) v.push_back(static_cast<float>(value(g.world_from_index(Vec3(double(i), double(j), double(k))))));
+        for (std::int64_t i = 0; i < g.size[0]; ++i)
+          v.push_back(static_cast<float>(value(g.world_from_index(Vec3(double(i), double(j), double(k))))));
     return Volume(g, std::move(v));
   }
   std::span<const Vec3> rest() const { return mesh.rest_nodes(); }
@@ -175,7 +176,8 @@ TEST(UltrasoundFromEcho, OnePlaneIsTheSliceThroughTheDisplayChain) {
   const std::vector<Vec3> deformed = testing::smooth_deformation(b.mesh, rng, 0.4, 0.2);
   const Volume echo = testing::random_volume(Block::grid(), 2);
   UltrasoundSettings settings;
-  settings.display = DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {30.0, 12.0}}}, OverallGain{-20.0}, LogCompression{50.0}}, 9);
+  settings.display =
+      DisplayChain({TimeGainCompensation{{{0.0, 0.0}, {30.0, 12.0}}}, OverallGain{-20.0}, LogCompression{50.0}}, 9);
   UltrasoundSimulator sim(b.mesh, echo, b.probe, settings);
   const std::vector<Vec3> other = testing::smooth_deformation(b.mesh, rng, 0.5, 0.3);
   for (int repeat = 0; repeat < 3; ++repeat) {  // later frames reuse the swapped buffers
@@ -203,7 +205,8 @@ TEST(UltrasoundFromEcho, ALiveDisplayChangeRegreysTheSameEnvelope) {
   const Volume echo = testing::random_volume(Block::grid(), 5);
   UltrasoundSimulator sim(b.mesh, echo, b.probe, {});
   const std::vector<float> envelope = sim.render(b.probe.pose, b.rest()).envelope;
-  const DisplayChain brighter({TimeGainCompensation{{{0.0, 0.0}, {30.0, 10.0}}}, OverallGain{-30.0}, LogCompression{40.0}});
+  const DisplayChain brighter(
+      {TimeGainCompensation{{{0.0, 0.0}, {30.0, 10.0}}}, OverallGain{-30.0}, LogCompression{40.0}});
   sim.set_display(brighter);
   const UltrasoundFrame& f = sim.render(b.probe.pose, b.rest());
   EXPECT_EQ(f.envelope, envelope);
@@ -221,7 +224,8 @@ TEST(UltrasoundFromEcho, ATargetOffThePlaneShowsOnlyWhereTheBeamIsWiderThanItsOf
   // the focus.
   const auto target = [&](double depth) { return Vec3(20.0, 10.0 + offset, 39.75 - depth); };
   const Volume echo = Block::volume([&](const Vec3& x) {
-    return (x - target(3.0)).cwiseAbs().maxCoeff() < 0.6 || (x - target(20.0)).cwiseAbs().maxCoeff() < 0.6 ? 100.0 : 0.0;
+    return (x - target(3.0)).cwiseAbs().maxCoeff() < 0.6 || (x - target(20.0)).cwiseAbs().maxCoeff() < 0.6 ? 100.0
+                                                                                                           : 0.0;
   });
   EXPECT_GT(beam.width_at(3.0), 2 * offset);
   EXPECT_LT(beam.width_at(20.0), offset);
@@ -248,7 +252,8 @@ TEST(Ultrasound, ARigidMotionOfTissueAndProbeTogetherLeavesTheImageUnchanged) {
   const Block b;
   std::mt19937_64 rng(5);
   const std::vector<Vec3> deformed = testing::smooth_deformation(b.mesh, rng, 0.3, 0.2);
-  const Volume ct = Block::volume([](const Vec3& x) { return 40.0 + 600.0 * std::sin(0.3 * x.x()) * std::cos(0.2 * x.z()); });
+  const Volume ct =
+      Block::volume([](const Vec3& x) { return 40.0 + 600.0 * std::sin(0.3 * x.x()) * std::cos(0.2 * x.z()); });
   const Volume speckle = testing::random_volume(Block::grid(), 4);
   UltrasoundSettings settings;
   settings.beam = {6.0, 15.0, 2.0, 5};

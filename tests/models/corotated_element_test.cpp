@@ -3,8 +3,8 @@
 // and hexahedra), the tangent the force's exact derivative, and rigid motions cost nothing.
 #include <random>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "corotated_element.hpp"
 #include "warpslice/elements/hex8.hpp"
@@ -19,7 +19,8 @@ template <class Element>
 typename CorotatedElement<Element>::Nodes reference_nodes() {
   typename CorotatedElement<Element>::Nodes x;
   if constexpr (std::is_same_v<Element, Hex8>) {
-    for (int k = 0; k < 8; ++k) x.col(k) = Eigen::Vector3d(Hex8::kCorners[k][0], Hex8::kCorners[k][1], Hex8::kCorners[k][2]);
+    for (int k = 0; k < 8; ++k)
+      x.col(k) = Eigen::Vector3d(Hex8::kCorners[k][0], Hex8::kCorners[k][1], Hex8::kCorners[k][2]);
   } else {
     x.template leftCols<4>() << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
     if constexpr (std::is_same_v<Element, Tet10>)
@@ -49,7 +50,8 @@ struct Case {
     stretch << 1.15, 0.12, -0.05, 0.02, 0.9, 0.08, -0.04, 0.06, 1.05;
     const Eigen::Matrix3d q = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1.0, 0.5).normalized()).toRotationMatrix();
     typename Corotated::Nodes x = q * stretch * rest;
-    for (int n = 0; n < Corotated::kNodes; ++n) x.col(n) += Eigen::Vector3d(0.3 + 2 * jitter(rng), jitter(rng), 2 * jitter(rng));
+    for (int n = 0; n < Corotated::kNodes; ++n)
+      x.col(n) += Eigen::Vector3d(0.3 + 2 * jitter(rng), jitter(rng), 2 * jitter(rng));
     return Case{rest, x, Corotated(rest, k)};
   }
 };
@@ -89,7 +91,8 @@ TYPED_TEST(CorotatedElementTest, TangentIsTheDerivativeOfTheForce) {
       auto plus = c.deformed, minus = c.deformed;
       plus(d % 3, d / 3) += h;
       minus(d % 3, d / 3) -= h;
-      const typename Corotated::Vector column = (c.element.evaluate(plus).force - c.element.evaluate(minus).force) / (2 * h);
+      const typename Corotated::Vector column =
+          (c.element.evaluate(plus).force - c.element.evaluate(minus).force) / (2 * h);
       worst = std::max(worst, (column - tangent.col(d)).cwiseAbs().maxCoeff());
     }
     const double scale = tangent.cwiseAbs().maxCoeff();

@@ -5,14 +5,14 @@
 #include <random>
 #include <type_traits>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/mesh.hpp"
 #include "warpslice/models/analytic_field.hpp"
 #include "warpslice/models/fem.hpp"
-#include "warpslice/core/mesh.hpp"
 
 namespace warpslice {
 namespace {
@@ -89,7 +89,7 @@ TEST(Fem, UniaxialCompressionOnRollersMatchesTheAnalyticSolution) {
     std::array<std::optional<double>, 3> u{};
     if (x.z() == 0.0) u[2] = 0.0;
     if (x.z() == height) u[2] = -d;
-    if (x.z() == 0.0 && x.x() == 0.0) u[0] = 0.0;   // keep the block from sliding
+    if (x.z() == 0.0 && x.x() == 0.0) u[0] = 0.0;  // keep the block from sliding
     if (x.z() == 0.0 && x.y() == 0.0) u[1] = 0.0;
     if (u[0] || u[1] || u[2]) bc.prescribed.push_back({id, u});
   }
@@ -186,7 +186,8 @@ TEST(Fem, CorotationalFemTendsToLinearFemAtSmallStrainForEveryElement) {
       for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
         const Vec3& x = mesh.rest_nodes()[n];
         if (x.z() == 0.0) bc.fixed.push_back(static_cast<std::int32_t>(n));
-        if (x.z() == 4.0 && x.x() < 2.5) bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.3 * depth, 0.0, -depth}});
+        if (x.z() == 4.0 && x.x() < 2.5)
+          bc.prescribed.push_back({static_cast<std::int32_t>(n), {0.3 * depth, 0.0, -depth}});
       }
       LinearFem linear(mesh, MaterialMap::uniform(mesh, kGel));
       CorotationalFem corotational(mesh, MaterialMap::uniform(mesh, kGel));
@@ -216,10 +217,11 @@ TEST(Fem, CantileverConvergesForEveryElementAndBBarHexahedraDoNotLockNearIncompr
     const double hex = cantilever_ratio(hexes, 0.3, VolumetricIntegration::Full);
     const double hex_locked = cantilever_ratio(hexes, 0.499, VolumetricIntegration::Full);
     const double hex_reduced = cantilever_ratio(hexes, 0.499, VolumetricIntegration::MeanDilatation);
-    std::printf("cantilever %d x %d x %d cells, tip deflection / beam theory: linear tets %.4f, 10-node tets %.4f, "
-                "hexahedra %.4f; nu 0.499: hexahedra %.4f full, %.4f B-bar\n",
-                cells[0], cells[1], cells[2], tets, quadratic, hex, hex_locked, hex_reduced);
-    EXPECT_GT(quadratic, tets);        // quadratic tets lock far less in bending
+    std::printf(
+        "cantilever %d x %d x %d cells, tip deflection / beam theory: linear tets %.4f, 10-node tets %.4f, "
+        "hexahedra %.4f; nu 0.499: hexahedra %.4f full, %.4f B-bar\n",
+        cells[0], cells[1], cells[2], tets, quadratic, hex, hex_locked, hex_reduced);
+    EXPECT_GT(quadratic, tets);  // quadratic tets lock far less in bending
     EXPECT_GT(quadratic, 0.9);
     EXPECT_LT(quadratic, 1.05);
     EXPECT_GT(hex_reduced, 1.5 * hex_locked);  // the volumetric term no longer locks
@@ -235,7 +237,8 @@ BoundaryConditions rotated_face(const Mesh& mesh, const Mat3& r, std::vector<Vec
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     const Vec3& x = mesh.rest_nodes()[n];
     exact.push_back(r * x - x);
-    if (x.x() == 0.0) bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
+    if (x.x() == 0.0)
+      bc.prescribed.push_back({static_cast<std::int32_t>(n), {exact[n].x(), exact[n].y(), exact[n].z()}});
   }
   return bc;
 }
@@ -272,11 +275,13 @@ TEST(Fem, RigidRotationIsStrainFreeForEveryElement) {
     for (const char* model : {"corotational", "mass-spring"}) {
       auto fem = make(model, mesh, MaterialMap::uniform(mesh, kGel));
       for (double degrees : {45.0, 90.0}) {
-        const Mat3 r = Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+        const Mat3 r =
+            Eigen::AngleAxisd(degrees * std::numbers::pi / 180, Vec3(1, 1, 0).normalized()).toRotationMatrix();
         std::vector<Vec3> exact;
         fem->set_boundary_conditions(rotated_face(mesh, r, exact));
         const SolveReport report = fem->solve();
-        ASSERT_TRUE(report.converged) << model << " on " << element_type_plural(mesh.element_type()) << ": " << report.message;
+        ASSERT_TRUE(report.converged) << model << " on " << element_type_plural(mesh.element_type()) << ": "
+                                      << report.message;
         EXPECT_LT(max_error(fem->displacements(), exact), 1e-7 * 4.0)
             << model << " on " << element_type_plural(mesh.element_type()) << ", " << degrees << " deg";
       }
@@ -290,7 +295,8 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     const Vec3& x = mesh.rest_nodes()[n];
     if (x.z() == 0.0) fixed.push_back(static_cast<std::int32_t>(n));
-    if (x.z() == 4.0 && x.x() >= 1 && x.x() <= 4 && x.y() >= 1 && x.y() <= 4) candidates.push_back(static_cast<std::int32_t>(n));
+    if (x.z() == 4.0 && x.x() >= 1 && x.x() <= 4 && x.y() >= 1 && x.y() <= 4)
+      candidates.push_back(static_cast<std::int32_t>(n));
   }
   const ProbeCondensation fast(mesh, materials, fixed, candidates);
   // Every free top node a candidate: candidates out of contact are free, so the answer must not change.
@@ -327,8 +333,9 @@ TEST(Fem, ProbeCondensationMatchesTheFullSolve) {
     for (int k = 0; k < 3; ++k) EXPECT_LT((few[k] - full.displacements()[some[k]]).norm(), 1e-9 * scale);
   }
   std::vector<Vec3> out(1);
-  EXPECT_THROW(fast.displacements(std::vector<PrescribedDisplacement>{{0, {0.0, 0.0, 0.0}}}, std::vector<std::int32_t>{0}, out),
-               InputError);  // node 0 is fixed, not a candidate
+  EXPECT_THROW(
+      fast.displacements(std::vector<PrescribedDisplacement>{{0, {0.0, 0.0, 0.0}}}, std::vector<std::int32_t>{0}, out),
+      InputError);  // node 0 is fixed, not a candidate
   std::vector<Vec3> none(mesh.num_nodes(), Vec3::Ones());
   fast.displacements({}, {}, none);
   EXPECT_EQ(max_error(std::vector<Vec3>(mesh.num_nodes(), Vec3::Zero()), none), 0.0) << "no contact, no motion";
@@ -357,15 +364,17 @@ TEST(Fem, ProbeCondensationIsADeformationSourceThatRefusesConditionsItWasNotCond
   double scale = 0.0;
   for (const Vec3& v : full.displacements()) scale = std::max(scale, v.norm());
   EXPECT_GT(scale, 0.1);
-  EXPECT_LT(max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
-            1e-9 * scale);
+  EXPECT_LT(
+      max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
+      1e-9 * scale);
 
   BoundaryConditions loaded = bc;
   loaded.forces.push_back({candidates[1], Vec3(0, 0, -1)});
   EXPECT_THROW(source.set_boundary_conditions(loaded), InputError);
   BoundaryConditions off_candidates = bc;
   for (std::size_t n = 0; n < mesh.num_nodes() && off_candidates.prescribed.size() == bc.prescribed.size(); ++n)
-    if (mesh.rest_nodes()[n].z() == 1.0) off_candidates.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, 0.0}});
+    if (mesh.rest_nodes()[n].z() == 1.0)
+      off_candidates.prescribed.push_back({static_cast<std::int32_t>(n), {0.0, 0.0, 0.0}});
   BoundaryConditions extra_fixed = bc;
   extra_fixed.fixed.push_back(candidates[1]);
   BoundaryConditions fewer_fixed = bc;
@@ -378,8 +387,9 @@ TEST(Fem, ProbeCondensationIsADeformationSourceThatRefusesConditionsItWasNotCond
     EXPECT_THROW(source.set_boundary_conditions(*refused), InputError);
   // A refused set leaves the last one in place.
   EXPECT_TRUE(source.solve().converged);
-  EXPECT_LT(max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
-            1e-9 * scale);
+  EXPECT_LT(
+      max_error(full.displacements(), std::vector<Vec3>(source.displacements().begin(), source.displacements().end())),
+      1e-9 * scale);
   // Sources keep the mesh by reference: temporaries do not compile.
   static_assert(!std::is_constructible_v<LinearFem, Mesh&&, MaterialMap>);
   static_assert(!std::is_constructible_v<CorotationalFem, Mesh&&, MaterialMap>);
@@ -419,7 +429,8 @@ TEST(Fem, HardCasesConvergeOrReportAClearFailure) {
       auto fem = make(model, mesh, MaterialMap::uniform(mesh, {"", 15.0, 0.499}));
       fem->set_boundary_conditions(indent(0.5));
       const SolveReport report = fem->solve();
-      EXPECT_TRUE(report.converged) << model << " on " << type << ": " << report.message << " after " << report.iterations;
+      EXPECT_TRUE(report.converged) << model << " on " << type << ": " << report.message << " after "
+                                    << report.iterations;
     }
     // An inclusion 1000x softer than its surroundings.
     MaterialMap soft = MaterialMap::uniform(mesh, kGel);

@@ -3,8 +3,8 @@
 
 #include <random>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 namespace warpslice {
 namespace {
@@ -25,12 +25,13 @@ TEST(PolarRotation, EqualsTheSvdRotationForStretchedInvertedAndFlatGradients) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (int trial = 0; trial < 3000; ++trial) {
-    const Eigen::Matrix3d q = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized().toRotationMatrix();
+    const Eigen::Matrix3d q =
+        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized().toRotationMatrix();
     Eigen::Matrix3d stretch = Eigen::Matrix3d::Identity();
     for (int k = 0; k < 9; ++k) stretch(k / 3, k % 3) += (trial % 3 == 0 ? 0.05 : 0.4) * normal(rng);
-    if (trial % 5 == 0) stretch.col(trial % 3) *= -1.0;            // inverted element
-    if (trial % 7 == 0) stretch.col(2) = 0.5 * stretch.col(0);     // flat element (det 0)
-    if (trial % 11 == 0) stretch.col(1) *= 1e-9;                   // needle
+    if (trial % 5 == 0) stretch.col(trial % 3) *= -1.0;         // inverted element
+    if (trial % 7 == 0) stretch.col(2) = 0.5 * stretch.col(0);  // flat element (det 0)
+    if (trial % 11 == 0) stretch.col(1) *= 1e-9;                // needle
     const Eigen::Matrix3d f = 3.0 * q * stretch;
     const Eigen::Matrix3d r = polar_rotation(f);
     expect_rotation(r);

@@ -31,7 +31,7 @@ TEST_F(SetupFile, ReadsTheIssueExampleWithUnitsSelectorsAndProbe) {
   EXPECT_DOUBLE_EQ(s.materials.materials[0].youngs_modulus, 15.0);  // kPa
   EXPECT_EQ(s.materials.element_material[0], 0);
   EXPECT_EQ(s.materials.element_material[1], 1);
-  EXPECT_EQ(s.conditions.fixed.size(), 25u);  // the bottom layer, 5 x 5 nodes
+  EXPECT_EQ(s.conditions.fixed.size(), 25u);             // the bottom layer, 5 x 5 nodes
   EXPECT_DOUBLE_EQ(s.conditions.forces[0].f.z(), -1.0);  // mN
   // The probe's 3 x 3 nodes plus the one prescribed node.
   EXPECT_EQ(s.conditions.prescribed.size(), 1u + 9u);
@@ -55,9 +55,12 @@ TEST_F(SetupFile, BadSetupsNameTheKey) {
       {"{" + materials + R"(, "prescribed": [{"nodes": [0], "u": [1, 0]}]})", "3 numbers or nulls"},
       {R"({"materials": [{"E": 15, "nu": 0.5}]})", "nu < 0.5"},
       {R"({"materials": [{"E": 15, "nu": 0.4}, {"E": 5, "nu": 0.4}]})", "cell_material_field"},
-      {R"({"materials": [{"E": 15, "nu": 0.4}, {"E": 5, "nu": 0.4}], "cell_material_field": "material_id"})", "no material with id 3"},
+      {R"({"materials": [{"E": 15, "nu": 0.4}, {"E": 5, "nu": 0.4}], "cell_material_field": "material_id"})",
+       "no material with id 3"},
       {R"({"materials": [{"E": 15, "nu": 0.4}], "cell_material": [0, 0]})", "2 ids for 192 cells"},
-      {"{" + materials + R"(, "probe": {"centre": [50, 50, 50], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 1, "half_width": 1, "depth": 1}})", "touches no boundary node"},
+      {"{" + materials +
+           R"(, "probe": {"centre": [50, 50, 50], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 1, "half_width": 1, "depth": 1}})",
+       "touches no boundary node"},
       {"[1, 2]", "must be an object"},
       {"{", "not valid JSON"},
   };

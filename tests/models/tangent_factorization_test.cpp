@@ -4,8 +4,8 @@
 #include <iostream>
 #include <random>
 
-#include <Eigen/SparseCholesky>
 #include <gtest/gtest.h>
+#include <Eigen/SparseCholesky>
 
 #include "test_meshes.hpp"
 #include "warpslice/elements/tet4.hpp"
@@ -24,7 +24,8 @@ SparseMatrix box_stiffness(const Mesh& mesh) {
 }
 
 // x_c = 0, K_ff x_f = r_f by a dense solve.
-Eigen::VectorXd reference_solve(const SparseMatrix& lower, const std::vector<bool>& constrained, const Eigen::VectorXd& r) {
+Eigen::VectorXd reference_solve(const SparseMatrix& lower, const std::vector<bool>& constrained,
+                                const Eigen::VectorXd& r) {
   const SparseMatrix full = lower.selfadjointView<Eigen::Lower>();
   const Eigen::MatrixXd k(full);
   std::vector<Eigen::Index> free;

@@ -34,12 +34,13 @@ inline PolygonSoup cube_soup(double side = 2.0) {
 /// An icosahedron subdivided `levels` times and pushed onto a sphere of `radius` about `centre`.
 inline PolygonSoup icosphere(int levels, double radius, const Vec3& centre = Vec3::Zero()) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> p = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vec3> p = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (Vec3& v : p) v.normalize();
-  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                                       {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                                       {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<int, int>, int> middle;
     auto mid = [&](int a, int b) {
@@ -93,9 +94,10 @@ inline std::string obj_text(const PolygonSoup& s) {
 }
 
 inline std::string ply_text(const PolygonSoup& s) {
-  std::string out = fmt::format("ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\n"
-                                "property double z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
-                                s.points.size(), s.faces.size());
+  std::string out = fmt::format(
+      "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\n"
+      "property double z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+      s.points.size(), s.faces.size());
   return out + counted_lines(s);
 }
 
@@ -111,7 +113,8 @@ inline std::string stl_ascii_text(const PolygonSoup& s) {
   for (const auto& [a, b, c] : fan_triangles(s)) {
     const Vec3 n = (s.points[b] - s.points[a]).cross(s.points[c] - s.points[a]).normalized();
     out += fmt::format("facet normal {} {} {}\n outer loop\n", n.x(), n.y(), n.z());
-    for (int v : {a, b, c}) out += fmt::format("  vertex {} {} {}\n", s.points[v].x(), s.points[v].y(), s.points[v].z());
+    for (int v : {a, b, c})
+      out += fmt::format("  vertex {} {} {}\n", s.points[v].x(), s.points[v].y(), s.points[v].z());
     out += " endloop\nendfacet\n";
   }
   return out + "endsolid warpslice\n";

@@ -38,9 +38,11 @@ TEST(TetrahedralizeSurface, FillsTheCubeAndTheSphereWithinTheSizeBound) {
     EXPECT_NEAR(mesh_volume(mesh), enclosed_volume(*surface), 1e-9 * enclosed_volume(*surface)) << surface->source;
     double largest = 0.0;
     const auto x = mesh.rest_nodes();
-    for (const auto& t : mesh.tets()) largest = std::max(largest, Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]]) / 6.0);
+    for (const auto& t : mesh.tets())
+      largest = std::max(largest, Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]]) / 6.0);
     EXPECT_LE(largest, bound * (1 + 1e-9)) << surface->source;
-    EXPECT_GT(mesh.num_elements(), static_cast<std::size_t>(0.5 * enclosed_volume(*surface) / bound)) << surface->source;
+    EXPECT_GT(mesh.num_elements(), static_cast<std::size_t>(0.5 * enclosed_volume(*surface) / bound))
+        << surface->source;
   }
 }
 

@@ -22,7 +22,8 @@ std::string base64_encode(std::string_view bytes) {
   std::size_t k = 0;
   for (; k + 3 <= bytes.size(); k += 3) {
     const unsigned v = (unsigned char)bytes[k] << 16 | (unsigned char)bytes[k + 1] << 8 | (unsigned char)bytes[k + 2];
-    out += kAlphabet[v >> 18], out += kAlphabet[(v >> 12) & 63], out += kAlphabet[(v >> 6) & 63], out += kAlphabet[v & 63];
+    out += kAlphabet[v >> 18], out += kAlphabet[(v >> 12) & 63], out += kAlphabet[(v >> 6) & 63],
+        out += kAlphabet[v & 63];
   }
   if (k + 1 == bytes.size()) {
     const unsigned v = (unsigned char)bytes[k] << 16;
@@ -39,8 +40,8 @@ bool base64_decode(std::string_view text, std::string& out) {
   out.clear();
   out.reserve(text.size() / 4 * 3);
   unsigned quantum = 0;
-  int have = 0;    // sextets in the current quantum
-  int padding = 0; // '=' seen in the current quantum
+  int have = 0;     // sextets in the current quantum
+  int padding = 0;  // '=' seen in the current quantum
   for (const char c : text) {
     if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
     if (c == '=') {

@@ -19,7 +19,9 @@ inline bool host_is_little_endian() { return std::endian::native == std::endian:
 
 /// Whether a value read as a number is a whole number in [lo, hi] (cell types, node ids and
 /// offsets are stored as numbers, and 266.0 or 3.5 must not be narrowed to a valid one).
-inline bool is_whole_in(double v, double lo, double hi) { return v >= lo && v <= hi && v == static_cast<double>(static_cast<std::int64_t>(v)); }
+inline bool is_whole_in(double v, double lo, double hi) {
+  return v >= lo && v <= hi && v == static_cast<double>(static_cast<std::int64_t>(v));
+}
 
 /// zlib's largest expansion is 1032:1; a header that claims more than this of its compressed
 /// bytes is lying, and is refused before anything is allocated for it.

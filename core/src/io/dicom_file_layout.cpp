@@ -85,8 +85,7 @@ std::string file_meta_problem(const std::filesystem::path& file) {
     std::uint64_t length = 0;
     std::size_t value_at = at + 8;
     if (has_long_length(vr)) {
-      if (at + 12 > head.size())
-        return fmt::format("the file ends at byte {} inside its file meta group", file_size);
+      if (at + 12 > head.size()) return fmt::format("the file ends at byte {} inside its file meta group", file_size);
       length = unsigned_at(head, at + 8, 4, false);
       value_at = at + 12;
     } else {
@@ -116,8 +115,7 @@ std::string pixel_data_problem(const std::filesystem::path& file, std::uint64_t 
   const std::uint64_t length = unsigned_at(header, header_bytes - 4, 4, big_endian);
   if (length == kUndefinedLength) return "";  // encapsulated: the codec checks its fragments
   if (length < expected_bytes)
-    return fmt::format("its Pixel Data holds {} bytes, Rows x Columns x BitsAllocated need {}", length,
-                       expected_bytes);
+    return fmt::format("its Pixel Data holds {} bytes, Rows x Columns x BitsAllocated need {}", length, expected_bytes);
   if (value_offset + length > file_size)
     return fmt::format("it is truncated: its Pixel Data needs {} bytes from byte {}, the file ends at byte {}", length,
                        value_offset, file_size);

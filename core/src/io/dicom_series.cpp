@@ -161,8 +161,7 @@ std::optional<std::vector<double>> decimals(const gdcm::DataSet& ds, const gdcm:
 std::vector<double> required_decimals(const gdcm::DataSet& ds, const gdcm::Tag& tag, const char* name,
                                       std::size_t count, const std::string& where) {
   const auto values = decimals(ds, tag, name, where);
-  if (!values)
-    throw InputError(fmt::format("{}: {} is missing; a slice of a 3-D series needs it", where, name));
+  if (!values) throw InputError(fmt::format("{}: {} is missing; a slice of a 3-D series needs it", where, name));
   if (values->size() != count)
     throw InputError(fmt::format("{}: {} must hold {} numbers, got {}", where, name, count, values->size()));
   return *values;
@@ -193,9 +192,10 @@ std::optional<SliceHeader> read_slice_header(const std::filesystem::path& file, 
   switch (io_detail::dicom_file_start(file)) {
     case io_detail::DicomFileStart::NotDicom: return std::nullopt;
     case io_detail::DicomFileStart::RawDataSet:
-      throw InputError(fmt::format("{}: a DICOM data set without the preamble and file meta group of a DICOM file "
-                                   "(ACR-NEMA style) is not supported",
-                                   where));
+      throw InputError(
+          fmt::format("{}: a DICOM data set without the preamble and file meta group of a DICOM file "
+                      "(ACR-NEMA style) is not supported",
+                      where));
     case io_detail::DicomFileStart::Part10: break;
   }
   if (const std::string problem = io_detail::file_meta_problem(file); !problem.empty())
@@ -221,9 +221,10 @@ std::optional<SliceHeader> read_slice_header(const std::filesystem::path& file, 
   h.file = file;
   h.series_uid = text_value(ds, kSeriesInstanceUid).value_or("");
   if (const auto frames = decimals(ds, kNumberOfFrames, "NumberOfFrames", where); frames && (*frames)[0] > 1)
-    throw InputError(fmt::format("{}: a multi-frame file ({} frames) is not supported; give a series of one file "
-                                 "per slice",
-                                 where, (*frames)[0]));
+    throw InputError(
+        fmt::format("{}: a multi-frame file ({} frames) is not supported; give a series of one file "
+                    "per slice",
+                    where, (*frames)[0]));
   if (const auto samples = us_value(ds, kSamplesPerPixel); samples && *samples != 1)
     throw InputError(fmt::format("{}: {} samples per pixel (colour); a volume has one", where, *samples));
   // MONOCHROME1 only displays inverted; its values are as physical as MONOCHROME2's.
@@ -241,9 +242,10 @@ std::optional<SliceHeader> read_slice_header(const std::filesystem::path& file, 
   if (h.bits_allocated != 8 && h.bits_allocated != 16 && h.bits_allocated != 32)
     throw InputError(fmt::format("{}: BitsAllocated {} is not supported (8, 16 or 32)", where, h.bits_allocated));
   if (h.bits_stored == 0 || h.bits_stored > h.bits_allocated || high_bit != h.bits_stored - 1)
-    throw InputError(fmt::format("{}: BitsStored {} with HighBit {} in BitsAllocated {} is not supported (HighBit "
-                                 "must be BitsStored - 1)",
-                                 where, h.bits_stored, high_bit, h.bits_allocated));
+    throw InputError(
+        fmt::format("{}: BitsStored {} with HighBit {} in BitsAllocated {} is not supported (HighBit "
+                    "must be BitsStored - 1)",
+                    where, h.bits_stored, high_bit, h.bits_allocated));
   if (h.pixel_representation > 1)
     throw InputError(fmt::format("{}: PixelRepresentation {} must be 0 or 1", where, h.pixel_representation));
 
@@ -317,8 +319,7 @@ Mat3 slice_axes(const SliceHeader& first, const std::string& folder) {
   const auto& o = first.orientation;
   const Vec3 row(o[0], o[1], o[2]);
   const Vec3 column(o[3], o[4], o[5]);
-  if (std::abs(row.norm() - 1) > 1e-3 || std::abs(column.norm() - 1) > 1e-3 ||
-      std::abs(row.dot(column)) > 1e-3)
+  if (std::abs(row.norm() - 1) > 1e-3 || std::abs(column.norm() - 1) > 1e-3 || std::abs(row.dot(column)) > 1e-3)
     throw InputError(fmt::format("{}: ImageOrientationPatient {} in {} is not two orthogonal unit vectors", folder,
                                  fmt::join(o, "\\"), file_name(first)));
   Mat3 axes;
@@ -337,9 +338,10 @@ double slice_spacing(const std::vector<SliceHeader>& slices, const Vec3& normal,
     const SliceHeader& s = slices.front();
     for (const auto& candidate : {s.spacing_between_slices, s.slice_thickness})
       if (candidate && *candidate > 0) return *candidate;
-    throw InputError(fmt::format("{}: a series of one slice ({}) needs a positive SpacingBetweenSlices or "
-                                 "SliceThickness for its third spacing",
-                                 folder, file_name(s)));
+    throw InputError(
+        fmt::format("{}: a series of one slice ({}) needs a positive SpacingBetweenSlices or "
+                    "SliceThickness for its third spacing",
+                    folder, file_name(s)));
   }
   for (std::size_t k = 0; k + 1 < n; ++k)
     if (slices[k + 1].along_normal - slices[k].along_normal < kSamePosition)
@@ -351,10 +353,11 @@ double slice_spacing(const std::vector<SliceHeader>& slices, const Vec3& normal,
     const Vec3 offset = s.position - slices.front().position;
     const double sideways = (offset - offset.dot(normal) * normal).norm();
     if (sideways > kAxisTolerance * min_pixel_spacing)
-      throw InputError(fmt::format("{}: slice {} lies {:.4g} mm sideways of the stack's axis (the slice normal "
-                                   "through {}): the slices are not one straight stack, from a mixed series or a "
-                                   "gantry-tilted acquisition (gantry tilt is not supported)",
-                                   folder, file_name(s), sideways, file_name(slices.front())));
+      throw InputError(
+          fmt::format("{}: slice {} lies {:.4g} mm sideways of the stack's axis (the slice normal "
+                      "through {}): the slices are not one straight stack, from a mixed series or a "
+                      "gantry-tilted acquisition (gantry tilt is not supported)",
+                      folder, file_name(s), sideways, file_name(slices.front())));
   }
   std::vector<double> gaps(n - 1);
   for (std::size_t k = 0; k + 1 < n; ++k) gaps[k] = slices[k + 1].along_normal - slices[k].along_normal;
@@ -372,19 +375,20 @@ double slice_spacing(const std::vector<SliceHeader>& slices, const Vec3& normal,
     if (multiple >= 2 && std::abs(gaps[worst] / typical - multiple) < 0.1)
       hint = fmt::format("; it is about {} times the typical gap of {:.4g} mm: {} slice{} look{} missing", multiple,
                          typical, multiple - 1, multiple > 2 ? "s" : "", multiple > 2 ? "" : "s");
-    throw InputError(fmt::format("{}: the slice gap of {:.4g} mm between the slices at {:.4f} and {:.4f} mm along "
-                                 "the slice normal ({} and {}) is {:.1f} % off the mean gap of {:.4g} mm (at most "
-                                 "{:.0f} % is accepted){}",
-                                 folder, gaps[worst], slices[worst].along_normal, slices[worst + 1].along_normal,
-                                 file_name(slices[worst]), file_name(slices[worst + 1]),
-                                 100 * std::abs(gaps[worst] - mean) / mean, mean, 100 * kGapTolerance, hint));
+    throw InputError(fmt::format(
+        "{}: the slice gap of {:.4g} mm between the slices at {:.4f} and {:.4f} mm along "
+        "the slice normal ({} and {}) is {:.1f} % off the mean gap of {:.4g} mm (at most "
+        "{:.0f} % is accepted){}",
+        folder, gaps[worst], slices[worst].along_normal, slices[worst + 1].along_normal, file_name(slices[worst]),
+        file_name(slices[worst + 1]), 100 * std::abs(gaps[worst] - mean) / mean, mean, 100 * kGapTolerance, hint));
   }
   for (std::size_t k = 0; k < n; ++k) {
     const double off = slices[k].along_normal - slices.front().along_normal - static_cast<double>(k) * mean;
     if (std::abs(off) > kGridTolerance * mean)
-      throw InputError(fmt::format("{}: slice {} lies {:.4g} mm off the evenly spaced grid of mean gap {:.4g} mm "
-                                   "(at most {:.0f} % of a gap is accepted): the spacing changes along the series",
-                                   folder, file_name(slices[k]), off, mean, 100 * kGridTolerance));
+      throw InputError(
+          fmt::format("{}: slice {} lies {:.4g} mm off the evenly spaced grid of mean gap {:.4g} mm "
+                      "(at most {:.0f} % of a gap is accepted): the spacing changes along the series",
+                      folder, file_name(slices[k]), off, mean, 100 * kGridTolerance));
   }
   return mean;
 }
@@ -439,8 +443,7 @@ std::vector<char> decode_slice(const SliceHeader& h, const std::string& folder) 
                                  image.GetColumns(), image.GetRows(), format.GetBitsAllocated()));
   const gdcm::DataElement& pixels = image.GetDataElement();
   const gdcm::TransferSyntax& syntax = image.GetTransferSyntax();
-  if (pixels.IsEmpty())
-    throw InputError(fmt::format("{}: the pixel data is missing or truncated", where));
+  if (pixels.IsEmpty()) throw InputError(fmt::format("{}: the pixel data is missing or truncated", where));
   const std::size_t stored_bytes = pixels.GetByteValue() ? std::size_t{pixels.GetByteValue()->GetLength()} : 0;
   if (!syntax.IsEncapsulated() && stored_bytes < expected)
     throw InputError(
@@ -453,9 +456,10 @@ std::vector<char> decode_slice(const SliceHeader& h, const std::string& folder) 
     decoded = false;
   }
   if (!decoded)
-    throw InputError(fmt::format("{}: the pixel data in transfer syntax {} cannot be decoded (no codec in GDCM, or "
-                                 "corrupt data)",
-                                 where, syntax.GetString() ? syntax.GetString() : "(unknown)"));
+    throw InputError(
+        fmt::format("{}: the pixel data in transfer syntax {} cannot be decoded (no codec in GDCM, or "
+                    "corrupt data)",
+                    where, syntax.GetString() ? syntax.GetString() : "(unknown)"));
   return bytes;
 }
 
@@ -521,8 +525,8 @@ Volume read_dicom_series(const std::filesystem::path& folder) {
   for (const auto& file : files)
     if (auto header = read_slice_header(file, source)) slices.push_back(std::move(*header));
   if (slices.empty())
-    throw InputError(fmt::format("{}: no DICOM image files in the folder ({} file{}, none DICOM)", source,
-                                 files.size(), files.size() == 1 ? "" : "s"));
+    throw InputError(fmt::format("{}: no DICOM image files in the folder ({} file{}, none DICOM)", source, files.size(),
+                                 files.size() == 1 ? "" : "s"));
   check_one_series(slices, source);
   // From here on the first slice's grid and pixel format stand for every slice's.
   const SliceHeader format = slices.front();

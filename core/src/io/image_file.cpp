@@ -63,9 +63,10 @@ std::vector<std::uint8_t> windowed_grey(std::span<const float> intensity, const 
   std::vector<std::uint8_t> grey(intensity.size());
   const float scale = 255.0f / (window.high - window.low);
   for (std::size_t k = 0; k < intensity.size(); ++k)
-    grey[k] = std::isfinite(intensity[k])
-                  ? static_cast<std::uint8_t>(std::lround(std::clamp((intensity[k] - window.low) * scale, 0.0f, 255.0f)))
-                  : 0;
+    grey[k] =
+        std::isfinite(intensity[k])
+            ? static_cast<std::uint8_t>(std::lround(std::clamp((intensity[k] - window.low) * scale, 0.0f, 255.0f)))
+            : 0;
   return grey;
 }
 
@@ -75,7 +76,8 @@ void write_image_file(const std::filesystem::path& path, const ImagePlane& plane
     throw InputError(fmt::format("{}: {} intensities for a {} x {} image", path.string(), intensity.size(),
                                  plane.size[0], plane.size[1]));
   const std::string ext = file_extension(path);
-  if (ext == ".mha" || ext == ".mhd") return write_metaimage_plane(path, plane, MetaElementType::Float32, 1, intensity.data());
+  if (ext == ".mha" || ext == ".mhd")
+    return write_metaimage_plane(path, plane, MetaElementType::Float32, 1, intensity.data());
   if (ext == ".exr") return write_exr(path, plane, intensity);
   if (ext == ".png") return write_png(path, plane, intensity, window);
   throw InputError(fmt::format("{}: unknown image format \"{}\"; use .mha, .mhd, .exr or .png", path.string(), ext));

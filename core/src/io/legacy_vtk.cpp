@@ -83,9 +83,7 @@ class LegacyReader {
     return out;
   }
 
-  [[noreturn]] void fail(const std::string& what) const {
-    throw InputError(fmt::format("{}: {}", m_source, what));
-  }
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(fmt::format("{}: {}", m_source, what)); }
   const std::string& source() const { return m_source; }
 
  private:
@@ -101,14 +99,27 @@ class LegacyReader {
 
   // Legacy type names, with VTK 9's fixed-width spellings (vtktypeint32, ...).
   TypeInfo type_info(const std::string& type, const std::string& what) const {
-    static const std::pair<const char*, TypeInfo> types[] = {
-        {"char", {1, Kind::Signed}},          {"unsigned_char", {1, Kind::Unsigned}}, {"short", {2, Kind::Signed}},
-        {"unsigned_short", {2, Kind::Unsigned}}, {"int", {4, Kind::Signed}},        {"unsigned_int", {4, Kind::Unsigned}},
-        {"long", {8, Kind::Signed}},          {"unsigned_long", {8, Kind::Unsigned}}, {"vtkIdType", {4, Kind::Signed}},
-        {"float", {4, Kind::Float}},          {"double", {8, Kind::Float}},          {"vtktypeint8", {1, Kind::Signed}},
-        {"vtktypeuint8", {1, Kind::Unsigned}}, {"vtktypeint16", {2, Kind::Signed}},  {"vtktypeuint16", {2, Kind::Unsigned}},
-        {"vtktypeint32", {4, Kind::Signed}},  {"vtktypeuint32", {4, Kind::Unsigned}}, {"vtktypeint64", {8, Kind::Signed}},
-        {"vtktypeuint64", {8, Kind::Unsigned}}, {"vtktypefloat32", {4, Kind::Float}}, {"vtktypefloat64", {8, Kind::Float}}};
+    static const std::pair<const char*, TypeInfo> types[] = {{"char", {1, Kind::Signed}},
+                                                             {"unsigned_char", {1, Kind::Unsigned}},
+                                                             {"short", {2, Kind::Signed}},
+                                                             {"unsigned_short", {2, Kind::Unsigned}},
+                                                             {"int", {4, Kind::Signed}},
+                                                             {"unsigned_int", {4, Kind::Unsigned}},
+                                                             {"long", {8, Kind::Signed}},
+                                                             {"unsigned_long", {8, Kind::Unsigned}},
+                                                             {"vtkIdType", {4, Kind::Signed}},
+                                                             {"float", {4, Kind::Float}},
+                                                             {"double", {8, Kind::Float}},
+                                                             {"vtktypeint8", {1, Kind::Signed}},
+                                                             {"vtktypeuint8", {1, Kind::Unsigned}},
+                                                             {"vtktypeint16", {2, Kind::Signed}},
+                                                             {"vtktypeuint16", {2, Kind::Unsigned}},
+                                                             {"vtktypeint32", {4, Kind::Signed}},
+                                                             {"vtktypeuint32", {4, Kind::Unsigned}},
+                                                             {"vtktypeint64", {8, Kind::Signed}},
+                                                             {"vtktypeuint64", {8, Kind::Unsigned}},
+                                                             {"vtktypefloat32", {4, Kind::Float}},
+                                                             {"vtktypefloat64", {8, Kind::Float}}};
     for (const auto& [name, info] : types)
       if (type == name) return info;
     fail(fmt::format("{}: unknown data type \"{}\"", what, printable(type, 30)));
@@ -126,9 +137,15 @@ class LegacyReader {
     switch (info.kind) {
       case Kind::Float: return info.width == 4 ? get(float{}) : get(double{});
       case Kind::Signed:
-        return info.width == 1 ? get(std::int8_t{}) : info.width == 2 ? get(std::int16_t{}) : info.width == 4 ? get(std::int32_t{}) : get(std::int64_t{});
+        return info.width == 1   ? get(std::int8_t{})
+               : info.width == 2 ? get(std::int16_t{})
+               : info.width == 4 ? get(std::int32_t{})
+                                 : get(std::int64_t{});
       case Kind::Unsigned:
-        return info.width == 1 ? get(std::uint8_t{}) : info.width == 2 ? get(std::uint16_t{}) : info.width == 4 ? get(std::uint32_t{}) : get(std::uint64_t{});
+        return info.width == 1   ? get(std::uint8_t{})
+               : info.width == 2 ? get(std::uint16_t{})
+               : info.width == 4 ? get(std::uint32_t{})
+                                 : get(std::uint64_t{});
     }
     return 0.0;
   }
@@ -164,7 +181,8 @@ void read_attributes(LegacyReader& in, const std::string& kind, bool binary, std
     if (next != "LOOKUP_TABLE") {
       components = next.size() == 1 && next[0] >= '1' && next[0] <= '4' ? next[0] - '0' : 0;
       if (components == 0)
-        in.fail(fmt::format("{} SCALARS {}: bad component count \"{}\" (1 to 4)", owner, printable(name, 30), printable(next, 20)));
+        in.fail(fmt::format("{} SCALARS {}: bad component count \"{}\" (1 to 4)", owner, printable(name, 30),
+                            printable(next, 20)));
       next = in.token();
     }
     if (next != "LOOKUP_TABLE") in.fail(fmt::format("{} SCALARS {}: expected LOOKUP_TABLE", owner, name));
@@ -182,7 +200,8 @@ void read_attributes(LegacyReader& in, const std::string& kind, bool binary, std
       const std::string type = in.token();
       if (count != tuples)
         in.fail(fmt::format("{} FIELD array {} has {} tuples, expected {}", owner, array_name, count, tuples));
-      out[array_name] = {components, in.values(count * components, type, binary, fmt::format("{} FIELD {}", owner, array_name))};
+      out[array_name] = {components,
+                         in.values(count * components, type, binary, fmt::format("{} FIELD {}", owner, array_name))};
     }
   } else {
     in.fail(fmt::format("{}: attribute {} is not supported (use SCALARS, VECTORS or FIELD)", owner, kind));
@@ -198,7 +217,8 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
   const bool version5 = version.find("5.") != std::string::npos;
   in.line();  // title
   const std::string encoding = lower(in.token());
-  if (encoding != "ascii" && encoding != "binary") in.fail(fmt::format("expected ASCII or BINARY, got \"{}\"", encoding));
+  if (encoding != "ascii" && encoding != "binary")
+    in.fail(fmt::format("expected ASCII or BINARY, got \"{}\"", encoding));
   const bool binary = encoding == "binary";
   if (in.token() != "DATASET" || in.token() != "UNSTRUCTURED_GRID") in.fail("expected DATASET UNSTRUCTURED_GRID");
 
@@ -241,7 +261,8 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
       std::size_t at = 0;
       for (std::size_t c = 0; c < cells; ++c) {
         if (at >= list.size()) in.fail(fmt::format("CELLS list ends at cell {} of {}", c, cells));
-        if (!io_detail::is_whole_in(list[at], 1.0, 64.0)) in.fail(fmt::format("CELLS: cell {} has a bad node count {}", c, list[at]));
+        if (!io_detail::is_whole_in(list[at], 1.0, 64.0))
+          in.fail(fmt::format("CELLS: cell {} has a bad node count {}", c, list[at]));
         const auto k = static_cast<std::size_t>(list[at]);
         if (at + 1 + k > list.size()) in.fail(fmt::format("CELLS: cell {} runs past the end of the list", c));
         for (std::size_t j = 0; j < k; ++j) grid.connectivity.push_back(node_id(in, list[at + 1 + j], "CELLS"));
@@ -262,8 +283,8 @@ UnstructuredGrid read_legacy_vtk(const std::filesystem::path& path) {
       attribute_tuples = static_cast<std::size_t>(in.integer(0, kMaxCount, "data count"));
       const bool point = keyword == "POINT_DATA";
       if (attribute_tuples != (point ? grid.points.size() : cells))
-        in.fail(fmt::format("{} {} does not match the {} {}", keyword, attribute_tuples, point ? grid.points.size() : cells,
-                            point ? "points" : "cells"));
+        in.fail(fmt::format("{} {} does not match the {} {}", keyword, attribute_tuples,
+                            point ? grid.points.size() : cells, point ? "points" : "cells"));
       attributes = point ? &grid.point_data : &grid.cell_data;
       owner = point ? "POINT_DATA" : "CELL_DATA";
     } else if (keyword == "SCALARS" || keyword == "VECTORS" || keyword == "NORMALS" || keyword == "FIELD") {
@@ -290,7 +311,8 @@ void write_legacy_vtk(const std::filesystem::path& path, const UnstructuredGrid&
   out += fmt::format("CELLS {} {}\n", grid.num_cells(), grid.num_cells() + grid.connectivity.size());
   for (std::size_t c = 0; c < grid.num_cells(); ++c) {
     out += fmt::format("{}", grid.cell_offsets[c + 1] - grid.cell_offsets[c]);
-    for (std::int64_t k = grid.cell_offsets[c]; k < grid.cell_offsets[c + 1]; ++k) out += fmt::format(" {}", grid.connectivity[k]);
+    for (std::int64_t k = grid.cell_offsets[c]; k < grid.cell_offsets[c + 1]; ++k)
+      out += fmt::format(" {}", grid.connectivity[k]);
     out += '\n';
   }
   out += fmt::format("CELL_TYPES {}\n", grid.num_cells());

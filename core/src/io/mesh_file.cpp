@@ -14,7 +14,8 @@ UnstructuredGrid read_mesh_file(const std::filesystem::path& path) {
   if (ext == ".vtu") return read_vtu(path);
   if (ext == ".vtk") return read_legacy_vtk(path);
   if (ext == ".node" || ext == ".ele") return read_tetgen_files(path);
-  throw InputError(fmt::format("{}: unknown mesh format \"{}\"; use .vtu, .vtk or TetGen .node/.ele", path.string(), ext));
+  throw InputError(
+      fmt::format("{}: unknown mesh format \"{}\"; use .vtu, .vtk or TetGen .node/.ele", path.string(), ext));
 }
 
 void write_mesh_file(const std::filesystem::path& path, const UnstructuredGrid& grid) {

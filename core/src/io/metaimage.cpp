@@ -66,7 +66,8 @@ std::vector<T> numbers(const Header& h, const std::string& key, std::size_t coun
   T v;
   while (in >> v) values.push_back(v);
   if (values.size() != count || !in.eof())
-    throw InputError(fmt::format("{}: {} must hold {} numbers, got \"{}\"", source, h.names.at(key), count, it->second));
+    throw InputError(
+        fmt::format("{}: {} must hold {} numbers, got \"{}\"", source, h.names.at(key), count, it->second));
   return values;
 }
 
@@ -81,9 +82,10 @@ struct ElementInfo {
 };
 
 const std::map<std::string, ElementInfo>& element_types() {
-  static const std::map<std::string, ElementInfo> types = {
-      {"MET_UCHAR", {"MET_UCHAR", 1}}, {"MET_SHORT", {"MET_SHORT", 2}}, {"MET_USHORT", {"MET_USHORT", 2}},
-      {"MET_FLOAT", {"MET_FLOAT", 4}}};
+  static const std::map<std::string, ElementInfo> types = {{"MET_UCHAR", {"MET_UCHAR", 1}},
+                                                           {"MET_SHORT", {"MET_SHORT", 2}},
+                                                           {"MET_USHORT", {"MET_USHORT", 2}},
+                                                           {"MET_FLOAT", {"MET_FLOAT", 4}}};
   return types;
 }
 
@@ -144,8 +146,8 @@ std::string geometry_fields(const Index3& size, const Vec3& spacing, const Vec3&
                             const char* element_type, int channels) {
   std::string h = "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n";
   h += fmt::format("TransformMatrix = {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n",
-                   direction(0, 0), direction(1, 0), direction(2, 0), direction(0, 1), direction(1, 1),
-                   direction(2, 1), direction(0, 2), direction(1, 2), direction(2, 2));
+                   direction(0, 0), direction(1, 0), direction(2, 0), direction(0, 1), direction(1, 1), direction(2, 1),
+                   direction(0, 2), direction(1, 2), direction(2, 2));
   h += fmt::format("Offset = {:.17g} {:.17g} {:.17g}\n", origin[0], origin[1], origin[2]);
   h += "CenterOfRotation = 0 0 0\nAnatomicalOrientation = RAI\n";
   h += fmt::format("ElementSpacing = {:.17g} {:.17g} {:.17g}\n", spacing[0], spacing[1], spacing[2]);
@@ -193,18 +195,20 @@ Volume read_metaimage(const std::filesystem::path& path) {
   // vector is a malformed file, not a scaled geometry to guess at.
   for (int a = 0; a < 3; ++a)
     if (std::abs(g.direction.col(a).norm() - 1.0) > 1e-4)
-      throw InputError(fmt::format("{}: {} column {} has length {:.6g}, expected a unit vector (spacing belongs in "
-                                   "ElementSpacing)",
-                                   source, h.names.count("TRANSFORMMATRIX") ? h.names.at("TRANSFORMMATRIX") : "the direction matrix's", a,
-                                   g.direction.col(a).norm()));
+      throw InputError(fmt::format(
+          "{}: {} column {} has length {:.6g}, expected a unit vector (spacing belongs in "
+          "ElementSpacing)",
+          source, h.names.count("TRANSFORMMATRIX") ? h.names.at("TRANSFORMMATRIX") : "the direction matrix's", a,
+          g.direction.col(a).norm()));
 
   const auto type_it = h.fields.find("ELEMENTTYPE");
   if (type_it == h.fields.end()) throw InputError(fmt::format("{}: ElementType is missing", source));
   const auto info = element_types().find(upper(type_it->second));
   if (info == element_types().end())
-    throw InputError(fmt::format("{}: ElementType {} is not supported; use MET_UCHAR, MET_SHORT, MET_USHORT or "
-                                 "MET_FLOAT",
-                                 source, type_it->second));
+    throw InputError(
+        fmt::format("{}: ElementType {} is not supported; use MET_UCHAR, MET_SHORT, MET_USHORT or "
+                    "MET_FLOAT",
+                    source, type_it->second));
   const std::size_t bytes = static_cast<std::size_t>(g.num_voxels()) * info->second.bytes;
 
   // The data: after the header (LOCAL) or in a file named relative to the header.
@@ -240,8 +244,9 @@ Volume read_metaimage(const std::filesystem::path& path) {
       throw InputError(fmt::format("{}: CompressedDataSize {} but {} bytes of data follow", data_source, declared[0],
                                    stored.size()));
     if (double(bytes) > io_detail::kMaxInflateRatio * double(stored.size()) + 1024.0)
-      throw InputError(fmt::format("{}: {} x {} x {} {} voxels ({} bytes) cannot come from {} compressed bytes", data_source,
-                                   g.size[0], g.size[1], g.size[2], info->second.name, bytes, stored.size()));
+      throw InputError(fmt::format("{}: {} x {} x {} {} voxels ({} bytes) cannot come from {} compressed bytes",
+                                   data_source, g.size[0], g.size[1], g.size[2], info->second.name, bytes,
+                                   stored.size()));
   } else if (stored.size() < bytes) {
     throw InputError(fmt::format("{}: expected {} bytes of voxel data ({} x {} x {} {}) but found {}", data_source,
                                  bytes, g.size[0], g.size[1], g.size[2], info->second.name, stored.size()));
@@ -251,8 +256,8 @@ Volume read_metaimage(const std::filesystem::path& path) {
   std::string raw(bytes, '\0');
   if (compressed) {
     if (!io_detail::inflate_exact(stored, raw.data(), bytes))
-      throw InputError(fmt::format("{}: compressed voxel data is corrupt or does not hold {} bytes", data_source,
-                                   bytes));
+      throw InputError(
+          fmt::format("{}: compressed voxel data is corrupt or does not hold {} bytes", data_source, bytes));
   } else {
     raw.assign(stored, 0, bytes);
   }
@@ -265,8 +270,7 @@ Volume read_metaimage(const std::filesystem::path& path) {
   if (type == "MET_USHORT") return Volume(g, to_vector<std::uint16_t>(raw), source);
   std::vector<float> voxels = to_vector<float>(raw);
   for (std::size_t k = 0; k < voxels.size(); ++k)
-    if (!std::isfinite(voxels[k]))
-      throw InputError(fmt::format("{}: voxel {} is not finite", source, k));
+    if (!std::isfinite(voxels[k])) throw InputError(fmt::format("{}: voxel {} is not finite", source, k));
   return Volume(g, std::move(voxels), source);
 }
 
@@ -280,8 +284,7 @@ void write_metaimage(const std::filesystem::path& path, const Volume& volume, bo
                            : std::is_same_v<T, std::uint16_t> ? "MET_USHORT"
                                                               : "MET_FLOAT";
         write_meta(path, geometry_fields(g.size, g.spacing, g.origin, g.direction, type, 1),
-                   std::string_view(reinterpret_cast<const char*>(voxels.data()), voxels.size() * sizeof(T)),
-                   compress);
+                   std::string_view(reinterpret_cast<const char*>(voxels.data()), voxels.size() * sizeof(T)), compress);
       },
       volume.voxels());
 }

@@ -45,7 +45,10 @@ class CapturedStderr {
     m_saved = m_file ? ::dup(STDERR_FILENO) : -1;
     if (m_saved >= 0) ::dup2(::fileno(m_file), STDERR_FILENO);
   }
-  ~CapturedStderr() { restore(); if (m_file) std::fclose(m_file); }
+  ~CapturedStderr() {
+    restore();
+    if (m_file) std::fclose(m_file);
+  }
   CapturedStderr(const CapturedStderr&) = delete;
   CapturedStderr& operator=(const CapturedStderr&) = delete;
 
@@ -105,16 +108,17 @@ Volume read_nifti(const std::filesystem::path& path) {
     // Header first: its sizes are checked against the memory budget before the data is read.
     image.reset(nifti_image_read(source.c_str(), 0));
     if (image) {
-      require_memory(double(image->nvox) * double(image->nbyper) * 2.0,
-                     fmt::format("{}: {} x {} x {} voxels of {} bytes", source, image->nx, image->ny, image->nz,
-                                 image->nbyper));
+      require_memory(
+          double(image->nvox) * double(image->nbyper) * 2.0,
+          fmt::format("{}: {} x {} x {} voxels of {} bytes", source, image->nx, image->ny, image->nz, image->nbyper));
       if (nifti_image_load(image.get()) != 0) image.reset();
     }
     library_says = captured.text();
   }
   if (!image || !image->data)
-    throw InputError(fmt::format("{}: not a readable NIfTI file ({})", source,
-                                 library_says.empty() ? "bad header, or data shorter than the header says" : library_says));
+    throw InputError(
+        fmt::format("{}: not a readable NIfTI file ({})", source,
+                    library_says.empty() ? "bad header, or data shorter than the header says" : library_says));
   const nifti_image& n = *image;
   if (n.ndim < 2 || n.nt > 1 || n.nu > 1 || n.nv > 1 || n.nw > 1)
     throw InputError(fmt::format("{}: expected a 2-D or 3-D volume, got {} dimensions ({} x {} x {} x {})", source,
@@ -143,7 +147,9 @@ Volume read_nifti(const std::filesystem::path& path) {
   }
   if (!linear.allFinite() || !g.origin.allFinite())
     throw InputError(fmt::format("{}: the {} voxel-to-world matrix has a value that is not finite", source,
-                                 n.sform_code > 0 ? "sform" : n.qform_code > 0 ? "qform" : "pixdim"));
+                                 n.sform_code > 0   ? "sform"
+                                 : n.qform_code > 0 ? "qform"
+                                                    : "pixdim"));
   for (int a = 0; a < 3; ++a) {
     g.spacing[a] = linear.col(a).norm();
     if (!(g.spacing[a] > 0.0))
@@ -161,12 +167,18 @@ Volume read_nifti(const std::filesystem::path& path) {
   const void* data = n.data;
   VoxelBuffer voxels;
   switch (n.datatype) {
-    case DT_UINT8: voxels = scaling ? VoxelBuffer(scaled<std::uint8_t>(data, count, slope, intercept))
-                                    : VoxelBuffer(copied<std::uint8_t>(data, count)); break;
-    case DT_INT16: voxels = scaling ? VoxelBuffer(scaled<std::int16_t>(data, count, slope, intercept))
-                                    : VoxelBuffer(copied<std::int16_t>(data, count)); break;
-    case DT_UINT16: voxels = scaling ? VoxelBuffer(scaled<std::uint16_t>(data, count, slope, intercept))
-                                     : VoxelBuffer(copied<std::uint16_t>(data, count)); break;
+    case DT_UINT8:
+      voxels = scaling ? VoxelBuffer(scaled<std::uint8_t>(data, count, slope, intercept))
+                       : VoxelBuffer(copied<std::uint8_t>(data, count));
+      break;
+    case DT_INT16:
+      voxels = scaling ? VoxelBuffer(scaled<std::int16_t>(data, count, slope, intercept))
+                       : VoxelBuffer(copied<std::int16_t>(data, count));
+      break;
+    case DT_UINT16:
+      voxels = scaling ? VoxelBuffer(scaled<std::uint16_t>(data, count, slope, intercept))
+                       : VoxelBuffer(copied<std::uint16_t>(data, count));
+      break;
     case DT_FLOAT32: voxels = scaled<float>(data, count, slope, intercept); break;
     case DT_INT8: voxels = scaled<std::int8_t>(data, count, slope, intercept); break;
     case DT_INT32: voxels = scaled<std::int32_t>(data, count, slope, intercept); break;

@@ -60,8 +60,8 @@ void OutputSet::note_input(const std::filesystem::path& path) {
 void OutputSet::check_not_an_input(const std::filesystem::path& target, const std::string& what) const {
   for (const auto& input : m_inputs)
     if (same_file(target, input))
-      throw InputError(fmt::format("{}: the {} would overwrite the input {}; write it elsewhere", target.string(),
-                                   what, input.string()));
+      throw InputError(fmt::format("{}: the {} would overwrite the input {}; write it elsewhere", target.string(), what,
+                                   input.string()));
 }
 
 void OutputSet::claim(const std::filesystem::path& target, const std::string& what) {
@@ -104,7 +104,8 @@ void OutputSet::claim_folder(const std::filesystem::path& folder, const std::str
   }
   const auto parent = folder.parent_path().empty() ? std::filesystem::path(".") : folder.parent_path();
   if (!std::filesystem::is_directory(parent, error))
-    throw InputError(fmt::format("{}: the {}'s parent folder {} does not exist", folder.string(), what, parent.string()));
+    throw InputError(
+        fmt::format("{}: the {}'s parent folder {} does not exist", folder.string(), what, parent.string()));
   if (!std::filesystem::create_directory(folder, error) || error)
     throw IoError(fmt::format("{}: cannot create the {}: {}", folder.string(), what, error.message()));
   m_created_folders.push_back(folder);
@@ -138,8 +139,8 @@ void OutputSet::commit() {
     std::error_code status_error;
     if (std::filesystem::is_directory(std::filesystem::symlink_status(s.target, status_error))) {
       roll_back();
-      throw IoError(fmt::format("{}: cannot write: a folder has appeared there since the command started",
-                                s.target.string()));
+      throw IoError(
+          fmt::format("{}: cannot write: a folder has appeared there since the command started", s.target.string()));
     }
     if (exists_no_follow(s.target)) {
       std::filesystem::path backup = s.temporary;

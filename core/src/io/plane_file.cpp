@@ -18,7 +18,8 @@ std::vector<double> number_array(const json& j, const char* key, std::size_t siz
     throw InputError(fmt::format("{}: \"{}\" must be an array of {} numbers", source, key, size));
   std::vector<double> v;
   for (const json& x : a) {
-    if (!x.is_number()) throw InputError(fmt::format("{}: \"{}\" must hold numbers only, found {}", source, key, x.dump()));
+    if (!x.is_number())
+      throw InputError(fmt::format("{}: \"{}\" must hold numbers only, found {}", source, key, x.dump()));
     v.push_back(x.get<double>());
   }
   return v;
@@ -54,7 +55,9 @@ ImagePlane parse_plane_json(const std::string& text, const std::string& source) 
   return p;
 }
 
-ImagePlane read_plane_file(const std::filesystem::path& path) { return parse_plane_json(read_file(path), path.string()); }
+ImagePlane read_plane_file(const std::filesystem::path& path) {
+  return parse_plane_json(read_file(path), path.string());
+}
 
 std::string plane_to_json(const ImagePlane& p) {
   json j = {{"origin", {p.origin.x(), p.origin.y(), p.origin.z()}},

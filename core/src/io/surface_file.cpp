@@ -54,7 +54,8 @@ std::int64_t whole_count(const std::string& token, const std::string& file, cons
     used = 0;
   }
   if (used == 0 || used != token.size() || v < 0 || v > (std::int64_t{1} << 31))
-    throw InputError(fmt::format("{}: the {} \"{}\" is not a whole number from 0 to 2^31", file, what, printable(token, 30)));
+    throw InputError(
+        fmt::format("{}: the {} \"{}\" is not a whole number from 0 to 2^31", file, what, printable(token, 30)));
   return v;
 }
 
@@ -73,11 +74,12 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
   if (ext == ".ply") {
     std::string line;
     std::getline(lines, line);
-    if (line != "ply" && line != "ply\r") throw InputError(fmt::format("{}: not a PLY file (the first line is not \"ply\")", file));
+    if (line != "ply" && line != "ply\r")
+      throw InputError(fmt::format("{}: not a PLY file (the first line is not \"ply\")", file));
     // OpenMesh's PLY reader crashes on headers it does not expect (a format line it cannot parse,
     // a misspelt keyword): the header is checked line by line against the PLY grammar first.
-    static const std::set<std::string> kTypes = {"char",  "uchar",  "short",  "ushort", "int",     "uint",
-                                                 "float", "double", "int8",   "uint8",  "int16",   "uint16",
+    static const std::set<std::string> kTypes = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                                 "float", "double", "int8",    "uint8",  "int16", "uint16",
                                                  "int32", "uint32", "float32", "float64"};
     bool ended = false, binary = false, have_format = false, in_element = false;
     std::set<std::string> vertex_properties;
@@ -100,11 +102,13 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
       if (keyword == "format") {
         if (have_format || in_element || w.size() != 3 || w[2] != "1.0" ||
             (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian"))
-          throw bad_line(line, "expected one \"format ascii|binary_little_endian|binary_big_endian 1.0\" before the elements");
+          throw bad_line(
+              line, "expected one \"format ascii|binary_little_endian|binary_big_endian 1.0\" before the elements");
         have_format = true;
         binary = w[1] != "ascii";
       } else if (keyword == "element") {
-        if (!have_format || w.size() != 3) throw bad_line(line, "expected \"element NAME COUNT\" after the format line");
+        if (!have_format || w.size() != 3)
+          throw bad_line(line, "expected \"element NAME COUNT\" after the format line");
         close_element();
         count = static_cast<double>(whole_count(w[2], file, "PLY element count"));
         properties = 0.0;
@@ -129,7 +133,8 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     if (ended && !(vertex_properties.count("x") && vertex_properties.count("y") && vertex_properties.count("z")))
       throw InputError(fmt::format("{}: the PLY header has no vertex element with properties x, y and z", file));
     if (!ended)
-      throw InputError(fmt::format("{}: the PLY header has no end_header line in its first {} bytes", file, head.size()));
+      throw InputError(
+          fmt::format("{}: the PLY header has no end_header line in its first {} bytes", file, head.size()));
     close_element();
     const auto header_end = lines.tellg();
     if (header_end > 0) least_bytes += static_cast<double>(header_end);
@@ -182,17 +187,21 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
       faces = triangles;
       vertices = 3.0 * triangles;
     } else if (start != "solid") {
-      if (size < 84.0) throw InputError(fmt::format("{}: a binary STL file has at least 84 bytes; this one has {}", file, size));
-      throw InputError(fmt::format("{}: not ASCII STL (no \"solid\" first), and as binary STL its header announces {} "
-                                   "triangles ({} bytes) but the file has {} bytes",
-                                   file, triangles, 84.0 + 50.0 * triangles, size));
+      if (size < 84.0)
+        throw InputError(fmt::format("{}: a binary STL file has at least 84 bytes; this one has {}", file, size));
+      throw InputError(
+          fmt::format("{}: not ASCII STL (no \"solid\" first), and as binary STL its header announces {} "
+                      "triangles ({} bytes) but the file has {} bytes",
+                      file, triangles, 84.0 + 50.0 * triangles, size));
     }
   }
   if (least_bytes > size)
-    throw InputError(fmt::format("{}: the header announces {:.0f} vertices and {:.0f} faces, more than its {:.0f} bytes "
-                                 "can hold",
-                                 file, vertices, faces, size));
-  require_memory(200.0 * (vertices + faces), fmt::format("{}: {:.0f} vertices and {:.0f} faces", file, vertices, faces));
+    throw InputError(
+        fmt::format("{}: the header announces {:.0f} vertices and {:.0f} faces, more than its {:.0f} bytes "
+                    "can hold",
+                    file, vertices, faces, size));
+  require_memory(200.0 * (vertices + faces),
+                 fmt::format("{}: {:.0f} vertices and {:.0f} faces", file, vertices, faces));
 }
 
 void check_closed(const TriangleSurface& s) {
@@ -213,18 +222,20 @@ void check_closed(const TriangleSurface& s) {
     for (int k = 0; k < 3; ++k) {
       const auto edge = std::pair{tri[k], tri[(k + 1) % 3]};
       if (directed.count(edge))
-        throw InputError(fmt::format("{}: edge {}-{} is used twice in the same direction (triangles {} and {}): the "
-                                     "surface is not consistently oriented or not manifold",
-                                     file, edge.first, edge.second, directed.at(edge), t));
+        throw InputError(
+            fmt::format("{}: edge {}-{} is used twice in the same direction (triangles {} and {}): the "
+                        "surface is not consistently oriented or not manifold",
+                        file, edge.first, edge.second, directed.at(edge), t));
       directed[edge] = t;
     }
   }
   for (const auto& [edge, t] : directed)
     if (!directed.count({edge.second, edge.first})) {
       const Vec3& p = s.points[edge.first];
-      throw InputError(fmt::format("{}: the surface is not closed: edge {}-{} (at {:.6g}, {:.6g}, {:.6g}) bounds only "
-                                   "triangle {} (a hole, or faces OpenMesh dropped: non-manifold, or oriented against their neighbours)",
-                                   file, edge.first, edge.second, p.x(), p.y(), p.z(), t));
+      throw InputError(fmt::format(
+          "{}: the surface is not closed: edge {}-{} (at {:.6g}, {:.6g}, {:.6g}) bounds only "
+          "triangle {} (a hole, or faces OpenMesh dropped: non-manifold, or oriented against their neighbours)",
+          file, edge.first, edge.second, p.x(), p.y(), p.z(), t));
     }
   const double volume = enclosed_volume(s);
   if (!(std::abs(volume) > 1e-12 * extent * extent * extent))
@@ -270,7 +281,8 @@ TriangleSurface read_surface_file(const std::filesystem::path& path, const Isola
         for (const auto f : mesh.faces()) {
           polygon.clear();
           for (const auto v : mesh.fv_range(f)) polygon.push_back(v.idx());
-          for (std::size_t k = 1; k + 1 < polygon.size(); ++k) triangles.insert(triangles.end(), {polygon[0], polygon[k], polygon[k + 1]});
+          for (std::size_t k = 1; k + 1 < polygon.size(); ++k)
+            triangles.insert(triangles.end(), {polygon[0], polygon[k], polygon[k + 1]});
         }
         const std::uint64_t counts[2] = {points.size() / 3, triangles.size() / 3};
         std::string bytes(reinterpret_cast<const char*>(counts), sizeof counts);

@@ -36,7 +36,8 @@ std::vector<double> numbers(const std::string& line, std::size_t at_least, const
 // A header count: a whole number in [lo, hi].
 std::int64_t header_integer(double v, std::int64_t lo, std::int64_t hi, const char* what, const std::string& where) {
   if (!(v >= double(lo) && v <= double(hi)) || v != std::floor(v))
-    throw InputError(fmt::format("{}: the header's {} is {}, expected a whole number from {} to {}", where, what, v, lo, hi));
+    throw InputError(
+        fmt::format("{}: the header's {} is {}, expected a whole number from {} to {}", where, what, v, lo, hi));
   return static_cast<std::int64_t>(v);
 }
 
@@ -54,12 +55,14 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   const auto node_header = numbers(node_lines[0], 1, node_source);
   const auto count = header_integer(node_header[0], 0, std::int64_t{1} << 31, "point count", node_source);
   const auto dim = node_header.size() > 1 ? header_integer(node_header[1], 0, 1000, "dimension", node_source) : 3;
-  const auto point_attributes = node_header.size() > 2 ? header_integer(node_header[2], 0, 1000, "attribute count", node_source) : 0;
-  const auto markers = node_header.size() > 3 ? header_integer(node_header[3], 0, 1, "boundary marker flag", node_source) : 0;
+  const auto point_attributes =
+      node_header.size() > 2 ? header_integer(node_header[2], 0, 1000, "attribute count", node_source) : 0;
+  const auto markers =
+      node_header.size() > 3 ? header_integer(node_header[3], 0, 1, "boundary marker flag", node_source) : 0;
   if (dim != 3) throw InputError(fmt::format("{}: dimension {} (expected 3)", node_source, dim));
   if (count < 0 || static_cast<std::size_t>(count) + 1 > node_lines.size())
-    throw InputError(fmt::format("{}: header announces {} points but the file lists {}", node_source, count,
-                                 node_lines.size() - 1));
+    throw InputError(
+        fmt::format("{}: header announces {} points but the file lists {}", node_source, count, node_lines.size() - 1));
   UnstructuredGrid grid;
   std::int64_t first_index = 0;
   for (std::int64_t p = 0; p < count; ++p) {
@@ -76,7 +79,8 @@ UnstructuredGrid read_tetgen_files(const std::filesystem::path& path) {
   const auto ele_header = numbers(ele_lines[0], 2, ele_source);
   const auto tets = header_integer(ele_header[0], 0, std::int64_t{1} << 31, "tetrahedron count", ele_source);
   const auto per_tet = header_integer(ele_header[1], 4, 10, "nodes per tetrahedron", ele_source);
-  const auto attributes = ele_header.size() > 2 ? header_integer(ele_header[2], 0, 1000, "attribute count", ele_source) : 0;
+  const auto attributes =
+      ele_header.size() > 2 ? header_integer(ele_header[2], 0, 1000, "attribute count", ele_source) : 0;
   if (per_tet != 4 && per_tet != 10)
     throw InputError(fmt::format("{}: {} nodes per tetrahedron (expected 4 or 10)", ele_source, per_tet));
   if (tets < 0 || static_cast<std::size_t>(tets) + 1 > ele_lines.size())

@@ -16,9 +16,10 @@ Volume read_volume(const std::filesystem::path& path) {
   const std::string ext = file_extension(path);
   if (ext == ".mha" || ext == ".mhd") return read_metaimage(path);
   if (ext == ".nii" || ext == ".nii.gz" || ext == ".hdr" || ext == ".hdr.gz") return read_nifti(path);
-  throw InputError(fmt::format("{}: unknown volume format \"{}\"; use .mha, .mhd, .nii or .nii.gz, or "
-                               "the folder of a DICOM series",
-                               path.string(), ext));
+  throw InputError(
+      fmt::format("{}: unknown volume format \"{}\"; use .mha, .mhd, .nii or .nii.gz, or "
+                  "the folder of a DICOM series",
+                  path.string(), ext));
 }
 
 }  // namespace warpslice

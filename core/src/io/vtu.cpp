@@ -25,9 +25,9 @@ struct ScalarType {
 };
 
 int scalar_bytes(const std::string& type, const std::string& where) {
-  static const std::pair<const char*, int> types[] = {{"Int8", 1},   {"UInt8", 1},   {"Int16", 2},  {"UInt16", 2},
-                                                       {"Int32", 4},  {"UInt32", 4},  {"Int64", 8},  {"UInt64", 8},
-                                                       {"Float32", 4}, {"Float64", 8}};
+  static const std::pair<const char*, int> types[] = {{"Int8", 1},    {"UInt8", 1},  {"Int16", 2}, {"UInt16", 2},
+                                                      {"Int32", 4},   {"UInt32", 4}, {"Int64", 8}, {"UInt64", 8},
+                                                      {"Float32", 4}, {"Float64", 8}};
   for (const auto& [name, bytes] : types)
     if (type == name) return bytes;
   throw InputError(fmt::format("{}: unsupported DataArray type \"{}\"", where, type));
@@ -64,7 +64,8 @@ struct FileContext {
 std::uint64_t header_word(const FileContext& ctx, const char* p) {
   char word[8];
   std::memcpy(word, p, ctx.header_bytes);
-  if (ctx.big_endian == io_detail::host_is_little_endian()) io_detail::swap_bytes(word, ctx.header_bytes, ctx.header_bytes);
+  if (ctx.big_endian == io_detail::host_is_little_endian())
+    io_detail::swap_bytes(word, ctx.header_bytes, ctx.header_bytes);
   if (ctx.header_bytes == 4) {
     std::uint32_t v;
     std::memcpy(&v, word, 4);
@@ -96,16 +97,18 @@ std::string unpack_block(const FileContext& ctx, std::string_view bytes, const s
   if (blocks > 0 && (last_size > block_size || block_size > (std::uint64_t{1} << 40)))
     throw InputError(fmt::format("{}: compressed header announces blocks of {} bytes and a last block of {}", where,
                                  block_size, last_size));
-  const double total_double = blocks == 0 ? 0.0 : double(blocks - 1) * double(block_size) + double(last_size == 0 ? block_size : last_size);
+  const double total_double =
+      blocks == 0 ? 0.0 : double(blocks - 1) * double(block_size) + double(last_size == 0 ? block_size : last_size);
   double compressed_bytes = 0.0;
   for (std::uint64_t b = 0; b < blocks; ++b) compressed_bytes += double(header_word(ctx, bytes.data() + (3 + b) * h));
   if (compressed_bytes > double(bytes.size() - (3 + blocks) * h))
     throw InputError(fmt::format("{}: compressed blocks of {:.0f} bytes in all, but {} bytes follow the header", where,
                                  compressed_bytes, bytes.size() - (3 + blocks) * h));
   if (total_double > io_detail::kMaxInflateRatio * compressed_bytes + 64.0 * double(blocks))
-    throw InputError(fmt::format("{}: compressed header announces {:.0f} bytes from {:.0f} compressed, more than zlib "
-                                 "can expand to",
-                                 where, total_double, compressed_bytes));
+    throw InputError(
+        fmt::format("{}: compressed header announces {:.0f} bytes from {:.0f} compressed, more than zlib "
+                    "can expand to",
+                    where, total_double, compressed_bytes));
   require_memory(total_double, fmt::format("{}: {:.0f} bytes uncompressed", where, total_double));
   const auto total = static_cast<std::uint64_t>(total_double);
   std::string out(static_cast<std::size_t>(total), '\0');
@@ -153,7 +156,8 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
     if (a.values.size() != count)
       throw InputError(fmt::format("{}: expected {} values but read {}", where, count, a.values.size()));
     std::string rest;
-    if (in >> rest) throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, printable(rest, 20), count));
+    if (in >> rest)
+      throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, printable(rest, 20), count));
     return a;
   }
   std::string raw;
@@ -167,8 +171,8 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
     if (offset < 0 || static_cast<std::size_t>(offset) > ctx.appended.size())
       throw InputError(fmt::format("{}: appended offset {} lies outside the appended data", where, offset));
     if (ctx.appended_base64) {
-      const auto next = std::upper_bound(ctx.appended_offsets.begin(), ctx.appended_offsets.end(),
-                                         static_cast<std::size_t>(offset));
+      const auto next =
+          std::upper_bound(ctx.appended_offsets.begin(), ctx.appended_offsets.end(), static_cast<std::size_t>(offset));
       const std::size_t end = next == ctx.appended_offsets.end() ? ctx.appended.size() : *next;
       std::string decoded;
       if (!io_detail::base64_decode(std::string_view(ctx.appended).substr(offset, end - offset), decoded))
@@ -214,8 +218,8 @@ void read_data_section(const FileContext& ctx, const XMLElement* section, std::s
       d.components = a.components;
       d.values.assign(total_tuples * a.components, std::numeric_limits<double>::quiet_NaN());
     } else if (d.components != a.components) {
-      throw InputError(fmt::format("{}: {} array \"{}\" changes its component count between pieces", ctx.source,
-                                   owner, a.name));
+      throw InputError(
+          fmt::format("{}: {} array \"{}\" changes its component count between pieces", ctx.source, owner, a.name));
     }
     std::copy(a.values.begin(), a.values.end(), d.values.begin() + first_tuple * a.components);
   }
@@ -258,8 +262,8 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   ctx.header_bytes = header == "UInt64" ? 8 : 4;
   if (const char* compressor = root->Attribute("compressor")) {
     if (std::string(compressor) != "vtkZLibDataCompressor")
-      throw InputError(fmt::format("{}: compressor {} is not supported (only vtkZLibDataCompressor)", ctx.source,
-                                   compressor));
+      throw InputError(
+          fmt::format("{}: compressor {} is not supported (only vtkZLibDataCompressor)", ctx.source, compressor));
     ctx.compressed = true;
   }
   const XMLElement* grid_element = child(*root, "UnstructuredGrid", ctx.source);
@@ -300,11 +304,13 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
     ArrayInfo xyz = read_data_array(ctx, *coordinates, points, "Points");
     if (xyz.components != 3)
       throw InputError(fmt::format("{}: Points have {} components, expected 3", ctx.source, xyz.components));
-    for (std::size_t p = 0; p < points; ++p) grid.points.emplace_back(xyz.values[3 * p], xyz.values[3 * p + 1], xyz.values[3 * p + 2]);
+    for (std::size_t p = 0; p < points; ++p)
+      grid.points.emplace_back(xyz.values[3 * p], xyz.values[3 * p + 1], xyz.values[3 * p + 2]);
 
     const XMLElement* cells_element = child(*piece, "Cells", ctx.source);
     const XMLElement *connectivity = nullptr, *offsets = nullptr, *types = nullptr;
-    for (const XMLElement* e = cells_element->FirstChildElement("DataArray"); e; e = e->NextSiblingElement("DataArray")) {
+    for (const XMLElement* e = cells_element->FirstChildElement("DataArray"); e;
+         e = e->NextSiblingElement("DataArray")) {
       const std::string name = e->Attribute("Name") ? e->Attribute("Name") : "";
       if (name == "connectivity") connectivity = e;
       if (name == "offsets") offsets = e;
@@ -326,7 +332,8 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
         throw InputError(fmt::format("{}: cell {}'s offset {} is not a whole number from 0 to {}", ctx.source,
                                      first_cell + c, offset_values.values[c], connectivity_size));
       const auto end = static_cast<std::int64_t>(offset_values.values[c]);
-      if (end < previous) throw InputError(fmt::format("{}: cell offsets decrease at cell {}", ctx.source, first_cell + c));
+      if (end < previous)
+        throw InputError(fmt::format("{}: cell offsets decrease at cell {}", ctx.source, first_cell + c));
       previous = end;
       grid.cell_offsets.push_back(base + end);
       if (!io_detail::is_whole_in(type_values.values[c], 0.0, 255.0))
@@ -341,8 +348,10 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
                                      k, id, points == 0 ? -1 : std::int64_t(points) - 1));
       grid.connectivity.push_back(static_cast<std::int64_t>(id) + static_cast<std::int64_t>(first_point));
     }
-    read_data_section(ctx, piece->FirstChildElement("PointData"), points, grid.point_data, "PointData", first_point, total_points);
-    read_data_section(ctx, piece->FirstChildElement("CellData"), cells, grid.cell_data, "CellData", first_cell, total_cells);
+    read_data_section(ctx, piece->FirstChildElement("PointData"), points, grid.point_data, "PointData", first_point,
+                      total_points);
+    read_data_section(ctx, piece->FirstChildElement("CellData"), cells, grid.cell_data, "CellData", first_cell,
+                      total_cells);
   }
   return grid;
 }
@@ -362,8 +371,10 @@ class VtuWriter {
     if (m_options.encoding == VtuEncoding::Ascii) {
       xml += ">\n          ";
       for (std::size_t k = 0; k < count; ++k) {
-        if constexpr (std::is_floating_point_v<T>) xml += fmt::format("{:.17g} ", value(k));
-        else xml += fmt::format("{} ", static_cast<std::int64_t>(value(k)));
+        if constexpr (std::is_floating_point_v<T>)
+          xml += fmt::format("{:.17g} ", value(k));
+        else
+          xml += fmt::format("{} ", static_cast<std::int64_t>(value(k)));
         if (k % 12 == 11) xml += "\n          ";
       }
       xml += "\n        </DataArray>\n";
@@ -387,7 +398,9 @@ class VtuWriter {
 
  private:
   const char* format_name() const {
-    return m_options.encoding == VtuEncoding::Ascii ? "ascii" : m_options.encoding == VtuEncoding::Binary ? "binary" : "appended";
+    return m_options.encoding == VtuEncoding::Ascii    ? "ascii"
+           : m_options.encoding == VtuEncoding::Binary ? "binary"
+                                                       : "appended";
   }
   static std::string word(std::uint64_t v) { return std::string(reinterpret_cast<const char*>(&v), 8); }
 
@@ -402,7 +415,8 @@ class VtuWriter {
       constexpr std::size_t kBlock = 32768;
       const std::size_t blocks = (raw.size() + kBlock - 1) / kBlock;
       std::vector<std::string> compressed;
-      for (std::size_t b = 0; b < blocks; ++b) compressed.push_back(io_detail::deflate(std::string_view(raw).substr(b * kBlock, kBlock)));
+      for (std::size_t b = 0; b < blocks; ++b)
+        compressed.push_back(io_detail::deflate(std::string_view(raw).substr(b * kBlock, kBlock)));
       header = word(blocks) + word(kBlock) + word(blocks == 0 ? 0 : raw.size() - (blocks - 1) * kBlock);
       for (const auto& c : compressed) header += word(c.size()), data += c;
     }
@@ -420,7 +434,9 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid, 
     throw InputError(fmt::format("{}: ascii VTU data cannot be compressed", path.string()));
   if (!io_detail::host_is_little_endian()) throw IoError("write_vtu: big-endian hosts are not supported");
   VtuWriter writer(options);
-  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"";
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\"";
   if (options.compress) xml += " compressor=\"vtkZLibDataCompressor\"";
   xml += ">\n  <UnstructuredGrid>\n";
   xml += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", grid.points.size(), grid.num_cells());
@@ -429,7 +445,8 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid, 
     xml += fmt::format("      <{}>\n", tag);
     for (const auto& [name, array] : arrays) {
       const DataArray& a = array;  // a structured binding cannot be captured before C++20's P1091 (clang 14)
-      writer.array<double>(xml, "Float64", name, a.components, a.values.size(), [&](std::size_t k) { return a.values[k]; });
+      writer.array<double>(xml, "Float64", name, a.components, a.values.size(),
+                           [&](std::size_t k) { return a.values[k]; });
     }
     xml += fmt::format("      </{}>\n", tag);
   };

@@ -24,8 +24,10 @@ namespace warpslice {
 namespace {
 
 void validate(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
-  if (plc.points.size() < 4) throw InputError(fmt::format("tetrahedralize: {} points, need at least 4", plc.points.size()));
-  if (plc.facets.size() < 4) throw InputError(fmt::format("tetrahedralize: {} facets, need at least 4", plc.facets.size()));
+  if (plc.points.size() < 4)
+    throw InputError(fmt::format("tetrahedralize: {} points, need at least 4", plc.points.size()));
+  if (plc.facets.size() < 4)
+    throw InputError(fmt::format("tetrahedralize: {} facets, need at least 4", plc.facets.size()));
   for (std::size_t p = 0; p < plc.points.size(); ++p)
     if (!plc.points[p].allFinite()) throw InputError(fmt::format("tetrahedralize: point {} is not finite", p));
   for (std::size_t f = 0; f < plc.facets.size(); ++f) {
@@ -36,16 +38,17 @@ void validate(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
         throw InputError(fmt::format("tetrahedralize: facet {} has an empty polygon or one with a repeated vertex", f));
       for (std::int32_t v : polygon)
         if (v < 0 || v >= static_cast<std::int32_t>(plc.points.size()))
-          throw InputError(fmt::format("tetrahedralize: facet {} refers to point {}, but point ids run from 0 to {}",
-                                       f, v, plc.points.size() - 1));
+          throw InputError(fmt::format("tetrahedralize: facet {} refers to point {}, but point ids run from 0 to {}", f,
+                                       v, plc.points.size() - 1));
     }
   }
   for (const auto& r : plc.regions)
     if (!r.seed.allFinite()) throw InputError("tetrahedralize: a region seed is not finite");
   if (!(options.max_radius_edge_ratio >= 1.0) || !std::isfinite(options.max_radius_edge_ratio) ||
       !(options.max_volume >= 0.0) || !std::isfinite(options.max_volume))
-    throw InputError("tetrahedralize: the quality bound must be a finite number >= 1 and the volume bound a finite "
-                     "number >= 0");
+    throw InputError(
+        "tetrahedralize: the quality bound must be a finite number >= 1 and the volume bound a finite "
+        "number >= 0");
   if (options.max_volume > 0.0) {
     // The volume bound alone fixes a floor on the element count: the enclosed volume (at most the
     // bounding box's) over the largest element volume; TetGen's quality refinement adds more.
@@ -55,10 +58,11 @@ void validate(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
     const double tets = 0.5 * box / options.max_volume;
     constexpr double kBytesPerTet = 400.0;  // TetGen's own records and the streamed copy
     if (tets > 2e9)
-      throw InputError(fmt::format("tetrahedralize: a largest element volume of {:.3g} mm^3 in {:.3g} mm^3 would "
-                                   "make more than {:.3g} tetrahedra, beyond the 2e9 a mesh can index; give a larger "
-                                   "--max-volume",
-                                   options.max_volume, box, tets));
+      throw InputError(
+          fmt::format("tetrahedralize: a largest element volume of {:.3g} mm^3 in {:.3g} mm^3 would "
+                      "make more than {:.3g} tetrahedra, beyond the 2e9 a mesh can index; give a larger "
+                      "--max-volume",
+                      options.max_volume, box, tets));
     require_memory(tets * kBytesPerTet,
                    fmt::format("tetrahedralize: about {:.3g} tetrahedra (largest element volume {:.3g} mm^3 in {:.3g} "
                                "mm^3)",
@@ -121,12 +125,12 @@ void write_all(int fd, const void* data, std::size_t bytes) {
                                   out.numberofcorners};
   write_all(fd, counts, sizeof counts);
   write_all(fd, out.pointlist, sizeof(REAL) * 3 * static_cast<std::size_t>(out.numberofpoints));
-  write_all(fd, out.tetrahedronlist,
-            sizeof(int) * static_cast<std::size_t>(out.numberofcorners) * static_cast<std::size_t>(out.numberoftetrahedra));
+  write_all(
+      fd, out.tetrahedronlist,
+      sizeof(int) * static_cast<std::size_t>(out.numberofcorners) * static_cast<std::size_t>(out.numberoftetrahedra));
   for (int e = 0; e < out.numberoftetrahedra; ++e) {
-    const std::int32_t label = counts[2] > 0
-                                   ? static_cast<std::int32_t>(out.tetrahedronattributelist[e * counts[2]])
-                                   : 0;
+    const std::int32_t label =
+        counts[2] > 0 ? static_cast<std::int32_t>(out.tetrahedronattributelist[e * counts[2]]) : 0;
     write_all(fd, &label, sizeof label);
   }
   ::close(fd);
@@ -152,9 +156,10 @@ Mesh quadratic_mesh(std::vector<Vec3> nodes, const std::vector<int>& tets) {
       const Vec3& a = nodes[c[kVtkEdges[edge][0]]];
       const Vec3& b = nodes[c[kVtkEdges[edge][1]]];
       if ((nodes[c[4 + edge]] - 0.5 * (a + b)).norm() > 1e-9 * (a - b).norm())
-        throw InputError(fmt::format("tetrahedralize: TetGen's 10-node tet {} has a mid-edge node off the middle of "
-                                     "edge ({}, {}): its node order is not the one expected",
-                                     e, kVtkEdges[edge][0], kVtkEdges[edge][1]));
+        throw InputError(
+            fmt::format("tetrahedralize: TetGen's 10-node tet {} has a mid-edge node off the middle of "
+                        "edge ({}, {}): its node order is not the one expected",
+                        e, kVtkEdges[edge][0], kVtkEdges[edge][1]));
     }
   }
   return Mesh(std::move(nodes), ElementType::Tet10, std::move(connectivity), "TetGen output");
@@ -176,7 +181,8 @@ bool read_all(int fd, void* data, std::size_t bytes) {
 Mesh tetrahedralize(const PiecewiseLinearComplex& plc, const TetgenOptions& options) {
   validate(plc, options);
   int pipe_fds[2];
-  if (::pipe(pipe_fds) != 0) throw IoError(fmt::format("tetrahedralize: cannot create a pipe: {}", std::strerror(errno)));
+  if (::pipe(pipe_fds) != 0)
+    throw IoError(fmt::format("tetrahedralize: cannot create a pipe: {}", std::strerror(errno)));
   const pid_t child = ::fork();
   if (child < 0) {
     ::close(pipe_fds[0]), ::close(pipe_fds[1]);
@@ -193,7 +199,8 @@ Mesh tetrahedralize(const PiecewiseLinearComplex& plc, const TetgenOptions& opti
     pollfd ready{pipe_fds[0], POLLIN, 0};
     const int n = ::poll(&ready, 1, 500);
     if (n > 0 || (n < 0 && errno != EINTR)) break;
-    if (options.waiting) options.waiting(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (options.waiting)
+      options.waiting(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   std::int64_t counts[4] = {0, 0, 0, 0};
   std::vector<double> points;

@@ -12,7 +12,6 @@ namespace warpslice {
 /// terminal and a NUL does not cut the message), and more than `max_bytes` are cut with "...".
 std::string printable(std::string_view text, std::size_t max_bytes = 80);
 
-
 /// Bad external input: a malformed file, an invalid plane, inconsistent arrays. The message is
 /// made printable (see printable()) once here, so bytes a hostile file put into it can neither
 /// drive the terminal nor cut the message short.

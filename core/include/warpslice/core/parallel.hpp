@@ -15,8 +15,8 @@ int resolve_thread_count(int requested);
 class ChunkBody {
  public:
   template <class F>
-    requires(!std::is_same_v<std::remove_cvref_t<F>, ChunkBody>)
-  ChunkBody(F&& f)  // NOLINT(google-explicit-constructor): lambdas convert implicitly, as to std::function
+  requires(!std::is_same_v<std::remove_cvref_t<F>, ChunkBody>)
+      ChunkBody(F&& f)  // NOLINT(google-explicit-constructor): lambdas convert implicitly, as to std::function
       : m_object(const_cast<void*>(static_cast<const void*>(std::addressof(f)))),
         m_call([](void* object, std::int64_t begin, std::int64_t end) {
           (*static_cast<std::remove_reference_t<F>*>(object))(begin, end);

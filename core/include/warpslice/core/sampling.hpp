@@ -89,8 +89,8 @@ struct TrilinearSampler {
     const double c00 = p[0] + frac[0] * (double(p[step[0]]) - double(p[0]));
     const double c10 = p[step[1]] + frac[0] * (double(p[step[1] + step[0]]) - double(p[step[1]]));
     const double c01 = p[step[2]] + frac[0] * (double(p[step[2] + step[0]]) - double(p[step[2]]));
-    const double c11 = p[step[2] + step[1]] +
-                       frac[0] * (double(p[step[2] + step[1] + step[0]]) - double(p[step[2] + step[1]]));
+    const double c11 =
+        p[step[2] + step[1]] + frac[0] * (double(p[step[2] + step[1] + step[0]]) - double(p[step[2] + step[1]]));
     const double c0 = c00 + frac[1] * (c10 - c00);
     const double c1 = c01 + frac[1] * (c11 - c01);
     return static_cast<float>(c0 + frac[2] * (c1 - c0));
@@ -153,10 +153,8 @@ decltype(auto) with_sampler(const Volume& volume, Interpolation interpolation, f
   return std::visit(
       [&](const auto& buffer) -> decltype(auto) {
         using Voxel = typename std::decay_t<decltype(buffer)>::value_type;
-        if (interpolation == Interpolation::Nearest)
-          return f(NearestSampler<Voxel>{buffer.data(), axes, background});
-        if (interpolation == Interpolation::Cubic)
-          return f(CatmullRomSampler<Voxel>{buffer.data(), axes, background});
+        if (interpolation == Interpolation::Nearest) return f(NearestSampler<Voxel>{buffer.data(), axes, background});
+        if (interpolation == Interpolation::Cubic) return f(CatmullRomSampler<Voxel>{buffer.data(), axes, background});
         return f(TrilinearSampler<Voxel>{buffer.data(), axes, background});
       },
       volume.voxels());

@@ -67,8 +67,8 @@ struct PixelSpan {
 
 /// Element ids of pixels that no element images.
 constexpr std::int32_t kOutsideMesh = -1;
-constexpr std::int32_t kUnresolvedPixel = -2;        ///< no element could map it back
-constexpr std::int32_t kOutsideFieldOfView = -3;     ///< outside SliceOptions::field_of_view: never sampled
+constexpr std::int32_t kUnresolvedPixel = -2;     ///< no element could map it back
+constexpr std::int32_t kOutsideFieldOfView = -3;  ///< outside SliceOptions::field_of_view: never sampled
 
 enum class SlabMode { Mean, Max, Min };
 /// "mean", "max" or "min".
@@ -99,7 +99,7 @@ inline constexpr double kMinMapTolerance = 1e-12, kMaxMapTolerance = 1.0;
 
 struct SliceOptions {
   Interpolation interpolation = Interpolation::Linear;
-  float background = 0.0f;   ///< intensity outside the mesh or outside the volume
+  float background = 0.0f;  ///< intensity outside the mesh or outside the volume
   /// Only these pixels are computed (a probe's field of view); the others get
   /// outside_field_value, element id kOutsideFieldOfView and no rest position. Null: every pixel.
   /// Must match the plane's size; the slicer keeps no reference to it past the call.
@@ -129,17 +129,17 @@ struct SliceImage {
   /// -1 outside the mesh, -2 where the pixel could not be mapped back (SliceStats::unresolved_pixels),
   /// -3 outside the field of view; empty unless asked for
   std::vector<std::int32_t> element_ids;
-  std::vector<double> rest_points;        ///< 3 per pixel, rest position in mm, NaN outside; empty unless asked for
+  std::vector<double> rest_points;  ///< 3 per pixel, rest position in mm, NaN outside; empty unless asked for
 };
 
 struct SliceStats {
-  std::int64_t cut_elements = 0;       ///< elements with a cross-section of the plane
-  std::int64_t visited_elements = 0;   ///< elements the walk touched (cut ones and neighbours on the plane)
+  std::int64_t cut_elements = 0;      ///< elements with a cross-section of the plane
+  std::int64_t visited_elements = 0;  ///< elements the walk touched (cut ones and neighbours on the plane)
   /// cut elements whose deformed map folds: a non-positive volume (linear tets, the corner tet of
   /// a 10-node tet) or, for hexahedra, a Jacobian determinant that is not positive somewhere in the cell
   std::int64_t inverted_elements = 0;
-  std::int64_t pixels_inside = 0;      ///< pixels given an element (and sampled): inside the field of view
-  std::int64_t section_rows = 0;       ///< (cross-section, image row) pairs the fill visits
+  std::int64_t pixels_inside = 0;            ///< pixels given an element (and sampled): inside the field of view
+  std::int64_t section_rows = 0;             ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
   /// Hexahedra whose corner section may not hold every pixel of theirs: cut in a pattern no convex
   /// cell has, folded, or with a curved boundary face across the plane. Their pixels are also
@@ -150,10 +150,10 @@ struct SliceStats {
   /// could map back, the search of every cut cell around it) gave an element
   std::int64_t hull_pixels = 0;
   // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):
-  std::int64_t newton_iterations = 0;      ///< over all pixels
-  int max_newton_iterations = 0;           ///< for one pixel, all elements it tried together
-  std::int64_t reassigned_pixels = 0;      ///< pixels of a corner section that lay in a neighbour or outside the mesh
-  std::int64_t unresolved_pixels = 0;      ///< pixels no element could map back: background, element id -2
+  std::int64_t newton_iterations = 0;  ///< over all pixels
+  int max_newton_iterations = 0;       ///< for one pixel, all elements it tried together
+  std::int64_t reassigned_pixels = 0;  ///< pixels of a corner section that lay in a neighbour or outside the mesh
+  std::int64_t unresolved_pixels = 0;  ///< pixels no element could map back: background, element id -2
   std::vector<std::int64_t> first_unresolved;  ///< up to 16 of them, as pixel index j * width + i
 };
 
@@ -269,7 +269,7 @@ class Slicer {
   PixelMapping m_pixel_mapping;  // the mesh's element type's
   int m_corners_per_element;
   std::vector<const Volume*> m_volumes;
-  std::vector<VolumeFrame> m_frames;     // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
+  std::vector<VolumeFrame> m_frames;  // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
   std::vector<int> m_frame_of_volume;
   // Boundary faces as corners numbered within the boundary nodes (-1 past a triangle's three),
   // so that the per-frame seed scan reads one dense array of distances.
@@ -285,8 +285,8 @@ class Slicer {
   std::vector<NodeOnPlane> m_node_on_plane;
   std::vector<std::uint32_t> m_element_frame;
   std::vector<std::int32_t> m_stack;
-  std::vector<std::int32_t> m_walked;          // elements the walk reached, in walk order
-  std::vector<std::uint8_t> m_slot_flags;      // per walked element: kInvertedSlot, kHullSearchSlot
+  std::vector<std::int32_t> m_walked;      // elements the walk reached, in walk order
+  std::vector<std::uint8_t> m_slot_flags;  // per walked element: kInvertedSlot, kHullSearchSlot
   std::vector<CrossSection> m_sections;
   std::vector<HullSection> m_hulls;
   // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
@@ -298,13 +298,13 @@ class Slicer {
   SliceImage m_slab_sample;
   std::vector<double> m_slab_sum;
   std::vector<std::int32_t> m_slab_id;
-  std::vector<std::uint16_t> m_slab_covered;  // samples that covered each pixel
-  std::vector<std::int64_t> m_row_start;     // CSR over rows: sections of row r are
-  std::vector<std::int32_t> m_row_sections;  // m_row_sections[m_row_start[r] .. m_row_start[r+1])
+  std::vector<std::uint16_t> m_slab_covered;   // samples that covered each pixel
+  std::vector<std::int64_t> m_row_start;       // CSR over rows: sections of row r are
+  std::vector<std::int32_t> m_row_sections;    // m_row_sections[m_row_start[r] .. m_row_start[r+1])
   std::vector<std::int64_t> m_hull_row_start;  // the same CSR for the hull sections
   std::vector<std::int32_t> m_hull_row_items;
   std::vector<std::int64_t> m_row_cursor;
-  std::vector<std::int64_t> m_row_bands;     // band b of the fill: rows [m_row_bands[b], m_row_bands[b + 1])
+  std::vector<std::int64_t> m_row_bands;  // band b of the fill: rows [m_row_bands[b], m_row_bands[b + 1])
   std::int32_t m_bad_node = -1;
   SliceStats m_stats;
   // Per chunk of rows, merged in row order. A cache line each: the threads count pixels into
@@ -315,10 +315,10 @@ class Slicer {
   std::vector<ChunkStats> m_chunk_stats;
   std::vector<std::int64_t> m_inside_per_chunk;
   // Scratch, one row per thread of the fill (worker_index()):
-  std::vector<Vec3> m_rest_rows;      // rest positions (per-pixel undeforming)
+  std::vector<Vec3> m_rest_rows;           // rest positions (per-pixel undeforming)
   std::vector<std::uint8_t> m_claim_rows;  // per pixel: claimed by an element, unresolved, or free
-  std::vector<float> m_scratch_rows;  // samples (slab passes)
-  std::vector<double> m_index_rows;   // rest indices as x, y and z rows (one volume, affine maps)
+  std::vector<float> m_scratch_rows;       // samples (slab passes)
+  std::vector<double> m_index_rows;        // rest indices as x, y and z rows (one volume, affine maps)
 };
 
 /// The floor every slicer is measured against: a plain affine reslice of the undeformed volume on

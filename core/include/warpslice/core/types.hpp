@@ -1,7 +1,7 @@
 #pragma once
+#include <Eigen/Dense>
 #include <array>
 #include <cstdint>
-#include <Eigen/Dense>
 
 namespace warpslice {
 

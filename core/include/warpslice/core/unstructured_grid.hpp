@@ -19,9 +19,9 @@ struct DataArray {
 /// Points, cells (VTK cell types and connectivity) and point and cell data, as a file holds them.
 struct UnstructuredGrid {
   std::vector<Vec3> points;
-  std::vector<std::uint8_t> cell_types;       ///< VTK cell type per cell (10 tet, 24 quadratic tet, 12 hex)
-  std::vector<std::int64_t> cell_offsets;     ///< #cells+1 offsets into connectivity
-  std::vector<std::int64_t> connectivity;     ///< point ids of all cells, concatenated
+  std::vector<std::uint8_t> cell_types;    ///< VTK cell type per cell (10 tet, 24 quadratic tet, 12 hex)
+  std::vector<std::int64_t> cell_offsets;  ///< #cells+1 offsets into connectivity
+  std::vector<std::int64_t> connectivity;  ///< point ids of all cells, concatenated
   std::map<std::string, DataArray> point_data;
   std::map<std::string, DataArray> cell_data;
 

@@ -15,8 +15,8 @@ enum class VoxelType { UInt8, Int16, UInt16, Float32 };
 const char* voxel_type_name(VoxelType type);
 
 /// Voxels of one of the supported types, x fastest, then y, then z.
-using VoxelBuffer = std::variant<std::vector<std::uint8_t>, std::vector<std::int16_t>,
-                                 std::vector<std::uint16_t>, std::vector<float>>;
+using VoxelBuffer =
+    std::variant<std::vector<std::uint8_t>, std::vector<std::int16_t>, std::vector<std::uint16_t>, std::vector<float>>;
 
 /// Geometry of a voxel grid: world = origin + direction * diag(spacing) * index, with the centre
 /// of voxel (0,0,0) at the origin. direction holds unit axis vectors as columns.

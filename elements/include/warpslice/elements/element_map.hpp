@@ -149,8 +149,7 @@ bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& op
   while (!boxes.empty()) {
     if (boxes.front().size < 1e-4) {
       for (const Box& b : boxes)
-        if (newton(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), size))
-          return true;
+        if (newton(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), size)) return true;
       return false;
     }
     next.clear();
@@ -194,7 +193,8 @@ InverseMapResult inverse_map(const Map& x, double size, const Eigen::Vector3d& p
     // The corner tet's barycentric coordinates: exact for straight edges, close for mildly curved.
     const Eigen::Vector3d x0 = x.point(Eigen::Vector3d::Zero());
     Eigen::Matrix3d d;
-    d << x.point(Eigen::Vector3d::UnitX()) - x0, x.point(Eigen::Vector3d::UnitY()) - x0, x.point(Eigen::Vector3d::UnitZ()) - x0;
+    d << x.point(Eigen::Vector3d::UnitX()) - x0, x.point(Eigen::Vector3d::UnitY()) - x0,
+        x.point(Eigen::Vector3d::UnitZ()) - x0;
     const Eigen::Vector3d estimate = d.inverse() * (p - x0);
     fallback.converged = estimate.allFinite() && element_detail::newton(x, p, options, fallback, estimate, size);
   }

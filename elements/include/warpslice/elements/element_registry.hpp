@@ -35,23 +35,23 @@ concept FiniteElement = std::is_empty_v<E> && std::default_initializable<E> && r
   { E::kNumCorners } -> std::convertible_to<int>;
   { E::kNumEdges } -> std::convertible_to<int>;
   { E::kNumFaces } -> std::convertible_to<int>;
-  { E::kNodesPerFace } -> std::convertible_to<int>;      // corners of a face
+  { E::kNodesPerFace } -> std::convertible_to<int>;  // corners of a face
   { E::kPixelMapping } -> std::convertible_to<PixelMapping>;
-  { E::kMultilinear } -> std::convertible_to<bool>;      // sub-boxes bracket the map by their corners
-  { E::kAffine } -> std::convertible_to<bool>;           // the inverse map is one solve
-  { E::kReferenceCube } -> std::convertible_to<bool>;    // reference cell [0, 1]^3 (else the unit tet)
-  E::kCorners;     // reference coordinates of each corner
-  E::kEdges;       // corner pairs
-  E::kFaces;       // corners of each face, outward normal for a positive element
-  E::kFaceEdges;   // edges around each face
-  E::kMirror;      // node permutation that reverses the orientation
-  typename E::CornerElement;  // the straight element of its corners, which the slicer cuts
-  { E::shape_functions(xi) };
-  { E::shape_gradients(xi) };
+  { E::kMultilinear } -> std::convertible_to<bool>;    // sub-boxes bracket the map by their corners
+  { E::kAffine } -> std::convertible_to<bool>;         // the inverse map is one solve
+  { E::kReferenceCube } -> std::convertible_to<bool>;  // reference cell [0, 1]^3 (else the unit tet)
+  E::kCorners;                                         // reference coordinates of each corner
+  E::kEdges;                                           // corner pairs
+  E::kFaces;                                           // corners of each face, outward normal for a positive element
+  E::kFaceEdges;                                       // edges around each face
+  E::kMirror;                                          // node permutation that reverses the orientation
+  typename E::CornerElement;                           // the straight element of its corners, which the slicer cuts
+  {E::shape_functions(xi)};
+  {E::shape_gradients(xi)};
   { E::contains(xi, 0.0) } -> std::convertible_to<bool>;
   { E::exit_face(xi, 0.0) } -> std::convertible_to<int>;
   { E::centroid() } -> std::convertible_to<Eigen::Vector3d>;
-  { E::quadrature() };
+  {E::quadrature()};
 };
 
 template <class... Elements>

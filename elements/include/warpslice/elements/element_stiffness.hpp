@@ -44,13 +44,15 @@ ElementStiffness<Element> linear_elastic_stiffness(const ElementNodes<Element>& 
       for (int b = 0; b < kN; ++b) {
         const Eigen::Vector3d ga = g.row(a).transpose(), gb = g.row(b).transpose();
         k.template block<3, 3>(3 * a, 3 * b) +=
-            dv * (lambda_here * ga * gb.transpose() + mu * (gb * ga.transpose() + ga.dot(gb) * Eigen::Matrix3d::Identity()));
+            dv *
+            (lambda_here * ga * gb.transpose() + mu * (gb * ga.transpose() + ga.dot(gb) * Eigen::Matrix3d::Identity()));
       }
   }
   if (mean_dilatation && volume > 0.0)
     for (int a = 0; a < kN; ++a)
       for (int b = 0; b < kN; ++b)
-        k.template block<3, 3>(3 * a, 3 * b) += lambda / volume * mean_gradient.row(a).transpose() * mean_gradient.row(b);
+        k.template block<3, 3>(3 * a, 3 * b) +=
+            lambda / volume * mean_gradient.row(a).transpose() * mean_gradient.row(b);
   if (valid) *valid = ok;
   return k;
 }

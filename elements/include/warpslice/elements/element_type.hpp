@@ -15,9 +15,9 @@ enum class ElementType : std::uint8_t {
 
 /// How the slicer maps a pixel of an element back to its rest position.
 enum class PixelMapping : std::uint8_t {
-  Affine,             ///< one affine map per cross-section (linear tets)
-  AffineOrPerPixel,   ///< by the corner element's affine map, or per pixel when asked (10-node tets)
-  PerPixel,           ///< Newton on the element's map at every pixel (hexahedra)
+  Affine,            ///< one affine map per cross-section (linear tets)
+  AffineOrPerPixel,  ///< by the corner element's affine map, or per pixel when asked (10-node tets)
+  PerPixel,          ///< Newton on the element's map at every pixel (hexahedra)
 };
 
 }  // namespace warpslice

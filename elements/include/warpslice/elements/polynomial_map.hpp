@@ -77,7 +77,8 @@ struct MonomialBasis<Tet10> {
   }
   static Eigen::Vector3d point(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
     const double r = xi[0], s = xi[1], t = xi[2];
-    return a[0] + r * (a[1] + r * a[4] + s * a[7] + t * a[8]) + s * (a[2] + s * a[5] + t * a[9]) + t * (a[3] + t * a[6]);
+    return a[0] + r * (a[1] + r * a[4] + s * a[7] + t * a[8]) + s * (a[2] + s * a[5] + t * a[9]) +
+           t * (a[3] + t * a[6]);
   }
   static Eigen::Matrix3d jacobian(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
     const double r = xi[0], s = xi[1], t = xi[2];

@@ -84,7 +84,8 @@ struct Tet10 {
         for (int j = 0; j < 3; ++j)
           for (int l = 0; l < 2; ++l) {
             const double a = x3[i], b = x3[j], c = x2[l];
-            q[k++] = {Eigen::Vector3d(a, b * (1 - a), c * (1 - a) * (1 - b)), w3[i] * w3[j] * 0.5 * (1 - a) * (1 - a) * (1 - b)};
+            q[k++] = {Eigen::Vector3d(a, b * (1 - a), c * (1 - a) * (1 - b)),
+                      w3[i] * w3[j] * 0.5 * (1 - a) * (1 - a) * (1 - b)};
           }
       return q;
     }();

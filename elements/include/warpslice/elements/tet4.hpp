@@ -1,8 +1,8 @@
 #pragma once
 // Linear tetrahedron: node order, edge and face tables (VTK_TETRA order), shape functions.
+#include <Eigen/Dense>
 #include <array>
 #include <cmath>
-#include <Eigen/Dense>
 
 #include "warpslice/elements/element_type.hpp"
 #include "warpslice/elements/quadrature.hpp"
@@ -40,8 +40,7 @@ struct Tet4 {
       {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}}};
 
   /// Face f as the three edges (indices into kEdges) that bound it.
-  static constexpr std::array<std::array<int, 3>, kNumFaces> kFaceEdges{
-      {{1, 5, 4}, {3, 5, 2}, {0, 4, 3}, {2, 1, 0}}};
+  static constexpr std::array<std::array<int, 3>, kNumFaces> kFaceEdges{{{1, 5, 4}, {3, 5, 2}, {0, 4, 3}, {2, 1, 0}}};
 
   /// Shape functions at reference coordinates xi (the barycentric coordinates of corners 1..3).
   static Eigen::Vector4d shape_functions(const Eigen::Vector3d& xi) {
@@ -75,8 +74,8 @@ struct Tet4 {
   }
 
   /// Six times the signed volume of the tet (x0, x1, x2, x3).
-  static double six_signed_volume(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
-                                  const Eigen::Vector3d& x2, const Eigen::Vector3d& x3) {
+  static double six_signed_volume(const Eigen::Vector3d& x0, const Eigen::Vector3d& x1, const Eigen::Vector3d& x2,
+                                  const Eigen::Vector3d& x3) {
     return (x1 - x0).cross(x2 - x0).dot(x3 - x0);
   }
 
@@ -99,16 +98,15 @@ struct Tet4 {
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b) {
         const Eigen::Vector3d ga = g.row(a).transpose(), gb = g.row(b).transpose();
-        k.block<3, 3>(3 * a, 3 * b) =
-            volume * (lambda * ga * gb.transpose() + mu * gb * ga.transpose() + mu * ga.dot(gb) * Eigen::Matrix3d::Identity());
+        k.block<3, 3>(3 * a, 3 * b) = volume * (lambda * ga * gb.transpose() + mu * gb * ga.transpose() +
+                                                mu * ga.dot(gb) * Eigen::Matrix3d::Identity());
       }
     return k;
   }
 
   /// Barycentric coordinates (l0..l3) of p; they sum to one. Returns NaN for a flat tet.
-  static Eigen::Vector4d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& x0,
-                                     const Eigen::Vector3d& x1, const Eigen::Vector3d& x2,
-                                     const Eigen::Vector3d& x3) {
+  static Eigen::Vector4d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                                     const Eigen::Vector3d& x2, const Eigen::Vector3d& x3) {
     Eigen::Matrix3d d;
     d << x1 - x0, x2 - x0, x3 - x0;
     const Eigen::Vector3d xi = d.inverse() * (p - x0);

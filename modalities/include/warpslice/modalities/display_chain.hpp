@@ -56,7 +56,8 @@ class DisplayChain {
   /// the one LogCompression; at most one GreyMap, after it, and last (a straight-line map is
   /// implied when there is none); every number finite, dynamic ranges positive, TGC depths
   /// ascending and curve levels ascending within 0..1 and greys within 0..255.
-  DisplayChain(std::vector<DisplayStep> steps, std::uint8_t background = 0, const std::string& source = "display chain");
+  DisplayChain(std::vector<DisplayStep> steps, std::uint8_t background = 0,
+               const std::string& source = "display chain");
   /// Gain 0 dB, 60 dB dynamic range, straight grey map, black background.
   DisplayChain();
 

@@ -40,10 +40,10 @@ const char* probe_type_name(ProbeType type);
 
 struct Probe {
   std::variant<LinearProbe, CurvilinearProbe, PhasedProbe> shape = LinearProbe{};
-  double depth_mm = 60.0;     ///< imaging depth below the face (mm)
-  double spacing_mm = 0.2;    ///< square pixels (mm)
-  double elevation_mm = 10.0; ///< the face's extent across the array, for contact (mm)
-  ProbePose pose;             ///< where the face is now (pressed in or not) and where it looks
+  double depth_mm = 60.0;      ///< imaging depth below the face (mm)
+  double spacing_mm = 0.2;     ///< square pixels (mm)
+  double elevation_mm = 10.0;  ///< the face's extent across the array, for contact (mm)
+  ProbePose pose;              ///< where the face is now (pressed in or not) and where it looks
 
   /// A pixel centre within this distance (mm) outside the field of view's closed boundary counts
   /// as inside, so that pixels exactly on its edges (the row at depth D, the fan's side rays)

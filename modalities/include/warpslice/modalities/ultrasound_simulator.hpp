@@ -45,13 +45,13 @@ struct AcousticSettings {
 struct UltrasoundSettings {
   ElevationalBeam beam;  ///< samples = 1: a plain slice
   DisplayChain display;
-  AcousticSettings acoustic;            ///< anatomy sources only
+  AcousticSettings acoustic;                            ///< anatomy sources only
   Interpolation interpolation = Interpolation::Linear;  ///< of the echo, speckle and CT volumes (labels: nearest)
   /// Of the sample planes off the image plane: their values are averaged over the beam's width
   /// (millimetres), so nearest-neighbour's half-voxel position error is far below what the
   /// average smooths, at a third of trilinear's cost. Give the main interpolation for exactness.
   Interpolation off_plane_interpolation = Interpolation::Nearest;
-  int scan_lines = 0;                   ///< 0: ScanGeometry's default
+  int scan_lines = 0;  ///< 0: ScanGeometry's default
   bool quadratic_undeforming = false;
   int threads = 0;
 };
@@ -60,10 +60,10 @@ enum class AnatomyKind { Ct, Labels };
 
 struct UltrasoundFrame {
   ImagePlane plane;
-  std::vector<float> envelope;           ///< before the display chain; 0 outside the field of view
-  std::vector<std::uint8_t> grey;        ///< after it; the chain's background outside
-  std::vector<std::int32_t> element_ids; ///< the central sample's (kOutsideFieldOfView outside)
-  SliceStats stats;                      ///< the central sample's
+  std::vector<float> envelope;            ///< before the display chain; 0 outside the field of view
+  std::vector<std::uint8_t> grey;         ///< after it; the chain's background outside
+  std::vector<std::int32_t> element_ids;  ///< the central sample's (kOutsideFieldOfView outside)
+  SliceStats stats;                       ///< the central sample's
   double slice_seconds = 0, acoustic_seconds = 0, display_seconds = 0;
 };
 
@@ -93,7 +93,9 @@ class UltrasoundSimulator {
   /// The sample planes' offsets along the image plane's normal (mm).
   std::span<const double> sample_offsets() const { return m_offsets; }
   /// Pixels each sample plane samples (the beam's reach at each depth).
-  std::int64_t sampled_pixels(int sample) const { return m_sample_masks[static_cast<std::size_t>(sample)].num_pixels(); }
+  std::int64_t sampled_pixels(int sample) const {
+    return m_sample_masks[static_cast<std::size_t>(sample)].num_pixels();
+  }
 
  private:
   enum class Source { Echo, Ct, Labels };
@@ -108,8 +110,8 @@ class UltrasoundSimulator {
   UltrasoundSettings m_settings;
   TissueTable m_tissues;
   ScanGeometry m_scan;
-  PixelMask m_fov;       // output pixels
-  PixelMask m_sampled;   // pixels sampled: the field of view, grown by one pixel for anatomy sources
+  PixelMask m_fov;             // output pixels
+  PixelMask m_sampled;         // pixels sampled: the field of view, grown by one pixel for anatomy sources
   std::vector<float> m_depth;  // beam depth of every sampled pixel (NaN elsewhere)
   std::vector<float> m_line;   // and its scan-line coordinate
   std::vector<double> m_offsets;
@@ -125,7 +127,7 @@ class UltrasoundSimulator {
   // the central plane's speckle.
   std::vector<float> m_sum[3];
   std::vector<float> m_central_speckle;
-  std::vector<float> m_gains;  // the display chain's gains at each pixel's depth
+  std::vector<float> m_gains;                     // the display chain's gains at each pixel's depth
   std::vector<float> m_transmitted, m_reflected;  // per scan line and depth sample
   // A bilinear lookup into a row-major grid, its corner and weights found once.
   struct Lookup {

@@ -22,7 +22,7 @@ struct NodalForce {
 };
 
 struct BoundaryConditions {
-  std::vector<std::int32_t> fixed;                ///< all three components zero
+  std::vector<std::int32_t> fixed;  ///< all three components zero
   std::vector<PrescribedDisplacement> prescribed;
   std::vector<NodalForce> forces;
 

@@ -12,7 +12,7 @@ namespace warpslice {
 /// Iteration control for the nonlinear models.
 struct NewtonOptions {
   int max_iterations = 100;  ///< per load substep
-  double tolerance = 1e-9;  ///< on the free-DOF force imbalance, relative to the load scale
+  double tolerance = 1e-9;   ///< on the free-DOF force imbalance, relative to the load scale
 };
 
 /// Small-strain linear FEM on linear tets, 10-node tets (18-point rule) or hexahedra (2 x 2 x 2
@@ -23,7 +23,8 @@ struct NewtonOptions {
 class LinearFem final : public DeformationSource {
  public:
   LinearFem(const Mesh& mesh, MaterialMap materials, VolumetricIntegration integration = VolumetricIntegration::Full);
-  LinearFem(const Mesh&&, MaterialMap, VolumetricIntegration = VolumetricIntegration::Full) = delete;  // kept by reference
+  LinearFem(const Mesh&&, MaterialMap,
+            VolumetricIntegration = VolumetricIntegration::Full) = delete;  // kept by reference
   ~LinearFem() override;
   std::string name() const override { return "linear"; }
   void set_boundary_conditions(const BoundaryConditions& bc) override;

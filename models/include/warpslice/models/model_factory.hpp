@@ -28,10 +28,9 @@ std::string model_name_list(std::span<const char* const> models);
 
 /// One of kStandaloneDeformationModels (InputError naming them otherwise). The mesh and
 /// materials must outlive the model. `newton` applies to the nonlinear ones.
-std::unique_ptr<DeformationSource> make_deformation_model(const std::string& name, const Mesh& mesh,
-                                                          const MaterialMap& materials,
-                                                          VolumetricIntegration integration = VolumetricIntegration::Full,
-                                                          NewtonOptions newton = {});
+std::unique_ptr<DeformationSource> make_deformation_model(
+    const std::string& name, const Mesh& mesh, const MaterialMap& materials,
+    VolumetricIntegration integration = VolumetricIntegration::Full, NewtonOptions newton = {});
 std::unique_ptr<DeformationSource> make_deformation_model(const std::string&, const Mesh&&, const MaterialMap&,
                                                           VolumetricIntegration = VolumetricIntegration::Full,
                                                           NewtonOptions = {}) = delete;  // the model keeps the mesh

@@ -34,7 +34,8 @@ struct DeformationSetup {
 
 /// Throws InputError naming `source` and the key for unknown keys, wrong types, unknown units,
 /// ids out of range, missing materials and conflicting constraints.
-DeformationSetup parse_setup_json(const std::string& text, const std::string& source, const Mesh& mesh, const UnstructuredGrid& grid);
+DeformationSetup parse_setup_json(const std::string& text, const std::string& source, const Mesh& mesh,
+                                  const UnstructuredGrid& grid);
 DeformationSetup read_setup_file(const std::filesystem::path& path, const Mesh& mesh, const UnstructuredGrid& grid);
 
 }  // namespace warpslice

@@ -1,7 +1,7 @@
 #pragma once
 // Slice images out: .mha/.mhd (exact float32), .exr (float32, OpenEXR), .png (8-bit display).
-#include <filesystem>
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>

@@ -15,8 +15,8 @@ enum class VtuEncoding { Ascii, Binary, Appended };
 
 struct VtuWriteOptions {
   VtuEncoding encoding = VtuEncoding::Appended;
-  bool compress = false;        ///< zlib (vtkZLibDataCompressor); not with Ascii
-  bool base64_appended = false; ///< appended data base64-encoded instead of raw
+  bool compress = false;         ///< zlib (vtkZLibDataCompressor); not with Ascii
+  bool base64_appended = false;  ///< appended data base64-encoded instead of raw
 };
 
 void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid, const VtuWriteOptions& options = {});

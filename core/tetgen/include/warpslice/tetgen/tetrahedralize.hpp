@@ -17,8 +17,8 @@ struct PiecewiseLinearComplex {
     std::vector<std::vector<std::int32_t>> polygons;
   };
   struct Region {
-    Vec3 seed;          ///< a point strictly inside the region
-    std::int32_t label; ///< becomes the elements' label (material id)
+    Vec3 seed;           ///< a point strictly inside the region
+    std::int32_t label;  ///< becomes the elements' label (material id)
   };
   std::vector<Vec3> points;
   std::vector<Facet> facets;

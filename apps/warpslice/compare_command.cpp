@@ -201,6 +201,26 @@ int run_compare(const CompareArgs& args) {
   report["sequence"] = {
       {"tilt_deg", tilt}, {"image_depths_mm", depths}, {"step_mm", 1.0 / kStepsPerImage}, {"image", {220, 410}}};
   const std::vector<std::string> models = {"linear-fast", "linear-full", "corotational", "mass-spring"};
+  // One row of the report: a run against the reference, frame by frame at the image depths.
+  const auto run_row = [&](const Run& run) {
+    double gap = 0, ssd = 0, nmi = 0;
+    for (std::size_t f = 0; f < depths.size(); ++f) {
+      gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
+      ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
+      nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
+    }
+    return json{{"model", run.model},
+                {"elements", run.elements},
+                {"nodes", run.nodes},
+                {"tets", run.tets},
+                {"setup_ms", run.setup_ms},
+                {"frame_ms", run.frame_ms},
+                {"iterations_per_step", double(run.iterations) / double(run.steps)},
+                {"converged", run.converged},
+                {"displacement_error", gap / largest_u},
+                {"mean_ssd", ssd},
+                {"mean_nmi", nmi}};
+  };
   {
     Progress progress("compare: models x meshes");
     int done = 0;
@@ -209,24 +229,7 @@ int run_compare(const CompareArgs& args) {
       for (const std::string& model : models) {
         const bool linear = model.rfind("linear", 0) == 0;
         if (!linear && v == reference_volume) continue;  // the reference itself
-        const Run run = run_model(model, mesh, kStepsPerImage);
-        double gap = 0, ssd = 0, nmi = 0;
-        for (std::size_t f = 0; f < depths.size(); ++f) {
-          gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
-          ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
-          nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
-        }
-        report["runs"].push_back({{"model", model},
-                                  {"elements", run.elements},
-                                  {"nodes", run.nodes},
-                                  {"tets", run.tets},
-                                  {"setup_ms", run.setup_ms},
-                                  {"frame_ms", run.frame_ms},
-                                  {"iterations_per_step", double(run.iterations) / double(run.steps)},
-                                  {"converged", run.converged},
-                                  {"displacement_error", gap / largest_u},
-                                  {"mean_ssd", ssd},
-                                  {"mean_nmi", nmi}});
+        report["runs"].push_back(run_row(run_model(model, mesh, kStepsPerImage)));
         progress.update(++done / double(volumes.size() * models.size()));
       }
     }
@@ -257,24 +260,7 @@ int run_compare(const CompareArgs& args) {
     int done = 0;
     for (const ElementRun& er : element_runs) {
       const Mesh mesh = er.mesh();
-      const Run run = run_model(er.model, mesh, kStepsPerImage);
-      double gap = 0, ssd = 0, nmi = 0;
-      for (std::size_t f = 0; f < depths.size(); ++f) {
-        gap = std::max(gap, largest_rest_point_gap(run.frames[f], reference.frames[f]));
-        ssd += mean_squared_difference(run.frames[f], reference.frames[f]) / double(depths.size());
-        nmi += normalized_mutual_information(run.frames[f], reference.frames[f]) / double(depths.size());
-      }
-      report["runs"].push_back({{"model", run.model},
-                                {"elements", run.elements},
-                                {"nodes", run.nodes},
-                                {"tets", run.tets},
-                                {"setup_ms", run.setup_ms},
-                                {"frame_ms", run.frame_ms},
-                                {"iterations_per_step", double(run.iterations) / double(run.steps)},
-                                {"converged", run.converged},
-                                {"displacement_error", gap / largest_u},
-                                {"mean_ssd", ssd},
-                                {"mean_nmi", nmi}});
+      report["runs"].push_back(run_row(run_model(er.model, mesh, kStepsPerImage)));
       progress.update(++done / double(element_runs.size()));
     }
   }

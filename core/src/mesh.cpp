@@ -105,14 +105,17 @@ void check_structured_cells(const std::array<int, 3>& cells, const Vec3& cell, i
 }
 
 ElementType type_from_vtk(int vtk, std::size_t cell, const std::string& source) {
+  // Called once per cell of a file: the message is formed only when the type is unknown.
   std::optional<ElementType> type;
+  for_each_element_type([&](auto element) {
+    if (decltype(element)::kVtkCellType == vtk) type = decltype(element)::kType;
+  });
+  if (type) return *type;
   std::string supported;
   for_each_element_type([&](auto element) {
     using Element = decltype(element);
-    if (Element::kVtkCellType == vtk) type = Element::kType;
     supported += fmt::format("{}{} ({})", supported.empty() ? "" : ", ", Element::kVtkCellType, Element::kName);
   });
-  if (type) return *type;
   throw InputError(fmt::format("{}: cell {} has VTK type {}; supported are {}", source, cell, vtk, supported));
 }
 

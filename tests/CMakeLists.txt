@@ -15,7 +15,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # chain and the probe app's frame worker. They are all the ThreadSanitizer build (the
 # thread-sanitize preset) runs; the single-threaded readers and the CLI table gain nothing from it.
 warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
-                   core/slicer_affine_test.cpp core/slicer_element_types_test.cpp core/slicer_hex_exactness_test.cpp
+                   core/slicer_affine_test.cpp core/slicer_element_types_test.cpp core/slicer_curved_exactness_test.cpp
                    core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp
                    core/span_kernel_test.cpp core/parallel_test.cpp core/dcheck_test.cpp)
 warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
@@ -46,7 +46,8 @@ endif()
 
 warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp
                    elements/element_interface_test.cpp elements/polynomial_map_test.cpp
-                   elements/hex8_jacobian_test.cpp elements/element_registry_test.cpp)
+                   elements/hex8_jacobian_test.cpp elements/element_registry_test.cpp
+                   elements/jacobian_positivity_test.cpp)
 # Replaces the global operator new to count allocations: its own binary.
 warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp

@@ -19,6 +19,7 @@
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/core/sampling.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/elements/element_registry.hpp"
 
 namespace warpslice::cli {
 namespace {
@@ -203,8 +204,8 @@ void print_span_kernels(const json& rows) {
 
 // Element types at equal pixels and similar element counts: the phantom's block meshed with
 // structured linear tets, the same as 10-node tets (corner rule, and quadratic undeforming),
-// and hexahedra; the probe pressing 5 mm (mild) and 20 mm (strong distortion under it). The
-// curved ones at each map tolerance too, against the tightest: speed against error.
+// hexahedra, and those split into wedges and into pyramids; the probe pressing 5 mm (mild) and 20 mm (strong distortion
+// under it). The curved ones at each map tolerance too, against the tightest: speed against error.
 json bench_element_types(int frames, const demo::PhantomGeometry& geometry, const Volume& volume,
                          const std::function<void(double)>& progress) {
   json rows;
@@ -236,11 +237,14 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
     const Mesh* mesh;
     bool quadratic_undeforming;
   };
+  const Mesh wedges = wedge_mesh(hexes), pyramids = pyramid_mesh(hexes);
   const Case cases[] = {{"linear tets", &tets, false},
                         {"10-node tets, corner rule", &quadratic, false},
                         {"10-node tets, quadratic undeforming", &quadratic, true},
                         {"hexahedra", &hexes, false},
-                        {"hexahedra, distorted", &distorted_hexes, false}};
+                        {"hexahedra, distorted", &distorted_hexes, false},
+                        {"wedges", &wedges, false},
+                        {"pyramids", &pyramids, false}};
   const double tolerances[] = {1e-9, 1e-6, 1e-4, 1e-3, 1e-2};
   int done = 0;
   for (const double depth : {5.0, 20.0}) {
@@ -254,7 +258,9 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
       const auto [slicer_ms, floor_ms] = alternating_medians(
           frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
       const SliceStats st = s.stats();
-      const bool curved = c.quadratic_undeforming || c.mesh->element_type() == ElementType::Hex8;
+      const bool curved = c.quadratic_undeforming || visit_element(c.mesh->element_type(), [](auto element) {
+                            return decltype(element)::kPixelMapping == PixelMapping::PerPixel;
+                          });
       json row{{"elements", c.name},
                {"indentation_mm", depth},
                {"count", c.mesh->num_elements()},

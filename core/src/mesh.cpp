@@ -11,7 +11,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/element_registry.hpp"
-#include "warpslice/elements/hex8_jacobian.hpp"
+#include "warpslice/elements/jacobian_positivity.hpp"
 
 namespace warpslice {
 namespace {
@@ -33,13 +33,17 @@ double longest_edge(const ElementNodes<Element>& x) {
   return longest;
 }
 
-// Jacobian determinants where the map is checked: the corners, and for curved elements the
-// quadrature points too.
+// Jacobian determinants where the map is checked: the corners (but a pyramid's apex, where it
+// vanishes by construction), and for curved elements the quadrature points too.
 template <class Element>
 std::vector<double> jacobian_signs(const ElementNodes<Element>& x) {
   std::vector<double> dets;
-  for (const auto& c : Element::kCorners)
+  for (int k = 0; k < Element::kNumCorners; ++k) {
+    if constexpr (requires { Element::kApex; })
+      if (k == Element::kApex) continue;
+    const auto& c = Element::kCorners[static_cast<std::size_t>(k)];
     dets.push_back(map_jacobian<Element>(x, Vec3(c[0], c[1], c[2])).determinant());
+  }
   for (const QuadraturePoint& q : Element::quadrature()) dets.push_back(map_jacobian<Element>(x, q.xi).determinant());
   return dets;
 }
@@ -70,14 +74,14 @@ bool orient(const std::vector<Vec3>& x, std::int32_t* t, std::size_t e, const st
     mirrored = true;
     std::tie(positive, negative, checked) = state();
   }
-  if constexpr (std::same_as<Element, Hex8>) {
+  if constexpr (Element::kPixelMapping == PixelMapping::PerPixel) {
     // A generous budget: a rest mesh is checked once, and a cell left undecided would be refused.
-    if (positive == checked && !hex8_jacobian_is_positive(nodes_of<Element>(x, t), 4096))
+    if (positive == checked && !jacobian_is_positive<Element>(nodes_of<Element>(x, t), 4096))
       throw InputError(
-          fmt::format("{}: element {} (hexahedron, nodes {}) folds inside, or comes within rounding of "
+          fmt::format("{}: element {} ({}, nodes {}) folds inside, or comes within rounding of "
                       "it: its Jacobian is positive at its corners and quadrature points but not "
                       "everywhere in it",
-                      source, e, describe()));
+                      source, e, Element::kName, describe()));
   }
   if (positive == checked) return mirrored;
   if (Element::kAffine)
@@ -194,7 +198,10 @@ void Mesh::build(const std::string& source) {
   for (std::size_t e = 0; e < m_num_elements; ++e)
     for (int f = 0; f < kF; ++f) {
       std::array<std::int32_t, 4> key = face_corners(static_cast<std::int32_t>(e), f);
-      std::sort(key.begin(), key.begin() + Element::kNodesPerFace);
+      // Insertion sort of the face's corners: a triangle's padding stays last.
+      const int size = Element::kFaceSizes[f];
+      for (int a = 1; a < size; ++a)
+        for (int b = a; b > 0 && key[b - 1] > key[b]; --b) std::swap(key[b - 1], key[b]);
       faces.push_back({key, static_cast<std::int32_t>(e), f});
     }
   std::sort(faces.begin(), faces.end(), [](const FaceKey& a, const FaceKey& b) {
@@ -209,8 +216,8 @@ void Mesh::build(const std::string& source) {
           fmt::format("{}: face ({} {} {}{}) is shared by {} elements (first {} and {}); a volume mesh "
                       "shares each face between at most two",
                       source, faces[k].nodes[0], faces[k].nodes[1], faces[k].nodes[2],
-                      Element::kNodesPerFace == 4 ? fmt::format(" {}", faces[k].nodes[3]) : "", end - k,
-                      faces[k].element, faces[k + 1].element));
+                      faces[k].nodes[3] >= 0 ? fmt::format(" {}", faces[k].nodes[3]) : "", end - k, faces[k].element,
+                      faces[k + 1].element));
     if (end - k == 2) {
       m_face_neighbors[kF * faces[k].element + faces[k].face] = faces[k + 1].element;
       m_face_neighbors[kF * faces[k + 1].element + faces[k + 1].face] = faces[k].element;
@@ -224,7 +231,8 @@ void Mesh::build(const std::string& source) {
   });
   for (const BoundaryFace& bf : m_boundary_faces) {
     const auto nodes = element_nodes(static_cast<std::size_t>(bf.element));
-    for (int c : Element::kFaces[bf.face]) m_boundary_nodes.push_back(nodes[c]);
+    for (int c = 0; c < Element::kFaceSizes[bf.face]; ++c)
+      m_boundary_nodes.push_back(nodes[Element::kFaces[bf.face][c]]);
     if constexpr (std::same_as<Element, Tet10>)
       for (int edge : Element::kFaceEdges[bf.face]) m_boundary_nodes.push_back(nodes[Tet10::mid_edge_node(edge)]);
   }
@@ -254,7 +262,7 @@ std::array<std::int32_t, 4> Mesh::face_corners(std::int32_t e, int f) const {
   return visit_element(m_type, [&](auto element) {
     using Element = decltype(element);
     std::array<std::int32_t, 4> corners{-1, -1, -1, -1};
-    for (int c = 0; c < Element::kNodesPerFace; ++c) corners[c] = t[Element::kFaces[f][c]];
+    for (int c = 0; c < Element::kFaceSizes[f]; ++c) corners[c] = t[Element::kFaces[f][c]];
     return corners;
   });
 }
@@ -269,8 +277,8 @@ Mesh Mesh::from_grid(const UnstructuredGrid& grid, const std::string& source) {
     const ElementType cell_type = type_from_vtk(grid.cell_types[c], c, source);
     if (cell_type != type)
       throw InputError(
-          fmt::format("{}: cell {} is a {} but cell 0 is a {}: one element type per mesh (a mixed mesh "
-                      "needs transition elements to conform)",
+          fmt::format("{}: cell {} is a {} but cell 0 is a {}: warpslice reads one element type per mesh, "
+                      "and mixed meshes are not supported yet",
                       source, c, element_type_name(cell_type), element_type_name(type)));
     const std::int64_t first = grid.cell_offsets[c];
     const std::int64_t count = grid.cell_offsets[c + 1] - first;
@@ -435,6 +443,61 @@ Mesh quadratic_tet_mesh(const Mesh& linear) {
   Mesh mesh(std::move(nodes), ElementType::Tet10, std::move(connectivity), "10-node tet mesh");
   if (!linear.labels().empty()) mesh.set_labels({linear.labels().begin(), linear.labels().end()}, "10-node tet mesh");
   return mesh;
+}
+
+namespace {
+
+// Each hexahedron as `pieces` elements of `type`: split(nodes of the hexahedron, new node) appends
+// their connectivity; the new node (one per hexahedron, numbered after the old ones) is made only
+// when `centre` asks for it. Labels follow their hexahedron.
+template <class Split>
+Mesh split_hexahedra(const Mesh& hexahedra, ElementType type, int pieces, bool centre, const char* name,
+                     Split&& split) {
+  if (hexahedra.element_type() != ElementType::Hex8)
+    throw InputError(
+        fmt::format("{}: the input is made of {}, not hexahedra", name, element_type_plural(hexahedra.element_type())));
+  std::vector<Vec3> nodes(hexahedra.rest_nodes().begin(), hexahedra.rest_nodes().end());
+  std::vector<std::int32_t> connectivity;
+  connectivity.reserve(hexahedra.num_elements() * static_cast<std::size_t>(pieces * nodes_per_element(type)));
+  std::vector<std::int32_t> labels;
+  for (std::size_t e = 0; e < hexahedra.num_elements(); ++e) {
+    const auto h = hexahedra.element_nodes(e);
+    std::int32_t added = -1;
+    if (centre) {
+      Vec3 c = Vec3::Zero();
+      for (std::int32_t n : h) c += hexahedra.rest_nodes()[n];
+      added = static_cast<std::int32_t>(nodes.size());
+      nodes.push_back(c / 8.0);
+    }
+    split(h, added, connectivity);
+    if (!hexahedra.labels().empty()) labels.insert(labels.end(), pieces, hexahedra.labels()[e]);
+  }
+  Mesh mesh(std::move(nodes), type, std::move(connectivity), name);
+  if (!labels.empty()) mesh.set_labels(std::move(labels), name);
+  return mesh;
+}
+
+}  // namespace
+
+Mesh wedge_mesh(const Mesh& hexahedra) {
+  // Bottom face 0-1-2-3 cut along 0-2, top face along 4-6: the cuts of two cells stacked in t
+  // agree, so the wedges conform wherever the hexahedra did. VTK order: triangle 0-2-1 faces
+  // away from 4-6-5.
+  return split_hexahedra(hexahedra, ElementType::Wedge6, 2, false, "wedge mesh",
+                         [](std::span<const std::int32_t> h, std::int32_t, std::vector<std::int32_t>& out) {
+                           out.insert(out.end(), {h[0], h[2], h[1], h[4], h[6], h[5]});
+                           out.insert(out.end(), {h[0], h[3], h[2], h[4], h[7], h[6]});
+                         });
+}
+
+Mesh pyramid_mesh(const Mesh& hexahedra) {
+  // Each face of the hexahedron, its corners reversed so that its normal points inwards, is the
+  // base of a pyramid whose apex is the cell's centre.
+  return split_hexahedra(hexahedra, ElementType::Pyr5, 6, true, "pyramid mesh",
+                         [](std::span<const std::int32_t> h, std::int32_t apex, std::vector<std::int32_t>& out) {
+                           for (const auto& face : Hex8::kFaces)
+                             out.insert(out.end(), {h[face[3]], h[face[2]], h[face[1]], h[face[0]], apex});
+                         });
 }
 
 }  // namespace warpslice

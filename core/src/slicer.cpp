@@ -17,9 +17,7 @@
 #include "warpslice/elements/cross_section_marker.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/element_registry.hpp"
-#include "warpslice/elements/hex8.hpp"
-#include "warpslice/elements/hex8_jacobian.hpp"
-#include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/jacobian_positivity.hpp"
 #include "warpslice/elements/tet4.hpp"
 
 namespace warpslice {
@@ -387,14 +385,15 @@ void Slicer::build_cross_section(std::size_t slot) {
       if (m_mesh.face_neighbor(element, f) >= 0) continue;
       const auto& face = Element::kFaces[f];
       bool in_plane = true;
-      for (int c : face) in_plane = in_plane && node(tet[c]).distance == 0.0;
+      const int size = Element::kFaceSizes[f];
+      for (int c = 0; c < size; ++c) in_plane = in_plane && node(tet[face[c]]).distance == 0.0;
       if (!in_plane) continue;
-      for (int c = 0; c < Element::kNodesPerFace; ++c) {
+      for (int c = 0; c < size; ++c) {
         s.vertices[c] = node(tet[face[c]]).pixel;
         from[c] = to[c] = tet[face[c]];
         reference[c] = corner_xi(face[c]);
       }
-      s.num_vertices = Element::kNodesPerFace;
+      s.num_vertices = size;
     }
     if (s.num_vertices == 0) return;  // an empty slot, dropped by compact_cross_sections
   }
@@ -415,19 +414,19 @@ void Slicer::build_cross_section(std::size_t slot) {
   build_edges(s);
 
   std::uint8_t flags = 0;
-  if constexpr (std::same_as<Element, Hex8>) {
+  if constexpr (Element::kPixelMapping == PixelMapping::PerPixel) {
     ElementNodes<Element> x;
     for (int k = 0; k < Element::kNumNodes; ++k) x[k] = m_deformed[tet[k]];
-    if (!hex8_jacobian_is_positive(x)) flags |= kInvertedSlot | kHullSearchSlot;
+    if (!jacobian_is_positive<Element>(x)) flags |= kInvertedSlot | kHullSearchSlot;
     // The corner section holds the cell's pixels where the plane cuts its edges as it would a
-    // convex cell's (one cycle through every cut edge) and no curved boundary face crosses the
-    // plane: across an interior face, a neighbour's corner section holds the pixels between the
-    // face and its chord. Otherwise the cell's hull is searched too.
+    // convex cell's (one cycle through every cut edge) and no curved boundary face (a
+    // quadrilateral) crosses the plane: across an interior face, a neighbour's corner section
+    // holds the pixels between the face and its chord. Otherwise the cell's hull is searched too.
     int cut_edges = 0;
     for (const auto& e : Element::kEdges) cut_edges += ((above >> e[0]) & 1u) != ((above >> e[1]) & 1u);
     if (cycle.size > 0 && cut_edges != cycle.size) flags |= kHullSearchSlot;
     for (int f = 0; f < Element::kNumFaces && (flags & kHullSearchSlot) == 0; ++f) {
-      if (m_mesh.face_neighbor(element, f) >= 0) continue;
+      if (Element::kFaceSizes[f] != 4 || m_mesh.face_neighbor(element, f) >= 0) continue;  // triangles are flat
       const auto& face = Element::kFaces[f];
       double lo = node(tet[face[0]]).distance, hi = lo;
       for (int c = 1; c < 4; ++c)
@@ -475,6 +474,7 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
   ++m_stats.hull_searched_elements;
 }
 
+template <class Element>
 void Slicer::compact_cross_sections() {
   const std::size_t further_frames = m_frames.size() - 1;
   const bool reference = m_pixel_mapping != PixelMapping::Affine;
@@ -492,8 +492,9 @@ void Slicer::compact_cross_sections() {
       if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
       ++m_stats.inverted_elements;
     }
-    if ((flags & kHullSearchSlot) != 0)
-      build_hull_section<Hex8>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
+    if constexpr (Element::kPixelMapping == PixelMapping::PerPixel)
+      if ((flags & kHullSearchSlot) != 0)
+        build_hull_section<Element>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
     ++kept;
   }
   m_sections.resize(kept);
@@ -575,8 +576,8 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
                  [&](std::int64_t begin, std::int64_t end) {
                    for (std::int64_t k = begin; k < end; ++k) build_cross_section<Corner>(static_cast<std::size_t>(k));
                  });
+    compact_cross_sections<Corner>();
   });
-  compact_cross_sections();
   m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
   bin_rows();
 }
@@ -827,7 +828,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
   }
 }
 
-template <class Sampler>
+template <class Element, class Sampler>
 void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i,
                                      const SliceOptions& options, SliceImage& image, SliceStats& stats,
                                      Vec3* rest_positions, std::uint8_t* claims) const {
@@ -843,8 +844,8 @@ void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, s
       lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
     if (x < lo.x() - kSlack || x > hi.x() + kSlack || y < lo.y() - kSlack || y > hi.y() + kSlack) continue;
     claims[i] = kFreePixel;
-    fill_curved_span<Hex8>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions,
-                           claims);
+    fill_curved_span<Element>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions,
+                              claims);
     if (claims[i] == kClaimedPixel) return;
     every_cell_excluded = every_cell_excluded && claims[i] == kFreePixel;
   }
@@ -1097,25 +1098,31 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
             field_begin, field_end);
         if (per_pixel) {
           // Then the pixels no corner section's element holds, over the hulls of the cells whose
-          // corner sections may miss some of theirs.
-          if (!m_hulls.empty())
-            for_each_polygon_span<HullSection>(
-                m_hulls, m_hull_row_start, m_hull_row_items, row, width,
-                [&](std::int32_t hull, std::int64_t begin, std::int64_t end) {
-                  const HullSection& h = m_hulls[static_cast<std::size_t>(hull)];
-                  const SpanSource source = h.folded ? SpanSource::FoldedHull : SpanSource::Hull;
-                  within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) {
-                    fill_curved_span<Hex8>(sampler, m_sections[static_cast<std::size_t>(h.section)], source, row, b, e,
-                                           options, image, stats, rest_positions.data(), claims);
-                  });
-                },
-                field_begin, field_end);
+          // corner sections may miss some of theirs, and last the pixels still unresolved, in
+          // every cell around them (the per-pixel types: hexahedra, wedges, pyramids).
+          visit_element(type, [&](auto element) {
+            using Element = decltype(element);
+            if constexpr (Element::kPixelMapping == PixelMapping::PerPixel) {
+              if (!m_hulls.empty())
+                for_each_polygon_span<HullSection>(
+                    m_hulls, m_hull_row_start, m_hull_row_items, row, width,
+                    [&](std::int32_t hull, std::int64_t begin, std::int64_t end) {
+                      const HullSection& h = m_hulls[static_cast<std::size_t>(hull)];
+                      const SpanSource source = h.folded ? SpanSource::FoldedHull : SpanSource::Hull;
+                      within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) {
+                        fill_curved_span<Element>(sampler, m_sections[static_cast<std::size_t>(h.section)], source, row,
+                                                  b, e, options, image, stats, rest_positions.data(), claims);
+                      });
+                    },
+                    field_begin, field_end);
+              for (std::int64_t i = 0; i < width; ++i)
+                if (claims[i] == kUnresolvedClaim)
+                  locate_unresolved_pixel<Element>(sampler, row, i, options, image, stats, rest_positions.data(),
+                                                   claims);
+            }
+          });
           for (std::int64_t i = 0; i < width; ++i) {
             if (claims[i] != kUnresolvedClaim) continue;
-            if (type == ElementType::Hex8) {
-              locate_unresolved_pixel(sampler, row, i, options, image, stats, rest_positions.data(), claims);
-              if (claims[i] == kClaimedPixel) continue;
-            }
             const std::int64_t pixel = row * width + i;
             ++stats.unresolved_pixels;
             if (stats.first_unresolved.size() < 16) stats.first_unresolved.push_back(pixel);

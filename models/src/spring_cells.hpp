@@ -6,8 +6,10 @@
 #include <array>
 
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice::models_detail {
 
@@ -48,6 +50,23 @@ struct SpringCells<Hex8> {
                                                              {2, 1, 3, 6},
                                                              {5, 1, 4, 6},
                                                              {7, 3, 4, 6}}};
+};
+
+/// The two three-tet splits whose diagonals differ on every quadrilateral face (0-3-4-1, 1-4-5-2,
+/// 2-5-3-0), each at half weight: a spring on both diagonals of each, symmetric under swapping the
+/// triangles, and the volume covered once.
+template <>
+struct SpringCells<Wedge6> {
+  static constexpr double kWeight = 0.5;
+  static constexpr std::array<std::array<int, 4>, 6> kTets{
+      {{0, 1, 2, 3}, {1, 2, 3, 4}, {2, 3, 4, 5}, {3, 4, 5, 0}, {4, 5, 0, 1}, {5, 0, 1, 2}}};
+};
+
+/// Both two-tet splits of the base (along 0-2 and along 1-3), each at half weight.
+template <>
+struct SpringCells<Pyr5> {
+  static constexpr double kWeight = 0.5;
+  static constexpr std::array<std::array<int, 4>, 4> kTets{{{0, 1, 2, 4}, {0, 2, 3, 4}, {1, 2, 3, 4}, {1, 3, 0, 4}}};
 };
 
 }  // namespace warpslice::models_detail

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <map>
 
 #include <unistd.h>
 
@@ -270,30 +271,36 @@ TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
 }
 
-// Hexahedra and 10-node tets through deform and slice, as a user would run them.
-TEST_F(Cli, HexahedraAndTenNodeTetsDeformAndSlice) {
+// Hexahedra, wedges, pyramids and 10-node tets through deform and slice, as a user would run them.
+TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli_elements");
   write_file_atomically(dir / "setup.json",
                         R"({"materials": [{"name": "gel", "E": 15.0, "nu": 0.49}], "fixed": {"z_max": 0.0},
     "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19, "half_width": 5, "depth": 6}})");
   for (const auto& [name, arguments] : {std::pair{"hexes", "--box 60 90 90 --cells 6 9 9 --elements hex"},
+                                        std::pair{"wedges", "--box 60 90 90 --cells 6 9 9 --elements wedge"},
+                                        std::pair{"pyramids", "--box 60 90 90 --cells 4 6 6 --elements pyramid"},
                                         std::pair{"quadratic", "--box 60 90 90 --cells 4 6 6 --elements tet10"}}) {
     const CliRun made = run(fmt::format("mesh {} --out {}", arguments, (dir / fmt::format("{}.vtu", name)).string()));
     ASSERT_EQ(made.status, 0) << made.output;
   }
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "hexes.vtu"), "hexes.vtu").num_elements(), 6u * 9 * 9);
-  for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"quadratic", ""}})
+  EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "wedges.vtu"), "wedges.vtu").num_elements(), 2u * 6 * 9 * 9);
+  EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "pyramids.vtu"), "pyramids.vtu").num_elements(), 6u * 4 * 6 * 6);
+  const std::map<std::string, ElementType> types{{"hexes", ElementType::Hex8},
+                                                 {"wedges", ElementType::Wedge6},
+                                                 {"pyramids", ElementType::Pyr5},
+                                                 {"quadratic", ElementType::Tet10}};
+  for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"wedges", ""},
+                                    std::pair{"pyramids", "--integration b-bar"}, std::pair{"quadratic", ""}})
     for (const char* model : {"linear", "corotational", "mass-spring"}) {
       const auto out = dir / fmt::format("{}_{}_deformed.vtu", name, model);
       const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} {} --out {}",
                                        (dir / fmt::format("{}.vtu", name)).string(), (dir / "setup.json").string(),
                                        model, std::string(model) == "mass-spring" ? "" : extra, out.string()));
       ASSERT_EQ(r.status, 0) << r.output;
-      EXPECT_NE(
-          r.output.find(element_type_plural(std::string(name) == "hexes" ? ElementType::Hex8 : ElementType::Tet10)),
-          std::string::npos)
-          << r.output;
+      EXPECT_NE(r.output.find(element_type_plural(types.at(name))), std::string::npos) << r.output;
       const UnstructuredGrid g = read_mesh_file(out);
       double deepest = 0.0;
       for (std::size_t n = 0; n < g.points.size(); ++n)

@@ -7,6 +7,7 @@
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/element_registry.hpp"
 #include "warpslice/elements/hex8.hpp"
 
 namespace warpslice {
@@ -202,7 +203,74 @@ TEST(Mesh, FromGridReadsHexahedraAndRefusesMixedMeshesWithTheReason) {
   grid.cell_offsets.push_back(static_cast<std::int64_t>(grid.connectivity.size()));
   const std::string error = error_of([&] { Mesh::from_grid(grid, "mixed.vtu"); });
   EXPECT_NE(error.find("mixed.vtu: cell 2 is a linear tet but cell 0 is a hexahedron"), std::string::npos) << error;
-  EXPECT_NE(error.find("transition elements"), std::string::npos) << error;
+  EXPECT_NE(error.find("mixed meshes are not supported yet"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace warpslice
+
+namespace warpslice {
+namespace {
+
+double total_volume(const Mesh& mesh) {
+  double volume = 0.0;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+    visit_element(mesh.element_type(), [&](auto element) {
+      using Element = decltype(element);
+      ElementNodes<Element> x;
+      const auto nodes = mesh.element_nodes(e);
+      for (int k = 0; k < Element::kNumNodes; ++k) x[k] = mesh.rest_nodes()[nodes[k]];
+      for (const QuadraturePoint& q : Element::quadrature())
+        volume += q.weight * map_jacobian<Element>(x, q.xi).determinant();
+    });
+  return volume;
+}
+
+TEST(Mesh, WedgeAndPyramidMeshesFillTheirHexahedraAndConform) {
+  const Mesh hexahedra = structured_hex_mesh({2, 3, 2}, Vec3(1.0, 2.0, 1.5), Vec3::Zero());
+  const Mesh wedges = wedge_mesh(hexahedra);
+  EXPECT_EQ(wedges.element_type(), ElementType::Wedge6);
+  EXPECT_EQ(wedges.num_elements(), 2 * hexahedra.num_elements());
+  EXPECT_EQ(wedges.num_reoriented(), 0u) << "written in VTK's order";
+  // Every hexahedron face on the boundary: one quadrilateral on the sides, two triangles below and above.
+  EXPECT_EQ(wedges.boundary_faces().size(), 2u * (2 * 2 + 3 * 2) + 2u * 2 * (2 * 3));
+  const Mesh pyramids = pyramid_mesh(hexahedra);
+  EXPECT_EQ(pyramids.element_type(), ElementType::Pyr5);
+  EXPECT_EQ(pyramids.num_elements(), 6 * hexahedra.num_elements());
+  EXPECT_EQ(pyramids.num_nodes(), hexahedra.num_nodes() + hexahedra.num_elements());
+  EXPECT_EQ(pyramids.num_reoriented(), 0u);
+  EXPECT_EQ(pyramids.boundary_faces().size(), hexahedra.boundary_faces().size());
+  const double box = 2.0 * 6.0 * 3.0;
+  EXPECT_NEAR(total_volume(wedges), box, 1e-12 * box);
+  EXPECT_NEAR(total_volume(pyramids), box, 1e-12 * box);
+  EXPECT_THROW(wedge_mesh(structured_tet_mesh({1, 1, 1}, Vec3::Constant(1.0), Vec3::Zero())), InputError);
+}
+
+TEST(Mesh, WedgesAndPyramidsGoThroughVtuAndLegacyFilesUnchanged) {
+  const Mesh hexahedra = structured_hex_mesh({2, 2, 1}, Vec3::Constant(1.0), Vec3::Zero());
+  for (const Mesh& mesh : {wedge_mesh(hexahedra), pyramid_mesh(hexahedra)}) {
+    const UnstructuredGrid grid = to_unstructured_grid(mesh);
+    EXPECT_EQ(grid.cell_types[0], vtk_cell_type(mesh.element_type()));
+    const Mesh back = Mesh::from_grid(grid, "round trip");
+    EXPECT_EQ(back.element_type(), mesh.element_type());
+    EXPECT_TRUE(std::equal(back.connectivity().begin(), back.connectivity().end(), mesh.connectivity().begin(),
+                           mesh.connectivity().end()));
+  }
+}
+
+TEST(Mesh, AWedgeInGmshOrderIsReorientedAndAFlatPyramidIsAnError) {
+  // Gmsh (and Exodus) point triangle 0-1-2 towards 3-4-5: the mirror of VTK's order.
+  const std::vector<Vec3> prism{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  const Mesh gmsh_order(prism, ElementType::Wedge6, {0, 1, 2, 3, 4, 5}, "gmsh.vtu");
+  EXPECT_EQ(gmsh_order.num_reoriented(), 1u);
+  const Mesh vtk_order(prism, ElementType::Wedge6, {0, 2, 1, 3, 5, 4}, "vtk.vtu");
+  EXPECT_EQ(vtk_order.num_reoriented(), 0u);
+  // The apex below the base is the mirrored pyramid; in the base's plane, a flat one.
+  std::vector<Vec3> pyramid{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, -1}};
+  EXPECT_EQ(Mesh(pyramid, ElementType::Pyr5, {0, 1, 2, 3, 4}).num_reoriented(), 1u);
+  pyramid[4].z() = 0.0;
+  const std::string error = error_of([&] { Mesh(pyramid, ElementType::Pyr5, {0, 1, 2, 3, 4}, "flat.vtu"); });
+  EXPECT_NE(error.find("flat.vtu: element 0 (pyramid"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// Tet4, Tet10 and Hex8 through the one element interface: tables, shape functions, quadrature,
+// Tet4, Tet10, Hex8, Wedge6 and Pyr5 through the one element interface: tables, shape functions, quadrature,
 // inverse maps (against the forward map and a bracketing search), stiffness (rigid modes, the
 // exact energy of affine fields, and an assembled patch test on distorted elements).
+#include <concepts>
 #include <iostream>
 #include <map>
 #include <random>
@@ -9,7 +10,9 @@
 
 #include "warpslice/elements/element_stiffness.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 namespace {
@@ -26,6 +29,18 @@ std::vector<Vec3> reference_nodes<Hex8>() {
   return nodes;
 }
 template <>
+std::vector<Vec3> reference_nodes<Wedge6>() {
+  std::vector<Vec3> nodes;
+  for (const auto& c : Wedge6::kCorners) nodes.emplace_back(c[0], c[1], c[2]);
+  return nodes;
+}
+template <>
+std::vector<Vec3> reference_nodes<Pyr5>() {
+  std::vector<Vec3> nodes;
+  for (const auto& c : Pyr5::kCorners) nodes.emplace_back(c[0], c[1], c[2]);
+  return nodes;
+}
+template <>
 std::vector<Vec3> reference_nodes<Tet4>() {
   return {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
 }
@@ -36,11 +51,14 @@ std::vector<Vec3> reference_nodes<Tet10>() {
   return nodes;
 }
 
+// A pyramid's points keep clear of its apex, where (r, s) lose their meaning.
 template <class Element>
 Vec3 random_inside(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (;;) {
     const Vec3 xi(u(rng), u(rng), u(rng));
+    if constexpr (requires { Element::kApex; })
+      if (xi.z() > 0.99) continue;
     if (Element::contains(xi)) return xi;
   }
 }
@@ -62,32 +80,29 @@ ElementNodes<Element> distorted_element(std::mt19937_64& rng, double distortion)
 
 template <class Element>
 class ElementInterface : public ::testing::Test {};
-using ElementTypes = ::testing::Types<Tet4, Tet10, Hex8>;
+using ElementTypes = ::testing::Types<Tet4, Tet10, Hex8, Wedge6, Pyr5>;
 TYPED_TEST_SUITE(ElementInterface, ElementTypes);
 
 TYPED_TEST(ElementInterface, FaceTablesCloseOutwardCyclesOverEveryEdgeTwice) {
   using E = TypeParam;
   std::vector<int> uses(E::kNumEdges, 0);
   Vec3 corners[8];
-  if constexpr (E::kNumCorners == 8) {
-    for (int k = 0; k < 8; ++k) corners[k] = Vec3(E::kCorners[k][0], E::kCorners[k][1], E::kCorners[k][2]);
-  } else {
-    corners[0] = Vec3(0, 0, 0), corners[1] = Vec3(1, 0, 0), corners[2] = Vec3(0, 1, 0), corners[3] = Vec3(0, 0, 1);
-  }
+  for (int k = 0; k < E::kNumCorners; ++k) corners[k] = Vec3(E::kCorners[k][0], E::kCorners[k][1], E::kCorners[k][2]);
   Vec3 centre = Vec3::Zero();
   for (int k = 0; k < E::kNumCorners; ++k) centre += corners[k] / E::kNumCorners;
   for (int f = 0; f < E::kNumFaces; ++f) {
     const auto& face = E::kFaces[f];
-    for (int i = 0; i < E::kNodesPerFace; ++i) {
-      const int a = face[i], b = face[(i + 1) % E::kNodesPerFace];
+    const int size = E::kFaceSizes[f];
+    for (int i = 0; i < size; ++i) {
+      const int a = face[i], b = face[(i + 1) % size];
       bool found = false;
-      for (int fe : E::kFaceEdges[f]) {
-        const auto& e = E::kEdges[fe];
+      for (int k = 0; k < size; ++k) {
+        const auto& e = E::kEdges[E::kFaceEdges[f][k]];
         found = found || (e[0] == a && e[1] == b) || (e[0] == b && e[1] == a);
       }
       EXPECT_TRUE(found) << "face " << f << " side " << a << "-" << b;
     }
-    for (int fe : E::kFaceEdges[f]) ++uses[fe];
+    for (int k = 0; k < size; ++k) ++uses[E::kFaceEdges[f][k]];
     const Vec3 normal = (corners[face[1]] - corners[face[0]]).cross(corners[face[2]] - corners[face[1]]);
     EXPECT_GT(normal.dot(corners[face[0]] - centre), 0.0) << "face " << f << " points inwards";
   }
@@ -133,6 +148,20 @@ TEST(ElementQuadrature, RulesIntegrateTheirDegreeExactly) {
   EXPECT_NEAR(xx, 1.0 / 60.0, 1e-15);
   EXPECT_NEAR(xy, 1.0 / 120.0, 1e-15);
   EXPECT_NEAR(one, 1.0 / 6.0, 1e-15);
+  // Wedge6, triangle degree 2 times Gauss degree 3: int r^2 t^3 = 1/12 * 1/4, int r s = 1/24 * 1.
+  double r2t3 = 0.0, rs = 0.0, prism = 0.0;
+  for (const QuadraturePoint& q : Wedge6::quadrature()) {
+    r2t3 += q.weight * q.xi.x() * q.xi.x() * std::pow(q.xi.z(), 3), rs += q.weight * q.xi.x() * q.xi.y();
+    prism += q.weight;
+  }
+  EXPECT_NEAR(r2t3, 1.0 / 48.0, 1e-15);
+  EXPECT_NEAR(rs, 1.0 / 24.0, 1e-15);
+  EXPECT_NEAR(prism, Wedge6::kReferenceVolume, 1e-15);
+  // Pyr5 integrates on the cube it collapses, as Hex8.
+  double pyramid = 0.0;
+  for (const QuadraturePoint& q : Pyr5::quadrature())
+    pyramid += q.weight * std::pow(q.xi.x(), 3) * q.xi.y() * q.xi.y() * q.xi.z();
+  EXPECT_NEAR(pyramid, 1.0 / 24.0, 1e-15);
 }
 
 // Undeforming: for points mapped from known reference coordinates, Newton from the centroid
@@ -229,8 +258,9 @@ TYPED_TEST(ElementInterface, StiffnessHasRigidModesAndTheExactEnergyOfAffineFiel
   }
 }
 
-// Patch test: a 2 x 2 x 2 block of hexahedra (or of Kuhn-split 10-node tets) with its interior
-// nodes moved off the grid; affine boundary data must give the affine field inside, exactly.
+// Patch test: a 2 x 2 x 2 block of hexahedra (or of them split into wedges, pyramids or Kuhn's
+// 10-node tets) with its interior nodes moved off the grid; affine boundary data must give the
+// affine field inside, exactly.
 template <class E>
 void assembled_patch_test(VolumetricIntegration integration) {
   std::map<std::array<int, 3>, int> ids;  // nodes on the half-step grid
@@ -247,10 +277,18 @@ void assembled_patch_test(VolumetricIntegration integration) {
         auto corner = [&](int c) {
           return std::array<int, 3>{2 * (i + (c & 1)), 2 * (j + ((c >> 1) & 1)), 2 * (l + ((c >> 2) & 1))};
         };
-        if constexpr (E::kNumCorners == 8) {
-          std::vector<int> hex;
-          for (const auto& c : Hex8::kCorners) hex.push_back(node(corner(c[0] + 2 * c[1] + 4 * c[2])));
+        std::vector<int> hex;
+        for (const auto& c : Hex8::kCorners) hex.push_back(node(corner(c[0] + 2 * c[1] + 4 * c[2])));
+        if constexpr (std::same_as<E, Hex8>) {
           elements.push_back(hex);
+        } else if constexpr (std::same_as<E, Wedge6>) {
+          // As wedge_mesh splits a hexahedron: along the diagonals from corners 0 and 4.
+          elements.push_back({hex[0], hex[2], hex[1], hex[4], hex[6], hex[5]});
+          elements.push_back({hex[0], hex[3], hex[2], hex[4], hex[7], hex[6]});
+        } else if constexpr (std::same_as<E, Pyr5>) {
+          // As pyramid_mesh splits it: a pyramid on each face, its apex at the cell's centre.
+          const int apex = node({2 * i + 1, 2 * j + 1, 2 * l + 1});
+          for (const auto& f : Hex8::kFaces) elements.push_back({hex[f[3]], hex[f[2]], hex[f[1]], hex[f[0]], apex});
         } else {
           // Kuhn: six tets around the diagonal from corner 0 to corner 7.
           const int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
@@ -301,9 +339,13 @@ void assembled_patch_test(VolumetricIntegration integration) {
   EXPECT_LT((solved - exact(free)).cwiseAbs().maxCoeff(), 1e-10 * g.norm());
 }
 
-TEST(ElementPatchTest, HexahedraAndTenNodeTetsReproduceAffineFieldsExactly) {
+TEST(ElementPatchTest, HexahedraWedgesPyramidsAndTenNodeTetsReproduceAffineFieldsExactly) {
   assembled_patch_test<Hex8>(VolumetricIntegration::Full);
   assembled_patch_test<Hex8>(VolumetricIntegration::MeanDilatation);
+  assembled_patch_test<Wedge6>(VolumetricIntegration::Full);
+  assembled_patch_test<Wedge6>(VolumetricIntegration::MeanDilatation);
+  assembled_patch_test<Pyr5>(VolumetricIntegration::Full);
+  assembled_patch_test<Pyr5>(VolumetricIntegration::MeanDilatation);
   assembled_patch_test<Tet10>(VolumetricIntegration::Full);
 }
 

@@ -1,6 +1,7 @@
 // The monomial form of the curved element maps against their shape-function sums, and the
 // certified inverse map against the true preimage: whatever it certifies must be within the
 // tolerance, and a looser tolerance must take fewer Newton steps.
+#include <iostream>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -9,7 +10,9 @@
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/polynomial_map.hpp"
+#include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 namespace {
@@ -62,6 +65,8 @@ void expect_equal_to_shape_function_sums() {
 
 TEST(PolynomialMap, Hex8EqualsItsShapeFunctionSums) { expect_equal_to_shape_function_sums<Hex8>(); }
 TEST(PolynomialMap, Tet10EqualsItsShapeFunctionSums) { expect_equal_to_shape_function_sums<Tet10>(); }
+TEST(PolynomialMap, Wedge6EqualsItsShapeFunctionSums) { expect_equal_to_shape_function_sums<Wedge6>(); }
+TEST(PolynomialMap, Pyr5EqualsItsShapeFunctionSums) { expect_equal_to_shape_function_sums<Pyr5>(); }
 
 TEST(PolynomialMap, AnAffineElementIsMappedExactly) {
   // Rounding the node-to-coefficient matrix to its integers keeps an undeformed grid cell exact.
@@ -74,8 +79,9 @@ TEST(PolynomialMap, AnAffineElementIsMappedExactly) {
 
 // The rest frame is the undistorted element, the deformed one distorted by `noise`: what
 // certified_inverse_map certifies is checked against the preimage it came from.
+// `loosest_steps`: the most Newton steps the 1000 points may take at the loosest tolerance.
 template <class Element>
-void expect_certified_within_tolerance(double noise) {
+void expect_certified_within_tolerance(double noise, int loosest_steps = 40 * 25 / 4) {
   std::mt19937_64 rng(11);
   const double size = 5.0;
   ElementNodes<Element> rest;
@@ -113,12 +119,22 @@ void expect_certified_within_tolerance(double noise) {
     previous_iterations = iterations;
   }
   // 1e-2 mm against a 1e-4 reference-unit predictor error (5e-4 mm): mostly no Newton step at all.
-  EXPECT_LT(previous_iterations, 40 * 25 / 4);
+  std::cout << Element::kPlural << ", noise " << noise << ": " << previous_iterations
+            << " Newton steps for 1000 points at 1e-2 mm\n";
+  EXPECT_LT(previous_iterations, loosest_steps);
 }
 
 TEST(CertifiedInverseMap, Hex8CertifiesOnlyWhatIsWithinTheTolerance) {
   expect_certified_within_tolerance<Hex8>(0.05);
   expect_certified_within_tolerance<Hex8>(0.2);
+}
+TEST(CertifiedInverseMap, WedgesAndPyramidsCertifyOnlyWhatIsWithinTheTolerance) {
+  // Their Lipschitz bounds are looser (a pyramid's map bends towards its apex), so the predictor
+  // is certified less often without a step; every certified point is still within tolerance.
+  expect_certified_within_tolerance<Wedge6>(0.05, 1000);
+  expect_certified_within_tolerance<Wedge6>(0.15, 1000);
+  expect_certified_within_tolerance<Pyr5>(0.05, 1000);
+  expect_certified_within_tolerance<Pyr5>(0.15, 1000);
 }
 TEST(CertifiedInverseMap, Tet10CertifiesOnlyWhatIsWithinTheTolerance) {
   expect_certified_within_tolerance<Tet10>(0.05);

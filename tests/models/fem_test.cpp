@@ -33,18 +33,21 @@ double max_error(std::span<const Vec3> a, const std::vector<Vec3>& b) {
   return worst;
 }
 
-// The same jittered block of side 4 as linear tets, 10-node tets and hexahedra.
+// The same jittered block of side 4 as linear tets, 10-node tets, hexahedra, and the hexahedra
+// split into wedges and into pyramids.
 std::vector<Mesh> every_element_type(int cells, double jitter, std::uint64_t seed) {
   std::vector<Mesh> meshes;
   meshes.push_back(testing::box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
   meshes.push_back(quadratic_tet_mesh(testing::box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed)));
   meshes.push_back(testing::hex_box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
+  meshes.push_back(wedge_mesh(meshes.back()));
+  meshes.push_back(pyramid_mesh(meshes[2]));
   return meshes;
 }
 
 Vec3 corner_centroid(const Mesh& mesh, std::size_t e) {
   const auto nodes = mesh.element_nodes(e);
-  const int corners = mesh.element_type() == ElementType::Hex8 ? 8 : 4;
+  const int corners = corners_per_element(mesh.element_type());
   Vec3 c = Vec3::Zero();
   for (int k = 0; k < corners; ++k) c += mesh.rest_nodes()[nodes[k]] / corners;
   return c;
@@ -151,13 +154,14 @@ double cantilever_ratio(const Mesh& mesh, double nu, VolumetricIntegration integ
   return deflection / beam;
 }
 
-TEST(Fem, PatchTestIsExactForHexahedraAndTenNodeTets) {
+TEST(Fem, PatchTestIsExactForHexahedraWedgesPyramidsAndTenNodeTets) {
   Mat3 g;
   g << 0.02, -0.01, 0.005, 0.003, -0.015, 0.01, 0.0, 0.004, 0.025;
   const AffineMap map(Mat3::Identity() + g, Vec3(0.1, -0.2, 0.05));
   const Mesh hexes = testing::hex_box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.25, 4);
   const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(2, 2, 2, 1.0, Vec3::Zero(), 0.25, 4));
-  for (const Mesh* mesh : {&hexes, &quadratic})
+  const Mesh wedges = wedge_mesh(hexes), pyramids = pyramid_mesh(hexes);
+  for (const Mesh* mesh : {&hexes, &quadratic, &wedges, &pyramids})
     for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation})
       for (const char* model : {"linear", "corotational"}) {
         BoundaryConditions bc;

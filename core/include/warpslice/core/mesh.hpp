@@ -1,6 +1,6 @@
 #pragma once
-// A validated volume mesh in its rest configuration (linear tets, 10-node tets or hexahedra, one
-// type per mesh), with the adjacency the slicer walks.
+// A validated volume mesh in its rest configuration (linear tets, 10-node tets, hexahedra, wedges
+// or pyramids, one type per mesh), with the adjacency the slicer walks.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -25,8 +25,8 @@ int nodes_per_element(ElementType type);
 int corners_per_element(ElementType type);
 int faces_per_element(ElementType type);
 int vtk_cell_type(ElementType type);
-const char* element_type_name(ElementType type);    ///< "linear tet", "10-node tet", "hexahedron"
-const char* element_type_plural(ElementType type);  ///< "linear tets", "10-node tets", "hexahedra"
+const char* element_type_name(ElementType type);    ///< "linear tet", "10-node tet", "hexahedron", ...
+const char* element_type_plural(ElementType type);  ///< "linear tets", "10-node tets", "hexahedra", ...
 
 class Mesh {
  public:
@@ -40,16 +40,15 @@ class Mesh {
 
   /// A mesh of any one element type: `connectivity` holds nodes_per_element(type) node ids per
   /// element in VTK order. Besides the checks above: a 10-node tet whose curved map folds, and a
-  /// hexahedron whose trilinear map is not one-to-one (a corner Jacobian of the wrong sign:
-  /// inverted, twisted or flat) are errors; hexahedra given mirrored (all corner Jacobians
-  /// negative) and negatively oriented tets are reoriented.
+  /// hexahedron, wedge or pyramid whose map is not one-to-one (its Jacobian not positive
+  /// everywhere: inverted, twisted, flat or folded inside) are errors; elements given mirrored
+  /// (every Jacobian checked negative, e.g. a wedge in Gmsh's order) are reoriented.
   Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity,
        const std::string& source = "mesh");
 
-  /// Builds from a file's grid: linear tets (VTK type 10), quadratic tets (24) or hexahedra (12),
-  /// one type per file. Mixed files are refused: a tet face cannot conform to a hexahedron's
-  /// quadrilateral, nor a linear tet's face to a quadratic one's, without transition elements
-  /// (pyramids), which warpslice does not have. Cell data "material_id", if present, becomes labels.
+  /// Builds from a file's grid: linear tets (VTK type 10), quadratic tets (24), hexahedra (12),
+  /// wedges (13) or pyramids (14), one type per file; mixed files are refused. Cell data
+  /// "material_id", if present, becomes labels.
   static Mesh from_grid(const UnstructuredGrid& grid, const std::string& source);
 
   ElementType element_type() const { return m_type; }
@@ -73,7 +72,7 @@ class Mesh {
     return m_face_neighbors[static_cast<std::size_t>(faces_per_element()) * std::size_t(e) + f];
   }
   std::span<const BoundaryFace> boundary_faces() const { return m_boundary_faces; }
-  /// Corner node ids of local face f of element e (3 for tets, 4 for hexahedra; -1 after).
+  /// Corner node ids of local face f of element e (3 for a triangle, 4 for a quadrilateral; -1 after).
   std::array<std::int32_t, 4> face_corners(std::int32_t e, int f) const;
   /// Nodes that lie on the boundary (every node of a boundary face), ascending.
   std::span<const std::int32_t> boundary_nodes() const { return m_boundary_nodes; }
@@ -121,6 +120,15 @@ Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
 /// The 10-node version of a linear-tet mesh: one new node at the middle of every edge (numbered
 /// after the old nodes, in the order of `edges()`), labels kept.
 Mesh quadratic_tet_mesh(const Mesh& linear);
+
+/// Each hexahedron of `hexahedra` as two wedges (VTK order), its bottom and top faces cut along
+/// the diagonals from corners 0 and 4; labels kept. Conforming where the hexahedra conform and
+/// are numbered alike (structured_hex_mesh).
+Mesh wedge_mesh(const Mesh& hexahedra);
+
+/// Each hexahedron of `hexahedra` as six pyramids, one on each face, with their apex at a new
+/// node in the cell's centre (numbered after the old nodes, in element order); labels kept.
+Mesh pyramid_mesh(const Mesh& hexahedra);
 
 /// Deformed node positions x = X0 + u from a displacement array (3 components per node).
 /// Throws InputError naming `source` on a size mismatch or a non-finite value.

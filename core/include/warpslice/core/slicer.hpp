@@ -38,9 +38,10 @@ struct CrossSection {
   double x_min = 0, x_max = 0;  ///< the outline's extent along the rows (pixel columns)
 };
 
-/// The plane's cut of the convex hull of a hexahedron's corners, in pixel coordinates. The
-/// trilinear cell lies in that hull however its faces curve or it folds, so this polygon holds
-/// every pixel of the cell, where its corner section (CrossSection) may not.
+/// The plane's cut of the convex hull of a cell's corners (a hexahedron, wedge or pyramid), in
+/// pixel coordinates. Its shape functions are non-negative and sum to one, so the cell lies in
+/// that hull however its faces curve or it folds: this polygon holds every pixel of the cell,
+/// where its corner section (CrossSection) may not.
 struct HullSection {
   static constexpr int kMaxVertices = 16;  // the plane crosses at most 4 x 4 corner-to-corner segments
   std::int32_t section = -1;               ///< the cell's corner section, an index into Slicer::cross_sections()
@@ -109,9 +110,9 @@ struct SliceOptions {
   bool rest_points = false;  ///< fill SliceImage::rest_points
   int threads = 0;           ///< 0: all hardware threads; the image is identical for any count
   /// 10-node tets: map each pixel back through the curved element (Newton on its quadratic map)
-  /// instead of its corner tet's affine map. Hexahedra always map per pixel (trilinear).
+  /// instead of its corner tet's affine map. Hexahedra, wedges and pyramids always map per pixel.
   bool quadratic_undeforming = false;
-  /// Per-pixel undeforming (hexahedra, quadratic undeforming): Newton stops once each pixel's
+  /// Per-pixel undeforming (hexahedra, wedges, pyramids, quadratic undeforming): Newton stops once each pixel's
   /// rest position is certified within this many mm of the exact preimage. A looser tolerance
   /// trades accuracy for speed (docs/benchmarks.md tabulates the two); [1e-12, 1] mm.
   double map_tolerance_mm = 1e-9;
@@ -136,20 +137,21 @@ struct SliceStats {
   std::int64_t cut_elements = 0;      ///< elements with a cross-section of the plane
   std::int64_t visited_elements = 0;  ///< elements the walk touched (cut ones and neighbours on the plane)
   /// cut elements whose deformed map folds: a non-positive volume (linear tets, the corner tet of
-  /// a 10-node tet) or, for hexahedra, a Jacobian determinant that is not positive somewhere in the cell
+  /// a 10-node tet) or, for hexahedra, wedges and pyramids, a Jacobian determinant that is not
+  /// positive somewhere in the cell
   std::int64_t inverted_elements = 0;
   std::int64_t pixels_inside = 0;            ///< pixels given an element (and sampled): inside the field of view
   std::int64_t section_rows = 0;             ///< (cross-section, image row) pairs the fill visits
   std::vector<std::int32_t> first_inverted;  ///< up to 16 ids of inverted cut elements
-  /// Hexahedra whose corner section may not hold every pixel of theirs: cut in a pattern no convex
-  /// cell has, folded, or with a curved boundary face across the plane. Their pixels are also
-  /// sought over the plane's cut of the convex hull of their corners (Slicer::hull_sections(),
-  /// one per cell counted here), which holds all of them.
+  /// Cells (hexahedra, wedges, pyramids) whose corner section may not hold every pixel of theirs: cut in a pattern no
+  /// convex cell has, folded, or with a curved boundary face across the plane. Their pixels are also sought over the
+  /// plane's cut of the convex hull of their corners (Slicer::hull_sections(), one per cell counted here), which holds
+  /// all of them.
   std::int64_t hull_searched_elements = 0;
   /// pixels no corner section's element held that the hull search (or, for a pixel no element
   /// could map back, the search of every cut cell around it) gave an element
   std::int64_t hull_pixels = 0;
-  // Per-pixel undeforming (hexahedra; 10-node tets with quadratic_undeforming):
+  // Per-pixel undeforming (hexahedra, wedges, pyramids; 10-node tets with quadratic_undeforming):
   std::int64_t newton_iterations = 0;  ///< over all pixels
   int max_newton_iterations = 0;       ///< for one pixel, all elements it tried together
   std::int64_t reassigned_pixels = 0;  ///< pixels of a corner section that lay in a neighbour or outside the mesh
@@ -181,7 +183,7 @@ class Slicer {
 
   /// Cross-sections found by the last cut().
   std::span<const CrossSection> cross_sections() const { return m_sections; }
-  /// Hull sections of the last cut(): one per hexahedron whose pixels are also sought outside
+  /// Hull sections of the last cut(): one per cell whose pixels are also sought outside
   /// its corner section (SliceStats::hull_searched_elements).
   std::span<const HullSection> hull_sections() const { return m_hulls; }
   /// Every covered pixel span of the last cut(), row by row (for inspection and tests).
@@ -219,11 +221,12 @@ class Slicer {
   void build_cross_section(std::size_t slot);
   // Drops the slots without a section, keeping walk order, counts the inverted ones and builds
   // the hull sections of those flagged for a hull search.
+  template <class Element>
   void compact_cross_sections();
   template <class Element>
   void build_hull_section(std::int32_t section, bool folded);
   struct SlabPass;
-  /// Hexahedra, and 10-node tets with quadratic undeforming, map each pixel by Newton.
+  /// Hexahedra, wedges, pyramids, and 10-node tets with quadratic undeforming, map each pixel by Newton.
   bool maps_per_pixel(const SliceOptions& options) const;
   void slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, const SliceOptions& options,
                    SliceImage& image, const SlabPass* pass = nullptr);
@@ -238,9 +241,9 @@ class Slicer {
   // (which searches a folded cell whole); or one pixel that no element could map back, tried in
   // every cut cell around it, each searched whole. Spans after the first take only free pixels.
   enum class SpanSource { CornerSection, Hull, FoldedHull, LastResort };
-  // The last resort for pixel (i, row) of a hexahedral frame: every cut cell whose corners'
-  // projection bounds it, searched whole, in the order of the cross-sections.
-  template <class Sampler>
+  // The last resort for pixel (i, row) of a frame of per-pixel elements: every cut cell whose
+  // corners' projection bounds it, searched whole, in the order of the cross-sections.
+  template <class Element, class Sampler>
   void locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i, const SliceOptions& options,
                                SliceImage& image, SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const;
   template <class Element, class Sampler>

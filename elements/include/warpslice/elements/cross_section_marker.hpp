@@ -34,16 +34,18 @@ class CrossSectionMarker {
   }
 
   static bool face_has_edge(int face, int edge) {
-    for (int fe : Element::kFaceEdges[face])
-      if (fe == edge) return true;
+    for (int k = 0; k < Element::kFaceSizes[face]; ++k)
+      if (Element::kFaceEdges[face][k] == edge) return true;
     return false;
   }
 
   // The cut edge of `face` other than `edge`; -1 if there is none. Faces of convex elements cut
   // by a plane have exactly two cut edges.
   static int other_cut_edge(unsigned above, int face, int edge) {
-    for (int fe : Element::kFaceEdges[face])
+    for (int k = 0; k < Element::kFaceSizes[face]; ++k) {
+      const int fe = Element::kFaceEdges[face][k];
       if (fe != edge && is_cut(above, fe)) return fe;
+    }
     return -1;
   }
 

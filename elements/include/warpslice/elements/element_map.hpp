@@ -1,7 +1,7 @@
 #pragma once
 // What every element type gives through its shape functions: the map from reference to world
 // coordinates, its Jacobian, and its inverse (the "undeforming" of a deformed-space point).
-// Element types: Tet4, Tet10, Hex8. Everything is resolved at compile time; no virtual calls.
+// Element types: those of element_registry.hpp. Everything is resolved at compile time; no virtual calls.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -125,8 +125,9 @@ bool newton(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& opt
 // Subdivision of the reference box: a sub-box can hold the solution only if p lies in the
 // bounding box of its mapped corners (the image of a box under a multilinear map lies in the
 // convex hull of its corners' images), so the solution is never discarded. Ends with Newton
-// from the small box left.
-template <class Map>
+// from the small boxes left, preferring a solution inside the element (the box may reach beyond
+// it: a wedge's prism is half the cube).
+template <class Element, class Map>
 bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& options, InverseMapResult& result,
              double size) {
   struct Box {
@@ -148,9 +149,15 @@ bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& op
   };
   while (!boxes.empty()) {
     if (boxes.front().size < 1e-4) {
-      for (const Box& b : boxes)
-        if (newton(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), size)) return true;
-      return false;
+      bool found = false;
+      Eigen::Vector3d first = Eigen::Vector3d::Zero();
+      for (const Box& b : boxes) {
+        if (!newton(x, p, options, result, b.lo + Eigen::Vector3d::Constant(0.5 * b.size), size)) continue;
+        if (Element::contains(result.xi, 1e-9)) return true;
+        if (!found) found = true, first = result.xi;
+      }
+      if (found) result.xi = first;
+      return found;
     }
     next.clear();
     for (const Box& b : boxes)
@@ -169,7 +176,8 @@ bool bracket(const Map& x, const Eigen::Vector3d& p, const InverseMapOptions& op
 
 /// Reference coordinates of world point p in the element with nodes x, by damped Newton from
 /// `start` (warm start: the neighbouring pixel's answer). When Newton fails (singular Jacobian,
-/// no descent, iteration cap), elements with a multilinear map fall back to a bracketing search;
+/// no descent, iteration cap), elements with a multilinear map (hexahedra, wedges, pyramids) fall
+/// back to a bracketing search over the unit cube;
 /// Tet10 retries Newton from its corner tet's barycentric estimate. A point outside the element
 /// may still converge, to reference coordinates outside it: the caller checks
 /// Element::contains(result.xi). `x` is the element's map (NodalMap, PolynomialMap: anything with
@@ -187,8 +195,8 @@ InverseMapResult inverse_map(const Map& x, double size, const Eigen::Vector3d& p
   }
   InverseMapResult fallback;
   fallback.iterations = result.iterations;
-  if constexpr (Element::kMultilinear && Element::kReferenceCube) {
-    fallback.converged = fallback.bracketed = element_detail::bracket(x, p, options, fallback, size);
+  if constexpr (Element::kMultilinear && !Element::kAffine) {
+    fallback.converged = fallback.bracketed = element_detail::bracket<Element>(x, p, options, fallback, size);
   } else {
     // The corner tet's barycentric coordinates: exact for straight edges, close for mildly curved.
     const Eigen::Vector3d x0 = x.point(Eigen::Vector3d::Zero());

@@ -19,8 +19,10 @@
 
 #include "warpslice/elements/element_type.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
 #include "warpslice/elements/tet4.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 
@@ -35,17 +37,18 @@ concept FiniteElement = std::is_empty_v<E> && std::default_initializable<E> && r
   { E::kNumCorners } -> std::convertible_to<int>;
   { E::kNumEdges } -> std::convertible_to<int>;
   { E::kNumFaces } -> std::convertible_to<int>;
-  { E::kNodesPerFace } -> std::convertible_to<int>;  // corners of a face
+  { E::kMaxFaceCorners } -> std::convertible_to<int>;  // corners of the largest face
   { E::kPixelMapping } -> std::convertible_to<PixelMapping>;
   { E::kMultilinear } -> std::convertible_to<bool>;    // sub-boxes bracket the map by their corners
   { E::kAffine } -> std::convertible_to<bool>;         // the inverse map is one solve
   { E::kReferenceCube } -> std::convertible_to<bool>;  // reference cell [0, 1]^3 (else the unit tet)
   E::kCorners;                                         // reference coordinates of each corner
   E::kEdges;                                           // corner pairs
-  E::kFaces;                                           // corners of each face, outward normal for a positive element
-  E::kFaceEdges;                                       // edges around each face
-  E::kMirror;                                          // node permutation that reverses the orientation
-  typename E::CornerElement;                           // the straight element of its corners, which the slicer cuts
+  E::kFaces;                  // corners of each face, outward normal for a positive element (-1 pads short faces)
+  E::kFaceSizes;              // corners of each face
+  E::kFaceEdges;              // edges around each face
+  E::kMirror;                 // node permutation that reverses the orientation
+  typename E::CornerElement;  // the straight element of its corners, which the slicer cuts
   {E::shape_functions(xi)};
   {E::shape_gradients(xi)};
   { E::contains(xi, 0.0) } -> std::convertible_to<bool>;
@@ -60,7 +63,7 @@ struct ElementList {
 };
 
 /// Every element type, in the order of ElementType.
-using ElementTypes = ElementList<Tet4, Tet10, Hex8>;
+using ElementTypes = ElementList<Tet4, Tet10, Hex8, Wedge6, Pyr5>;
 
 namespace element_registry_detail {
 
@@ -90,6 +93,30 @@ constexpr bool mirrors_are_permutations(ElementList<Elements...>) {
   return (is_permutation<Elements>(Elements::kMirror) && ...);
 }
 
+// Edge k of face f joins its corners k and k + 1, and the padding is -1.
+template <class E>
+constexpr bool faces_follow_their_edges() {
+  for (int f = 0; f < E::kNumFaces; ++f) {
+    const int size = E::kFaceSizes[f];
+    if (size < 3 || size > E::kMaxFaceCorners) return false;
+    for (int k = 0; k < E::kMaxFaceCorners; ++k) {
+      if (k >= size) {
+        if (E::kFaces[f][k] != -1 || E::kFaceEdges[f][k] != -1) return false;
+        continue;
+      }
+      const int a = E::kFaces[f][k], b = E::kFaces[f][(k + 1) % size];
+      const auto& edge = E::kEdges[E::kFaceEdges[f][k]];
+      if (!((edge[0] == a && edge[1] == b) || (edge[0] == b && edge[1] == a))) return false;
+    }
+  }
+  return true;
+}
+
+template <class... Elements>
+constexpr bool all_faces_follow_their_edges(ElementList<Elements...>) {
+  return (faces_follow_their_edges<Elements>() && ...);
+}
+
 }  // namespace element_registry_detail
 
 static_assert(element_registry_detail::all_finite_elements(ElementTypes{}), "every listed type has every trait");
@@ -98,6 +125,8 @@ static_assert(ElementTypes::size == static_cast<std::size_t>(ElementType::Count)
 static_assert(element_registry_detail::listed_in_enum_order(ElementTypes{}),
               "ElementTypes lists the types in the order of ElementType");
 static_assert(element_registry_detail::mirrors_are_permutations(ElementTypes{}), "kMirror permutes the nodes");
+static_assert(element_registry_detail::all_faces_follow_their_edges(ElementTypes{}),
+              "kFaceEdges[f][k] joins corners k and k + 1 of kFaces[f]");
 
 namespace element_registry_detail {
 

@@ -10,6 +10,8 @@ enum class ElementType : std::uint8_t {
   Tet4,
   Tet10,
   Hex8,
+  Wedge6,
+  Pyr5,
   Count  ///< not a type: how many there are
 };
 
@@ -17,7 +19,7 @@ enum class ElementType : std::uint8_t {
 enum class PixelMapping : std::uint8_t {
   Affine,            ///< one affine map per cross-section (linear tets)
   AffineOrPerPixel,  ///< by the corner element's affine map, or per pixel when asked (10-node tets)
-  PerPixel,          ///< Newton on the element's map at every pixel (hexahedra)
+  PerPixel,          ///< Newton on the element's map at every pixel (hexahedra, wedges, pyramids)
 };
 
 }  // namespace warpslice

@@ -22,7 +22,7 @@ struct Hex8 {
   static constexpr int kNumCorners = 8;
   static constexpr int kNumEdges = 12;
   static constexpr int kNumFaces = 6;
-  static constexpr int kNodesPerFace = 4;
+  static constexpr int kMaxFaceCorners = 4;
   static constexpr int kVtkCellType = 12;
   /// The map is trilinear: the image of any parametric sub-box lies in the convex hull of its
   /// mapped corners (what the bracketing inverse map relies on).
@@ -43,8 +43,9 @@ struct Hex8 {
 
   /// VTK's faces (r = 0, r = 1, s = 0, s = 1, t = 0, t = 1), corners ordered so that the normal
   /// points outwards for a positively oriented hexahedron.
-  static constexpr std::array<std::array<int, kNodesPerFace>, kNumFaces> kFaces{
+  static constexpr std::array<std::array<int, kMaxFaceCorners>, kNumFaces> kFaces{
       {{0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}, {0, 3, 2, 1}, {4, 5, 6, 7}}};
+  static constexpr std::array<int, kNumFaces> kFaceSizes{4, 4, 4, 4, 4, 4};
 
   /// Face f as the four edges (indices into kEdges) around it, in the order of kFaces.
   static constexpr std::array<std::array<int, 4>, kNumFaces> kFaceEdges{

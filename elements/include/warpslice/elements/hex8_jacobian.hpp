@@ -78,16 +78,14 @@ hex8_detail::JacobianCoefficients hex8_jacobian_coefficients(const Nodes& x) {
   return c;
 }
 
-/// Whether det J > 0 everywhere in the cell. A cell still undecided after `max_parts` parts (its
-/// minimum then lies within a few parts in 10^4 of its range of zero) counts as folded: the
-/// answer errs towards searching its pixels more carefully.
-template <class Nodes>
-bool hex8_jacobian_is_positive(const Nodes& x, int max_parts = 256) {
+/// Whether the polynomial with Bernstein coefficients `coefficients` (degree 2 in each of r, s
+/// and t) is positive on the unit cube. Undecided after `max_parts` parts: false.
+inline bool hex8_bernstein_is_positive(const hex8_detail::JacobianCoefficients& coefficients, int max_parts) {
   using hex8_detail::JacobianCoefficients;
   std::array<JacobianCoefficients, 32> stack;  // depth-first: at most one pending part per halving
   std::array<int, 32> axis_of{};
   int size = 0, parts = 0;
-  stack[size] = hex8_jacobian_coefficients(x), axis_of[size++] = 0;
+  stack[size] = coefficients, axis_of[size++] = 0;
   while (size > 0) {
     const JacobianCoefficients b = stack[--size];
     const int axis = axis_of[size];
@@ -106,6 +104,14 @@ bool hex8_jacobian_is_positive(const Nodes& x, int max_parts = 256) {
     size += 2;
   }
   return true;
+}
+
+/// Whether det J > 0 everywhere in the cell. A cell still undecided after `max_parts` parts (its
+/// minimum then lies within a few parts in 10^4 of its range of zero) counts as folded: the
+/// answer errs towards searching its pixels more carefully.
+template <class Nodes>
+bool hex8_jacobian_is_positive(const Nodes& x, int max_parts = 256) {
+  return hex8_bernstein_is_positive(hex8_jacobian_coefficients(x), max_parts);
 }
 
 }  // namespace warpslice

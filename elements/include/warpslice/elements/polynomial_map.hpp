@@ -5,6 +5,8 @@
 // multiply-adds and the Jacobian as many, where the shape-function sums cost 24 to 30 and 72 to 90.
 //   Hex8:  1, r, s, t, rs, rt, st, rst   (the trilinear map on the unit cube)
 //   Tet10: 1, r, s, t, rr, ss, tt, rs, rt, st   (the quadratic map on the unit tetrahedron)
+//   Wedge6: 1, r, s, t, rt, st   (linear on the triangle times linear in t)
+//   Pyr5:  the hexahedron's, its top four nodes all the apex
 #include <array>
 #include <cmath>
 
@@ -12,7 +14,9 @@
 
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 
@@ -101,13 +105,60 @@ struct MonomialBasis<Tet10> {
   }
 };
 
+template <>
+struct MonomialBasis<Wedge6> {
+  static constexpr int kCount = 6;
+  static std::array<double, kCount> values(const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return {1.0, r, s, t, r * t, s * t};
+  }
+  static Eigen::Vector3d node(int k) {
+    const auto& c = Wedge6::kCorners[static_cast<std::size_t>(k)];
+    return {double(c[0]), double(c[1]), double(c[2])};
+  }
+  static Eigen::Vector3d point(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    return a[0] + r * (a[1] + t * a[4]) + s * (a[2] + t * a[5]) + t * a[3];
+  }
+  static Eigen::Matrix3d jacobian(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    const double r = xi[0], s = xi[1], t = xi[2];
+    Eigen::Matrix3d j;
+    j.col(0) = a[1] + t * a[4];
+    j.col(1) = a[2] + t * a[5];
+    j.col(2) = a[3] + r * a[4] + s * a[5];
+    return j;
+  }
+  // Over the prism (r, s, t, r + s in [0, 1]).
+  static Eigen::Vector3d derivative_bounds(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].norm(); };
+    return {n(1) + n(4), n(2) + n(5), n(3) + std::max(n(4), n(5))};
+  }
+  // J is linear: dJ/dt has columns a4, a5, 0, dJ/dr 0, 0, a4 and dJ/ds 0, 0, a5, so a row of
+  // J(xi) - J(eta) is at most 2 (|a4| + |a5|) ||xi - eta|| (max norms). Valid everywhere.
+  static double jacobian_lipschitz(const std::array<Eigen::Vector3d, kCount>& a) {
+    const auto n = [&](int m) { return a[static_cast<std::size_t>(m)].cwiseAbs().maxCoeff(); };
+    return 2.0 * (n(4) + n(5));
+  }
+};
+
+/// The pyramid is the hexahedron whose top face is its apex: the same monomials, whose
+/// coefficients come from the nodes through kNodeOfPoint (hexahedron corner -> pyramid node).
+template <>
+struct MonomialBasis<Pyr5> : MonomialBasis<Hex8> {
+  static constexpr std::array<int, 8> kNodeOfPoint = Pyr5::kHexNodes;
+};
+
 /// The map of one element in monomial form. Equal to map_point / map_jacobian up to rounding.
 template <class Element>
 class PolynomialMap {
  public:
   using Basis = MonomialBasis<Element>;
   static constexpr int kCount = Basis::kCount;
-  static_assert(kCount == Element::kNumNodes, "one monomial per node: the nodal values fix the polynomial");
+  // One monomial per interpolation point; the points are the nodes, or (Pyr5) the corners of
+  // the element the type collapses, each standing for one node (Basis::kNodeOfPoint).
+  static constexpr bool kCollapsed = requires { Basis::kNodeOfPoint; };
+  static_assert(kCollapsed || kCount == Element::kNumNodes,
+                "one monomial per node: the nodal values fix the polynomial");
 
   PolynomialMap() = default;
   explicit PolynomialMap(const ElementNodes<Element>& x) {
@@ -145,12 +196,23 @@ class PolynomialMap {
     static const Terms terms = [] {
       Terms t;
       const auto& c = coefficients_from_nodes();
-      for (int m = 0; m < kCount; ++m)
-        for (int k = 0; k < kCount; ++k)
-          if (c(m, k) != 0.0) t.term[static_cast<std::size_t>(t.count++)] = {std::size_t(m), std::size_t(k), c(m, k)};
+      for (int m = 0; m < kCount; ++m) {
+        // Points that stand for the same node add up to one term.
+        std::array<double, Element::kNumNodes> weight{};
+        for (int k = 0; k < kCount; ++k) weight[static_cast<std::size_t>(node_of_point(k))] += c(m, k);
+        for (int n = 0; n < Element::kNumNodes; ++n)
+          if (weight[static_cast<std::size_t>(n)] != 0.0)
+            t.term[static_cast<std::size_t>(t.count++)] = {std::size_t(m), std::size_t(n), weight[std::size_t(n)]};
+      }
       return t;
     }();
     return terms;
+  }
+  static constexpr int node_of_point(int k) {
+    if constexpr (kCollapsed)
+      return Basis::kNodeOfPoint[static_cast<std::size_t>(k)];
+    else
+      return k;
   }
   static Eigen::Matrix<double, kCount, kCount> coefficients_from_nodes() {
     Eigen::Matrix<double, kCount, kCount> v;

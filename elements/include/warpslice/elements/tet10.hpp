@@ -24,7 +24,7 @@ struct Tet10 {
   static constexpr int kNumCorners = 4;
   static constexpr int kNumEdges = 6;
   static constexpr int kNumFaces = 4;
-  static constexpr int kNodesPerFace = 3;  // corner nodes of a face
+  static constexpr int kMaxFaceCorners = 3;  // corner nodes of a face
   static constexpr int kVtkCellType = 24;
   /// The map is quadratic: sub-boxes do not bracket it by their corners.
   static constexpr bool kMultilinear = false;
@@ -37,6 +37,7 @@ struct Tet10 {
 
   static constexpr auto kEdges = Tet4::kEdges;
   static constexpr auto kFaces = Tet4::kFaces;
+  static constexpr auto kFaceSizes = Tet4::kFaceSizes;
   static constexpr auto kFaceEdges = Tet4::kFaceEdges;
   /// The mid-edge node on edge e of kEdges.
   static constexpr int mid_edge_node(int e) { return 4 + e; }

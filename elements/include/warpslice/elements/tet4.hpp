@@ -19,7 +19,7 @@ struct Tet4 {
   static constexpr int kNumCorners = 4;
   static constexpr int kNumEdges = 6;
   static constexpr int kNumFaces = 4;
-  static constexpr int kNodesPerFace = 3;
+  static constexpr int kMaxFaceCorners = 3;
   static constexpr int kVtkCellType = 10;
   /// The map is affine: the inverse map is one solve.
   static constexpr bool kMultilinear = true;
@@ -36,8 +36,9 @@ struct Tet4 {
 
   /// Face f is opposite corner f; corners ordered so the normal points outwards for a positively
   /// oriented tet (det[x1-x0, x2-x0, x3-x0] > 0).
-  static constexpr std::array<std::array<int, kNodesPerFace>, kNumFaces> kFaces{
+  static constexpr std::array<std::array<int, kMaxFaceCorners>, kNumFaces> kFaces{
       {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}}};
+  static constexpr std::array<int, kNumFaces> kFaceSizes{3, 3, 3, 3};
 
   /// Face f as the three edges (indices into kEdges) that bound it.
   static constexpr std::array<std::array<int, 3>, kNumFaces> kFaceEdges{{{1, 5, 4}, {3, 5, 2}, {0, 4, 3}, {2, 1, 0}}};

@@ -1,10 +1,12 @@
-// Hexahedral frames against an exact oracle: for every pixel, every element is searched for a
-// preimage of the pixel centre by subdividing its reference cube (a sub-box can hold one only if
-// the pixel lies in the bounding box of its mapped corners) and polishing with Newton. The
-// deformations move every node at random, boundary nodes too, so faces are curved, cut patterns
-// occur that no convex cell has, and the strong ones fold cells.
+// Frames of hexahedra, wedges and pyramids against an exact oracle: for every pixel, every
+// element is searched for a preimage of the pixel centre by subdividing the unit cube (which
+// holds every one of these reference cells; a sub-box can hold a preimage only if the pixel lies
+// in the bounding box of its mapped corners, the maps being multilinear) and polishing with
+// Newton. The deformations move every node at random, boundary nodes too, so faces are curved,
+// cut patterns occur that no convex cell has, and the strong ones fold cells.
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -16,24 +18,26 @@
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/elements/pyr5.hpp"
+#include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 namespace {
 
-using HexNodes = ElementNodes<Hex8>;
-
-HexNodes gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
-  HexNodes nodes;
+template <class Element>
+ElementNodes<Element> gather(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
+  ElementNodes<Element> nodes;
   const auto ids = mesh.element_nodes(e);
-  for (int k = 0; k < 8; ++k) nodes[k] = x[ids[k]];
+  for (int k = 0; k < Element::kNumNodes; ++k) nodes[k] = x[ids[k]];
   return nodes;
 }
 
-// Every preimage search of the oracle: reference coordinates of p in the hexahedron, inside the
-// cube widened by `margin` (reference units), or none. Complete for the margins used here: a
-// preimage lies in a sub-box whose mapped corners' bounding box holds p, every such box down to
-// 1/64 of the cube is kept, and Newton from its centre converges to it.
-std::optional<Vec3> oracle_preimage(const HexNodes& x, const Vec3& p, double margin) {
+// Every preimage search of the oracle: reference coordinates of p in the element, inside its
+// reference cell widened by `margin` (reference units), or none. Complete for the margins used
+// here: a preimage lies in a sub-box whose mapped corners' bounding box holds p, every such box
+// down to 1/64 of the cube is kept, and Newton from its centre converges to it.
+template <class Element>
+std::optional<Vec3> oracle_preimage(const ElementNodes<Element>& x, const Vec3& p, double margin) {
   Vec3 lo = x[0], hi = x[0];
   for (const Vec3& c : x) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
   if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) return std::nullopt;
@@ -45,7 +49,7 @@ std::optional<Vec3> oracle_preimage(const HexNodes& x, const Vec3& p, double mar
   const auto may_hold = [&](const Box& b) {
     Vec3 blo = Vec3::Constant(INFINITY), bhi = -blo;
     for (int c = 0; c < 8; ++c) {
-      const Vec3 q = map_point<Hex8>(x, b.lo + b.size * Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
+      const Vec3 q = map_point<Element>(x, b.lo + b.size * Vec3(c & 1, (c >> 1) & 1, (c >> 2) & 1));
       blo = blo.cwiseMin(q), bhi = bhi.cwiseMax(q);
     }
     const double slack = 1e-9 * (bhi - blo).maxCoeff();
@@ -64,24 +68,31 @@ std::optional<Vec3> oracle_preimage(const HexNodes& x, const Vec3& p, double mar
   for (const Box& b : boxes) {
     Vec3 xi = b.lo + Vec3::Constant(0.5 * b.size);
     for (int it = 0; it < 40; ++it) {
-      const Vec3 r = map_point<Hex8>(x, xi) - p;
-      const Eigen::Matrix3d j = map_jacobian<Hex8>(x, xi);
+      const Vec3 r = map_point<Element>(x, xi) - p;
+      const Eigen::Matrix3d j = map_jacobian<Element>(x, xi);
       if (!(std::abs(j.determinant()) > 0.0)) break;
       const Vec3 step = j.inverse() * r;
       xi -= step;
       if (step.cwiseAbs().maxCoeff() < 1e-14) break;
     }
-    if ((map_point<Hex8>(x, xi) - p).norm() < 1e-10 && Hex8::contains(xi, margin)) return xi;
+    if ((map_point<Element>(x, xi) - p).norm() < 1e-10 && Element::contains(xi, margin)) return xi;
   }
   return std::nullopt;
 }
 
-// Smallest Jacobian determinant of the trilinear map on a 9 x 9 x 9 grid of the cube.
-double sampled_min_jacobian(const HexNodes& x) {
+// Smallest Jacobian determinant on a grid of 1/8 steps over the reference cell (a pyramid's below
+// its apex, where it vanishes by construction).
+template <class Element>
+double sampled_min_jacobian(const ElementNodes<Element>& x) {
   double lowest = INFINITY;
+  const int top = requires { Element::kApex; }
+  ? 7 : 8;
   for (int a = 0; a <= 8; ++a)
     for (int b = 0; b <= 8; ++b)
-      for (int c = 0; c <= 8; ++c) lowest = std::min(lowest, map_jacobian<Hex8>(x, Vec3(a, b, c) / 8.0).determinant());
+      for (int c = 0; c <= top; ++c) {
+        const Vec3 xi = Vec3(a, b, c) / 8.0;
+        if (Element::contains(xi)) lowest = std::min(lowest, map_jacobian<Element>(x, xi).determinant());
+      }
   return lowest;
 }
 
@@ -114,7 +125,9 @@ struct OracleComparison {
   std::int64_t hull_pixels = 0;  // pixels found outside every corner section
 };
 
+template <class Element>
 OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane) {
+  using Nodes = ElementNodes<Element>;
   const Volume volume = testing::random_volume_over(mesh, 9);
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -125,15 +138,15 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
   c.inverted_reported = stats.inverted_elements;
   c.unresolved = stats.unresolved_pixels;
   c.hull_pixels = stats.hull_pixels;
-  std::vector<HexNodes> deformed, rest;
+  std::vector<Nodes> deformed, rest;
   for (std::size_t e = 0; e < mesh.num_elements(); ++e)
-    deformed.push_back(gather(mesh, x, e)), rest.push_back(gather(mesh, mesh.rest_nodes(), e));
+    deformed.push_back(gather<Element>(mesh, x, e)), rest.push_back(gather<Element>(mesh, mesh.rest_nodes(), e));
   const Vec3 normal = plane.normal();
   for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
     double dlo = INFINITY, dhi = -INFINITY;
     for (const Vec3& p : deformed[e])
       dlo = std::min(dlo, (p - plane.origin).dot(normal)), dhi = std::max(dhi, (p - plane.origin).dot(normal));
-    if (dlo < 0.0 && dhi > 0.0 && sampled_min_jacobian(deformed[e]) <= 0.0) ++c.folded_cut;
+    if (dlo < 0.0 && dhi > 0.0 && sampled_min_jacobian<Element>(deformed[e]) <= 0.0) ++c.folded_cut;
   }
   const std::int64_t w = plane.size[0];
   for (std::int64_t j = 0; j < plane.size[1]; ++j)
@@ -145,8 +158,8 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
         // The rest point must map, through the element's rest and deformed maps, onto the pixel:
         // checked forwards, so that a folded cell's other preimage counts as well.
         const Vec3 got = Eigen::Map<const Vec3>(&image.rest_points[static_cast<std::size_t>(3 * k)]);
-        const std::optional<Vec3> xi = oracle_preimage(rest[id], got, 1e-6);
-        const bool holds = xi && (map_point<Hex8>(deformed[id], *xi) - p).norm() < 1e-7;
+        const std::optional<Vec3> xi = oracle_preimage<Element>(rest[id], got, 1e-6);
+        const bool holds = xi && (map_point<Element>(deformed[id], *xi) - p).norm() < 1e-7;
         if (!holds) {
           ++c.wrong_element;
           ADD_FAILURE() << "pixel (" << i << ", " << j << ") given element " << id << " that does not hold it";
@@ -155,10 +168,10 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
       bool strictly = false, loosely = false;
       std::size_t holder = 0;
       for (std::size_t e = 0; e < mesh.num_elements() && !strictly; ++e) {
-        const std::optional<Vec3> xi = oracle_preimage(deformed[e], p, 1e-7);
+        const std::optional<Vec3> xi = oracle_preimage<Element>(deformed[e], p, 1e-7);
         if (!xi) continue;
         loosely = true;
-        strictly = Hex8::contains(*xi, -1e-7);
+        strictly = Element::contains(*xi, -1e-7);
         holder = e;
       }
       if (strictly) {
@@ -167,8 +180,8 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
           ++c.missed;
           if (c.missed <= 5)
             ADD_FAILURE() << "pixel (" << i << ", " << j << ") inside the mesh was left with id " << id << "; element "
-                          << holder << " holds it (smallest sampled Jacobian " << sampled_min_jacobian(deformed[holder])
-                          << ")";
+                          << holder << " holds it (smallest sampled Jacobian "
+                          << sampled_min_jacobian<Element>(deformed[holder]) << ")";
         }
       } else if (!loosely && id >= 0) {
         ++c.outside_given;
@@ -194,22 +207,41 @@ ImagePlane random_plane(std::mt19937_64& rng, const Vec3& centre, double spread,
   return testing::plane_through(at, u, v, spacing, n);
 }
 
-TEST(SlicerHexahedraExactness, MildAndStrongRandomDistortionsAtEveryAngleLoseNoPixel) {
-  // 5 mm cells, as the scene of the issue that found the holes.
+// 5 mm cells, as the scene of the issue that found the holes: hexahedra, and the same cells split
+// into two wedges or six pyramids.
+template <class Element>
+Mesh box_of(double cell) {
+  const Mesh hexahedra = structured_hex_mesh({5, 5, 5}, Vec3::Constant(cell), Vec3::Zero());
+  if constexpr (std::same_as<Element, Wedge6>)
+    return wedge_mesh(hexahedra);
+  else if constexpr (std::same_as<Element, Pyr5>)
+    return pyramid_mesh(hexahedra);
+  else
+    return hexahedra;
+}
+
+template <class Element>
+class SlicerCurvedExactness : public ::testing::Test {};
+using CurvedTypes = ::testing::Types<Hex8, Wedge6, Pyr5>;
+TYPED_TEST_SUITE(SlicerCurvedExactness, CurvedTypes);
+
+TYPED_TEST(SlicerCurvedExactness, MildAndStrongRandomDistortionsAtEveryAngleLoseNoPixel) {
+  using Element = TypeParam;
   const double cell = 5.0;
-  const Mesh mesh = structured_hex_mesh({5, 5, 5}, Vec3::Constant(cell), Vec3::Zero());
+  const Mesh mesh = box_of<Element>(cell);
   std::mt19937_64 rng(2026);
   for (const double jitter : {0.12, 0.25, 0.4}) {
     Tally tally;
     for (int trial = 0; trial < 6; ++trial) {
       const std::vector<Vec3> x = distorted(mesh, cell, jitter, 100 + static_cast<std::uint64_t>(trial));
-      tally.add(compare_with_oracle(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
+      tally.add(compare_with_oracle<Element>(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
     }
     const OracleComparison& t = tally.total;
-    std::cout << "hexahedra jittered by " << jitter << " of the cell, 6 planes: " << t.inside << " pixels inside, "
-              << t.missed << " lost, " << t.wrong_element << " in the wrong element, " << t.hull_pixels
-              << " found outside every corner section, " << t.folded_cut << " folded cut cells (sampled), "
-              << t.inverted_reported << " reported inverted, " << t.unresolved << " flagged unresolved (none inside)\n";
+    std::cout << Element::kPlural << " jittered by " << jitter << " of the cell, 6 planes: " << t.inside
+              << " pixels inside, " << t.missed << " lost, " << t.wrong_element << " in the wrong element, "
+              << t.hull_pixels << " found outside every corner section, " << t.folded_cut
+              << " folded cut cells (sampled), " << t.inverted_reported << " reported inverted, " << t.unresolved
+              << " flagged unresolved (none inside)\n";
     EXPECT_GT(t.inside, 10000);
     EXPECT_EQ(t.missed, 0);
     EXPECT_EQ(t.wrong_element, 0);

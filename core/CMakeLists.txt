@@ -8,6 +8,7 @@ warpslice_add_library(core
     src/io/base64.cpp
     src/io/dicom_file_layout.cpp
     src/io/dicom_series.cpp
+    src/io/gmsh_mesh.cpp
     src/io/image_file.cpp
     src/io/legacy_vtk.cpp
     src/io/mesh_file.cpp

@@ -17,7 +17,7 @@ else
   shift || true
 fi
 readers=("$@")
-[ ${#readers[@]} -gt 0 ] || readers=(metaimage nifti vtu legacy_vtk tetgen surface plane probe setup scene)
+[ ${#readers[@]} -gt 0 ] || readers=(metaimage nifti vtu legacy_vtk gmsh tetgen surface plane probe setup scene)
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
 summary=()

@@ -52,7 +52,7 @@ warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_m
 warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
 warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp io/fuzz_regression_test.cpp
-                   io/output_set_test.cpp)
+                   io/output_set_test.cpp io/gmsh_mesh_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # The DICOM tests write their series with GDCM's writer.

@@ -17,8 +17,8 @@ namespace warpslice::cli {
 
 int run_deform(const DeformArgs& args) {
   const std::string ext = file_extension(args.out);
-  if (ext != ".vtu" && ext != ".vtk")
-    throw InputError(fmt::format("{}: the output mesh must be .vtu or .vtk", args.out.string()));
+  if (ext != ".vtu" && ext != ".vtk" && ext != ".msh")
+    throw InputError(fmt::format("{}: the output mesh must be .vtu, .vtk or .msh", args.out.string()));
   OutputSet outputs;
   outputs.add_input(args.mesh);
   outputs.add_input(args.setup);

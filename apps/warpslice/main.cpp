@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
 
   SliceArgs slice;
   auto* slice_cmd = app.add_subcommand("slice", "synthesize one image of a deformed mesh over a reference volume");
-  slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .node/.ele) with point data 'displacement'")
+  slice_cmd->add_option("--mesh", slice.mesh, "mesh (.vtu, .vtk, .msh, .node/.ele) with point data 'displacement'")
       ->required();
   slice_cmd
       ->add_option("--volume", slice.volumes,
@@ -80,13 +80,13 @@ int main(int argc, char** argv) {
   DeformArgs deform;
   auto* deform_cmd =
       app.add_subcommand("deform", "solve a mesh's deformation for a setup file (materials, constraints, probe)");
-  deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .node/.ele)")->required();
+  deform_cmd->add_option("--mesh", deform.mesh, "rest mesh (.vtu, .vtk, .msh, .node/.ele)")->required();
   deform_cmd->add_option("--setup", deform.setup, "setup JSON (materials, fixed, prescribed, forces, probe)")
       ->required();
   deform_cmd->add_option("--model", deform.model, model_name_list(kStandaloneDeformationModels))
       ->check(one_of(model_names(kStandaloneDeformationModels)))
       ->capture_default_str();
-  deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk)")->required();
+  deform_cmd->add_option("--out", deform.out, "mesh out with point data 'displacement' (.vtu, .vtk, .msh)")->required();
   deform_cmd->add_option("--probe", deform.probe,
                          "imaging probe JSON (as slice --probe) whose face presses the tissue; its centre is where the "
                          "pressed face is");
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
   auto* mesh_cmd = app.add_subcommand("mesh",
                                       "make a mesh: a structured box, hexahedra from labelled voxels, tets inside a "
                                       "closed surface, or the demo phantom");
-  mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk)")->required();
+  mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk, .msh)")->required();
   mesh_cmd
       ->add_option("--elements", mesh.elements,
                    "hex, wedge, pyramid (a --box's cells split in 2 or 6), tet or tet10 (default: hex for --box and "
@@ -134,7 +134,8 @@ int main(int argc, char** argv) {
   InfoArgs info;
   auto* info_cmd = app.add_subcommand("info", "print a volume's or a mesh's geometry as JSON");
   info_cmd
-      ->add_option("file", info.file, "volume (.mha, .mhd, .nii, .nii.gz, DICOM folder) or mesh (.vtu, .vtk, .node)")
+      ->add_option("file", info.file,
+                   "volume (.mha, .mhd, .nii, .nii.gz, DICOM folder) or mesh (.vtu, .vtk, .msh, .node)")
       ->required();
 
   DemoArgs demo;

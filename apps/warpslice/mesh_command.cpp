@@ -33,8 +33,8 @@ int run_mesh(const MeshArgs& args) {
   if (args.surface) outputs.add_input(*args.surface);
   outputs.claim(args.out, "output mesh");
   const std::string out_ext = file_extension(args.out);
-  if (out_ext != ".vtu" && out_ext != ".vtk")
-    throw InputError(fmt::format("{}: meshes are written as .vtu or .vtk", args.out.string()));
+  if (out_ext != ".vtu" && out_ext != ".vtk" && out_ext != ".msh")
+    throw InputError(fmt::format("{}: meshes are written as .vtu, .vtk or .msh", args.out.string()));
   if (!(args.max_volume >= 0.0) || !std::isfinite(args.max_volume) || !(args.quality >= 1.0) ||
       !std::isfinite(args.quality))
     throw InputError(

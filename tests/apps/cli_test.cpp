@@ -315,6 +315,19 @@ TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
       EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
       EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
     }
+  // The same through Gmsh's format: mesh, deform and slice read and write .msh.
+  {
+    const auto rest = dir / "gmsh_wedges.msh", deformed = dir / "gmsh_wedges_deformed.msh";
+    ASSERT_EQ(run(fmt::format("mesh --box 60 90 90 --cells 3 4 4 --elements wedge --out {}", rest.string())).status, 0);
+    const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model linear --out {}", rest.string(),
+                                     (dir / "setup.json").string(), deformed.string()));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_TRUE(read_mesh_file(deformed).point_data.contains("displacement"));
+    const CliRun slice = run(fmt::format(
+        "slice --mesh {} --volume {} --plane {} --out {}", deformed.string(), demo("reference_volume.mha").string(),
+        demo("tilt00_indent05mm_plane.json").string(), (dir / "gmsh_frame.mha").string()));
+    ASSERT_EQ(slice.status, 0) << slice.output;
+  }
   // Bad mesh requests: one line, exit 1, nothing written.
   for (const auto& [arguments, expected] :
        {std::pair{"--box 60 90 -1 --cells 2 2 2", "sizes must be positive"},

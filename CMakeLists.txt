@@ -54,6 +54,8 @@ endif()
 
 add_subdirectory(elements)
 add_subdirectory(core)
+add_subdirectory(core/io)
+add_subdirectory(core/meshing)
 add_subdirectory(models)
 add_subdirectory(modalities)
 if(WARPSLICE_WITH_TETGEN)
@@ -66,7 +68,8 @@ endif()
 # Umbrella target: link warpslice::warpslice to get every library that does not pull in AGPL code.
 add_library(warpslice INTERFACE)
 add_library(warpslice::warpslice ALIAS warpslice)
-target_link_libraries(warpslice INTERFACE warpslice_core warpslice_models warpslice_modalities)
+target_link_libraries(warpslice INTERFACE warpslice_core warpslice_io warpslice_meshing warpslice_models
+                                           warpslice_modalities)
 set_target_properties(warpslice PROPERTIES EXPORT_NAME warpslice)
 
 include(WarpsliceInstall)

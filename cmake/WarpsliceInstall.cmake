@@ -1,8 +1,10 @@
 # Installs headers, libraries and an exported CMake package: find_package(warpslice) then link
-# warpslice::core, warpslice::models, warpslice::modalities or the umbrella warpslice::warpslice.
+# warpslice::core, warpslice::io, warpslice::meshing, warpslice::models, warpslice::modalities or
+# the umbrella warpslice::warpslice.
 include(CMakePackageConfigHelpers)
 
-set(warpslice_install_targets warpslice_elements warpslice_core warpslice_models warpslice_modalities warpslice)
+set(warpslice_install_targets warpslice_elements warpslice_core warpslice_io warpslice_meshing warpslice_models
+    warpslice_modalities warpslice)
 if(WARPSLICE_WITH_TETGEN)
   list(APPEND warpslice_install_targets warpslice_tetgen)
 endif()
@@ -14,7 +16,7 @@ install(TARGETS ${warpslice_install_targets}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
-foreach(folder elements core models modalities)
+foreach(folder elements core core/io core/meshing models modalities)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 if(WARPSLICE_WITH_TETGEN)

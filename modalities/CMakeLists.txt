@@ -11,7 +11,7 @@ warpslice_add_library(modalities
     src/elevational_beam.cpp
     src/tissue_table.cpp
     src/ultrasound_simulator.cpp
-  PUBLIC warpslice_core warpslice_models
+  PUBLIC warpslice_core warpslice_io warpslice_models
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 # The display chain's per-pixel loops vectorize only when float comparisons may be if-converted
 # (they never trap here: no signalling NaNs reach them).

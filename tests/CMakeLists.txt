@@ -1,9 +1,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# warpslice_add_test(name [LINK targets... SOURCES] sources...): each suite links the narrowest of the
+# project's targets it needs (the umbrella warpslice when LINK is not given), so that a library
+# reaching into a layer above its own fails to link here.
 function(warpslice_add_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE warpslice GTest::gtest GTest::gtest_main fmt::fmt)
+  cmake_parse_arguments(ARG "" "" "LINK;SOURCES" ${ARGN})
+  if(NOT ARG_LINK)
+    set(ARG_LINK warpslice)
+  endif()
+  add_executable(${name} ${ARG_SOURCES} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${ARG_LINK} GTest::gtest GTest::gtest_main fmt::fmt)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   warpslice_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "WARPSLICE_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
@@ -14,16 +21,16 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # The suites whose code spreads work over threads: the slicer, the FEM assembly, the ultrasound
 # chain and the probe app's frame worker. They are all the ThreadSanitizer build (the
 # thread-sanitize preset) runs; the single-threaded readers and the CLI table gain nothing from it.
-warpslice_add_test(core_test core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
+warpslice_add_test(core_test LINK warpslice_core warpslice_meshing SOURCES core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp core/slicer_curved_exactness_test.cpp
                    core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp
                    core/span_kernel_test.cpp core/parallel_test.cpp core/dcheck_test.cpp)
-warpslice_add_test(models_test models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
+warpslice_add_test(models_test LINK warpslice_models warpslice_meshing SOURCES models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
                    models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
                    models/corotated_element_test.cpp)
 # The solver internals are tested through their private headers.
 target_include_directories(models_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
-warpslice_add_test(modalities_test modalities/speckle_volume_test.cpp modalities/probe_test.cpp
+warpslice_add_test(modalities_test LINK warpslice_modalities warpslice_meshing SOURCES modalities/speckle_volume_test.cpp modalities/probe_test.cpp
                    modalities/scan_geometry_test.cpp modalities/display_chain_test.cpp modalities/tissue_table_test.cpp
                    modalities/ultrasound_simulator_test.cpp
                    modalities/window_level_test.cpp modalities/probe_trajectory_test.cpp)
@@ -44,13 +51,13 @@ if(WARPSLICE_THREAD_SANITIZE)
   return()
 endif()
 
-warpslice_add_test(elements_test elements/tet4_test.cpp elements/cross_section_marker_test.cpp
+warpslice_add_test(elements_test LINK warpslice_core SOURCES elements/tet4_test.cpp elements/cross_section_marker_test.cpp
                    elements/element_interface_test.cpp elements/polynomial_map_test.cpp
                    elements/hex8_jacobian_test.cpp elements/element_registry_test.cpp
                    elements/jacobian_positivity_test.cpp)
 # Replaces the global operator new to count allocations: its own binary.
-warpslice_add_test(slicer_allocation_test core/slicer_allocation_test.cpp)
-warpslice_add_test(io_test io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
+warpslice_add_test(slicer_allocation_test LINK warpslice_core warpslice_meshing SOURCES core/slicer_allocation_test.cpp)
+warpslice_add_test(io_test LINK warpslice_io warpslice_meshing SOURCES io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp io/fuzz_regression_test.cpp
                    io/output_set_test.cpp io/gmsh_mesh_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
@@ -58,7 +65,7 @@ target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_
 # The DICOM tests write their series with GDCM's writer.
 target_link_libraries(io_test PRIVATE ZLIB::ZLIB gdcmMSFF)
 if(WARPSLICE_WITH_TETGEN)
-  warpslice_add_test(tetgen_test tetgen/tetrahedralize_surface_test.cpp)
+  warpslice_add_test(tetgen_test LINK warpslice_tetgen SOURCES tetgen/tetrahedralize_surface_test.cpp)
   target_link_libraries(tetgen_test PRIVATE warpslice_tetgen)
 endif()
 if(WARPSLICE_BUILD_APPS)

@@ -11,8 +11,8 @@
 #include "scripted_path.hpp"
 #include "stage_timings.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/image_file.hpp"
 
 namespace warpslice::probe_demo {
 namespace {

@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/io/image_file.hpp"
 
 namespace warpslice::probe_demo {
 namespace {

@@ -23,7 +23,7 @@
 #include "screenshot.hpp"
 #include "usage_error.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 #include "warpslice/models/model_factory.hpp"
 
 namespace {

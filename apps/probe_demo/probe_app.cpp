@@ -12,7 +12,7 @@
 #include "headless_run.hpp"
 #include "scripted_path.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 #include "warpslice/modalities/scan_geometry.hpp"
 #include "warpslice/models/model_factory.hpp"
 

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice::probe_demo {
 

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
 #include "warpslice/models/model_factory.hpp"
 

@@ -8,9 +8,9 @@
 
 #include "demo_scene.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/volume_file.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
 #include "warpslice/models/fem.hpp"
 #include "warpslice/models/model_factory.hpp"

@@ -20,6 +20,7 @@
 #include "warpslice/core/sampling.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/elements/element_registry.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice::cli {
 namespace {

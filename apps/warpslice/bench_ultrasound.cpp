@@ -9,6 +9,7 @@
 #include "scene_player.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
 
 namespace warpslice::cli {

@@ -13,9 +13,10 @@
 #include "svg_plot.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/output_set.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/output_set.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/models/fem.hpp"
 #include "warpslice/models/model_factory.hpp"
 

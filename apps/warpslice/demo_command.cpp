@@ -7,9 +7,9 @@
 #include "image_outputs.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/plane_file.hpp"
 #include "warpslice/models/fem.hpp"
 
 namespace warpslice::cli {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
 #include "warpslice/tetgen/tetrahedralize.hpp"
 

@@ -2,10 +2,10 @@
 // Writing a SliceImage's layers, shared by the slice and demo commands.
 #include <filesystem>
 
-#include "warpslice/core/io/image_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/core/volume.hpp"
+#include "warpslice/io/image_file.hpp"
+#include "warpslice/io/metaimage.hpp"
 
 namespace warpslice::cli {
 

@@ -7,10 +7,10 @@
 
 #include "commands.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/volume_file.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/volume_file.hpp"
 
 namespace warpslice::cli {
 namespace {

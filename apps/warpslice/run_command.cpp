@@ -10,7 +10,7 @@
 #include "scene_player.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice::cli {
 namespace {

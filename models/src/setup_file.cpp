@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {

@@ -16,10 +16,11 @@
 #include <gtest/gtest.h>
 
 #include "io_test_support.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
-#include "warpslice/core/io/vtk_unstructured_grid.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/vtk_unstructured_grid.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

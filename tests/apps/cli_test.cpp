@@ -12,11 +12,12 @@
 
 #include "io_test_support.hpp"
 #include "surface_fixtures.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/image_file.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/image_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

@@ -12,7 +12,7 @@
 #include <png.h>
 #include <nlohmann/json.hpp>
 
-#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/io/image_file.hpp"
 
 namespace {
 

@@ -24,8 +24,8 @@
 #include "surface_follower.hpp"
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/metaimage.hpp"
 
 namespace warpslice::probe_demo {
 namespace {

@@ -9,6 +9,7 @@
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/element_registry.hpp"
 #include "warpslice/elements/hex8.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

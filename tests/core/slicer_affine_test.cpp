@@ -8,7 +8,6 @@
 
 #include "test_meshes.hpp"
 #include "warpslice/core/slicer.hpp"
-#include "warpslice/models/analytic_field.hpp"
 
 namespace warpslice {
 namespace {
@@ -42,8 +41,17 @@ TEST(SlicerAffine, MatchesDirectResampleThroughTheInverseMap) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) a(r, c) += 0.25 * normal(rng);
     if (a.determinant() < 0.3) continue;
-    const AffineMap field(a, Vec3(normal(rng), normal(rng), normal(rng)));
-    const auto x = affine_field(mesh, field).deformed_nodes();
+    // x = a X + t, and back (core_test links the core alone: no models' analytic fields here).
+    const Vec3 t(normal(rng), normal(rng), normal(rng));
+    const Mat3 a_inverse = a.inverse();
+    const struct {
+      Mat3 a, a_inverse;
+      Vec3 t;
+      Vec3 deformed(const Vec3& rest) const { return a * rest + t; }
+      Vec3 rest(const Vec3& deformed) const { return a_inverse * (deformed - t); }
+    } field{a, a_inverse, t};
+    std::vector<Vec3> x;
+    for (const Vec3& rest : mesh.rest_nodes()) x.push_back(field.deformed(rest));
     ImagePlane p;
     p.u = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
     p.v = Vec3(normal(rng), normal(rng), normal(rng));

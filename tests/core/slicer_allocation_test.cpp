@@ -14,6 +14,7 @@
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/pixel_mask.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

@@ -20,6 +20,7 @@
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/wedge6.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

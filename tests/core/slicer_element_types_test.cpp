@@ -15,6 +15,7 @@
 #include "warpslice/elements/element_map.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/tet10.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

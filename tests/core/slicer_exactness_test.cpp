@@ -11,6 +11,7 @@
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,5 +1,5 @@
 // Hexahedra from a labelled voxel volume: one per voxel or block, at the voxel corners, labelled.
-#include "warpslice/core/voxel_mesh.hpp"
+#include "warpslice/meshing/voxel_mesh.hpp"
 
 #include <gtest/gtest.h>
 

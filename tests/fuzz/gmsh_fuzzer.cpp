@@ -1,6 +1,6 @@
 // libFuzzer target: Gmsh meshes (.msh: MSH 4.1 ASCII and binary, MSH 2.2 ASCII).
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/gmsh_mesh.hpp"
+#include "warpslice/io/gmsh_mesh.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -1,6 +1,6 @@
 // libFuzzer target: MetaImage (.mha, header and LOCAL data, raw and zlib).
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/metaimage.hpp"
+#include "warpslice/io/metaimage.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

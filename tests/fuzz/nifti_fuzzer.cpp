@@ -1,6 +1,6 @@
 // libFuzzer target: NIfTI-1/2 (.nii) through the NIfTI library.
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/nifti.hpp"
+#include "warpslice/io/nifti.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -1,6 +1,6 @@
 // libFuzzer target: image plane JSON.
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/io/plane_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

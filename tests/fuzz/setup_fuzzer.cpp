@@ -2,6 +2,7 @@
 // small hexahedral box with two material labels.
 #include "fuzz_input.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/models/setup_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,7 +1,7 @@
 // libFuzzer target: closed surfaces through OpenMesh (.stl ASCII and binary, .obj, .off, .ply).
 // The first byte picks the format; the rest is the file.
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/surface_file.hpp"
+#include "warpslice/meshing/surface_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -1,7 +1,7 @@
 // libFuzzer target: TetGen .node/.ele pairs. The input is the .node text, a line "@@", then the
 // .ele text (without the marker, all of it is the .node and the .ele is empty).
 #include "fuzz_input.hpp"
-#include "warpslice/core/io/tetgen_files.hpp"
+#include "warpslice/io/tetgen_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/dicom_series.hpp"
+#include "warpslice/io/dicom_series.hpp"
 
 #include <functional>
 
@@ -15,9 +15,9 @@
 
 #include "io_test_support.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
-#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/volume_file.hpp"
 
 namespace warpslice {
 namespace {

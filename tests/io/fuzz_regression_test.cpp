@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/plane_file.hpp"
-#include "warpslice/core/io/surface_file.hpp"
-#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/plane_file.hpp"
+#include "warpslice/io/volume_file.hpp"
+#include "warpslice/meshing/surface_file.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,11 +1,11 @@
-#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/io/image_file.hpp"
 
 #include <gtest/gtest.h>
 
 #include "io_test_support.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
-#include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/plane_file.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/nifti.hpp"
+#include "warpslice/io/nifti.hpp"
 
 #include <cstring>
 
@@ -6,9 +6,9 @@
 #include <zlib.h>
 
 #include "io_test_support.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
-#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/volume_file.hpp"
 
 namespace warpslice {
 namespace {

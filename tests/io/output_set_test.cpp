@@ -5,8 +5,8 @@
 
 #include "io_test_support.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/output_set.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/output_set.hpp"
 
 namespace warpslice {
 namespace {

@@ -5,7 +5,7 @@
 #include "io_test_support.hpp"
 #include "surface_fixtures.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/surface_file.hpp"
+#include "warpslice/meshing/surface_file.hpp"
 
 namespace warpslice {
 namespace {

@@ -4,11 +4,11 @@
 #include "io_test_support.hpp"
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/mesh_file.hpp"
-#include "warpslice/core/io/tetgen_files.hpp"
-#include "warpslice/core/io/vtk_unstructured_grid.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
+#include "warpslice/io/tetgen_files.hpp"
+#include "warpslice/io/vtk_unstructured_grid.hpp"
 
 namespace warpslice {
 namespace {

@@ -11,6 +11,7 @@
 #include "test_meshes.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/models/analytic_field.hpp"
 #include "warpslice/models/fem.hpp"
 

@@ -1,4 +1,5 @@
 #include "warpslice/models/probe_contact.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 #include <cmath>
 

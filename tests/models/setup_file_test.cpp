@@ -1,4 +1,5 @@
 #include "warpslice/models/setup_file.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 #include <gtest/gtest.h>
 

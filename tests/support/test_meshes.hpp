@@ -12,6 +12,7 @@
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/volume.hpp"
 #include "warpslice/elements/tet4.hpp"
+#include "warpslice/meshing/structured_mesh.hpp"
 
 namespace warpslice::testing {
 

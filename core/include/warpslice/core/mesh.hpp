@@ -3,7 +3,6 @@
 // or pyramids, one type per mesh), with the adjacency the slicer walks.
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -105,30 +104,6 @@ class Mesh {
 /// The mesh as a file holds it: its cells (VTK type 10, 24 or 12) and, when the mesh has labels,
 /// cell data "material_id". Add point data (e.g. "displacement") before writing.
 UnstructuredGrid to_unstructured_grid(const Mesh& mesh);
-
-/// Kuhn triangulation of a box of nx x ny x nz cells of size `cell` from `origin`: six tets per
-/// cell around its main diagonal, conforming across cells. `keep(i, j, k)` drops cells (and the
-/// nodes only they use) for non-box shapes.
-Mesh structured_tet_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
-                         const std::function<bool(int, int, int)>& keep = {});
-
-/// Hexahedral mesh of a box of nx x ny x nz cells of size `cell` from `origin`; `keep(i, j, k)`
-/// drops cells (and the nodes only they use).
-Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin,
-                         const std::function<bool(int, int, int)>& keep = {});
-
-/// The 10-node version of a linear-tet mesh: one new node at the middle of every edge (numbered
-/// after the old nodes, in the order of `edges()`), labels kept.
-Mesh quadratic_tet_mesh(const Mesh& linear);
-
-/// Each hexahedron of `hexahedra` as two wedges (VTK order), its bottom and top faces cut along
-/// the diagonals from corners 0 and 4; labels kept. Conforming where the hexahedra conform and
-/// are numbered alike (structured_hex_mesh).
-Mesh wedge_mesh(const Mesh& hexahedra);
-
-/// Each hexahedron of `hexahedra` as six pyramids, one on each face, with their apex at a new
-/// node in the cell's centre (numbered after the old nodes, in element order); labels kept.
-Mesh pyramid_mesh(const Mesh& hexahedra);
 
 /// Deformed node positions x = X0 + u from a displacement array (3 components per node).
 /// Throws InputError naming `source` on a size mismatch or a non-finite value.

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "warpslice/core/io/image_file.hpp"
 #include "warpslice/core/volume.hpp"
+#include "warpslice/io/image_file.hpp"
 
 namespace warpslice {
 

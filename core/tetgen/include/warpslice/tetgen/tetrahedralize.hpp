@@ -4,8 +4,8 @@
 #include <functional>
 #include <vector>
 
-#include "warpslice/core/io/surface_file.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/meshing/surface_file.hpp"
 
 namespace warpslice {
 

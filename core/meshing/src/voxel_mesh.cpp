@@ -1,4 +1,4 @@
-#include "warpslice/core/voxel_mesh.hpp"
+#include "warpslice/meshing/voxel_mesh.hpp"
 
 #include <algorithm>
 #include <cmath>

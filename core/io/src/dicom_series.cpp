@@ -1,4 +1,4 @@
-#include "warpslice/core/io/dicom_series.hpp"
+#include "warpslice/io/dicom_series.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/nifti.hpp"
+#include "warpslice/io/nifti.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/tetgen_files.hpp"
+#include "warpslice/io/tetgen_files.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {

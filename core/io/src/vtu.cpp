@@ -10,9 +10,9 @@
 
 #include "binary.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/vtk_unstructured_grid.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/vtk_unstructured_grid.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 #include <unistd.h>
 
@@ -12,8 +12,8 @@
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/output_set.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/io/output_set.hpp"
 
 namespace warpslice {
 

@@ -1,12 +1,12 @@
-#include "warpslice/core/io/volume_file.hpp"
+#include "warpslice/io/volume_file.hpp"
 
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/dicom_series.hpp"
-#include "warpslice/core/io/metaimage.hpp"
-#include "warpslice/core/io/nifti.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/dicom_series.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/nifti.hpp"
 
 namespace warpslice {
 

@@ -1,10 +1,10 @@
-#include "warpslice/core/io/plane_file.hpp"
+#include "warpslice/io/plane_file.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {

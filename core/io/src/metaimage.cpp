@@ -1,4 +1,4 @@
-#include "warpslice/core/io/metaimage.hpp"
+#include "warpslice/io/metaimage.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -10,8 +10,8 @@
 
 #include "binary.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {

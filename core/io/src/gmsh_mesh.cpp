@@ -1,4 +1,4 @@
-#include "warpslice/core/io/gmsh_mesh.hpp"
+#include "warpslice/io/gmsh_mesh.hpp"
 
 #include <algorithm>
 #include <array>
@@ -14,7 +14,7 @@
 
 #include "binary.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
+#include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/surface_file.hpp"
+#include "warpslice/meshing/surface_file.hpp"
 
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-#include "warpslice/core/io/image_file.hpp"
+#include "warpslice/io/image_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +13,8 @@
 #include <png.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/metaimage.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/metaimage.hpp"
 
 namespace warpslice {
 namespace {

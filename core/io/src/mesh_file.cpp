@@ -1,12 +1,12 @@
-#include "warpslice/core/io/mesh_file.hpp"
+#include "warpslice/io/mesh_file.hpp"
 
 #include <fmt/format.h>
 
 #include "warpslice/core/error.hpp"
-#include "warpslice/core/io/atomic_file.hpp"
-#include "warpslice/core/io/gmsh_mesh.hpp"
-#include "warpslice/core/io/tetgen_files.hpp"
-#include "warpslice/core/io/vtk_unstructured_grid.hpp"
+#include "warpslice/io/atomic_file.hpp"
+#include "warpslice/io/gmsh_mesh.hpp"
+#include "warpslice/io/tetgen_files.hpp"
+#include "warpslice/io/vtk_unstructured_grid.hpp"
 
 namespace warpslice {
 

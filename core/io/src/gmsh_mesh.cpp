@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "binary.hpp"
+#include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 
@@ -79,31 +80,10 @@ bool is_volume_type(int gmsh) {
          gmsh == 14 || gmsh == 29;
 }
 
-class MshReader {
+class MshReader : public io_detail::TextCursor {
  public:
-  MshReader(std::string text, std::string source) : m_text(std::move(text)), m_source(std::move(source)) {}
+  using TextCursor::TextCursor;
 
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(fmt::format("{}: {}", m_source, what)); }
-
-  bool at_end() {
-    skip_space();
-    return m_at >= m_text.size();
-  }
-  std::string line() {
-    if (m_at >= m_text.size()) fail("unexpected end of file");
-    const auto end = m_text.find('\n', m_at);
-    std::string l = m_text.substr(m_at, end == std::string::npos ? std::string::npos : end - m_at);
-    m_at = end == std::string::npos ? m_text.size() : end + 1;
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    return l;
-  }
-  std::string token() {
-    skip_space();
-    if (m_at >= m_text.size()) fail("unexpected end of file");
-    const std::size_t begin = m_at;
-    while (m_at < m_text.size() && !std::isspace(static_cast<unsigned char>(m_text[m_at]))) ++m_at;
-    return m_text.substr(begin, m_at - begin);
-  }
   // The next "$Name" line, or nothing at the end of the file.
   std::optional<std::string> section() {
     while (!at_end()) {
@@ -128,7 +108,6 @@ class MshReader {
 
   void set_binary(bool binary, bool swap) { m_binary = binary, m_swap = swap; }
   bool binary() const { return m_binary; }
-  std::size_t remaining() const { return m_text.size() - std::min(m_at, m_text.size()); }
 
   // A count, tag or size: ASCII integer, or binary size_t (8 bytes).
   std::uint64_t size_value(const char* what, std::uint64_t max) {
@@ -177,9 +156,6 @@ class MshReader {
   }
 
  private:
-  void skip_space() {
-    while (m_at < m_text.size() && std::isspace(static_cast<unsigned char>(m_text[m_at]))) ++m_at;
-  }
   template <class T>
   T raw(const char* what) {
     if (remaining() < sizeof(T)) fail(fmt::format("{}: the file ends inside binary data", what));
@@ -192,9 +168,6 @@ class MshReader {
     return v;
   }
 
-  std::string m_text;
-  std::string m_source;
-  std::size_t m_at = 0;
   bool m_binary = false;
   bool m_swap = false;
 };

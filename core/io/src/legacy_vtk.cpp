@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "binary.hpp"
+#include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/vtk_unstructured_grid.hpp"
@@ -15,31 +16,9 @@ namespace {
 
 // Reads a legacy VTK file token by token; in BINARY files, arrays are raw big-endian bytes that
 // start right after the newline ending their header line.
-class LegacyReader {
+class LegacyReader : public io_detail::TextCursor {
  public:
-  LegacyReader(std::string text, std::string source) : m_text(std::move(text)), m_source(std::move(source)) {}
-
-  std::string line() {
-    if (m_at >= m_text.size()) fail("unexpected end of file");
-    const auto end = m_text.find('\n', m_at);
-    std::string l = m_text.substr(m_at, end == std::string::npos ? std::string::npos : end - m_at);
-    m_at = end == std::string::npos ? m_text.size() : end + 1;
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    return l;
-  }
-
-  bool at_end() {
-    skip_space();
-    return m_at >= m_text.size();
-  }
-
-  std::string token() {
-    skip_space();
-    if (m_at >= m_text.size()) fail("unexpected end of file");
-    const std::size_t begin = m_at;
-    while (m_at < m_text.size() && !std::isspace(static_cast<unsigned char>(m_text[m_at]))) ++m_at;
-    return m_text.substr(begin, m_at - begin);
-  }
+  using TextCursor::TextCursor;
 
   std::int64_t integer(std::int64_t lo, std::int64_t hi, const char* what) {
     const std::string t = token();
@@ -83,14 +62,7 @@ class LegacyReader {
     return out;
   }
 
-  [[noreturn]] void fail(const std::string& what) const { throw InputError(fmt::format("{}: {}", m_source, what)); }
-  const std::string& source() const { return m_source; }
-
  private:
-  void skip_space() {
-    while (m_at < m_text.size() && std::isspace(static_cast<unsigned char>(m_text[m_at]))) ++m_at;
-  }
-
   enum class Kind { Signed, Unsigned, Float };
   struct TypeInfo {
     int width;
@@ -149,10 +121,6 @@ class LegacyReader {
     }
     return 0.0;
   }
-
-  std::string m_text;
-  std::string m_source;
-  std::size_t m_at = 0;
 };
 
 std::string lower(std::string s) {

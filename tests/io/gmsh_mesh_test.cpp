@@ -3,7 +3,6 @@
 // orders match Gmsh's own VTK export, physical volumes become material ids, what warpslice writes
 // reads back unchanged, and bad files fail with the file's name and the reason.
 #include <map>
-#include <set>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -102,7 +101,9 @@ TEST(GmshMesh, WhatWarpsliceWritesReadsBackWithLabelsAndPointData) {
                            quadratic_tet_mesh(structured_tet_mesh({1, 2, 1}, Vec3::Constant(1.0), Vec3::Zero()))}) {
     UnstructuredGrid grid = to_unstructured_grid(mesh);
     DataArray& labels = grid.cell_data["material_id"];
-    for (std::size_t c = 0; c < grid.num_cells(); ++c) labels.values.push_back(c % 3 == 0 ? 4.0 : 9.0);
+    // Interleaved materials, 0 among them (written without a physical group).
+    for (std::size_t c = 0; c < grid.num_cells(); ++c)
+      labels.values.push_back(c % 3 == 0 ? 0.0 : c % 3 == 1 ? 9.0 : 4.0);
     DataArray& u = grid.point_data["displacement"];
     u.components = 3;
     for (std::size_t n = 0; n < grid.points.size(); ++n)
@@ -110,19 +111,9 @@ TEST(GmshMesh, WhatWarpsliceWritesReadsBackWithLabelsAndPointData) {
     const auto path = dir / fmt::format("{}.msh", element_type_plural(mesh.element_type()));
     write_mesh_file(path, grid);
     const UnstructuredGrid back = read_mesh_file(path);
-    // Cells come back grouped by material: compare them as sets of node lists with their labels.
-    ASSERT_EQ(back.num_cells(), grid.num_cells());
-    ASSERT_EQ(back.points, grid.points);
-    std::multiset<std::pair<std::vector<std::int64_t>, double>> written, read;
-    for (std::size_t c = 0; c < grid.num_cells(); ++c) {
-      written.insert(
-          {{grid.connectivity.begin() + grid.cell_offsets[c], grid.connectivity.begin() + grid.cell_offsets[c + 1]},
-           labels.values[c]});
-      read.insert(
-          {{back.connectivity.begin() + back.cell_offsets[c], back.connectivity.begin() + back.cell_offsets[c + 1]},
-           back.cell_data.at("material_id").values[c]});
-    }
-    EXPECT_EQ(written, read) << element_type_plural(mesh.element_type());
+    // The same cells in the same order (element ids survive), with their labels.
+    expect_same_cells(back, grid, element_type_plural(mesh.element_type()));
+    EXPECT_EQ(back.cell_data.at("material_id").values, labels.values);
     ASSERT_TRUE(back.point_data.contains("displacement"));
     EXPECT_EQ(back.point_data.at("displacement").components, 3);
     EXPECT_EQ(back.point_data.at("displacement").values, u.values);
@@ -172,6 +163,9 @@ TEST(GmshMesh, BadFilesFailWithTheFileAndTheReason) {
        "no volume elements"},
       {"open_section.msh", header + "$Comments\nno end\n", "$Comments has no $EndComments"},
       {"bad_number.msh", header + "$Nodes\n1 x 1 1\n$EndNodes\n", "must be a whole number"},
+      {"unknown22.msh",
+       "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n$Elements\n1\n1 92 0 1\n$EndElements\n",
+       "element type 92, which warpslice does not know"},
       {"binary_cut.msh", std::string("$MeshFormat\n4.1 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n\x01\x00", 49),
        "ends inside binary data"},
   };
@@ -184,6 +178,12 @@ TEST(GmshMesh, BadFilesFailWithTheFileAndTheReason) {
   quad.cell_types[0] = 9;
   testing::expect_error_mentions([&] { write_gmsh(dir / "quad.msh", quad); }, {"quad.msh", "VTK type 9"});
   EXPECT_FALSE(std::filesystem::exists(dir / "quad.msh"));
+  // Nor a material Gmsh's physical tags cannot carry.
+  UnstructuredGrid negative = good;
+  negative.cell_data["material_id"].values = {-2.0};
+  testing::expect_error_mentions([&] { write_gmsh(dir / "negative.msh", negative); },
+                                 {"negative.msh", "material_id -2"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "negative.msh"));
 }
 
 }  // namespace

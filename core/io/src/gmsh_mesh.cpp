@@ -179,6 +179,7 @@ struct Reading {
   std::unordered_map<std::uint64_t, std::int64_t> point_of_tag;
   std::map<int, int> physical_of_volume;  // volume entity tag -> its first physical tag
   std::vector<int> cell_entity;           // volume entity of each cell
+  std::vector<std::uint64_t> cell_tag;    // element tag of each cell: the cells' order
   bool have_entities = false;
 };
 
@@ -250,7 +251,9 @@ std::int64_t point_of(MshReader& in, const Reading& r, std::uint64_t tag, std::u
   return it->second;
 }
 
-void add_cell(Reading& r, const VolumeType& type, const std::array<std::int64_t, 10>& gmsh_points, int entity) {
+void add_cell(Reading& r, const VolumeType& type, const std::array<std::int64_t, 10>& gmsh_points, int entity,
+              std::uint64_t tag) {
+  r.cell_tag.push_back(tag);
   for (int k = 0; k < type.nodes; ++k)
     r.grid.connectivity.push_back(gmsh_points[static_cast<std::size_t>(type.gmsh_node[static_cast<std::size_t>(k)])]);
   r.grid.cell_offsets.push_back(static_cast<std::int64_t>(r.grid.connectivity.size()));
@@ -259,10 +262,11 @@ void add_cell(Reading& r, const VolumeType& type, const std::array<std::int64_t,
 }
 
 [[noreturn]] void unsupported_volume(MshReader& in, int gmsh) {
+  const int nodes = other_type_nodes(gmsh);
   in.fail(
-      fmt::format("element type {} ({}-node volume element) is not supported; warpslice reads 4- and "
-                  "10-node tetrahedra, 8-node hexahedra, 6-node prisms and 5-node pyramids",
-                  gmsh, other_type_nodes(gmsh)));
+      fmt::format("element type {} ({}volume element) is not supported; warpslice reads 4- and 10-node "
+                  "tetrahedra, 8-node hexahedra, 6-node prisms and 5-node pyramids",
+                  gmsh, nodes > 0 ? fmt::format("{}-node ", nodes) : std::string()));
 }
 
 void read_elements_41(MshReader& in, Reading& r) {
@@ -304,7 +308,7 @@ void read_elements_41(MshReader& in, Reading& r) {
       for (int n = 0; n < type->nodes; ++n)
         points[static_cast<std::size_t>(n)] =
             point_of(in, r, in.size_value("element node", std::numeric_limits<std::uint64_t>::max()), tag);
-      add_cell(r, *type, points, entity);
+      add_cell(r, *type, points, entity, tag);
     }
   }
   if (seen != elements) in.fail(fmt::format("$Elements announces {} elements but its blocks hold {}", elements, seen));
@@ -332,7 +336,11 @@ void read_elements_22(MshReader& in, Reading& r) {
     const auto gmsh = static_cast<int>(in.int_value("element type", 1, 1000));
     const VolumeType* type = volume_type(gmsh);
     if (!type) {
+      // MSH 2.2 does not say an element's dimension: only the lower-dimensional types known to be
+      // such are skipped, so that no volume element of an unlisted type is dropped silently.
       if (is_volume_type(gmsh)) unsupported_volume(in, gmsh);
+      if (other_type_nodes(gmsh) < 0)
+        in.fail(fmt::format("element {} has element type {}, which warpslice does not know", tag, gmsh));
       in.line();
       continue;
     }
@@ -348,7 +356,7 @@ void read_elements_22(MshReader& in, Reading& r) {
     for (int n = 0; n < type->nodes; ++n)
       points[static_cast<std::size_t>(n)] =
           point_of(in, r, in.size_value("element node", std::numeric_limits<std::uint64_t>::max()), tag);
-    add_cell(r, *type, points, physical);
+    add_cell(r, *type, points, physical, tag);
     r.physical_of_volume[physical] = physical;  // 2.2 stores the physical tag per element
   }
   r.have_entities = any_tags;
@@ -451,6 +459,29 @@ UnstructuredGrid read_gmsh(const std::filesystem::path& path) {
   if (!have_nodes || !have_elements) in.fail("$Nodes or $Elements is missing");
   if (r.grid.cell_types.empty())
     in.fail("no volume elements (only points, lines or surfaces): mesh the volume (gmsh -3)");
+  // Cells in the order of their element tags: MSH 4.1 groups them in blocks by entity and type,
+  // and a mesh written with several materials must come back with its element ids.
+  if (!std::is_sorted(r.cell_tag.begin(), r.cell_tag.end())) {
+    std::vector<std::size_t> order(r.cell_tag.size());
+    for (std::size_t c = 0; c < order.size(); ++c) order[c] = c;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return r.cell_tag[a] < r.cell_tag[b]; });
+    UnstructuredGrid& g = r.grid;
+    std::vector<std::uint8_t> types;
+    std::vector<std::int64_t> offsets{0}, connectivity;
+    std::vector<int> entities;
+    types.reserve(order.size()), offsets.reserve(order.size() + 1), connectivity.reserve(g.connectivity.size());
+    entities.reserve(order.size());
+    for (std::size_t c : order) {
+      types.push_back(g.cell_types[c]);
+      connectivity.insert(connectivity.end(), g.connectivity.begin() + g.cell_offsets[c],
+                          g.connectivity.begin() + g.cell_offsets[c + 1]);
+      offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
+      entities.push_back(r.cell_entity[c]);
+    }
+    g.cell_types = std::move(types), g.cell_offsets = std::move(offsets), g.connectivity = std::move(connectivity);
+    r.cell_entity = std::move(entities);
+  }
   // Physical volumes become material ids when the file has any.
   bool any_physical = false;
   for (int entity : r.cell_entity) any_physical = any_physical || r.physical_of_volume.contains(entity);
@@ -471,8 +502,16 @@ void write_gmsh(const std::filesystem::path& path, const UnstructuredGrid& grid)
   const auto labels = grid.cell_data.find("material_id");
   const bool labelled = labels != grid.cell_data.end() && labels->second.values.size() == grid.num_cells();
   if (labelled)
-    for (std::size_t c = 0; c < grid.num_cells(); ++c)
-      materials[c] = static_cast<int>(std::lround(labels->second.values[c]));
+    for (std::size_t c = 0; c < grid.num_cells(); ++c) {
+      // Gmsh's physical tags are positive: material 0 is written without one, which reads back as 0.
+      const double v = labels->second.values[c];
+      if (!(v >= 0.0 && v <= double(std::numeric_limits<int>::max())))
+        throw InputError(
+            fmt::format("{}: cell {} has material_id {}; Gmsh's physical tags are whole numbers from 1 "
+                        "(0 is written as no physical group)",
+                        path.string(), c, v));
+      materials[c] = static_cast<int>(std::lround(v));
+    }
   std::vector<int> distinct = materials;
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
@@ -489,7 +528,7 @@ void write_gmsh(const std::filesystem::path& path, const UnstructuredGrid& grid)
   for (std::size_t v = 0; v < distinct.size(); ++v) {
     out += fmt::format("{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", v + 1, lo.x(), lo.y(), lo.z(), hi.x(),
                        hi.y(), hi.z());
-    out += labelled ? fmt::format(" 1 {} 0\n", distinct[v]) : std::string(" 0 0\n");
+    out += labelled && distinct[v] > 0 ? fmt::format(" 1 {} 0\n", distinct[v]) : std::string(" 0 0\n");
   }
   out += "$EndEntities\n$Nodes\n";
   const std::size_t n = grid.points.size();

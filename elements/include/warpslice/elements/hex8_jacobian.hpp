@@ -79,8 +79,10 @@ hex8_detail::JacobianCoefficients hex8_jacobian_coefficients(const Nodes& x) {
 }
 
 /// Whether the polynomial with Bernstein coefficients `coefficients` (degree 2 in each of r, s
-/// and t) is positive on the unit cube. Undecided after `max_parts` parts: false.
-inline bool hex8_bernstein_is_positive(const hex8_detail::JacobianCoefficients& coefficients, int max_parts) {
+/// and t) is positive on the unit cube. Undecided after `max_parts` parts: false. Parts are
+/// halved along the first `axes` axes in turn (2: r and s only, for a polynomial constant in t).
+inline bool hex8_bernstein_is_positive(const hex8_detail::JacobianCoefficients& coefficients, int max_parts,
+                                       int axes = 3) {
   using hex8_detail::JacobianCoefficients;
   std::array<JacobianCoefficients, 32> stack;  // depth-first: at most one pending part per halving
   std::array<int, 32> axis_of{};
@@ -100,7 +102,7 @@ inline bool hex8_bernstein_is_positive(const hex8_detail::JacobianCoefficients& 
           if (!(b[r][s][t] > 0.0)) return false;  // the determinant itself, at a corner of the part
     if (++parts > max_parts || size + 2 > static_cast<int>(stack.size())) return false;
     hex8_detail::split(b, axis, stack[size], stack[size + 1]);
-    axis_of[size] = axis_of[size + 1] = (axis + 1) % 3;
+    axis_of[size] = axis_of[size + 1] = (axis + 1) % axes;
     size += 2;
   }
   return true;

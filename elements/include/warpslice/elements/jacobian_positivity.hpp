@@ -62,10 +62,10 @@ struct JacobianPositivity<Pyr5> {
     for (int k = 0; k < 8; ++k)
       hex[static_cast<std::size_t>(k)] = x[static_cast<std::size_t>(Pyr5::kHexNodes[static_cast<std::size_t>(k)])];
     hex8_detail::JacobianCoefficients q = hex8_jacobian_coefficients(hex);
-    // q does not depend on t: every layer is the one at t = 0.
+    // q does not depend on t: every layer is the one at t = 0, and only r and s are halved.
     for (auto& plane : q)
       for (auto& line : plane) line[1] = line[2] = line[0];
-    return hex8_bernstein_is_positive(q, max_parts);
+    return hex8_bernstein_is_positive(q, max_parts, 2);
   }
 };
 

@@ -1,6 +1,7 @@
 // warpslice info: the geometry of a volume or a mesh as JSON, so that scripts can place planes,
 // probes and meshes in a file's physical frame (LPS, mm).
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -57,10 +58,17 @@ int run_info(const InfoArgs& args) {
     const auto [lo, hi] = mesh.rest_bounds();
     json arrays = json::array();
     for (const auto& [name, a] : grid.point_data) arrays.push_back(name);
+    // Elements per material id (a file's material_id cell data, or Gmsh's physical volumes).
+    std::map<std::int32_t, std::size_t> materials;
+    for (std::int32_t label : mesh.labels()) ++materials[label];
+    json material_counts = json::object();
+    for (const auto& [label, count] : materials) material_counts[std::to_string(label)] = count;
     j = {{"kind", "mesh"},
          {"element_type", element_type_plural(mesh.element_type())},
          {"nodes", mesh.num_nodes()},
          {"elements", mesh.num_elements()},
+         {"elements_per_material", material_counts},
+         {"reoriented_elements", mesh.num_reoriented()},
          {"rest_bounds", {vec(lo), vec(hi)}},
          {"point_data", arrays}};
   }

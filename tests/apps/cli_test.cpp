@@ -324,6 +324,11 @@ TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
                                      (dir / "setup.json").string(), deformed.string()));
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(read_mesh_file(deformed).point_data.contains("displacement"));
+    const CliRun info = run(fmt::format("info {}", deformed.string()));
+    ASSERT_EQ(info.status, 0) << info.output;
+    for (const char* expected : {"\"element_type\": \"wedges\"", "\"elements\": 96", "\"reoriented_elements\": 0",
+                                 "\"displacement\"", "\"elements_per_material\": {}"})
+      EXPECT_NE(info.output.find(expected), std::string::npos) << expected << " in " << info.output;
     const CliRun slice = run(fmt::format(
         "slice --mesh {} --volume {} --plane {} --out {}", deformed.string(), demo("reference_volume.mha").string(),
         demo("tilt00_indent05mm_plane.json").string(), (dir / "gmsh_frame.mha").string()));

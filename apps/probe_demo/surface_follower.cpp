@@ -13,7 +13,7 @@ SurfaceFollower::SurfaceFollower(const Mesh& mesh) {
     // The element's centroid lies inside: the outward normal points away from it.
     Vec3 centroid = Vec3::Zero();
     const auto nodes = mesh.element_nodes(static_cast<std::size_t>(f.element));
-    const int count = corners_per_element(mesh.element_type());
+    const int count = mesh.corners_per_element(static_cast<std::size_t>(f.element));
     for (int k = 0; k < count; ++k) centroid += x[static_cast<std::size_t>(nodes[k])];
     centroid /= count;
     for (int t = 0; t < corners - 2; ++t) {

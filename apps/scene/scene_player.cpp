@@ -70,8 +70,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
     m_mesh = std::make_unique<Mesh>(demo::phantom_mesh(phantom, scene.phantom_max_volume));
     m_grid = to_unstructured_grid(*m_mesh);
   }
-  say(fmt::format("mesh: {} nodes, {} {}", m_mesh->num_nodes(), m_mesh->num_elements(),
-                  element_type_plural(m_mesh->element_type())));
+  say(fmt::format("mesh: {} nodes, {} {}", m_mesh->num_nodes(), m_mesh->num_elements(), describe_elements(*m_mesh)));
   m_deformed.assign(m_mesh->rest_nodes().begin(), m_mesh->rest_nodes().end());
 
   // Every frame's pose is checked before any work: a plane that misses the rest mesh is an error.

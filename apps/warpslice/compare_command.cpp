@@ -117,7 +117,7 @@ int run_compare(const CompareArgs& args) {
   auto run_model = [&](const std::string& model, const Mesh& mesh, int steps_per_image, Progress* progress = nullptr) {
     Run run;
     run.model = model;
-    run.elements = element_type_plural(mesh.element_type());
+    run.elements = describe_elements(mesh);
     run.nodes = mesh.num_nodes(), run.tets = mesh.num_elements();
     const MaterialMap materials = demo::phantom_materials(mesh);
     const auto fixed = demo::bottom_nodes(mesh);

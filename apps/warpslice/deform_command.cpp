@@ -55,8 +55,8 @@ int run_deform(const DeformArgs& args) {
   model->set_boundary_conditions(setup.conditions);
   const SolveReport report = model->solve();
   fmt::print("{}: {} nodes, {} {}; {:.3f} ms, {} iterations, residual {:.3g}{}{}\n", model->name(), mesh.num_nodes(),
-             mesh.num_elements(), element_type_plural(mesh.element_type()), 1e3 * report.seconds, report.iterations,
-             report.residual, report.message.empty() ? "" : "; ", report.message);
+             mesh.num_elements(), describe_elements(mesh), 1e3 * report.seconds, report.iterations, report.residual,
+             report.message.empty() ? "" : "; ", report.message);
   if (!report.converged)
     throw InputError(
         fmt::format("{} model did not converge on {}: {}", model->name(), args.setup.string(), report.message));

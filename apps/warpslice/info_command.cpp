@@ -63,8 +63,12 @@ int run_info(const InfoArgs& args) {
     for (std::int32_t label : mesh.labels()) ++materials[label];
     json material_counts = json::object();
     for (const auto& [label, count] : materials) material_counts[std::to_string(label)] = count;
+    json per_type = json::object();
+    for (const ElementType type : mesh.types_present())
+      per_type[element_type_plural(type)] = mesh.num_elements_of(type);
     j = {{"kind", "mesh"},
-         {"element_type", element_type_plural(mesh.element_type())},
+         {"element_type", mesh.is_mixed() ? "mixed" : element_type_plural(mesh.element_type())},
+         {"elements_per_type", per_type},
          {"nodes", mesh.num_nodes()},
          {"elements", mesh.num_elements()},
          {"elements_per_material", material_counts},

@@ -107,9 +107,10 @@ int main(int argc, char** argv) {
   mesh_cmd->add_option("--out", mesh.out, "mesh out (.vtu, .vtk, .msh)")->required();
   mesh_cmd
       ->add_option("--elements", mesh.elements,
-                   "hex, wedge, pyramid (a --box's cells split in 2 or 6), tet or tet10 (default: hex for --box and "
+                   "hex, wedge, pyramid (a --box's cells split in 2 or 6), mixed (a --box in thirds along x: "
+                   "hexahedra, pyramids with tets on the boundary, wedges), tet or tet10 (default: hex for --box and "
                    "--labels, tet otherwise)")
-      ->check(one_of({"hex", "wedge", "pyramid", "tet", "tet10"}));
+      ->check(one_of({"hex", "wedge", "pyramid", "mixed", "tet", "tet10"}));
   mesh_cmd->add_option("--box", mesh.box, "box of X Y Z mm from the origin");
   mesh_cmd->add_option("--cells", mesh.cells, "cells along x, y, z (with --box)")
       ->check(integer_in(1, 100000))

@@ -1,4 +1,4 @@
-// warpslice mesh: structured boxes (hexahedra, wedges, pyramids, linear or 10-node tets), hexahedra from a
+// warpslice mesh: structured boxes (hexahedra, wedges, pyramids, linear or 10-node tets, a mix), hexahedra from a
 // labelled voxel volume, and closed surfaces (STL, OBJ, OFF, PLY) or the demo phantom through
 // TetGen.
 #include <fmt/format.h>
@@ -25,9 +25,10 @@ int run_mesh(const MeshArgs& args) {
   if (sources != 1) throw InputError("mesh: give exactly one of --box, --labels, --surface and --phantom");
   const bool tetrahedralized = args.surface || args.phantom;
   const std::string elements = !args.elements.empty() ? args.elements : tetrahedralized ? "tet" : "hex";
-  if (elements != "hex" && elements != "wedge" && elements != "pyramid" && elements != "tet" && elements != "tet10")
-    throw InputError(fmt::format("mesh: --elements {}: use hex, wedge, pyramid, tet or tet10", elements));
-  if ((elements == "wedge" || elements == "pyramid") && !args.box)
+  if (elements != "hex" && elements != "wedge" && elements != "pyramid" && elements != "mixed" && elements != "tet" &&
+      elements != "tet10")
+    throw InputError(fmt::format("mesh: --elements {}: use hex, wedge, pyramid, mixed, tet or tet10", elements));
+  if ((elements == "wedge" || elements == "pyramid" || elements == "mixed") && !args.box)
     throw InputError(fmt::format("mesh: --elements {} splits the cells of a --box", elements));
   OutputSet outputs;
   if (args.labels) outputs.add_input(*args.labels);
@@ -52,13 +53,13 @@ int run_mesh(const MeshArgs& args) {
       const double n_cells = double(cells[0]) * cells[1] * cells[2];
       const double n_nodes =
           double(cells[0] + 1) * (cells[1] + 1) * (cells[2] + 1) * (elements == "tet10" ? 8.0 : 1.0) +
-          (elements == "pyramid" ? n_cells : 0.0);
+          (elements == "pyramid" || elements == "mixed" ? n_cells : 0.0);
       const double n_elements = n_cells * (elements == "hex" ? 1.0 : elements == "wedge" ? 2.0 : 6.0);
-      const double per_element = elements == "hex"       ? 8.0
-                                 : elements == "wedge"   ? 6.0
-                                 : elements == "pyramid" ? 5.0
-                                 : elements == "tet"     ? 4.0
-                                                         : 10.0;
+      const double per_element = elements == "hex" || elements == "mixed" ? 8.0
+                                 : elements == "wedge"                    ? 6.0
+                                 : elements == "pyramid"                  ? 5.0
+                                 : elements == "tet"                      ? 4.0
+                                                                          : 10.0;
       if (n_nodes > 2e9 || n_elements * per_element > 2e9)
         throw InputError(
             fmt::format("mesh: --cells {} {} {} ({} {:.3g} elements, {:.3g} nodes) is beyond the 2e9 "
@@ -73,6 +74,7 @@ int run_mesh(const MeshArgs& args) {
       if (elements == "hex") return structured_hex_mesh(cells, cell, origin);
       if (elements == "wedge") return wedge_mesh(structured_hex_mesh(cells, cell, origin));
       if (elements == "pyramid") return pyramid_mesh(structured_hex_mesh(cells, cell, origin));
+      if (elements == "mixed") return mixed_box_mesh(cells, cell, origin);
       const Mesh tets = structured_tet_mesh(cells, cell, origin);
       return elements == "tet10" ? quadratic_tet_mesh(tets) : tets;
     }
@@ -113,7 +115,7 @@ int run_mesh(const MeshArgs& args) {
   std::size_t labelled = 0;
   for (std::int32_t l : mesh.labels()) labelled += l != 0;
   fmt::print("wrote {}: {} nodes, {} {}{}\n", args.out.string(), mesh.num_nodes(), mesh.num_elements(),
-             element_type_plural(mesh.element_type()),
+             describe_elements(mesh),
              mesh.labels().empty() ? "" : fmt::format(", cell data material_id ({} labelled)", labelled));
   return 0;
 }

@@ -172,7 +172,7 @@ int run_slice(const SliceArgs& args) {
     fmt::print(
         "per-pixel undeforming ({}): {:.2f} Newton iterations per pixel (max {}), {} pixels moved to the "
         "element that holds them\n",
-        element_type_plural(mesh.element_type()),
+        describe_elements(mesh),
         double(stats.newton_iterations) / double(std::max<std::int64_t>(stats.pixels_inside, 1)),
         stats.max_newton_iterations, stats.reassigned_pixels);
   if (stats.unresolved_pixels > 0)

@@ -49,6 +49,56 @@ constexpr std::uint8_t kHullSearchSlot = 2;  // its corner section may not hold 
 // and could not map it back (flagged once no later span claims it).
 constexpr std::uint8_t kFreePixel = 0, kClaimedPixel = 1, kUnresolvedClaim = 2;
 
+// How the mesh's pixels map back: its type's way, and per pixel for a mixed mesh (which holds a
+// hexahedron, wedge or pyramid, since 10-node tets mix with nothing).
+PixelMapping pixel_mapping_of(const Mesh& mesh) {
+  if (mesh.is_mixed()) return PixelMapping::PerPixel;
+  return visit_element(mesh.element_type(), [](auto element) { return decltype(element)::kPixelMapping; });
+}
+
+// A pixel's search in an element of another type than its section's (a mixed mesh, across a
+// face): the element's maps built for this one pixel, Newton from its centroid.
+struct ElementStep {
+  bool found = false;      // xi lies in the element: rest is its rest position
+  std::int32_t next = -1;  // else the element beyond the face it left by, -1 on the boundary
+  bool converged = true;   // false: the search gave up inside the element
+  int iterations = 0;
+  Vec3 rest;
+};
+
+template <class Element>
+ElementStep step_in_element(const Mesh& mesh, std::span<const Vec3> deformed_nodes, std::int32_t element, const Vec3& p,
+                            double tolerance_mm, double inside_tolerance) {
+  const auto nodes = mesh.element_nodes(static_cast<std::size_t>(element));
+  ElementNodes<Element> deformed, rest;
+  for (int k = 0; k < Element::kNumNodes; ++k)
+    deformed[k] = deformed_nodes[nodes[k]], rest[k] = mesh.rest_nodes()[nodes[k]];
+  const PolynomialMap<Element> deformed_map(deformed), rest_map(rest);
+  InverseNormHint hint;
+  const CertifiedInverseResult c = certified_inverse_map<Element>(deformed_map, rest_map.derivative_bounds().sum(), p,
+                                                                  Element::centroid(), tolerance_mm, hint);
+  ElementStep step;
+  step.iterations = c.iterations;
+  Vec3 xi = c.xi;
+  if (!c.certified || Element::exit_face(c.xi, inside_tolerance) >= 0) {
+    const InverseMapResult r =
+        inverse_map<Element>(deformed_map, element_detail::element_size<Element>(deformed), p, Element::centroid());
+    step.iterations += r.iterations;
+    if (!r.converged) {
+      step.converged = false;
+      return step;
+    }
+    xi = r.xi;
+  }
+  const int face = Element::exit_face(xi, inside_tolerance);
+  if (face < 0) {
+    step.found = true, step.rest = rest_map.point(xi);
+    return step;
+  }
+  step.next = mesh.face_neighbor(element, face);
+  return step;
+}
+
 // Rows of the image a frame hands to one thread at a time.
 constexpr std::int64_t kRowChunk = 4;
 // Walked elements whose cross-sections one thread builds at a time (about 0.1 ms of work). A
@@ -258,9 +308,7 @@ Slicer::Slicer(const Mesh& mesh, const Volume& volume) : Slicer(mesh, std::vecto
 
 Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
     : m_mesh(mesh),
-      m_pixel_mapping(
-          visit_element(mesh.element_type(), [](auto element) { return decltype(element)::kPixelMapping; })),
-      m_corners_per_element(corners_per_element(mesh.element_type())),
+      m_pixel_mapping(pixel_mapping_of(mesh)),
       m_volumes(std::move(volumes)),
       m_node_frame(mesh.num_nodes(), 0),
       m_node_on_plane(mesh.num_nodes()),
@@ -314,7 +362,8 @@ const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
 
 std::span<const std::int32_t> Slicer::corners(std::int32_t element) const {
   // Every type lists its corners first (VTK order).
-  return m_mesh.element_nodes(static_cast<std::size_t>(element)).first(static_cast<std::size_t>(m_corners_per_element));
+  const auto e = static_cast<std::size_t>(element);
+  return m_mesh.element_nodes(e).first(static_cast<std::size_t>(m_mesh.corners_per_element(e)));
 }
 
 bool Slicer::touches_plane(std::int32_t element) {
@@ -474,7 +523,6 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
   ++m_stats.hull_searched_elements;
 }
 
-template <class Element>
 void Slicer::compact_cross_sections() {
   const std::size_t further_frames = m_frames.size() - 1;
   const bool reference = m_pixel_mapping != PixelMapping::Affine;
@@ -492,9 +540,12 @@ void Slicer::compact_cross_sections() {
       if (m_stats.first_inverted.size() < 16) m_stats.first_inverted.push_back(m_sections[kept].element);
       ++m_stats.inverted_elements;
     }
-    if constexpr (Element::kPixelMapping == PixelMapping::PerPixel)
-      if ((flags & kHullSearchSlot) != 0)
-        build_hull_section<Element>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
+    if ((flags & kHullSearchSlot) != 0)
+      visit_element(m_mesh.element_type(static_cast<std::size_t>(m_sections[kept].element)), [&](auto element) {
+        using Element = decltype(element);
+        if constexpr (Element::kPixelMapping == PixelMapping::PerPixel)
+          build_hull_section<Element>(static_cast<std::int32_t>(kept), (flags & kInvertedSlot) != 0);
+      });
     ++kept;
   }
   m_sections.resize(kept);
@@ -548,7 +599,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
     const std::int32_t e = m_stack.back();
     m_stack.pop_back();
     m_walked.push_back(e);
-    const int faces = m_mesh.faces_per_element();
+    const int faces = m_mesh.faces_per_element(static_cast<std::size_t>(e));
     for (int f = 0; f < faces; ++f) {
       const std::int32_t next = m_mesh.face_neighbor(e, f);
       // Stamped whether or not it touches: a neighbour off the plane is tested once, not once
@@ -570,14 +621,27 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   m_further_maps.resize(m_walked.size() * (m_frames.size() - 1));
   m_reference_maps.resize(m_pixel_mapping != PixelMapping::Affine ? m_walked.size() : 0);
   m_slot_flags.resize(m_walked.size());
-  visit_element(m_mesh.element_type(), [&](auto element) {
-    using Corner = typename decltype(element)::CornerElement;  // elements are cut by their corners
-    parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk,
-                 [&](std::int64_t begin, std::int64_t end) {
-                   for (std::int64_t k = begin; k < end; ++k) build_cross_section<Corner>(static_cast<std::size_t>(k));
-                 });
-    compact_cross_sections<Corner>();
-  });
+  // Elements are cut by their corners (CornerElement); a mixed mesh chooses per element.
+  if (m_mesh.is_mixed()) {
+    parallel_for(
+        static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk, [&](std::int64_t begin, std::int64_t end) {
+          for (std::int64_t k = begin; k < end; ++k) {
+            const auto slot = static_cast<std::size_t>(k);
+            visit_element(m_mesh.element_type(static_cast<std::size_t>(m_walked[slot])),
+                          [&](auto element) { build_cross_section<typename decltype(element)::CornerElement>(slot); });
+          }
+        });
+  } else {
+    visit_element(m_mesh.element_type(), [&](auto element) {
+      using Corner = typename decltype(element)::CornerElement;
+      parallel_for(static_cast<std::int64_t>(m_walked.size()), threads, kCutChunk,
+                   [&](std::int64_t begin, std::int64_t end) {
+                     for (std::int64_t k = begin; k < end; ++k)
+                       build_cross_section<Corner>(static_cast<std::size_t>(k));
+                   });
+    });
+  }
+  compact_cross_sections();
   m_stats.cut_elements = static_cast<std::int64_t>(m_sections.size());
   bin_rows();
 }
@@ -692,6 +756,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
   WS_DCHECK(0 <= begin && begin <= end && end <= width && 0 <= row && row < m_plane.size[1]);
   WS_DCHECK(&s >= m_sections.data() && &s < m_sections.data() + m_sections.size());
   const VolumeFrame& frame = m_frames[0];
+  const bool mixed = m_mesh.is_mixed();
   // The maps of the section's element and of the last neighbour a pixel crossed into, so that
   // a pixel beyond a face does not make the next one rebuild the section's element.
   struct Loaded {
@@ -757,7 +822,26 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
     bool found = false, outside = false;
     bool excluded = false;  // the whole-cell search proved that the cell does not hold it
     Vec3 xi = start;
+    Vec3 x_rest;
     for (int hop = 0; hop <= kMaxHops && !found && !outside; ++hop) {
+      if (mixed && m_mesh.element_type(static_cast<std::size_t>(element)) != Element::kType) {
+        // Across a face into another type (a mixed mesh): searched without the cached maps.
+        const ElementStep step = visit_element(m_mesh.element_type(static_cast<std::size_t>(element)), [&](auto other) {
+          return step_in_element<decltype(other)>(m_mesh, m_deformed, element, p, options.map_tolerance_mm,
+                                                  kInsideTolerance);
+        });
+        iterations += step.iterations;
+        if (step.found) {
+          found = true, x_rest = step.rest;
+          break;
+        }
+        if (!step.converged) break;
+        if (step.next < 0)
+          outside = true;
+        else
+          element = step.next, start = Element::centroid();
+        continue;
+      }
       Loaded& in = load(element);
       const CertifiedInverseResult c =
           certified_inverse_map<Element>(in.deformed_map, in.rest_scale, p, start, options.map_tolerance_mm, in.hint);
@@ -772,7 +856,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
       }
       const int face = Element::exit_face(answer, kInsideTolerance);
       if (face < 0) {
-        found = true, xi = answer;
+        found = true, xi = answer, x_rest = in.rest_map.point(xi);
         break;
       }
       const std::int32_t next = m_mesh.face_neighbor(element, face);
@@ -790,9 +874,9 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
       const InverseMapResult r = inverse_map<Element>(in.deformed_map, in.size, p, Element::centroid(), whole_cell);
       iterations += r.iterations;
       if (r.converged && Element::exit_face(r.xi, kInsideTolerance) < 0)
-        found = true, outside = false, element = s.element, xi = r.xi;
-      else
-        excluded = r.excluded;
+        found = true, outside = false, element = s.element, xi = r.xi, x_rest = in.rest_map.point(xi);
+      else  // an affine map's one preimage, outside, proves that the cell does not hold it
+        excluded = r.excluded || (Element::kAffine && r.converged);
     }
     stats.newton_iterations += iterations;
     stats.max_newton_iterations = std::max(stats.max_newton_iterations, iterations);
@@ -811,7 +895,6 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
         ++stats.hull_pixels;
       else if (element != s.element)
         ++stats.reassigned_pixels;
-      const Vec3 x_rest = load(element).rest_map.point(xi);
       rest_positions[i] = x_rest;
       const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
       image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
@@ -828,7 +911,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
   }
 }
 
-template <class Element, class Sampler>
+template <class Sampler>
 void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i,
                                      const SliceOptions& options, SliceImage& image, SliceStats& stats,
                                      Vec3* rest_positions, std::uint8_t* claims) const {
@@ -844,8 +927,10 @@ void Slicer::locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, s
       lo = lo.cwiseMin(m_node_on_plane[n].pixel), hi = hi.cwiseMax(m_node_on_plane[n].pixel);
     if (x < lo.x() - kSlack || x > hi.x() + kSlack || y < lo.y() - kSlack || y > hi.y() + kSlack) continue;
     claims[i] = kFreePixel;
-    fill_curved_span<Element>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats, rest_positions,
-                              claims);
+    visit_element(m_mesh.element_type(static_cast<std::size_t>(s.element)), [&](auto element) {
+      fill_curved_span<decltype(element)>(sampler, s, SpanSource::LastResort, row, i, i + 1, options, image, stats,
+                                          rest_positions, claims);
+    });
     if (claims[i] == kClaimedPixel) return;
     every_cell_excluded = every_cell_excluded && claims[i] == kFreePixel;
   }
@@ -942,8 +1027,10 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   const std::int64_t height = plane.size[1];
   const Mat3 world_from_index = m_volumes[0]->geometry().world_from_index_linear();
   const Vec3 volume_origin = m_volumes[0]->geometry().origin;
-  const ElementType type = m_mesh.element_type();
   const bool per_pixel = maps_per_pixel(options);
+  // Hexahedra, wedges or pyramids: pixels no section's element could map back are searched for
+  // in every cut cell around them (a 10-node tet's are flagged at once).
+  const bool has_per_pixel_cells = m_pixel_mapping == PixelMapping::PerPixel;
   const std::size_t further_frames = m_frames.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   // A member, reset and reused: a warm frame allocates nothing.
@@ -1040,11 +1127,9 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
         const auto fill = [&](std::int32_t section, std::int64_t begin, std::int64_t end) {
           const CrossSection& s = m_sections[section];
           if (per_pixel) {
-            visit_element(type, [&](auto element) {
-              using Element = decltype(element);
-              if constexpr (Element::kPixelMapping != PixelMapping::Affine)
-                fill_curved_span<Element>(sampler, s, SpanSource::CornerSection, row, begin, end, options, image, stats,
-                                          rest_positions.data(), claims);
+            visit_element(m_mesh.element_type(static_cast<std::size_t>(s.element)), [&](auto element) {
+              fill_curved_span<decltype(element)>(sampler, s, SpanSource::CornerSection, row, begin, end, options,
+                                                  image, stats, rest_positions.data(), claims);
             });
             return;
           }
@@ -1100,27 +1185,25 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
           // Then the pixels no corner section's element holds, over the hulls of the cells whose
           // corner sections may miss some of theirs, and last the pixels still unresolved, in
           // every cell around them (the per-pixel types: hexahedra, wedges, pyramids).
-          visit_element(type, [&](auto element) {
-            using Element = decltype(element);
-            if constexpr (Element::kPixelMapping == PixelMapping::PerPixel) {
-              if (!m_hulls.empty())
-                for_each_polygon_span<HullSection>(
-                    m_hulls, m_hull_row_start, m_hull_row_items, row, width,
-                    [&](std::int32_t hull, std::int64_t begin, std::int64_t end) {
-                      const HullSection& h = m_hulls[static_cast<std::size_t>(hull)];
-                      const SpanSource source = h.folded ? SpanSource::FoldedHull : SpanSource::Hull;
-                      within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) {
-                        fill_curved_span<Element>(sampler, m_sections[static_cast<std::size_t>(h.section)], source, row,
-                                                  b, e, options, image, stats, rest_positions.data(), claims);
-                      });
-                    },
-                    field_begin, field_end);
-              for (std::int64_t i = 0; i < width; ++i)
-                if (claims[i] == kUnresolvedClaim)
-                  locate_unresolved_pixel<Element>(sampler, row, i, options, image, stats, rest_positions.data(),
-                                                   claims);
-            }
-          });
+          if (!m_hulls.empty())
+            for_each_polygon_span<HullSection>(
+                m_hulls, m_hull_row_start, m_hull_row_items, row, width,
+                [&](std::int32_t hull, std::int64_t begin, std::int64_t end) {
+                  const HullSection& h = m_hulls[static_cast<std::size_t>(hull)];
+                  const CrossSection& s = m_sections[static_cast<std::size_t>(h.section)];
+                  const SpanSource source = h.folded ? SpanSource::FoldedHull : SpanSource::Hull;
+                  within_field(options, row, begin, end, [&](std::int64_t b, std::int64_t e) {
+                    visit_element(m_mesh.element_type(static_cast<std::size_t>(s.element)), [&](auto element) {
+                      fill_curved_span<decltype(element)>(sampler, s, source, row, b, e, options, image, stats,
+                                                          rest_positions.data(), claims);
+                    });
+                  });
+                },
+                field_begin, field_end);
+          if (has_per_pixel_cells)
+            for (std::int64_t i = 0; i < width; ++i)
+              if (claims[i] == kUnresolvedClaim)
+                locate_unresolved_pixel(sampler, row, i, options, image, stats, rest_positions.data(), claims);
           for (std::int64_t i = 0; i < width; ++i) {
             if (claims[i] != kUnresolvedClaim) continue;
             const std::int64_t pixel = row * width + i;

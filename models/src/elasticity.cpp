@@ -21,7 +21,7 @@ Eigen::MatrixXd stiffness_of(const Mesh& mesh, std::size_t e, const Material& m,
 
 Eigen::MatrixXd element_stiffness(const Mesh& mesh, std::size_t e, const Material& material,
                                   VolumetricIntegration integration) {
-  return visit_element(mesh.element_type(),
+  return visit_element(mesh.element_type(e),
                        [&](auto element) { return stiffness_of<decltype(element)>(mesh, e, material, integration); });
 }
 

@@ -57,24 +57,29 @@ struct MassSpring::Impl {
   // k = sum over the sub-tets around it of w E V / L0^2.
   static std::vector<Spring> spring_network(const Mesh& m, const MaterialMap& materials) {
     materials.validate(m, "materials");
-    return visit_element(m.element_type(), [&](auto element) { return springs_of<decltype(element)>(m, materials); });
+    const auto x = m.rest_nodes();
+    std::vector<Spring> pieces;
+    for (std::size_t e = 0; e < m.num_elements(); ++e)
+      visit_element(m.element_type(e),
+                    [&](auto element) { add_springs_of<decltype(element)>(m, e, materials, pieces); });
+    return merge(x, std::move(pieces));
   }
 
   template <class Element>
-  static std::vector<Spring> springs_of(const Mesh& m, const MaterialMap& materials) {
+  static void add_springs_of(const Mesh& m, std::size_t e, const MaterialMap& materials, std::vector<Spring>& pieces) {
     const auto x = m.rest_nodes();
-    std::vector<Spring> pieces;
-    pieces.reserve(6 * SpringCells<Element>::kTets.size() * m.num_elements());
-    for (std::size_t e = 0; e < m.num_elements(); ++e) {
-      const auto nodes = m.element_nodes(e);
-      for (const auto& local : SpringCells<Element>::kTets) {
-        const std::array<std::int32_t, 4> t{nodes[local[0]], nodes[local[1]], nodes[local[2]], nodes[local[3]]};
-        const double ev = SpringCells<Element>::kWeight * materials.of(e).youngs_modulus *
-                          std::abs(Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]])) / 6.0;
-        for (const auto& edge : Tet4::kEdges)
-          pieces.push_back({std::min(t[edge[0]], t[edge[1]]), std::max(t[edge[0]], t[edge[1]]), 0.0, ev});
-      }
+    const auto nodes = m.element_nodes(e);
+    for (const auto& local : SpringCells<Element>::kTets) {
+      const std::array<std::int32_t, 4> t{nodes[local[0]], nodes[local[1]], nodes[local[2]], nodes[local[3]]};
+      const double ev = SpringCells<Element>::kWeight * materials.of(e).youngs_modulus *
+                        std::abs(Tet4::six_signed_volume(x[t[0]], x[t[1]], x[t[2]], x[t[3]])) / 6.0;
+      for (const auto& edge : Tet4::kEdges)
+        pieces.push_back({std::min(t[edge[0]], t[edge[1]]), std::max(t[edge[0]], t[edge[1]]), 0.0, ev});
     }
+  }
+
+  // One spring per node pair, its stiffness the sum of its pieces'.
+  static std::vector<Spring> merge(std::span<const Vec3> x, std::vector<Spring> pieces) {
     std::sort(pieces.begin(), pieces.end(),
               [](const Spring& p, const Spring& q) { return std::tie(p.a, p.b) < std::tie(q.a, q.b); });
     std::vector<Spring> out;

@@ -12,7 +12,7 @@ namespace warpslice::models_detail {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
 
-/// Over every node of every element (3 DOFs per node, node-major), whatever the element type.
+/// Over every node of every element (3 DOFs per node, node-major), whatever the element types.
 class StiffnessAssembly {
  public:
   explicit StiffnessAssembly(const Mesh& mesh);
@@ -21,16 +21,20 @@ class StiffnessAssembly {
   /// returns the (3 n) x (3 n) matrix of element e's n nodes.
   template <class ElementBlock>
   void assemble(ElementBlock&& element) {
-    std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + m_matrix.nonZeros(), 0.0);
+    clear();
+    for (std::size_t e = 0; e < m_num_elements; ++e) add(e, element(e));
+  }
+  /// Zeroes the matrix, for add() to sum into.
+  void clear() { std::fill(m_matrix.valuePtr(), m_matrix.valuePtr() + m_matrix.nonZeros(), 0.0); }
+  /// Adds element e's (3 n) x (3 n) matrix (n its nodes, in their order).
+  template <class Block>
+  void add(std::size_t e, const Block& k) {
     double* values = m_matrix.valuePtr();
-    const int d = m_element_dofs;
-    for (std::size_t e = 0; e < m_num_elements; ++e) {
-      const auto k = element(e);
-      const std::int32_t* slot = &m_slots[static_cast<std::size_t>(d * d) * e];
-      for (int c = 0; c < d; ++c)
-        for (int r = 0; r < d; ++r)
-          if (slot[d * c + r] >= 0) values[slot[d * c + r]] += k(r, c);
-    }
+    const auto d = static_cast<int>(k.rows());
+    const std::int32_t* slot = &m_slots[m_slot_begin[e]];
+    for (int c = 0; c < d; ++c)
+      for (int r = 0; r < d; ++r)
+        if (slot[d * c + r] >= 0) values[slot[d * c + r]] += k(r, c);
   }
 
   const SparseMatrix& matrix() const { return m_matrix; }
@@ -39,9 +43,9 @@ class StiffnessAssembly {
 
  private:
   std::size_t m_num_elements;
-  int m_element_dofs;
-  SparseMatrix m_matrix;              // lower triangle
-  std::vector<std::int32_t> m_slots;  // per element, dofs x dofs (column-major): value index or -1 (upper)
+  SparseMatrix m_matrix;                  // lower triangle
+  std::vector<std::int32_t> m_slots;      // per element, dofs x dofs (column-major): value index or -1 (upper)
+  std::vector<std::size_t> m_slot_begin;  // element e's slots start at m_slots[m_slot_begin[e]]
 };
 
 }  // namespace warpslice::models_detail

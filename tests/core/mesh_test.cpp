@@ -1,6 +1,9 @@
 #include "warpslice/core/mesh.hpp"
 
 #include <random>
+#include <set>
+
+#include <fmt/format.h>
 
 #include <gtest/gtest.h>
 
@@ -193,18 +196,25 @@ TEST(Mesh, TenNodeTetsKeepTheirMidEdgeNodesAndAFoldedOneIsAnError) {
   EXPECT_NE(error.find("bent.vtu: element 0 (10-node tet"), std::string::npos) << error;
 }
 
-TEST(Mesh, FromGridReadsHexahedraAndRefusesMixedMeshesWithTheReason) {
+TEST(Mesh, FromGridReadsHexahedraAndATenNodeTetMixesWithNothing) {
   UnstructuredGrid grid = to_unstructured_grid(structured_hex_mesh({2, 1, 1}, Vec3::Constant(1.0), Vec3::Zero()));
   EXPECT_EQ(grid.cell_types[0], 12);
   const Mesh back = Mesh::from_grid(grid, "hex.vtu");
   EXPECT_EQ(back.element_type(), ElementType::Hex8);
+  EXPECT_FALSE(back.is_mixed());
   EXPECT_EQ(back.num_elements(), 2u);
-  grid.cell_types.push_back(10);
-  grid.connectivity.insert(grid.connectivity.end(), {0, 1, 2, 6});
+  // A 10-node tet on the far side of the hexahedra, sharing no node with them.
+  for (const Vec3& p : {Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(5, 1, 0), Vec3(5, 0, 1)}) grid.points.push_back(p);
+  const auto first = static_cast<std::int64_t>(grid.points.size()) - 4;
+  for (const auto& [a, b] :
+       std::array<std::array<std::int64_t, 2>, 6>{{{0, 1}, {1, 2}, {0, 2}, {0, 3}, {1, 3}, {2, 3}}})
+    grid.points.push_back(0.5 * (grid.points[first + a] + grid.points[first + b]));
+  grid.cell_types.push_back(24);
+  for (std::int64_t k = 0; k < 10; ++k) grid.connectivity.push_back(first + k);
   grid.cell_offsets.push_back(static_cast<std::int64_t>(grid.connectivity.size()));
   const std::string error = error_of([&] { Mesh::from_grid(grid, "mixed.vtu"); });
-  EXPECT_NE(error.find("mixed.vtu: cell 2 is a linear tet but cell 0 is a hexahedron"), std::string::npos) << error;
-  EXPECT_NE(error.find("mixed meshes are not supported yet"), std::string::npos) << error;
+  EXPECT_NE(error.find("mixed.vtu: element 2 is a 10-node tet in a mesh of several element types"), std::string::npos)
+      << error;
 }
 
 }  // namespace
@@ -216,7 +226,7 @@ namespace {
 double total_volume(const Mesh& mesh) {
   double volume = 0.0;
   for (std::size_t e = 0; e < mesh.num_elements(); ++e)
-    visit_element(mesh.element_type(), [&](auto element) {
+    visit_element(mesh.element_type(e), [&](auto element) {
       using Element = decltype(element);
       ElementNodes<Element> x;
       const auto nodes = mesh.element_nodes(e);
@@ -272,6 +282,105 @@ TEST(Mesh, AWedgeInGmshOrderIsReorientedAndAFlatPyramidIsAnError) {
   pyramid[4].z() = 0.0;
   const std::string error = error_of([&] { Mesh(pyramid, ElementType::Pyr5, {0, 1, 2, 3, 4}, "flat.vtu"); });
   EXPECT_NE(error.find("flat.vtu: element 0 (pyramid"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace warpslice
+
+namespace warpslice {
+namespace {
+
+TEST(Mesh, AMixedMeshOfEveryLinearTypeConformsAcrossTypesAndFillsItsBox) {
+  const Vec3 cell(1.0, 2.0, 1.5);
+  const Mesh mesh = mixed_box_mesh({6, 2, 3}, cell, Vec3::Zero());
+  ASSERT_TRUE(mesh.is_mixed());
+  EXPECT_THROW(static_cast<void>(mesh.element_type()), std::logic_error);
+  const std::vector<ElementType> present(mesh.types_present().begin(), mesh.types_present().end());
+  EXPECT_EQ(present,
+            (std::vector<ElementType>{ElementType::Tet4, ElementType::Hex8, ElementType::Wedge6, ElementType::Pyr5}));
+  // Thirds of 12 cells each: hexahedra; pyramids, every cell on the box's boundary here, its
+  // boundary bases as two tets each; wedges.
+  EXPECT_EQ(mesh.num_elements_of(ElementType::Hex8), 12u);
+  EXPECT_EQ(mesh.num_elements_of(ElementType::Wedge6), 24u);
+  std::size_t boundary_bases = 0;
+  const Mesh hexahedra = structured_hex_mesh({6, 2, 3}, cell, Vec3::Zero());
+  for (const BoundaryFace& f : hexahedra.boundary_faces()) {
+    Vec3 c = Vec3::Zero();
+    for (std::int32_t n : hexahedra.element_nodes(std::size_t(f.element))) c += hexahedra.rest_nodes()[n];
+    boundary_bases += c.x() / 8.0 > 2.0 && c.x() / 8.0 < 4.0;
+  }
+  EXPECT_EQ(mesh.num_elements_of(ElementType::Tet4), 2 * boundary_bases);
+  EXPECT_EQ(mesh.num_elements_of(ElementType::Pyr5), 6 * 12 - boundary_bases);
+  EXPECT_EQ(describe_elements(mesh),
+            fmt::format("mixed elements ({} linear tets, 12 hexahedra, 24 wedges, {} pyramids)", 2 * boundary_bases,
+                        6 * 12 - boundary_bases));
+  EXPECT_EQ(mesh.num_reoriented(), 0u);
+  EXPECT_NEAR(total_volume(mesh), 6.0 * 2.0 * 3.0 * cell.prod(), 1e-9);
+  // Neighbours are mutual, and every pair of types that can meet does: hexahedron-pyramid and
+  // pyramid-wedge across quadrilaterals, pyramid-tet across triangles.
+  std::set<std::pair<ElementType, ElementType>> meetings;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
+    for (int f = 0; f < mesh.faces_per_element(e); ++f) {
+      const std::int32_t n = mesh.face_neighbor(static_cast<std::int32_t>(e), f);
+      if (n < 0) continue;
+      int back = 0;
+      for (int g = 0; g < mesh.faces_per_element(std::size_t(n)); ++g)
+        back += mesh.face_neighbor(n, g) == static_cast<std::int32_t>(e);
+      EXPECT_EQ(back, 1);
+      meetings.insert({mesh.element_type(e), mesh.element_type(std::size_t(n))});
+    }
+  for (const auto& [a, b] :
+       {std::pair{ElementType::Hex8, ElementType::Pyr5}, std::pair{ElementType::Pyr5, ElementType::Wedge6},
+        std::pair{ElementType::Pyr5, ElementType::Tet4}, std::pair{ElementType::Tet4, ElementType::Tet4}})
+    EXPECT_TRUE(meetings.count({a, b}) == 1 && meetings.count({b, a}) == 1)
+        << element_type_name(a) << " and " << element_type_name(b) << " never meet";
+  EXPECT_EQ(meetings.count({ElementType::Hex8, ElementType::Tet4}), 0u);
+  // The boundary is the box's: its faces' areas add up to the box's surface.
+  double area = 0.0;
+  for (const BoundaryFace& f : mesh.boundary_faces()) {
+    const auto c = mesh.face_corners(f.element, f.face);
+    const auto x = mesh.rest_nodes();
+    area += 0.5 * (x[c[2]] - x[c[0]]).cross(x[c[1]] - x[c[0]]).norm();
+    if (c[3] >= 0) area += 0.5 * (x[c[3]] - x[c[0]]).cross(x[c[2]] - x[c[0]]).norm();
+  }
+  const Vec3 box(6.0 * cell.x(), 2.0 * cell.y(), 3.0 * cell.z());
+  EXPECT_NEAR(area, 2.0 * (box.x() * box.y() + box.y() * box.z() + box.x() * box.z()), 1e-9);
+  // Through a file's grid, cell by cell.
+  const UnstructuredGrid grid = to_unstructured_grid(mesh);
+  const Mesh back = Mesh::from_grid(grid, "mixed.vtu");
+  ASSERT_TRUE(back.is_mixed());
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
+    EXPECT_EQ(grid.cell_types[e], vtk_cell_type(mesh.element_type(e)));
+    ASSERT_EQ(back.element_type(e), mesh.element_type(e));
+  }
+  EXPECT_TRUE(std::equal(back.connectivity().begin(), back.connectivity().end(), mesh.connectivity().begin(),
+                         mesh.connectivity().end()));
+}
+
+TEST(Mesh, AQuadrilateralFaceOverTwoTrianglesIsRefusedAsNotConforming) {
+  // Two hexahedra stacked in z, the upper one as two wedges: its bottom triangles lie on the
+  // lower hexahedron's top face without matching it.
+  const Mesh stack = structured_hex_mesh({1, 1, 2}, Vec3::Constant(1.0), Vec3::Zero());
+  const std::string error = error_of([&] {
+    mixed_mesh(stack, [&](std::size_t e) {
+      Vec3 c = Vec3::Zero();
+      for (std::int32_t n : stack.element_nodes(e)) c += stack.rest_nodes()[n];
+      return c.z() / 8.0 < 1.0 ? ElementType::Hex8 : ElementType::Wedge6;
+    });
+  });
+  EXPECT_NE(error.find("mixed mesh: the mesh does not conform: quadrilateral face"), std::string::npos) << error;
+  EXPECT_NE(error.find("of element 0 (hexahedron) and triangular face"), std::string::npos) << error;
+  EXPECT_NE(error.find("(wedge)"), std::string::npos) << error;
+  // Counts that do not add up, and a type out of range, are refused by name.
+  const std::vector<Vec3> x = unit_tet_nodes();
+  EXPECT_NE(error_of([&] {
+              Mesh(x, std::vector{ElementType::Tet4, ElementType::Pyr5}, {0, 1, 2, 3, 0, 1, 2}, "m");
+            }).find("m: the 2 elements have 9 nodes together, but 7 node ids were given"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              Mesh(x, std::vector{static_cast<ElementType>(9)}, {0, 1, 2, 3}, "m");
+            }).find("m: element type 9 is not one of warpslice's"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
-// Frames of hexahedra, wedges and pyramids against an exact oracle: for every pixel, every
-// element is searched for a preimage of the pixel centre by subdividing the unit cube (which
-// holds every one of these reference cells; a sub-box can hold a preimage only if the pixel lies
-// in the bounding box of its mapped corners, the maps being multilinear) and polishing with
-// Newton. The deformations move every node at random, boundary nodes too, so faces are curved,
-// cut patterns occur that no convex cell has, and the strong ones fold cells.
+// Frames of hexahedra, wedges, pyramids and a conforming mix of them with tets against an exact oracle: for every
+// pixel, every element is searched for a preimage of the pixel centre by subdividing the unit cube (which holds every
+// one of these reference cells; a sub-box can hold a preimage only if the pixel lies in the bounding box of its mapped
+// corners, the maps being multilinear) and polishing with Newton. The deformations move every node at random, boundary
+// nodes too, so faces are curved, cut patterns occur that no convex cell has, and the strong ones fold cells.
 #include <algorithm>
 #include <cmath>
 #include <concepts>
@@ -17,6 +16,7 @@
 #include "test_meshes.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/elements/element_map.hpp"
+#include "warpslice/elements/element_registry.hpp"
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/wedge6.hpp"
@@ -97,6 +97,30 @@ double sampled_min_jacobian(const ElementNodes<Element>& x) {
   return lowest;
 }
 
+// The same for element e of a mesh of any types, at nodes x.
+std::optional<Vec3> preimage_in(const Mesh& mesh, std::span<const Vec3> x, std::size_t e, const Vec3& p,
+                                double margin) {
+  return visit_element(mesh.element_type(e), [&](auto element) {
+    using Element = decltype(element);
+    return oracle_preimage<Element>(gather<Element>(mesh, x, e), p, margin);
+  });
+}
+Vec3 point_in(const Mesh& mesh, std::span<const Vec3> x, std::size_t e, const Vec3& xi) {
+  return visit_element(mesh.element_type(e), [&](auto element) {
+    using Element = decltype(element);
+    return map_point<Element>(gather<Element>(mesh, x, e), xi);
+  });
+}
+double min_jacobian_of(const Mesh& mesh, std::span<const Vec3> x, std::size_t e) {
+  return visit_element(mesh.element_type(e), [&](auto element) {
+    using Element = decltype(element);
+    return sampled_min_jacobian<Element>(gather<Element>(mesh, x, e));
+  });
+}
+bool strictly_inside(const Mesh& mesh, std::size_t e, const Vec3& xi) {
+  return visit_element(mesh.element_type(e), [&](auto element) { return decltype(element)::contains(xi, -1e-7); });
+}
+
 // A structured box of cubes with every node moved: a uniform random shift of up to `jitter` of
 // the cell per axis and a smooth swirl about the box's axis, so boundary faces curve too.
 std::vector<Vec3> distorted(const Mesh& mesh, double cell, double jitter, std::uint64_t seed) {
@@ -126,9 +150,7 @@ struct OracleComparison {
   std::int64_t hull_pixels = 0;  // pixels found outside every corner section
 };
 
-template <class Element>
 OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, const ImagePlane& plane) {
-  using Nodes = ElementNodes<Element>;
   const Volume volume = testing::random_volume_over(mesh, 9);
   Slicer slicer(mesh, volume);
   SliceOptions options;
@@ -139,15 +161,12 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
   c.inverted_reported = stats.inverted_elements;
   c.unresolved = stats.unresolved_pixels;
   c.hull_pixels = stats.hull_pixels;
-  std::vector<Nodes> deformed, rest;
-  for (std::size_t e = 0; e < mesh.num_elements(); ++e)
-    deformed.push_back(gather<Element>(mesh, x, e)), rest.push_back(gather<Element>(mesh, mesh.rest_nodes(), e));
   const Vec3 normal = plane.normal();
   for (std::size_t e = 0; e < mesh.num_elements(); ++e) {
     double dlo = INFINITY, dhi = -INFINITY;
-    for (const Vec3& p : deformed[e])
-      dlo = std::min(dlo, (p - plane.origin).dot(normal)), dhi = std::max(dhi, (p - plane.origin).dot(normal));
-    if (dlo < 0.0 && dhi > 0.0 && sampled_min_jacobian<Element>(deformed[e]) <= 0.0) ++c.folded_cut;
+    for (const std::int32_t n : mesh.element_nodes(e))
+      dlo = std::min(dlo, (x[n] - plane.origin).dot(normal)), dhi = std::max(dhi, (x[n] - plane.origin).dot(normal));
+    if (dlo < 0.0 && dhi > 0.0 && min_jacobian_of(mesh, x, e) <= 0.0) ++c.folded_cut;
   }
   const std::int64_t w = plane.size[0];
   for (std::int64_t j = 0; j < plane.size[1]; ++j)
@@ -159,8 +178,9 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
         // The rest point must map, through the element's rest and deformed maps, onto the pixel:
         // checked forwards, so that a folded cell's other preimage counts as well.
         const Vec3 got = Eigen::Map<const Vec3>(&image.rest_points[static_cast<std::size_t>(3 * k)]);
-        const std::optional<Vec3> xi = oracle_preimage<Element>(rest[id], got, 1e-6);
-        const bool holds = xi && (map_point<Element>(deformed[id], *xi) - p).norm() < 1e-7;
+        const auto element = static_cast<std::size_t>(id);
+        const std::optional<Vec3> xi = preimage_in(mesh, mesh.rest_nodes(), element, got, 1e-6);
+        const bool holds = xi && (point_in(mesh, x, element, *xi) - p).norm() < 1e-7;
         if (!holds) {
           ++c.wrong_element;
           ADD_FAILURE() << "pixel (" << i << ", " << j << ") given element " << id << " that does not hold it";
@@ -169,10 +189,10 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
       bool strictly = false, loosely = false;
       std::size_t holder = 0;
       for (std::size_t e = 0; e < mesh.num_elements() && !strictly; ++e) {
-        const std::optional<Vec3> xi = oracle_preimage<Element>(deformed[e], p, 1e-7);
+        const std::optional<Vec3> xi = preimage_in(mesh, x, e, p, 1e-7);
         if (!xi) continue;
         loosely = true;
-        strictly = Element::contains(*xi, -1e-7);
+        strictly = strictly_inside(mesh, e, *xi);
         holder = e;
       }
       if (strictly) {
@@ -181,8 +201,8 @@ OracleComparison compare_with_oracle(const Mesh& mesh, std::span<const Vec3> x, 
           ++c.missed;
           if (c.missed <= 5)
             ADD_FAILURE() << "pixel (" << i << ", " << j << ") inside the mesh was left with id " << id << "; element "
-                          << holder << " holds it (smallest sampled Jacobian "
-                          << sampled_min_jacobian<Element>(deformed[holder]) << ")";
+                          << holder << " holds it (smallest sampled Jacobian " << min_jacobian_of(mesh, x, holder)
+                          << ")";
         }
       } else if (!loosely && id >= 0) {
         ++c.outside_given;
@@ -208,10 +228,17 @@ ImagePlane random_plane(std::mt19937_64& rng, const Vec3& centre, double spread,
   return testing::plane_through(at, u, v, spacing, n);
 }
 
-// 5 mm cells, as the scene of the issue that found the holes: hexahedra, and the same cells split
-// into two wedges or six pyramids.
+// A conforming mix of every linear type (mixed_box_mesh): hexahedra, pyramids with tets on the
+// boundary, wedges.
+struct Mixed {
+  static constexpr const char* kPlural = "mixed elements";
+};
+
+// 5 mm cells, as the scene of the issue that found the holes: hexahedra, the same cells split
+// into two wedges or six pyramids, and the box in thirds of hexahedra, pyramids and wedges.
 template <class Element>
 Mesh box_of(double cell) {
+  if constexpr (std::same_as<Element, Mixed>) return mixed_box_mesh({5, 5, 5}, Vec3::Constant(cell), Vec3::Zero());
   const Mesh hexahedra = structured_hex_mesh({5, 5, 5}, Vec3::Constant(cell), Vec3::Zero());
   if constexpr (std::same_as<Element, Wedge6>)
     return wedge_mesh(hexahedra);
@@ -223,7 +250,7 @@ Mesh box_of(double cell) {
 
 template <class Element>
 class SlicerCurvedExactness : public ::testing::Test {};
-using CurvedTypes = ::testing::Types<Hex8, Wedge6, Pyr5>;
+using CurvedTypes = ::testing::Types<Hex8, Wedge6, Pyr5, Mixed>;
 TYPED_TEST_SUITE(SlicerCurvedExactness, CurvedTypes);
 
 TYPED_TEST(SlicerCurvedExactness, MildAndStrongRandomDistortionsAtEveryAngleLoseNoPixel) {
@@ -235,7 +262,7 @@ TYPED_TEST(SlicerCurvedExactness, MildAndStrongRandomDistortionsAtEveryAngleLose
     Tally tally;
     for (int trial = 0; trial < 6; ++trial) {
       const std::vector<Vec3> x = distorted(mesh, cell, jitter, 100 + static_cast<std::uint64_t>(trial));
-      tally.add(compare_with_oracle<Element>(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
+      tally.add(compare_with_oracle(mesh, x, random_plane(rng, Vec3::Constant(12.5), 3.0, 0.45, 72)));
     }
     const OracleComparison& t = tally.total;
     std::cout << Element::kPlural << " jittered by " << jitter << " of the cell, 6 planes: " << t.inside

@@ -31,7 +31,7 @@ ElementNodes<Element> gather(const Mesh& mesh, std::span<const Vec3> x, std::siz
 }
 
 bool on_boundary(const Mesh& mesh, std::int32_t e) {
-  for (int f = 0; f < mesh.faces_per_element(); ++f)
+  for (int f = 0; f < mesh.faces_per_element(std::size_t(e)); ++f)
     if (mesh.face_neighbor(e, f) < 0) return true;
   return false;
 }

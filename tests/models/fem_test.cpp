@@ -34,8 +34,19 @@ double max_error(std::span<const Vec3> a, const std::vector<Vec3>& b) {
   return worst;
 }
 
-// The same jittered block of side 4 as linear tets, 10-node tets, hexahedra, and the hexahedra
-// split into wedges and into pyramids.
+// Hexahedra mixed as a hex-dominant mesher would: cell columns along z alternate hexahedra,
+// pyramids (tets on the boundary) and wedges by (i + j) mod 3.
+Mesh mixed_of(const Mesh& hexahedra, double cell) {
+  return mixed_mesh(hexahedra, [&](std::size_t e) {
+    Vec3 c = Vec3::Zero();
+    for (std::int32_t n : hexahedra.element_nodes(e)) c += hexahedra.rest_nodes()[n] / 8.0;
+    const int column = static_cast<int>(std::floor(c.x() / cell) + std::floor(c.y() / cell)) % 3;
+    return column == 0 ? ElementType::Hex8 : column == 1 ? ElementType::Pyr5 : ElementType::Wedge6;
+  });
+}
+
+// The same jittered block of side 4 as linear tets, 10-node tets, hexahedra, the hexahedra
+// split into wedges and into pyramids, and a mix of all the linear types.
 std::vector<Mesh> every_element_type(int cells, double jitter, std::uint64_t seed) {
   std::vector<Mesh> meshes;
   meshes.push_back(testing::box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
@@ -43,12 +54,13 @@ std::vector<Mesh> every_element_type(int cells, double jitter, std::uint64_t see
   meshes.push_back(testing::hex_box_mesh(cells, cells, cells, 4.0 / cells, Vec3::Zero(), jitter, seed));
   meshes.push_back(wedge_mesh(meshes.back()));
   meshes.push_back(pyramid_mesh(meshes[2]));
+  meshes.push_back(mixed_of(meshes[2], 4.0 / cells));
   return meshes;
 }
 
 Vec3 corner_centroid(const Mesh& mesh, std::size_t e) {
   const auto nodes = mesh.element_nodes(e);
-  const int corners = corners_per_element(mesh.element_type());
+  const int corners = mesh.corners_per_element(e);
   Vec3 c = Vec3::Zero();
   for (int k = 0; k < corners; ++k) c += mesh.rest_nodes()[nodes[k]] / corners;
   return c;
@@ -155,14 +167,15 @@ double cantilever_ratio(const Mesh& mesh, double nu, VolumetricIntegration integ
   return deflection / beam;
 }
 
-TEST(Fem, PatchTestIsExactForHexahedraWedgesPyramidsAndTenNodeTets) {
+TEST(Fem, PatchTestIsExactForHexahedraWedgesPyramidsTenNodeTetsAndMixedMeshes) {
   Mat3 g;
   g << 0.02, -0.01, 0.005, 0.003, -0.015, 0.01, 0.0, 0.004, 0.025;
   const AffineMap map(Mat3::Identity() + g, Vec3(0.1, -0.2, 0.05));
   const Mesh hexes = testing::hex_box_mesh(3, 3, 3, 1.0, Vec3::Zero(), 0.25, 4);
   const Mesh quadratic = quadratic_tet_mesh(testing::box_mesh(2, 2, 2, 1.0, Vec3::Zero(), 0.25, 4));
-  const Mesh wedges = wedge_mesh(hexes), pyramids = pyramid_mesh(hexes);
-  for (const Mesh* mesh : {&hexes, &quadratic, &wedges, &pyramids})
+  const Mesh wedges = wedge_mesh(hexes), pyramids = pyramid_mesh(hexes), mixed = mixed_of(hexes, 1.0);
+  ASSERT_EQ(mixed.types_present().size(), 4u);
+  for (const Mesh* mesh : {&hexes, &quadratic, &wedges, &pyramids, &mixed})
     for (auto integration : {VolumetricIntegration::Full, VolumetricIntegration::MeanDilatation})
       for (const char* model : {"linear", "corotational"}) {
         BoundaryConditions bc;
@@ -178,7 +191,7 @@ TEST(Fem, PatchTestIsExactForHexahedraWedgesPyramidsAndTenNodeTets) {
         const SolveReport report = fem->solve();
         ASSERT_TRUE(report.converged) << model << ": " << report.message;
         EXPECT_LT(max_error(fem->displacements(), exact), 1e-10 * g.norm())
-            << model << " on " << element_type_plural(mesh->element_type());
+            << model << " on " << describe_elements(*mesh);
       }
 }
 
@@ -204,10 +217,10 @@ TEST(Fem, CorotationalFemTendsToLinearFemAtSmallStrainForEveryElement) {
       return max_error(corotational.displacements(), {linear.displacements().begin(), linear.displacements().end()});
     };
     const double large = difference(0.4), small = difference(0.04);
-    std::printf("%s: corotational - linear %.3g mm at 0.4 mm, %.3g mm at 0.04 mm\n",
-                element_type_plural(mesh.element_type()), large, small);
+    std::printf("%s: corotational - linear %.3g mm at 0.4 mm, %.3g mm at 0.04 mm\n", describe_elements(mesh).c_str(),
+                large, small);
     EXPECT_GT(large, 1e-4);
-    EXPECT_LT(small, 0.02 * large) << element_type_plural(mesh.element_type());
+    EXPECT_LT(small, 0.02 * large) << describe_elements(mesh);
   }
 }
 
@@ -285,10 +298,9 @@ TEST(Fem, RigidRotationIsStrainFreeForEveryElement) {
         std::vector<Vec3> exact;
         fem->set_boundary_conditions(rotated_face(mesh, r, exact));
         const SolveReport report = fem->solve();
-        ASSERT_TRUE(report.converged) << model << " on " << element_type_plural(mesh.element_type()) << ": "
-                                      << report.message;
+        ASSERT_TRUE(report.converged) << model << " on " << describe_elements(mesh) << ": " << report.message;
         EXPECT_LT(max_error(fem->displacements(), exact), 1e-7 * 4.0)
-            << model << " on " << element_type_plural(mesh.element_type()) << ", " << degrees << " deg";
+            << model << " on " << describe_elements(mesh) << ", " << degrees << " deg";
       }
     }
 }
@@ -418,7 +430,7 @@ TEST(MassSpring, RigidMotionIsStrainFree) {
 // The hard cases of DESIGN.md, for every model on every element type.
 TEST(Fem, HardCasesConvergeOrReportAClearFailure) {
   for (const Mesh& mesh : every_element_type(3, 0.2, 6)) {
-    const std::string type = element_type_plural(mesh.element_type());
+    const std::string type = describe_elements(mesh);
     auto indent = [&](double depth) {
       BoundaryConditions bc;
       for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {

@@ -98,9 +98,9 @@ Mesh structured_hex_mesh(const std::array<int, 3>& cells, const Vec3& cell, cons
 }
 
 Mesh quadratic_tet_mesh(const Mesh& linear) {
-  if (linear.element_type() != ElementType::Tet4)
-    throw InputError(fmt::format("quadratic tet mesh: the input is made of {}, not linear tets",
-                                 element_type_plural(linear.element_type())));
+  if (linear.is_mixed() || linear.element_type() != ElementType::Tet4)
+    throw InputError(
+        fmt::format("quadratic tet mesh: the input is made of {}, not linear tets", describe_elements(linear)));
   std::vector<Vec3> nodes(linear.rest_nodes().begin(), linear.rest_nodes().end());
   const auto edges = linear.edges();
   for (const auto& e : edges) nodes.push_back(0.5 * (nodes[e[0]] + nodes[e[1]]));
@@ -127,9 +127,8 @@ namespace {
 template <class Split>
 Mesh split_hexahedra(const Mesh& hexahedra, ElementType type, int pieces, bool centre, const char* name,
                      Split&& split) {
-  if (hexahedra.element_type() != ElementType::Hex8)
-    throw InputError(
-        fmt::format("{}: the input is made of {}, not hexahedra", name, element_type_plural(hexahedra.element_type())));
+  if (hexahedra.is_mixed() || hexahedra.element_type() != ElementType::Hex8)
+    throw InputError(fmt::format("{}: the input is made of {}, not hexahedra", name, describe_elements(hexahedra)));
   std::vector<Vec3> nodes(hexahedra.rest_nodes().begin(), hexahedra.rest_nodes().end());
   std::vector<std::int32_t> connectivity;
   connectivity.reserve(hexahedra.num_elements() * static_cast<std::size_t>(pieces * nodes_per_element(type)));
@@ -172,6 +171,64 @@ Mesh pyramid_mesh(const Mesh& hexahedra) {
                            for (const auto& face : Hex8::kFaces)
                              out.insert(out.end(), {h[face[3]], h[face[2]], h[face[1]], h[face[0]], apex});
                          });
+}
+
+Mesh mixed_mesh(const Mesh& hexahedra, const std::function<ElementType(std::size_t)>& kind) {
+  constexpr const char* kName = "mixed mesh";
+  if (hexahedra.is_mixed() || hexahedra.element_type() != ElementType::Hex8)
+    throw InputError(fmt::format("{}: the input is made of {}, not hexahedra", kName, describe_elements(hexahedra)));
+  std::vector<Vec3> nodes(hexahedra.rest_nodes().begin(), hexahedra.rest_nodes().end());
+  std::vector<ElementType> types;
+  std::vector<std::int32_t> connectivity;
+  std::vector<std::int32_t> labels;
+  const auto add = [&](std::size_t e, ElementType type, std::initializer_list<std::int32_t> element) {
+    types.push_back(type);
+    connectivity.insert(connectivity.end(), element);
+    if (!hexahedra.labels().empty()) labels.push_back(hexahedra.labels()[e]);
+  };
+  for (std::size_t e = 0; e < hexahedra.num_elements(); ++e) {
+    const auto h = hexahedra.element_nodes(e);
+    switch (kind(e)) {
+      case ElementType::Hex8: add(e, ElementType::Hex8, {h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]}); break;
+      case ElementType::Wedge6:  // as wedge_mesh
+        add(e, ElementType::Wedge6, {h[0], h[2], h[1], h[4], h[6], h[5]});
+        add(e, ElementType::Wedge6, {h[0], h[3], h[2], h[4], h[7], h[6]});
+        break;
+      case ElementType::Pyr5: {  // as pyramid_mesh; a base on the boundary has no neighbour to match
+        Vec3 c = Vec3::Zero();
+        for (std::int32_t n : h) c += hexahedra.rest_nodes()[n];
+        const auto apex = static_cast<std::int32_t>(nodes.size());
+        nodes.push_back(c / 8.0);
+        for (int f = 0; f < Hex8::kNumFaces; ++f) {
+          const auto& face = Hex8::kFaces[f];
+          const std::int32_t q0 = h[face[3]], q1 = h[face[2]], q2 = h[face[1]], q3 = h[face[0]];
+          if (hexahedra.face_neighbor(static_cast<std::int32_t>(e), f) >= 0) {
+            add(e, ElementType::Pyr5, {q0, q1, q2, q3, apex});
+          } else {
+            add(e, ElementType::Tet4, {q0, q1, q2, apex});
+            add(e, ElementType::Tet4, {q0, q2, q3, apex});
+          }
+        }
+        break;
+      }
+      default:
+        throw InputError(fmt::format("{}: hexahedron {} cannot become {}; choose hexahedra, wedges or pyramids", kName,
+                                     e, element_type_plural(kind(e))));
+    }
+  }
+  Mesh mesh(std::move(nodes), std::move(types), std::move(connectivity), kName);
+  if (!labels.empty()) mesh.set_labels(std::move(labels), kName);
+  return mesh;
+}
+
+Mesh mixed_box_mesh(const std::array<int, 3>& cells, const Vec3& cell, const Vec3& origin) {
+  const Mesh hexahedra = structured_hex_mesh(cells, cell, origin);
+  return mixed_mesh(hexahedra, [&](std::size_t e) {
+    Vec3 c = Vec3::Zero();
+    for (std::int32_t n : hexahedra.element_nodes(e)) c += hexahedra.rest_nodes()[n];
+    const double third = (c.x() / 8.0 - origin.x()) / (cell.x() * cells[0]) * 3.0;
+    return third < 1.0 ? ElementType::Hex8 : third < 2.0 ? ElementType::Pyr5 : ElementType::Wedge6;
+  });
 }
 
 }  // namespace warpslice

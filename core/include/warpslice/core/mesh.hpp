@@ -1,6 +1,6 @@
 #pragma once
 // A validated volume mesh in its rest configuration (linear tets, 10-node tets, hexahedra, wedges
-// or pyramids, one type per mesh), with the adjacency the slicer walks.
+// or pyramids, or a conforming mix of the linear types), with the adjacency the slicer walks.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -45,34 +45,59 @@ class Mesh {
   Mesh(std::vector<Vec3> rest_nodes, ElementType type, std::vector<std::int32_t> connectivity,
        const std::string& source = "mesh");
 
+  /// A mesh whose element e has type types[e] and its nodes_per_element(types[e]) node ids next in
+  /// `connectivity` (VTK order), as Gmsh, Netgen and boundary-layer meshers write them: linear
+  /// tets, hexahedra, wedges and pyramids in any mix. Besides the checks above, the mix must
+  /// conform: a quadrilateral face meets a quadrilateral (a pyramid's base joins a hexahedron to
+  /// tets), never two triangles over the same corners; 10-node tets mix with nothing (their faces
+  /// carry mid-edge nodes the linear types lack). Types all the same make a one-type mesh.
+  Mesh(std::vector<Vec3> rest_nodes, std::vector<ElementType> types, std::vector<std::int32_t> connectivity,
+       const std::string& source = "mesh");
+
   /// Builds from a file's grid: linear tets (VTK type 10), quadratic tets (24), hexahedra (12),
-  /// wedges (13) or pyramids (14), one type per file; mixed files are refused. Cell data
+  /// wedges (13) or pyramids (14), of one type or a conforming mix of the linear ones. Cell data
   /// "material_id", if present, becomes labels.
   static Mesh from_grid(const UnstructuredGrid& grid, const std::string& source);
 
-  ElementType element_type() const { return m_type; }
-  int nodes_per_element() const { return warpslice::nodes_per_element(m_type); }
-  int faces_per_element() const { return warpslice::faces_per_element(m_type); }
+  /// Whether the elements are of more than one type.
+  bool is_mixed() const { return !m_types.empty(); }
+  /// The type of every element of a one-type mesh. Throws std::logic_error on a mixed mesh, whose
+  /// callers ask element_type(e).
+  ElementType element_type() const;
+  ElementType element_type(std::size_t e) const { return m_types.empty() ? m_type : m_types[e]; }
+  /// The types the mesh holds, in ElementType order.
+  std::span<const ElementType> types_present() const { return m_types_present; }
+  /// Elements of type `type`.
+  std::size_t num_elements_of(ElementType type) const { return m_count_of_type[static_cast<std::size_t>(type)]; }
+  int nodes_per_element(std::size_t e) const { return warpslice::nodes_per_element(element_type(e)); }
+  int faces_per_element(std::size_t e) const { return warpslice::faces_per_element(element_type(e)); }
+  int corners_per_element(std::size_t e) const { return warpslice::corners_per_element(element_type(e)); }
   /// Every node of element e, in VTK order.
   std::span<const std::int32_t> element_nodes(std::size_t e) const {
-    const auto n = static_cast<std::size_t>(nodes_per_element());
-    return {m_connectivity.data() + n * e, n};
+    if (m_node_offsets.empty()) {
+      const auto n = static_cast<std::size_t>(warpslice::nodes_per_element(m_type));
+      return {m_connectivity.data() + n * e, n};
+    }
+    return {m_connectivity.data() + m_node_offsets[e], m_node_offsets[e + 1] - m_node_offsets[e]};
   }
   std::span<const std::int32_t> connectivity() const { return m_connectivity; }
   /// The elements' corner tets: the elements of a linear-tet mesh, the corners of 10-node tets
-  /// (which the slicer cuts by them); empty for hexahedra.
+  /// (which the slicer cuts by them); empty for the other types and mixed meshes.
   std::span<const Tet> tets() const { return m_tets; }
   std::span<const Vec3> rest_nodes() const { return m_rest_nodes; }
   std::size_t num_nodes() const { return m_rest_nodes.size(); }
   std::size_t num_elements() const { return m_num_elements; }
 
   /// Element across local face f of element e, or -1 on the boundary.
-  std::int32_t face_neighbor(std::int32_t e, int f) const {
-    return m_face_neighbors[static_cast<std::size_t>(faces_per_element()) * std::size_t(e) + f];
-  }
+  std::int32_t face_neighbor(std::int32_t e, int f) const { return m_face_neighbors[first_face(std::size_t(e)) + f]; }
   std::span<const BoundaryFace> boundary_faces() const { return m_boundary_faces; }
   /// Corner node ids of local face f of element e (3 for a triangle, 4 for a quadrilateral; -1 after).
   std::array<std::int32_t, 4> face_corners(std::int32_t e, int f) const;
+  /// Local face f of element e as it appears in face_neighbor's table: first_face(e) + f.
+  std::size_t first_face(std::size_t e) const {
+    return m_face_offsets.empty() ? static_cast<std::size_t>(warpslice::faces_per_element(m_type)) * e
+                                  : m_face_offsets[e];
+  }
   /// Nodes that lie on the boundary (every node of a boundary face), ascending.
   std::span<const std::int32_t> boundary_nodes() const { return m_boundary_nodes; }
   /// Unique corner-to-corner edges as (lower id, higher id), sorted.
@@ -85,11 +110,16 @@ class Mesh {
   std::pair<Vec3, Vec3> rest_bounds() const;
 
  private:
-  template <class Element>
   void build(const std::string& source);
+  void check_conformity(const std::string& source) const;
 
   std::vector<Vec3> m_rest_nodes;
-  ElementType m_type = ElementType::Tet4;
+  ElementType m_type = ElementType::Tet4;   // of every element, unless m_types is not empty
+  std::vector<ElementType> m_types;         // per element, for a mixed mesh only
+  std::vector<std::size_t> m_node_offsets;  // mixed: element e's nodes start at m_connectivity[m_node_offsets[e]]
+  std::vector<std::size_t> m_face_offsets;  // mixed: element e's faces start at m_face_neighbors[m_face_offsets[e]]
+  std::vector<ElementType> m_types_present;
+  std::array<std::size_t, static_cast<std::size_t>(ElementType::Count)> m_count_of_type{};
   std::vector<std::int32_t> m_connectivity;
   std::size_t m_num_elements = 0;
   std::vector<Tet> m_tets;
@@ -101,7 +131,11 @@ class Mesh {
   std::size_t m_num_reoriented = 0;
 };
 
-/// The mesh as a file holds it: its cells (VTK type 10, 24 or 12) and, when the mesh has labels,
+/// "hexahedra" for a one-type mesh, "mixed elements (1200 hexahedra, 80 pyramids, 160 linear tets)"
+/// for a mixed one.
+std::string describe_elements(const Mesh& mesh);
+
+/// The mesh as a file holds it: its cells (VTK types 10, 24, 12, 13, 14) and, when the mesh has labels,
 /// cell data "material_id". Add point data (e.g. "displacement") before writing.
 UnstructuredGrid to_unstructured_grid(const Mesh& mesh);
 

@@ -221,7 +221,6 @@ class Slicer {
   void build_cross_section(std::size_t slot);
   // Drops the slots without a section, keeping walk order, counts the inverted ones and builds
   // the hull sections of those flagged for a hull search.
-  template <class Element>
   void compact_cross_sections();
   template <class Element>
   void build_hull_section(std::int32_t section, bool folded);
@@ -243,7 +242,7 @@ class Slicer {
   enum class SpanSource { CornerSection, Hull, FoldedHull, LastResort };
   // The last resort for pixel (i, row) of a frame of per-pixel elements: every cut cell whose
   // corners' projection bounds it, searched whole, in the order of the cross-sections.
-  template <class Element, class Sampler>
+  template <class Sampler>
   void locate_unresolved_pixel(const Sampler& sampler, std::int64_t row, std::int64_t i, const SliceOptions& options,
                                SliceImage& image, SliceStats& stats, Vec3* rest_positions, std::uint8_t* claims) const;
   template <class Element, class Sampler>
@@ -269,8 +268,7 @@ class Slicer {
   };
 
   const Mesh& m_mesh;
-  PixelMapping m_pixel_mapping;  // the mesh's element type's
-  int m_corners_per_element;
+  PixelMapping m_pixel_mapping;  // the mesh's element type's; per pixel for a mixed mesh
   std::vector<const Volume*> m_volumes;
   std::vector<VolumeFrame> m_frames;  // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
   std::vector<int> m_frame_of_volume;
@@ -294,7 +292,7 @@ class Slicer {
   std::vector<HullSection> m_hulls;
   // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
   std::vector<IndexMap> m_further_maps;
-  // Hexahedra and 10-node tets: per section, the affine map from pixel to the element's
+  // Per-pixel undeforming: per section, the affine map from pixel to the element's
   // reference coordinates through its corner section, the start of each span's Newton.
   std::vector<IndexMap> m_reference_maps;
   // Slab state: one sample's image, the running sums (mean) and the worst element id so far.

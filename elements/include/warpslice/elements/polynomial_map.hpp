@@ -3,6 +3,7 @@
 // with the coefficients a_m formed once from the nodes. The slicer evaluates a curved element's
 // map and Jacobian a few times per pixel: in this form a point costs 8 to 10 vector
 // multiply-adds and the Jacobian as many, where the shape-function sums cost 24 to 30 and 72 to 90.
+//   Tet4:  1, r, s, t   (affine; a mixed mesh maps its tets per pixel beside the curved cells)
 //   Hex8:  1, r, s, t, rs, rt, st, rst   (the trilinear map on the unit cube)
 //   Tet10: 1, r, s, t, rr, ss, tt, rs, rt, st   (the quadratic map on the unit tetrahedron)
 //   Wedge6: 1, r, s, t, rt, st   (linear on the triangle times linear in t)
@@ -16,12 +17,35 @@
 #include "warpslice/elements/hex8.hpp"
 #include "warpslice/elements/pyr5.hpp"
 #include "warpslice/elements/tet10.hpp"
+#include "warpslice/elements/tet4.hpp"
 #include "warpslice/elements/wedge6.hpp"
 
 namespace warpslice {
 
 template <class Element>
 struct MonomialBasis;
+
+template <>
+struct MonomialBasis<Tet4> {
+  static constexpr int kCount = 4;
+  static std::array<double, kCount> values(const Eigen::Vector3d& xi) { return {1.0, xi[0], xi[1], xi[2]}; }
+  static Eigen::Vector3d node(int k) {
+    const auto& c = Tet4::kCorners[static_cast<std::size_t>(k)];
+    return {double(c[0]), double(c[1]), double(c[2])};
+  }
+  static Eigen::Vector3d point(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d& xi) {
+    return a[0] + xi[0] * a[1] + xi[1] * a[2] + xi[2] * a[3];
+  }
+  static Eigen::Matrix3d jacobian(const std::array<Eigen::Vector3d, kCount>& a, const Eigen::Vector3d&) {
+    Eigen::Matrix3d j;
+    j << a[1], a[2], a[3];
+    return j;
+  }
+  static Eigen::Vector3d derivative_bounds(const std::array<Eigen::Vector3d, kCount>& a) {
+    return {a[1].norm(), a[2].norm(), a[3].norm()};
+  }
+  static double jacobian_lipschitz(const std::array<Eigen::Vector3d, kCount>&) { return 0.0; }  // J is constant
+};
 
 template <>
 struct MonomialBasis<Hex8> {

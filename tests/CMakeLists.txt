@@ -59,7 +59,7 @@ warpslice_add_test(elements_test LINK warpslice_core SOURCES elements/tet4_test.
 warpslice_add_test(slicer_allocation_test LINK warpslice_core warpslice_meshing SOURCES core/slicer_allocation_test.cpp)
 warpslice_add_test(io_test LINK warpslice_io warpslice_meshing SOURCES io/metaimage_test.cpp io/unstructured_grid_io_test.cpp io/nifti_test.cpp io/surface_file_test.cpp
                    io/image_file_test.cpp io/dicom_series_test.cpp io/fuzz_regression_test.cpp
-                   io/output_set_test.cpp io/gmsh_mesh_test.cpp)
+                   io/output_set_test.cpp io/gmsh_mesh_test.cpp io/gmsh_hybrid_slice_test.cpp)
 target_compile_definitions(io_test PRIVATE WARPSLICE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 target_compile_definitions(io_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # The DICOM tests write their series with GDCM's writer.
@@ -73,6 +73,7 @@ if(WARPSLICE_BUILD_APPS)
   warpslice_add_test(apps_test apps/demo_scene_test.cpp apps/cli_test.cpp apps/bad_input_test.cpp)
   target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
+  target_compile_definitions(apps_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_dependencies(apps_test warpslice_cli)
   if(WARPSLICE_PROBE_APP_ENABLED)
     add_test(NAME probe_usage_errors

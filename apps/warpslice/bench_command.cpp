@@ -205,7 +205,8 @@ void print_span_kernels(const json& rows) {
 
 // Element types at equal pixels and similar element counts: the phantom's block meshed with
 // structured linear tets, the same as 10-node tets (corner rule, and quadratic undeforming),
-// hexahedra, and those split into wedges and into pyramids; the probe pressing 5 mm (mild) and 20 mm (strong distortion
+// hexahedra, those split into wedges and into pyramids, and a mix (thirds of hexahedra, pyramids with tets on the
+// boundary, wedges); the probe pressing 5 mm (mild) and 20 mm (strong distortion
 // under it). The curved ones at each map tolerance too, against the tightest: speed against error.
 json bench_element_types(int frames, const demo::PhantomGeometry& geometry, const Volume& volume,
                          const std::function<void(double)>& progress) {
@@ -239,13 +240,15 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
     bool quadratic_undeforming;
   };
   const Mesh wedges = wedge_mesh(hexes), pyramids = pyramid_mesh(hexes);
+  const Mesh mixed = mixed_box_mesh({12, 18, 18}, Vec3::Constant(5.0), Vec3::Zero());
   const Case cases[] = {{"linear tets", &tets, false},
                         {"10-node tets, corner rule", &quadratic, false},
                         {"10-node tets, quadratic undeforming", &quadratic, true},
                         {"hexahedra", &hexes, false},
                         {"hexahedra, distorted", &distorted_hexes, false},
                         {"wedges", &wedges, false},
-                        {"pyramids", &pyramids, false}};
+                        {"pyramids", &pyramids, false},
+                        {"mixed", &mixed, false}};
   const double tolerances[] = {1e-9, 1e-6, 1e-4, 1e-3, 1e-2};
   int done = 0;
   for (const double depth : {5.0, 20.0}) {
@@ -259,9 +262,10 @@ json bench_element_types(int frames, const demo::PhantomGeometry& geometry, cons
       const auto [slicer_ms, floor_ms] = alternating_medians(
           frames, [&] { s.slice(p, x, o, image); }, [&] { affine_reslice(volume, p, o, image); });
       const SliceStats st = s.stats();
-      const bool curved = c.quadratic_undeforming || visit_element(c.mesh->element_type(), [](auto element) {
-                            return decltype(element)::kPixelMapping == PixelMapping::PerPixel;
-                          });
+      const bool curved =
+          c.quadratic_undeforming || c.mesh->is_mixed() || visit_element(c.mesh->element_type(), [](auto element) {
+            return decltype(element)::kPixelMapping == PixelMapping::PerPixel;
+          });
       json row{{"elements", c.name},
                {"indentation_mm", depth},
                {"count", c.mesh->num_elements()},

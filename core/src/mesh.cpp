@@ -188,6 +188,8 @@ ElementType Mesh::element_type() const {
 }
 
 void Mesh::build(const std::string& source) {
+  m_uniform = {warpslice::nodes_per_element(m_type), warpslice::faces_per_element(m_type),
+               warpslice::corners_per_element(m_type)};
   if (m_rest_nodes.empty()) throw InputError(fmt::format("{}: the mesh has no nodes", source));
   if (m_num_elements == 0) throw InputError(fmt::format("{}: the mesh has no elements", source));
   const std::size_t num_faces = is_mixed() ? m_face_offsets.back() : first_face(m_num_elements);

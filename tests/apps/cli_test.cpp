@@ -272,8 +272,8 @@ TEST_F(Cli, DeformSolvesEachModelAndItsOutputSlices) {
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.vtu"));
 }
 
-// Hexahedra, wedges, pyramids and 10-node tets through deform and slice, as a user would run them.
-TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
+// Hexahedra, wedges, pyramids, 10-node tets and a mix through deform and slice, as a user would run them.
+TEST_F(Cli, HexahedraWedgesPyramidsTenNodeTetsAndMixedMeshesDeformAndSlice) {
   ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
   const auto dir = testing::scratch_dir("cli_elements");
   write_file_atomically(dir / "setup.json",
@@ -282,26 +282,32 @@ TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
   for (const auto& [name, arguments] : {std::pair{"hexes", "--box 60 90 90 --cells 6 9 9 --elements hex"},
                                         std::pair{"wedges", "--box 60 90 90 --cells 6 9 9 --elements wedge"},
                                         std::pair{"pyramids", "--box 60 90 90 --cells 4 6 6 --elements pyramid"},
-                                        std::pair{"quadratic", "--box 60 90 90 --cells 4 6 6 --elements tet10"}}) {
+                                        std::pair{"quadratic", "--box 60 90 90 --cells 4 6 6 --elements tet10"},
+                                        std::pair{"mixed", "--box 60 90 90 --cells 6 6 6 --elements mixed"}}) {
     const CliRun made = run(fmt::format("mesh {} --out {}", arguments, (dir / fmt::format("{}.vtu", name)).string()));
     ASSERT_EQ(made.status, 0) << made.output;
   }
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "hexes.vtu"), "hexes.vtu").num_elements(), 6u * 9 * 9);
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "wedges.vtu"), "wedges.vtu").num_elements(), 2u * 6 * 9 * 9);
   EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "pyramids.vtu"), "pyramids.vtu").num_elements(), 6u * 4 * 6 * 6);
-  const std::map<std::string, ElementType> types{{"hexes", ElementType::Hex8},
-                                                 {"wedges", ElementType::Wedge6},
-                                                 {"pyramids", ElementType::Pyr5},
-                                                 {"quadratic", ElementType::Tet10}};
+  const Mesh mixed = Mesh::from_grid(read_mesh_file(dir / "mixed.vtu"), "mixed.vtu");
+  EXPECT_EQ(mixed.types_present().size(), 4u);
+  EXPECT_EQ(mixed.num_elements_of(ElementType::Hex8), 2u * 6 * 6);
+  const std::map<std::string, std::string> types{{"hexes", "hexahedra"},
+                                                 {"wedges", "wedges"},
+                                                 {"pyramids", "pyramids"},
+                                                 {"quadratic", "10-node tets"},
+                                                 {"mixed", "mixed elements ("}};
   for (const auto& [name, extra] : {std::pair{"hexes", "--integration b-bar"}, std::pair{"wedges", ""},
-                                    std::pair{"pyramids", "--integration b-bar"}, std::pair{"quadratic", ""}})
+                                    std::pair{"pyramids", "--integration b-bar"}, std::pair{"quadratic", ""},
+                                    std::pair{"mixed", "--integration b-bar"}})
     for (const char* model : {"linear", "corotational", "mass-spring"}) {
       const auto out = dir / fmt::format("{}_{}_deformed.vtu", name, model);
       const CliRun r = run(fmt::format("deform --mesh {} --setup {} --model {} {} --out {}",
                                        (dir / fmt::format("{}.vtu", name)).string(), (dir / "setup.json").string(),
                                        model, std::string(model) == "mass-spring" ? "" : extra, out.string()));
       ASSERT_EQ(r.status, 0) << r.output;
-      EXPECT_NE(r.output.find(element_type_plural(types.at(name))), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(types.at(name)), std::string::npos) << r.output;
       const UnstructuredGrid g = read_mesh_file(out);
       double deepest = 0.0;
       for (std::size_t n = 0; n < g.points.size(); ++n)
@@ -316,6 +322,15 @@ TEST_F(Cli, HexahedraWedgesPyramidsAndTenNodeTetsDeformAndSlice) {
       EXPECT_NE(slice.output.find("Newton iterations per pixel"), std::string::npos) << slice.output;
       EXPECT_EQ(slice.output.find("could not be mapped back"), std::string::npos) << slice.output;
     }
+  // Gmsh's own hybrid mesh (hexahedra, prisms, tets, pyramids): info names its types.
+  {
+    const CliRun info = run(
+        fmt::format("info {}", (std::filesystem::path(WARPSLICE_TEST_DATA) / "gmsh" / "hybrid_ascii.msh").string()));
+    ASSERT_EQ(info.status, 0) << info.output;
+    for (const char* expected : {"\"element_type\": \"mixed\"", "\"pyramids\": 4", "\"wedges\": 28", "\"hexahedra\": 8",
+                                 "\"linear tets\": 106", "\"reoriented_elements\": 0"})
+      EXPECT_NE(info.output.find(expected), std::string::npos) << expected << " in " << info.output;
+  }
   // The same through Gmsh's format: mesh, deform and slice read and write .msh.
   {
     const auto rest = dir / "gmsh_wedges.msh", deformed = dir / "gmsh_wedges_deformed.msh";

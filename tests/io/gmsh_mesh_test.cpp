@@ -82,6 +82,43 @@ TEST(GmshMesh, PrismsAndTenNodeTetsComeOutInTheOrderOfGmshsOwnVtkExport) {
   }
 }
 
+// hybrid.geo: hexahedra beside prisms, tets above the hexahedra joined to them by Gmsh's pyramids.
+TEST(GmshMesh, AGmshHybridMeshReadsAsOneConformingMixedMesh) {
+  const UnstructuredGrid ascii = read_mesh_file(kGmsh / "hybrid_ascii.msh");
+  expect_same_cells(ascii, read_mesh_file(kGmsh / "hybrid_binary.msh"), "hybrid binary");
+  expect_same_cells(ascii, read_legacy_vtk(kGmsh / "hybrid_gmsh.vtk"), "Gmsh's VTK export");
+  const Mesh mesh = Mesh::from_grid(ascii, "hybrid_ascii.msh");
+  ASSERT_TRUE(mesh.is_mixed());
+  EXPECT_EQ(describe_elements(mesh), "mixed elements (106 linear tets, 8 hexahedra, 28 wedges, 4 pyramids)");
+  EXPECT_EQ(mesh.num_reoriented(), 0u);
+  // Each physical volume holds its own types.
+  std::map<std::pair<std::int32_t, ElementType>, int> per_material;
+  for (std::size_t e = 0; e < mesh.num_elements(); ++e) ++per_material[{mesh.labels()[e], mesh.element_type(e)}];
+  const std::map<std::pair<std::int32_t, ElementType>, int> expected{{{1, ElementType::Hex8}, 8},
+                                                                     {{2, ElementType::Wedge6}, 28},
+                                                                     {{3, ElementType::Tet4}, 106},
+                                                                     {{3, ElementType::Pyr5}, 4}};
+  EXPECT_EQ(per_material, expected);
+  // Conforming: the only boundary is the outside of the L-shaped block (2 x 1 x 1 and 1 x 1 x 1 on top).
+  double area = 0.0;
+  for (const BoundaryFace& f : mesh.boundary_faces()) {
+    const auto c = mesh.face_corners(f.element, f.face);
+    const auto x = mesh.rest_nodes();
+    area += 0.5 * (x[c[2]] - x[c[0]]).cross(x[c[1]] - x[c[0]]).norm();
+    if (c[3] >= 0) area += 0.5 * (x[c[3]] - x[c[0]]).cross(x[c[2]] - x[c[0]]).norm();
+  }
+  EXPECT_NEAR(area, 2 * (2 * 1 + 2 * 1 + 1 * 1) + 4 * 1.0, 1e-9);
+  // What warpslice writes of it, as .msh, .vtu and legacy .vtk, reads back cell for cell.
+  const auto dir = testing::scratch_dir("gmsh_hybrid");
+  const UnstructuredGrid grid = to_unstructured_grid(mesh);
+  for (const char* name : {"hybrid.msh", "hybrid.vtu", "hybrid.vtk"}) {
+    write_mesh_file(dir / name, grid);
+    const UnstructuredGrid back = read_mesh_file(dir / name);
+    expect_same_cells(back, grid, name);
+    EXPECT_EQ(back.cell_data.at("material_id").values, grid.cell_data.at("material_id").values) << name;
+  }
+}
+
 TEST(GmshMesh, Msh22ReadsAsMsh41) {
   const UnstructuredGrid v22 = read_gmsh(kGmsh / "tet_v22.msh");
   const UnstructuredGrid v41 = read_gmsh(kGmsh / "tet_ascii.msh");
@@ -98,6 +135,7 @@ TEST(GmshMesh, WhatWarpsliceWritesReadsBackWithLabelsAndPointData) {
   const auto dir = testing::scratch_dir("gmsh_round_trip");
   const Mesh hexahedra = structured_hex_mesh({2, 2, 2}, Vec3(1.0, 2.0, 0.5), Vec3(-1, 0, 3));
   for (const Mesh& mesh : {hexahedra, wedge_mesh(hexahedra), pyramid_mesh(hexahedra),
+                           mixed_box_mesh({3, 1, 2}, Vec3::Constant(1.0), Vec3::Zero()),
                            quadratic_tet_mesh(structured_tet_mesh({1, 2, 1}, Vec3::Constant(1.0), Vec3::Zero()))}) {
     UnstructuredGrid grid = to_unstructured_grid(mesh);
     DataArray& labels = grid.cell_data["material_id"];
@@ -108,11 +146,11 @@ TEST(GmshMesh, WhatWarpsliceWritesReadsBackWithLabelsAndPointData) {
     u.components = 3;
     for (std::size_t n = 0; n < grid.points.size(); ++n)
       u.values.insert(u.values.end(), {0.1 * double(n), -1.0 / 3.0, 1e-300});
-    const auto path = dir / fmt::format("{}.msh", element_type_plural(mesh.element_type()));
+    const auto path = dir / fmt::format("{}.msh", mesh.is_mixed() ? "mixed" : element_type_plural(mesh.element_type()));
     write_mesh_file(path, grid);
     const UnstructuredGrid back = read_mesh_file(path);
     // The same cells in the same order (element ids survive), with their labels.
-    expect_same_cells(back, grid, element_type_plural(mesh.element_type()));
+    expect_same_cells(back, grid, describe_elements(mesh));
     EXPECT_EQ(back.cell_data.at("material_id").values, labels.values);
     ASSERT_TRUE(back.point_data.contains("displacement"));
     EXPECT_EQ(back.point_data.at("displacement").components, 3);

@@ -69,13 +69,21 @@ class Mesh {
   std::span<const ElementType> types_present() const { return m_types_present; }
   /// Elements of type `type`.
   std::size_t num_elements_of(ElementType type) const { return m_count_of_type[static_cast<std::size_t>(type)]; }
-  int nodes_per_element(std::size_t e) const { return warpslice::nodes_per_element(element_type(e)); }
-  int faces_per_element(std::size_t e) const { return warpslice::faces_per_element(element_type(e)); }
-  int corners_per_element(std::size_t e) const { return warpslice::corners_per_element(element_type(e)); }
+  // The slicer asks these of every element it walks: a one-type mesh answers from its type's
+  // counts, kept at construction.
+  int nodes_per_element(std::size_t e) const {
+    return m_types.empty() ? m_uniform.nodes : static_cast<int>(m_node_offsets[e + 1] - m_node_offsets[e]);
+  }
+  int faces_per_element(std::size_t e) const {
+    return m_types.empty() ? m_uniform.faces : static_cast<int>(m_face_offsets[e + 1] - m_face_offsets[e]);
+  }
+  int corners_per_element(std::size_t e) const {
+    return m_types.empty() ? m_uniform.corners : warpslice::corners_per_element(m_types[e]);
+  }
   /// Every node of element e, in VTK order.
   std::span<const std::int32_t> element_nodes(std::size_t e) const {
-    if (m_node_offsets.empty()) {
-      const auto n = static_cast<std::size_t>(warpslice::nodes_per_element(m_type));
+    if (m_types.empty()) {
+      const auto n = static_cast<std::size_t>(m_uniform.nodes);
       return {m_connectivity.data() + n * e, n};
     }
     return {m_connectivity.data() + m_node_offsets[e], m_node_offsets[e + 1] - m_node_offsets[e]};
@@ -95,8 +103,7 @@ class Mesh {
   std::array<std::int32_t, 4> face_corners(std::int32_t e, int f) const;
   /// Local face f of element e as it appears in face_neighbor's table: first_face(e) + f.
   std::size_t first_face(std::size_t e) const {
-    return m_face_offsets.empty() ? static_cast<std::size_t>(warpslice::faces_per_element(m_type)) * e
-                                  : m_face_offsets[e];
+    return m_types.empty() ? static_cast<std::size_t>(m_uniform.faces) * e : m_face_offsets[e];
   }
   /// Nodes that lie on the boundary (every node of a boundary face), ascending.
   std::span<const std::int32_t> boundary_nodes() const { return m_boundary_nodes; }
@@ -114,8 +121,11 @@ class Mesh {
   void check_conformity(const std::string& source) const;
 
   std::vector<Vec3> m_rest_nodes;
-  ElementType m_type = ElementType::Tet4;   // of every element, unless m_types is not empty
-  std::vector<ElementType> m_types;         // per element, for a mixed mesh only
+  ElementType m_type = ElementType::Tet4;  // of every element, unless m_types is not empty
+  std::vector<ElementType> m_types;        // per element, for a mixed mesh only
+  struct Counts {
+    int nodes = 4, faces = 4, corners = 4;
+  } m_uniform;                              // of m_type's elements
   std::vector<std::size_t> m_node_offsets;  // mixed: element e's nodes start at m_connectivity[m_node_offsets[e]]
   std::vector<std::size_t> m_face_offsets;  // mixed: element e's faces start at m_face_neighbors[m_face_offsets[e]]
   std::vector<ElementType> m_types_present;

@@ -58,3 +58,22 @@ if(WARPSLICE_BUILD_APPS AND WARPSLICE_BUILD_PROBE_APP)
     message(STATUS "warpslice-probe: skipped (needs libglfw3-dev, an OpenGL library and libimgui-dev)")
   endif()
 endif()
+
+# The Python module: pybind11 and numpy from Debian, for Debian's python3; optional.
+set(WARPSLICE_PYTHON_ENABLED OFF)
+if(WARPSLICE_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)  # FindPython's Python::Module, not pybind11's own search
+  # Debian's interpreter, where python3-numpy is, rather than whichever python3 is first on PATH.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+  endif()
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    set(WARPSLICE_PYTHON_ENABLED ON)
+  else()
+    message(STATUS "warpslice Python module: skipped (needs python3-dev and pybind11-dev)")
+  endif()
+endif()

@@ -9,7 +9,9 @@ function(warpslice_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
   add_library(warpslice_${name} SHARED ${ARG_SOURCES})
   add_library(warpslice::${name} ALIAS warpslice_${name})
-  set_target_properties(warpslice_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME warpslice_${name})
+  # Installed, each finds the others beside it (the Python module loads them from site-packages).
+  set_target_properties(warpslice_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME warpslice_${name}
+                                                     INSTALL_RPATH "$ORIGIN")
   target_include_directories(warpslice_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(warpslice_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})

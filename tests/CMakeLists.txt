@@ -106,4 +106,14 @@ add_test(NAME install_and_consume
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DGENERATOR=${CMAKE_GENERATOR}
                  -DBUILD_TYPE=$<CONFIG> -DSANITIZE=${WARPSLICE_SANITIZE}
+                 "-DPYTHON=$<$<BOOL:${WARPSLICE_PYTHON_ENABLED}>:${Python_EXECUTABLE}>"
+                 -DPYTHON_DIR=${WARPSLICE_PYTHON_INSTALL_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+
+# The Python module's tests (pytest, Debian's python3), against the CLI they run beside it.
+if(WARPSLICE_PYTHON_ENABLED AND TARGET warpslice_cli)
+  add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;WARPSLICE_CLI=$<TARGET_FILE:warpslice_cli>")
+endif()

@@ -16,5 +16,7 @@ if(WARPSLICE_PROBE_APP_ENABLED)
   target_link_libraries(warpslice_probe PRIVATE warpslice_probe_session PkgConfig::IMGUI glfw OpenGL::GL PNG::PNG
                                                 warpslice_cli_support CLI11::CLI11 fmt::fmt ${CMAKE_DL_LIBS})
   warpslice_set_warnings(warpslice_probe)
+  # Installed, it finds the libraries in the prefix's lib beside bin.
+  set_target_properties(warpslice_probe PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   install(TARGETS warpslice_probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

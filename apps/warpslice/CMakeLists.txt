@@ -9,4 +9,6 @@ add_executable(warpslice_cli main.cpp slice_command.cpp deform_command.cpp demo_
 set_target_properties(warpslice_cli PROPERTIES OUTPUT_NAME warpslice)
 target_link_libraries(warpslice_cli PRIVATE warpslice_scene warpslice_demo_scene warpslice_cli_support CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 warpslice_set_warnings(warpslice_cli)
+# Installed, it finds the libraries in the prefix's lib beside bin.
+set_target_properties(warpslice_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 install(TARGETS warpslice_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,109 @@
+// Volumes: a numpy array of voxels in its LPS frame (spacing, origin, direction), read from and
+// written to the library's formats. The array is (k, j, i), x fastest, as SimpleITK's
+// GetArrayViewFromImage gives it.
+#include <fmt/format.h>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+#include "warpslice/core/error.hpp"
+#include "warpslice/io/metaimage.hpp"
+#include "warpslice/io/volume_file.hpp"
+
+namespace warpslice::python {
+namespace {
+
+template <class T>
+VoxelBuffer copy_voxels(const py::array& array) {
+  const auto typed = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(array);
+  return std::vector<T>(typed.data(), typed.data() + typed.size());
+}
+
+// The library keeps its voxels in one owned buffer: an array comes in by one copy (which also
+// makes it C-ordered); what goes out is a view.
+std::shared_ptr<Volume> volume_from_array(const py::array& array, const Vec3& spacing, const Vec3& origin,
+                                          const Mat3& direction) {
+  if (array.ndim() != 3)
+    throw InputError(fmt::format("Volume: expected a 3-D array (k, j, i), got {} dimensions", array.ndim()));
+  VolumeGeometry g;
+  g.size = {array.shape(2), array.shape(1), array.shape(0)};
+  g.spacing = spacing, g.origin = origin, g.direction = direction;
+  const py::dtype type = array.dtype();
+  VoxelBuffer voxels;
+  if (type.is(py::dtype::of<std::uint8_t>()))
+    voxels = copy_voxels<std::uint8_t>(array);
+  else if (type.is(py::dtype::of<std::int16_t>()))
+    voxels = copy_voxels<std::int16_t>(array);
+  else if (type.is(py::dtype::of<std::uint16_t>()))
+    voxels = copy_voxels<std::uint16_t>(array);
+  else if (type.is(py::dtype::of<float>()))
+    voxels = copy_voxels<float>(array);
+  else
+    throw InputError(fmt::format("Volume: voxels of dtype {} are not supported; use uint8, int16, uint16 or float32",
+                                 py::str(static_cast<py::handle>(type)).cast<std::string>()));
+  return std::make_shared<Volume>(g, std::move(voxels), "numpy array");
+}
+
+py::array voxel_view(py::object self) {
+  const Volume& v = self.cast<const Volume&>();
+  const Index3 n = v.geometry().size;
+  return std::visit(
+      [&](const auto& buffer) {
+        using T = typename std::decay_t<decltype(buffer)>::value_type;
+        py::array_t<T> view({n[2], n[1], n[0]},
+                            {static_cast<py::ssize_t>(sizeof(T)) * n[0] * n[1],
+                             static_cast<py::ssize_t>(sizeof(T)) * n[0], static_cast<py::ssize_t>(sizeof(T))},
+                            buffer.data(), self);
+        py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+        return py::array(view);
+      },
+      v.voxels());
+}
+
+std::uintptr_t buffer_address(const Volume& v) {
+  return std::visit([](const auto& buffer) { return reinterpret_cast<std::uintptr_t>(buffer.data()); }, v.voxels());
+}
+
+}  // namespace
+
+void bind_volumes(py::module_& m) {
+  py::class_<Volume, std::shared_ptr<Volume>>(m, "Volume",
+                                              "A reference volume: voxels on a regular grid in an LPS frame (mm).")
+      .def(py::init(&volume_from_array), py::arg("array"), py::arg("spacing") = Vec3(1, 1, 1),
+           py::arg("origin") = Vec3(0, 0, 0), py::arg("direction") = Mat3::Identity(),
+           "From a (k, j, i) array of uint8, int16, uint16 or float32 voxels (copied once). Voxel (i, j, k) "
+           "lies at origin + direction @ (spacing * (i, j, k)).")
+      .def_property_readonly("array", &voxel_view, "the voxels as a read-only (k, j, i) view (no copy)")
+      .def_property_readonly("buffer_address", &buffer_address, "address of the voxel buffer (to check for copies)")
+      .def_property_readonly("spacing", [](const Volume& v) { return v.geometry().spacing; })
+      .def_property_readonly("origin", [](const Volume& v) { return v.geometry().origin; })
+      .def_property_readonly("direction", [](const Volume& v) { return v.geometry().direction; })
+      .def_property_readonly(
+          "size", [](const Volume& v) { return v.geometry().size; }, "(i, j, k) voxel counts")
+      .def_property_readonly("voxel_type", [](const Volume& v) { return std::string(voxel_type_name(v.type())); })
+      .def("__repr__", [](const Volume& v) {
+        const VolumeGeometry& g = v.geometry();
+        return fmt::format("<warpslice.Volume: {} x {} x {} {} voxels of {} x {} x {} mm>", g.size[0], g.size[1],
+                           g.size[2], voxel_type_name(v.type()), g.spacing.x(), g.spacing.y(), g.spacing.z());
+      });
+  m.def(
+      "read_volume",
+      [](const std::filesystem::path& path) {
+        py::gil_scoped_release unlocked;
+        return std::make_shared<Volume>(read_volume(path));
+      },
+      py::arg("path"), "Reads a MetaImage (.mha, .mhd), NIfTI (.nii, .nii.gz) or a folder's DICOM series.");
+  m.def(
+      "write_volume",
+      [](const std::filesystem::path& path, const Volume& volume, bool compress) {
+        const std::string ext = path.extension().string();
+        if (ext != ".mha" && ext != ".mhd")
+          throw InputError(fmt::format("{}: volumes are written as MetaImage (.mha, .mhd)", path.string()));
+        py::gil_scoped_release unlocked;
+        write_metaimage(path, volume, compress);
+      },
+      py::arg("path"), py::arg("volume"), py::arg("compress") = false, "Writes a MetaImage atomically.");
+}
+
+}  // namespace warpslice::python

@@ -1,0 +1,50 @@
+"""warpslice: exact images of deformed tissue (ultrasound B-mode, CT and MR slices) on numpy.
+
+Meshes, volumes, image planes, the exact slicer and the deformation models of the C++ library,
+with numpy arrays in and out::
+
+    import warpslice as ws
+    mesh = ws.read_mesh("mesh.vtu")
+    volume = ws.read_volume("reference.mha")
+    model = ws.Model("corotational", mesh, "setup.json")
+    model.solve()
+    frame = ws.Slicer(mesh, volume).slice(ws.read_plane("plane.json"), model.deformed_nodes())
+    frame.image  # (height, width) float32, the values the CLI writes
+
+Errors in the input raise warpslice.InputError (a ValueError), files that cannot be opened or
+written warpslice.IoError (an OSError), each with the library's one-line message.
+"""
+
+from ._warpslice import (
+    ImagePlane,
+    InputError,
+    IoError,
+    Mesh,
+    Model,
+    SliceResult,
+    Slicer,
+    Volume,
+    models,
+    read_mesh,
+    read_plane,
+    read_volume,
+    write_mesh,
+    write_volume,
+)
+
+__all__ = [
+    "ImagePlane",
+    "InputError",
+    "IoError",
+    "Mesh",
+    "Model",
+    "SliceResult",
+    "Slicer",
+    "Volume",
+    "models",
+    "read_mesh",
+    "read_plane",
+    "read_volume",
+    "write_mesh",
+    "write_volume",
+]

@@ -1,0 +1,197 @@
+"""The warpslice Python module against the CLI: the same inputs give the same numbers, bit for bit;
+numpy arrays come in and out as documented (views where promised, checked by address); bad input
+raises the library's message."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import threading
+import zlib
+
+import numpy as np
+import pytest
+
+import warpslice as ws
+
+CLI = os.environ.get("WARPSLICE_CLI", "warpslice")
+
+SETUP = {
+    "materials": [{"name": "gel", "E": 15.0, "nu": 0.45}],
+    "fixed": {"z_max": 0.0},
+    "probe": {"centre": [30, 45, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0], "half_length": 19,
+              "half_width": 5, "depth": 6},
+}
+PLANE = {"origin": [1.0, 45.2, 89.0], "u": [1.0, 0.0, 0.0], "v": [0.0, 0.0, -1.0], "spacing": [0.3, 0.3],
+         "size": [190, 290]}
+
+
+def cli(*args: str) -> str:
+    run = subprocess.run([CLI, *args], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return run.stdout
+
+
+def read_mha_raw(path: pathlib.Path, dtype) -> np.ndarray:
+    """A MetaImage's voxels as written, for the types read_volume does not take (int32 ids)."""
+    data = path.read_bytes()
+    marker = b"ElementDataFile = LOCAL\n"
+    header = data[: data.index(marker)].decode()
+    body = data[data.index(marker) + len(marker):]
+    if "CompressedData = True" in header:
+        body = zlib.decompress(body)
+    return np.frombuffer(body, dtype=dtype)
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    """A mixed mesh of a 60 x 90 x 90 mm box, pressed 6 mm by the CLI, and a random speckle volume
+    over it written from numpy."""
+    d = tmp_path_factory.mktemp("scene")
+    cli("mesh", "--box", "60", "90", "90", "--cells", "6", "9", "9", "--elements", "mixed", "--out", str(d / "rest.vtu"))
+    (d / "setup.json").write_text(json.dumps(SETUP))
+    cli("deform", "--mesh", str(d / "rest.vtu"), "--setup", str(d / "setup.json"), "--model", "corotational",
+        "--out", str(d / "deformed.vtu"))
+    rng = np.random.default_rng(5)
+    voxels = rng.integers(0, 256, size=(92, 92, 62), dtype=np.uint8)  # (k, j, i)
+    ws.write_volume(d / "speckle.mha", ws.Volume(voxels, spacing=(1.0, 1.0, 1.0), origin=(-1.0, -1.0, -1.0)))
+    (d / "plane.json").write_text(json.dumps(PLANE))
+    return d
+
+
+def test_meshes_read_as_the_cli_wrote_them_and_write_back_unchanged(scene, tmp_path):
+    mesh = ws.read_mesh(scene / "rest.vtu")
+    assert mesh.is_mixed
+    assert mesh.description.startswith("mixed elements (")
+    assert set(mesh.element_types) == {"linear tet", "hexahedron", "wedge", "pyramid"}
+    assert mesh.rest_nodes.shape == (mesh.num_nodes, 3)
+    assert not mesh.rest_nodes.flags.writeable and not mesh.rest_nodes.flags.owndata
+    info = json.loads(cli("info", str(scene / "rest.vtu")))
+    assert info["nodes"] == mesh.num_nodes and info["elements"] == mesh.num_elements
+    u = np.linspace(-1.0, 1.0, 3 * mesh.num_nodes).reshape(-1, 3) / 3.0
+    for name in ("copy.vtu", "copy.vtk", "copy.msh"):
+        ws.write_mesh(tmp_path / name, mesh, displacement=u)
+        back = ws.read_mesh(tmp_path / name)
+        assert np.array_equal(back.rest_nodes, mesh.rest_nodes), name
+        assert np.array_equal(back.connectivity, mesh.connectivity), name
+        assert back.element_types == mesh.element_types, name
+        assert np.array_equal(back.point_data("displacement"), u), name
+
+
+def test_volumes_come_in_by_one_copy_and_go_out_as_views(tmp_path):
+    rng = np.random.default_rng(1)
+    for dtype in (np.uint8, np.int16, np.uint16, np.float32):
+        voxels = (rng.random((5, 6, 7)) * 100).astype(dtype)
+        direction = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+        volume = ws.Volume(voxels, spacing=(0.5, 0.25, 2.0), origin=(1.0, 2.0, 3.0), direction=direction)
+        assert volume.size == [7, 6, 5]
+        view = volume.array
+        assert view.dtype == dtype and np.array_equal(view, voxels)
+        # The view is the volume's own buffer, every time; the input was copied.
+        assert view.__array_interface__["data"][0] == volume.buffer_address
+        assert volume.array.__array_interface__["data"][0] == volume.buffer_address
+        assert voxels.__array_interface__["data"][0] != volume.buffer_address
+        assert not view.flags.writeable
+        ws.write_volume(tmp_path / "v.mha", volume)
+        back = ws.read_volume(tmp_path / "v.mha")
+        assert np.array_equal(back.array, voxels)
+        assert np.array_equal(back.spacing, volume.spacing) and np.array_equal(back.origin, volume.origin)
+        assert np.array_equal(back.direction, direction)
+    # A view keeps its volume alive.
+    view = ws.Volume(np.arange(8, dtype=np.uint8).reshape(2, 2, 2)).array
+    assert list(view.ravel()) == list(range(8))
+
+
+def test_a_slice_is_the_cli_slice_bit_for_bit(scene, tmp_path):
+    cli("slice", "--mesh", str(scene / "deformed.vtu"), "--volume", str(scene / "speckle.mha"), "--plane",
+        str(scene / "plane.json"), "--out", str(tmp_path / "frame.mha"), "--element-ids", str(tmp_path / "ids.mha"))
+    mesh = ws.read_mesh(scene / "deformed.vtu")
+    deformed = mesh.rest_nodes + mesh.point_data("displacement")
+    slicer = ws.Slicer(mesh, ws.read_volume(scene / "speckle.mha"))
+    result = slicer.slice(ws.read_plane(scene / "plane.json"), deformed, element_ids=True, rest_points=True)
+    width, height = PLANE["size"]
+    assert result.image.shape == (height, width) and result.image.dtype == np.float32
+    expected = ws.read_volume(tmp_path / "frame.mha").array.reshape(height, width)
+    assert np.array_equal(result.image, expected)
+    ids = read_mha_raw(tmp_path / "ids.mha", np.int32).reshape(height, width)
+    assert np.array_equal(result.element_ids, ids)
+    assert result.stats["pixels_inside"] == int((ids >= 0).sum()) > 0
+    assert result.stats["unresolved_pixels"] == 0
+    inside = ids >= 0
+    assert np.isfinite(result.rest_points[inside]).all() and np.isnan(result.rest_points[~inside]).all()
+    # The rest mesh (no deformed nodes given) is the identity: rest points are the pixel centres.
+    plane = ws.read_plane(scene / "plane.json")
+    rest = slicer.slice(plane, rest_points=True)
+    j, i = np.nonzero(np.isfinite(rest.rest_points[..., 0]))
+    centres = plane.origin + np.outer(i * plane.spacing[0], plane.u) + np.outer(j * plane.spacing[1], plane.v)
+    assert np.abs(rest.rest_points[j, i] - centres).max() < 1e-9
+
+
+def test_a_model_is_the_cli_deform_bit_for_bit(scene):
+    rest = ws.read_mesh(scene / "rest.vtu")
+    for setup in (SETUP, scene / "setup.json", str(scene / "setup.json")):
+        model = ws.Model("corotational", rest, setup)
+        report = model.solve()
+        assert report["converged"], report
+        expected = ws.read_mesh(scene / "deformed.vtu").point_data("displacement")
+        assert np.array_equal(model.displacements, expected)
+        assert model.displacements.min() == pytest.approx(-6.0)
+        assert np.array_equal(model.deformed_nodes(), rest.rest_nodes + expected)
+    assert ws.models == ["linear", "corotational", "mass-spring"]
+
+
+def test_bad_input_raises_the_librarys_message(scene, tmp_path):
+    with pytest.raises(ws.IoError, match="missing.vtu: cannot open"):
+        ws.read_mesh(tmp_path / "missing.vtu")
+    (tmp_path / "bad.json").write_text('{"origin": [0,0,0], "u": [2,0,0], "v": [0,1,0], "spacing": [1,1], "size": [4,4]}')
+    with pytest.raises(ws.InputError, match="bad.json: u and v must be unit vectors"):
+        ws.read_plane(tmp_path / "bad.json")
+    with pytest.raises(ws.InputError, match="ImagePlane: u and v must be unit vectors"):
+        ws.ImagePlane([0, 0, 0], [2, 0, 0], [0, 1, 0], [1, 1], [4, 4])
+    with pytest.raises(ws.InputError, match="dtype float64 are not supported"):
+        ws.Volume(np.zeros((2, 2, 2)))
+    mesh = ws.read_mesh(scene / "rest.vtu")
+    slicer = ws.Slicer(mesh, ws.read_volume(scene / "speckle.mha"))
+    with pytest.raises(ws.InputError, match="expected an \\(n, 3\\) array"):
+        slicer.slice(ws.read_plane(scene / "plane.json"), np.zeros((3, 3)))
+    with pytest.raises(ws.InputError, match="interpolation \"bicubic\""):
+        slicer.slice(ws.read_plane(scene / "plane.json"), interpolation="bicubic")
+    with pytest.raises(ws.InputError, match="linear, corotational or mass-spring"):
+        ws.Model("fem", mesh, SETUP)
+    with pytest.raises(ws.InputError, match="setup"):
+        ws.Model("linear", mesh, {"materials": []})
+    assert issubclass(ws.InputError, ValueError) and issubclass(ws.IoError, OSError)
+
+
+def test_threads_slice_in_parallel_and_get_the_serial_frames(scene):
+    mesh = ws.read_mesh(scene / "deformed.vtu")
+    volume = ws.read_volume(scene / "speckle.mha")
+    deformed = mesh.rest_nodes + mesh.point_data("displacement")
+    plane = ws.read_plane(scene / "plane.json")
+    serial = ws.Slicer(mesh, volume).slice(plane, deformed, threads=1).image
+    results = [None] * 4
+
+    def work(k, slicer):
+        results[k] = slicer.slice(plane, deformed, threads=1).image
+
+    shared = ws.Slicer(mesh, volume)  # calls on one slicer take turns
+    threads = [threading.Thread(target=work, args=(k, ws.Slicer(mesh, volume) if k % 2 else shared)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for image in results:
+        assert np.array_equal(image, serial)
+
+
+def test_python_m_warpslice_runs_the_cli(scene):
+    env = dict(os.environ)
+    run = subprocess.run([sys.executable, "-m", "warpslice", "info", str(scene / "rest.vtu")], capture_output=True,
+                         text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["kind"] == "mesh"
+    env.pop("WARPSLICE_CLI", None)  # the build tree's own path, written by CMake
+    run = subprocess.run([sys.executable, "-m", "warpslice", "info", str(scene / "rest.vtu")], capture_output=True,
+                         text=True, env=env)
+    assert run.returncode == 0, run.stderr

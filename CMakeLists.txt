@@ -21,9 +21,9 @@ option(WARPSLICE_DCHECKS "Keep the debug-only hot-path checks (WS_DCHECK) in an 
 option(WARPSLICE_THREAD_SANITIZE "Build the multi-threaded tests with ThreadSanitizer (clang, libomp and Archer; the thread-sanitize preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 include(WarpsliceTargets)
 include(WarpsliceDependencies)
-include(GNUInstallDirs)
 
 if(WARPSLICE_BUILD_APPS AND NOT WARPSLICE_WITH_TETGEN)
   message(FATAL_ERROR "The warpslice app meshes its demo scene with TetGen: set WARPSLICE_BUILD_APPS=OFF "

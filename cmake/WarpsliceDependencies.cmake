@@ -77,3 +77,11 @@ if(WARPSLICE_BUILD_PYTHON)
     message(STATUS "warpslice Python module: skipped (needs python3-dev and pybind11-dev)")
   endif()
 endif()
+# Debian's python3 looks in /usr/lib/python3/dist-packages and /usr/local/lib/python3.X/dist-packages.
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr" OR NOT WARPSLICE_PYTHON_ENABLED)
+  set(default_python_dir lib/python3/dist-packages)
+else()
+  set(default_python_dir ${CMAKE_INSTALL_LIBDIR}/python3.${Python_VERSION_MINOR}/dist-packages)
+endif()
+set(WARPSLICE_PYTHON_INSTALL_DIR ${default_python_dir} CACHE STRING
+    "where cmake --install puts the warpslice package (relative to the prefix)")

@@ -5,26 +5,32 @@ pybind11_add_module(_warpslice MODULE NO_EXTRAS src/module.cpp src/mesh_bindings
                     src/slicer_bindings.cpp src/model_bindings.cpp)
 target_link_libraries(_warpslice PRIVATE warpslice_core warpslice_io warpslice_models fmt::fmt)
 warpslice_set_warnings(_warpslice)
+# Scenes come with the apps' scene player, which meshes the demo phantom with TetGen (AGPL-3+, as
+# the CLI): the module then links it too.
+if(TARGET warpslice_scene)
+  target_sources(_warpslice PRIVATE src/scene_bindings.cpp)
+  target_link_libraries(_warpslice PRIVATE warpslice_scene)
+  target_compile_definitions(_warpslice PRIVATE WARPSLICE_PYTHON_SCENES)
+endif()
 set(package_dir ${PROJECT_BINARY_DIR}/python/warpslice)
 set_target_properties(_warpslice PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 
-set(package_files __init__.py __main__.py _warpslice.pyi py.typed)
+set(package_files __init__.py __main__.py batch.py _warpslice.pyi py.typed)
+# Copied at build time, so that an edit reaches the build tree without a re-configure.
+set(copied_files "")
 foreach(file IN LISTS package_files)
-  configure_file(warpslice/${file} ${package_dir}/${file} COPYONLY)
+  add_custom_command(OUTPUT ${package_dir}/${file}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/warpslice/${file} ${package_dir}/${file}
+                     DEPENDS warpslice/${file})
+  list(APPEND copied_files ${package_dir}/${file})
 endforeach()
+add_custom_target(warpslice_python_files ALL DEPENDS ${copied_files})
+add_dependencies(_warpslice warpslice_python_files)
 # Where `python -m warpslice` finds the CLI in the build tree (installed, it is <prefix>/bin's).
 if(TARGET warpslice_cli)
   file(GENERATE OUTPUT ${package_dir}/_cli_path.py CONTENT "CLI = \"$<TARGET_FILE:warpslice_cli>\"\n")
 endif()
 
-# Debian's python3 looks in /usr/lib/python3/dist-packages and /usr/local/lib/python3.X/dist-packages.
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(default_python_dir lib/python3/dist-packages)
-else()
-  set(default_python_dir ${CMAKE_INSTALL_LIBDIR}/python3.${Python_VERSION_MINOR}/dist-packages)
-endif()
-set(WARPSLICE_PYTHON_INSTALL_DIR ${default_python_dir} CACHE STRING
-    "where cmake --install puts the warpslice package (relative to the prefix)")
 # Relative, so that the installed tree can move (cmake --install --prefix, DESTDIR).
 file(RELATIVE_PATH libraries_from_package /${WARPSLICE_PYTHON_INSTALL_DIR}/warpslice /${CMAKE_INSTALL_LIBDIR})
 set_target_properties(_warpslice PROPERTIES INSTALL_RPATH "$ORIGIN/${libraries_from_package}")

@@ -8,8 +8,9 @@ packages=(
   libtinyxml2-dev nlohmann-json3-dev libcli11-dev libtet1.5-dev mricron-data
   libsuitesparse-dev libopenblas-dev libopenmesh-dev libgdcm-dev
   libgtest-dev libbenchmark-dev
-  # the Python module and its tests, for Debian's /usr/bin/python3
-  python3-dev pybind11-dev python3-numpy python3-pytest
+  # the Python module and its tests, for Debian's /usr/bin/python3; batch sweeps on Dask
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-distributed python3-dask python3-zarr
+  python3-matplotlib
   # warpslice-probe's window, and its screenshot test under Xvfb with Mesa's software OpenGL
   libglfw3-dev libgl-dev libimgui-dev libstb-dev xvfb xauth libgl1-mesa-dri
   # the libFuzzer targets (scripts/fuzz.sh): clang 14 and its sanitizer and fuzzer runtimes

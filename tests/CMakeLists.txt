@@ -115,5 +115,8 @@ if(WARPSLICE_PYTHON_ENABLED AND TARGET warpslice_cli)
   add_test(NAME python_module COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                                       ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_module PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;WARPSLICE_CLI=$<TARGET_FILE:warpslice_cli>")
+    # One BLAS and OpenMP thread in the tests and in the CLI they run: CHOLMOD's supernodal
+    # factorization (through OpenBLAS) rounds differently with another thread count, and Dask sets
+    # these for its workers in the parent process too. The slicer gives the same image on any count.
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;WARPSLICE_CLI=$<TARGET_FILE:warpslice_cli>;OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
 endif()

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "demo_scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
@@ -122,7 +123,9 @@ void read_source(const Section& top, Scene& scene) {
     scene.source = SceneSource::DemoPhantom;
     const Section phantom = source.object("demo_phantom", {"spacing_mm", "seed"});
     scene.speckle_spacing_mm = phantom.number("spacing_mm", 0.5, 0.05, 10.0);
-    scene.speckle_seed = static_cast<std::uint64_t>(phantom.integer("seed", 1, 0, 1 << 30));
+    // Without a seed, the phantom's own speckle: the demo's and the benchmarks'.
+    scene.speckle_seed = static_cast<std::uint64_t>(
+        phantom.integer("seed", static_cast<std::int64_t>(demo::kPhantomSpeckleSeed), 0, 1 << 30));
   } else if (source.has("echo")) {
     scene.source = SceneSource::Echo;
     scene.volume = relative_to(scene.file, source.string("echo"));

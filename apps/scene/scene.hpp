@@ -7,7 +7,8 @@
 //            | {"ct": "head.mha", "speckle": "speckle.mha" | {"spacing_mm": 0.4, "seed": 1}}
 //            | {"labels": "labels.mha", "speckle": ...}               (ultrasound from anatomy)
 //            | {"mr": "t1.nii.gz"}                                    (sliced only: MR makes no ultrasound)
-//            | {"demo_phantom": {"spacing_mm": 0.25}},                (the phantom's speckle envelope)
+//            | {"demo_phantom": {"spacing_mm": 0.25, "seed": 7}},     (the phantom's speckle envelope;
+//                                                                  without a seed, the demo's speckle)
 //    "tissues": "tissues.json" | {...},                              (labels and CT; default table)
 //    "model": {"type": "none" | "condensed-linear" | "linear" | "corotational" | "mass-spring",
 //              "setup": "setup.json" | {...}, "integration": "full" | "b-bar",

@@ -101,8 +101,8 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
   // Volumes.
   UltrasoundSettings settings = scene.ultrasound;
   if (scene.source == SceneSource::DemoPhantom) {
-    m_volume =
-        demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm, report("synthesizing the phantom's speckle"));
+    m_volume = demo::phantom_envelope_volume(phantom, scene.speckle_spacing_mm,
+                                             report("synthesizing the phantom's speckle"), scene.speckle_seed);
   } else if (scene.source == SceneSource::Echo || scene.source == SceneSource::Mr) {
     m_volume = read_volume(scene.volume);
   } else {

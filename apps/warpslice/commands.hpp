@@ -65,6 +65,17 @@ struct MeshArgs {
 };
 int run_mesh(const MeshArgs& args);
 
+struct BatchArgs {
+  std::filesystem::path sweep;
+  std::string scheduler;  ///< empty: a LocalCluster
+  int workers = 2;
+  bool serial = false;
+  bool quiet = false;
+};
+/// Runs a sweep file on Dask distributed through the Python package's warpslice.batch (which it
+/// execs with Debian's python3); returns only if that cannot start.
+int run_batch(const BatchArgs& args);
+
 struct InfoArgs {
   std::filesystem::path file;
 };

@@ -67,6 +67,7 @@ SpeckleVolumeOptions phantom_speckle_options(const PhantomGeometry& g, double la
     o.geometry.size[a] = static_cast<std::int64_t>(std::floor(g.size[a] / o.geometry.spacing[a])) + 1;
   o.echogenicity = [g](const Vec3& p) { return g.in_inclusion(p) ? 0.35 : 1.0; };
   o.progress = progress;
+  o.seed = kPhantomSpeckleSeed;
   return o;
 }
 
@@ -78,8 +79,10 @@ Volume phantom_bmode_volume(const PhantomGeometry& g, double lateral_spacing,
 }
 
 Volume phantom_envelope_volume(const PhantomGeometry& g, double lateral_spacing,
-                               const std::function<void(double)>& progress) {
-  return make_speckle_envelope(phantom_speckle_options(g, lateral_spacing, progress));
+                               const std::function<void(double)>& progress, std::uint64_t seed) {
+  SpeckleVolumeOptions options = phantom_speckle_options(g, lateral_spacing, progress);
+  options.seed = seed;
+  return make_speckle_envelope(options);
 }
 
 Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell) {

@@ -2,6 +2,7 @@
 // The built-in demo scene, after Goksel & Salcudean (IEEE TMI 2009), section IV: a gelatin
 // block with a soft cylindrical inclusion, tetrahedralized with TetGen, a synthetic B-mode
 // reference volume of it, and a probe pressing into its top at a tilt.
+#include <cstdint>
 #include <functional>
 
 #include "warpslice/core/image_plane.hpp"
@@ -48,9 +49,14 @@ Mesh phantom_hex_mesh(const PhantomGeometry& geometry, double cell);
 Volume phantom_bmode_volume(const PhantomGeometry& geometry, double lateral_spacing,
                             const std::function<void(double)>& progress = {});
 
-/// The same phantom's speckle envelope (float32, median 1), for the ultrasound display chain.
+/// The seed of the phantom's speckle (the demo's, the benchmarks', a scene's without one).
+inline constexpr std::uint64_t kPhantomSpeckleSeed = 20090101;
+
+/// The same phantom's speckle envelope (float32, median 1), for the ultrasound display chain;
+/// another `seed` gives another speckle realisation of the same phantom.
 Volume phantom_envelope_volume(const PhantomGeometry& geometry, double lateral_spacing,
-                               const std::function<void(double)>& progress = {});
+                               const std::function<void(double)>& progress = {},
+                               std::uint64_t seed = kPhantomSpeckleSeed);
 
 /// The paper's materials: gel 15 kPa, inclusion 5 kPa, Poisson's ratio 0.48 for both.
 MaterialMap phantom_materials(const Mesh& mesh);

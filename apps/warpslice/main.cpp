@@ -164,6 +164,20 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--model", run.model, "the deformation model (replaces the scene's)")
       ->check(one_of(model_names(kDeformationModels)));
 
+  BatchArgs batch;
+  auto* batch_cmd = app.add_subcommand("batch",
+                                       "run a sweep (scenes x probe paths x materials x seeds x modalities) on Dask "
+                                       "distributed into a dataset (Zarr arrays, a manifest); docs/python.md");
+  batch_cmd->add_option("sweep", batch.sweep, "sweep JSON (a base scene, its axes of variants, frames per task)")
+      ->required();
+  batch_cmd->add_option("--scheduler", batch.scheduler,
+                        "a running dask scheduler, e.g. tcp://HOST:8786 (default: a LocalCluster on this machine)");
+  batch_cmd->add_option("--workers", batch.workers, "LocalCluster worker processes")
+      ->check(integer_in(1, 4096))
+      ->capture_default_str();
+  batch_cmd->add_flag("--serial", batch.serial, "run the tasks in one process, without Dask");
+  batch_cmd->add_flag("--quiet", batch.quiet, "no progress");
+
   CompareArgs compare;
   auto* compare_cmd = app.add_subcommand("compare", "speed against error of every deformation model and mesh size");
   compare_cmd->add_flag("--json", compare.json, "print the results as JSON");
@@ -212,7 +226,7 @@ int main(int argc, char** argv) {
   if (const auto status = cli::parse_command_line(app, argc, argv, kProgram, [](const CLI::ParseError& e) {
         const std::string message = e.what();
         if (dynamic_cast<const CLI::RequiredError*>(&e) && message == "A subcommand is required")
-          return std::string("a subcommand is required: slice, deform, mesh, info, demo, run, compare or bench");
+          return std::string("a subcommand is required: slice, deform, mesh, info, demo, run, batch, compare or bench");
         return message;
       }))
     return *status;
@@ -225,6 +239,7 @@ int main(int argc, char** argv) {
     if (*demo_cmd) return run_demo(demo);
     if (*run_cmd) return run_scene(run);
     if (*compare_cmd) return run_compare(compare);
+    if (*batch_cmd) return run_batch(batch);
     if (*bench_cmd) return run_bench(bench);
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr,

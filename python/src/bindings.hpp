@@ -32,5 +32,6 @@ void bind_meshes(py::module_& m);
 void bind_volumes(py::module_& m);
 void bind_slicer(py::module_& m);
 void bind_models(py::module_& m);
+void bind_scenes(py::module_& m);  // where the scene player is built (it needs the apps)
 
 }  // namespace warpslice::python

@@ -39,4 +39,7 @@ PYBIND11_MODULE(_warpslice, m) {
   bind_volumes(m);
   bind_slicer(m);
   bind_models(m);
+#ifdef WARPSLICE_PYTHON_SCENES
+  bind_scenes(m);
+#endif
 }

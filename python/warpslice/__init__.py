@@ -32,12 +32,18 @@ from ._warpslice import (
     write_volume,
 )
 
+try:  # with the apps' scene player (a build with the CLI)
+    from ._warpslice import ScenePlayer, scene_frame_times
+except ImportError:  # pragma: no cover
+    ScenePlayer = scene_frame_times = None
+
 __all__ = [
     "ImagePlane",
     "InputError",
     "IoError",
     "Mesh",
     "Model",
+    "ScenePlayer",
     "SliceResult",
     "Slicer",
     "Volume",
@@ -45,6 +51,7 @@ __all__ = [
     "read_mesh",
     "read_plane",
     "read_volume",
+    "scene_frame_times",
     "write_mesh",
     "write_volume",
 ]

@@ -1,0 +1,406 @@
+"""Batch generation of simulated frames on Dask distributed.
+
+A sweep file expands a base scene (a `warpslice run` scene) along axes — scenes, probe paths,
+materials, speckle seeds, modalities, anything a scene says — into combinations, each a scene
+with one variant of every axis merged in (a JSON merge patch, RFC 7386), and each combination's
+trajectory into tasks of a few frames. The tasks run on a `distributed` cluster: a LocalCluster
+of worker processes by default, or the scheduler at --scheduler tcp://HOST:8786 with `dask
+scheduler` and `dask worker` processes on other machines. ::
+
+    {"scene": "scene.json",                      (or the scene itself; paths relative to this file)
+     "axes": {"speckle": [{"label": "seed1", "patch": {"source": {"demo_phantom": {"seed": 1}}}},
+                          {"label": "seed2", "patch": {"source": {"demo_phantom": {"seed": 2}}}}],
+              "press":   [{"patch": {"trajectory": {...}}}, ...]},
+     "frames_per_task": 4,
+     "output": "dataset",
+     "previews": false}
+
+Each worker keeps the scene players it loaded (mesh, volumes, speckle, the model's condensation
+or factorization), keyed by a hash of the merged scene and of the files it names, so a worker
+loads each combination once. A task writes its frames into the dataset's Zarr arrays (one chunk
+per frame, each written to a temporary file and renamed) and then, atomically, its record in
+tasks/; a task whose record exists is skipped, so a re-run resumes an interrupted sweep and a
+task that a dead worker left half done is simply done again. A task whose scene is bad records
+its message and the others go on. At the end the records become manifest.json: every frame's
+combination, parameters, pose, timing and checksum.
+
+The dataset:
+
+    dataset/frames.zarr/<combination>/grey         (frames, height, width) uint8, one chunk per frame
+    dataset/frames.zarr/<combination>/element_ids  (frames, height, width) int32
+    dataset/frames.zarr/<combination>/poses        (frames, 9) float64: centre, axis, lateral
+    dataset/tasks/<task>.json                      each task's record
+    dataset/manifest.json                          the sweep, its combinations and every frame
+    dataset/previews/<combination>_<frame>.png     with "previews": true
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import hashlib
+import itertools
+import json
+import os
+import pathlib
+import sys
+import time
+from typing import Any, Iterable, Optional
+
+SWEEP_KEYS = {"scene", "axes", "frames_per_task", "output", "previews"}
+
+
+class SweepError(ValueError):
+    """A sweep file that cannot be expanded: the message names the file and the key."""
+
+
+def merge_patch(target: Any, patch: Any) -> Any:
+    """RFC 7386: objects merge key by key, null removes a key, anything else replaces."""
+    if not isinstance(patch, dict):
+        return copy.deepcopy(patch)
+    merged = dict(target) if isinstance(target, dict) else {}
+    for key, value in patch.items():
+        if value is None:
+            merged.pop(key, None)
+        else:
+            merged[key] = merge_patch(merged.get(key), value)
+    return merged
+
+
+def write_atomically(path: pathlib.Path, text: str) -> None:
+    """Writes a temporary file beside `path`, then renames it: readers see all or nothing."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    temporary.write_text(text)
+    os.replace(temporary, path)
+
+
+class Sweep:
+    """A sweep file, checked and expanded into combinations and tasks."""
+
+    def __init__(self, spec: dict, folder: pathlib.Path, source: str = "sweep"):
+        self.source = source
+        self.folder = folder.resolve()
+        if not isinstance(spec, dict):
+            raise SweepError(f"{source}: a sweep is a JSON object")
+        unknown = set(spec) - SWEEP_KEYS
+        if unknown:
+            raise SweepError(f"{source}: unknown key {sorted(unknown)[0]!r}; a sweep has {sorted(SWEEP_KEYS)}")
+        scene = spec.get("scene")
+        if isinstance(scene, str):
+            scene_path = self.folder / scene
+            try:
+                scene = json.loads(scene_path.read_text())
+            except (OSError, json.JSONDecodeError) as e:
+                raise SweepError(f"{source}: scene {scene_path}: {e}") from e
+            self.scene_folder = scene_path.parent
+        else:
+            self.scene_folder = self.folder
+        if not isinstance(scene, dict):
+            raise SweepError(f"{source}: \"scene\" must be a scene file's path or a scene object")
+        self.scene = scene
+        self.axes: list[tuple[str, list[tuple[str, dict]]]] = []
+        axes = spec.get("axes", {})
+        if not isinstance(axes, dict):
+            raise SweepError(f"{source}: \"axes\" must be an object of axis name -> list of variants")
+        for name, variants in axes.items():
+            if not isinstance(variants, list) or not variants:
+                raise SweepError(f"{source}: axes.{name} must be a non-empty list of variants")
+            parsed = []
+            for k, variant in enumerate(variants):
+                if isinstance(variant, dict) and set(variant) <= {"label", "patch"} and "patch" in variant:
+                    label, patch = str(variant.get("label", k)), variant["patch"]
+                else:
+                    label, patch = str(k), variant
+                if not isinstance(patch, dict):
+                    raise SweepError(f"{source}: axes.{name}[{k}]: a variant is a JSON merge patch (an object)")
+                parsed.append((label, patch))
+            self.axes.append((name, parsed))
+        self.frames_per_task = spec.get("frames_per_task", 4)
+        if not isinstance(self.frames_per_task, int) or self.frames_per_task < 1:
+            raise SweepError(f"{source}: frames_per_task must be a whole number >= 1")
+        self.output = self.folder / spec.get("output", "dataset")
+        self.previews = bool(spec.get("previews", False))
+
+    @classmethod
+    def read(cls, path: os.PathLike | str) -> "Sweep":
+        path = pathlib.Path(path)
+        try:
+            spec = json.loads(path.read_text())
+        except OSError as e:
+            raise SweepError(f"{path}: cannot read: {e.strerror}") from e
+        except json.JSONDecodeError as e:
+            raise SweepError(f"{path}: not JSON: {e}") from e
+        return cls(spec, path.parent, str(path))
+
+    def combinations(self) -> list[dict]:
+        """Every combination of one variant per axis, in axis order (the last axis fastest)."""
+        names = [name for name, _ in self.axes]
+        out = []
+        for k, choice in enumerate(itertools.product(*[variants for _, variants in self.axes])):
+            scene = self.scene
+            for _, patch in choice:
+                scene = merge_patch(scene, patch)
+            scene.pop("output", None)  # a batch writes the dataset, not a scene's frames folder
+            out.append({"id": f"c{k:04d}", "params": {n: label for n, (label, _) in zip(names, choice)},
+                        "scene": scene})
+        return out
+
+    def tasks(self) -> list[dict]:
+        """The combinations' frames, frames_per_task at a time. A combination whose scene does not
+        parse is one task that fails with its message."""
+        import warpslice as ws
+
+        tasks = []
+        for combination in self.combinations():
+            scene = combination["scene"]
+            key = scene_key(scene, self.scene_folder)
+            base = {"combination": combination["id"], "params": combination["params"], "scene": scene,
+                    "folder": str(self.scene_folder), "key": key}
+            try:
+                count = len(ws.scene_frame_times(scene, self.scene_folder))
+            except (ws.InputError, ws.IoError) as e:
+                tasks.append({**base, "task": f"{combination['id']}_bad", "frames": [0, 0], "count": 0,
+                              "error": str(e)})
+                continue
+            for first in range(0, count, self.frames_per_task):
+                last = min(first + self.frames_per_task, count)
+                tasks.append({**base, "task": f"{combination['id']}_f{first:05d}", "frames": [first, last],
+                              "count": count})
+        return tasks
+
+
+def scene_key(scene: dict, folder: pathlib.Path) -> str:
+    """A content hash of a scene: its JSON and the size and modification time of every file it
+    names (a volume rewritten in place is a new scene)."""
+    digest = hashlib.sha256(json.dumps(scene, sort_keys=True).encode())
+    digest.update(str(folder).encode())
+
+    def files(value: Any) -> Iterable[str]:
+        if isinstance(value, dict):
+            for v in value.values():
+                yield from files(v)
+        elif isinstance(value, list):
+            for v in value:
+                yield from files(v)
+        elif isinstance(value, str):
+            yield value
+
+    for name in sorted(set(files(scene))):
+        path = folder / name
+        if path.is_file():
+            stat = path.stat()
+            digest.update(f"{name}:{stat.st_size}:{stat.st_mtime_ns}".encode())
+    return digest.hexdigest()[:16]
+
+
+# Per worker process: the scene players it has loaded, by scene key (the most recent few).
+_players: dict[str, Any] = {}
+_MAX_PLAYERS = 4
+
+
+def _player(task: dict):
+    import warpslice as ws
+
+    player = _players.pop(task["key"], None)
+    if player is None:
+        player = ws.ScenePlayer(task["scene"], task["folder"])
+    _players[task["key"]] = player  # most recent last
+    while len(_players) > _MAX_PLAYERS:
+        _players.pop(next(iter(_players)))
+    return player
+
+
+def record_path(output: pathlib.Path, task: dict) -> pathlib.Path:
+    return output / "tasks" / f"{task['task']}.json"
+
+
+def finished_record(path: pathlib.Path) -> Optional[dict]:
+    """A task's record if it finished its frames (marked skipped), else None: a failed task runs
+    again, since what failed it may have been fixed."""
+    if not path.exists():
+        return None
+    record = json.loads(path.read_text())
+    if record.get("status") != "done":
+        return None
+    record["skipped"] = True
+    return record
+
+
+def run_task(task: dict, output: str, previews: bool = False) -> dict:
+    """Renders a task's frames into the dataset and writes its record; returns the record. A task
+    already recorded is not run again."""
+    import numpy as np
+    import zarr
+
+    out = pathlib.Path(output)
+    done = record_path(out, task)
+    record = finished_record(done)
+    if record is not None:
+        return record
+    start = time.perf_counter()
+    record = {"task": task["task"], "combination": task["combination"], "params": task["params"],
+              "frames": [], "worker": os.getpid()}
+    try:
+        if "error" in task:
+            raise ValueError(task["error"])
+        player = _player(task)
+        group = None
+        for k in range(*task["frames"]):
+            frame_start = time.perf_counter()
+            f = player.render(k)
+            if group is None:
+                height, width = f["grey"].shape
+                group = zarr.open_group(str(out / "frames.zarr"), mode="a").require_group(task["combination"])
+                n = task["count"]
+                grey = group.require_dataset("grey", shape=(n, height, width), chunks=(1, height, width),
+                                             dtype="u1", fill_value=0)
+                ids = group.require_dataset("element_ids", shape=(n, height, width), chunks=(1, height, width),
+                                            dtype="i4", fill_value=-3)
+                poses = group.require_dataset("poses", shape=(n, 9), chunks=(1, 9), dtype="f8", fill_value=np.nan)
+            grey[k] = f["grey"]
+            ids[k] = f["element_ids"]
+            pose = f["pose"]
+            poses[k] = pose["centre"] + pose["axis"] + pose["lateral"]
+            if previews:
+                write_preview(out / "previews" / f"{task['combination']}_{k:05d}.png", f["grey"])
+            record["frames"].append({
+                "combination": task["combination"], "frame": k, "time_s": f["time_s"], "pose": pose,
+                "contact_nodes": f["contact_nodes"], "converged": f["converged"],
+                "seconds": {"total": time.perf_counter() - frame_start, "deform": f["deform_seconds"],
+                            "slice": f["slice_seconds"], "acoustic": f["acoustic_seconds"],
+                            "display": f["display_seconds"]},
+                "sha256": hashlib.sha256(np.ascontiguousarray(f["grey"]).tobytes()).hexdigest(),
+                "shape": list(f["grey"].shape)})
+        record["status"] = "done"
+    except Exception as e:  # noqa: BLE001 -- a bad scene fails its task with its message, not the sweep
+        record["status"] = "failed"
+        record["error"] = str(e)
+        record["frames"] = []
+    record["seconds"] = time.perf_counter() - start
+    write_atomically(done, json.dumps(record))
+    return record
+
+
+def write_preview(path: pathlib.Path, grey) -> None:
+    import matplotlib.image
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.stem}.{os.getpid()}.partial.png")
+    matplotlib.image.imsave(temporary, grey, cmap="gray", vmin=0, vmax=255)
+    os.replace(temporary, path)
+
+
+def _progress(done: int, total: int, skipped: int, failed: int, quiet: bool) -> None:
+    """One line rewritten on a terminal; otherwise a line at every quarter, as the CLI's progress."""
+    if quiet:
+        return
+    line = f"batch: {done}/{total} tasks ({skipped} skipped, {failed} failed)"
+    if sys.stderr.isatty():
+        print("\r" + line, end="\n" if done == total else "", file=sys.stderr, flush=True)
+    elif done == total or (4 * done) // max(total, 1) != (4 * (done - 1)) // max(total, 1):
+        print(line, file=sys.stderr, flush=True)
+
+
+def write_manifest(sweep: Sweep, records: list[dict], seconds: float, workers: Optional[int]) -> dict:
+    frames = sorted((f for r in records for f in r["frames"]), key=lambda f: (f["combination"], f["frame"]))
+    failed = [{"task": r["task"], "combination": r["combination"], "params": r["params"], "error": r["error"]}
+              for r in records if r.get("status") == "failed"]
+    combinations = [{"id": c["id"], "params": c["params"]} for c in sweep.combinations()]
+    summary = {"tasks": len(records), "skipped": sum(1 for r in records if r.get("skipped")),
+               "failed_tasks": len(failed), "frames": len(frames), "seconds": seconds, "workers": workers,
+               "frames_per_second": len(frames) / seconds if seconds > 0 else None}
+    manifest = {"sweep": sweep.source, "axes": [name for name, _ in sweep.axes], "combinations": combinations,
+                "frames": frames, "failed": failed, "summary": summary}
+    write_atomically(sweep.output / "manifest.json", json.dumps(manifest, indent=1))
+    return manifest
+
+
+def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, workers: int = 2, client=None,
+        quiet: bool = False) -> dict:
+    """Runs a sweep on a cluster: `client` if given, else the scheduler at `scheduler`, else a
+    LocalCluster of `workers` processes of one thread. Returns the manifest."""
+    from distributed import Client, LocalCluster, as_completed
+
+    if not isinstance(sweep, Sweep):
+        sweep = Sweep.read(sweep)
+    sweep.output.mkdir(parents=True, exist_ok=True)
+    tasks = sweep.tasks()
+    start = time.perf_counter()
+    cluster = None
+    own_client = client is None
+    if own_client:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+    try:
+        n_workers = len(client.scheduler_info()["workers"])
+        records, skipped, failed = [], 0, 0
+        pending = []
+        for task in tasks:  # finished ones are read here, not shipped to a worker
+            record = finished_record(record_path(sweep.output, task))
+            if record is not None:
+                records.append(record)
+                skipped += 1
+            else:
+                pending.append(task)
+        # Each task is its own key (pure=False): a task resubmitted after a worker died runs again.
+        futures = client.map(run_task, pending, output=str(sweep.output), previews=sweep.previews, pure=False,
+                             retries=2)
+        _progress(len(records), len(tasks), skipped, failed, quiet)
+        for future in as_completed(futures):
+            record = future.result()
+            failed += record.get("status") == "failed"
+            records.append(record)
+            _progress(len(records), len(tasks), skipped, failed, quiet)
+    finally:
+        if own_client:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    manifest = write_manifest(sweep, records, time.perf_counter() - start, n_workers)
+    if not quiet:
+        s = manifest["summary"]
+        print(f"batch: {s['frames']} frames of {len(manifest['combinations'])} combinations in {s['seconds']:.1f} s "
+              f"on {n_workers} workers ({s['frames_per_second']:.1f} frames/s); {s['skipped']} tasks skipped, "
+              f"{s['failed_tasks']} failed; {sweep.output / 'manifest.json'}", file=sys.stderr)
+    return manifest
+
+
+def run_serial(sweep: Sweep | str | os.PathLike, quiet: bool = True) -> dict:
+    """The same sweep in this process, task after task (the reference a cluster's frames must match)."""
+    if not isinstance(sweep, Sweep):
+        sweep = Sweep.read(sweep)
+    sweep.output.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    records = [run_task(task, str(sweep.output), sweep.previews) for task in sweep.tasks()]
+    return write_manifest(sweep, records, time.perf_counter() - start, None)
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="warpslice batch", description="Run a sweep of simulated frames on Dask.")
+    parser.add_argument("sweep", help="the sweep file (JSON)")
+    parser.add_argument("--scheduler", help="a running scheduler's address, e.g. tcp://HOST:8786 (default: a "
+                                            "LocalCluster)")
+    parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--serial", action="store_true", help="run in this process, without Dask")
+    parser.add_argument("--quiet", action="store_true", help="no progress")
+    args = parser.parse_args(argv)
+    import warpslice as ws
+
+    try:
+        if args.serial:
+            manifest = run_serial(args.sweep, quiet=args.quiet)
+        else:
+            manifest = run(args.sweep, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+    except (SweepError, ws.InputError, ws.IoError) as e:
+        print(f"warpslice: error: {e}", file=sys.stderr)
+        return 1
+    return 1 if manifest["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

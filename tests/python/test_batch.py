@@ -1,0 +1,162 @@
+"""warpslice.batch on Dask distributed: a LocalCluster of two worker processes gives exactly the
+frames of a serial in-process run; a worker killed mid-sweep loses nothing; an interrupted sweep
+resumes where it stopped; a task whose scene is bad fails with its message while the rest complete."""
+
+import hashlib
+import json
+import os
+import pathlib
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+distributed = pytest.importorskip("distributed")
+zarr = pytest.importorskip("zarr")
+
+import warpslice as ws  # noqa: E402
+from warpslice import batch  # noqa: E402
+
+SCENE = {
+    "mesh": {"demo_phantom": {}},
+    "source": {"demo_phantom": {"spacing_mm": 0.5}},
+    "model": {"type": "condensed-linear"},
+    "probe": {"preset": "linear-38", "depth_mm": 50, "spacing_mm": 0.35},
+    "trajectory": {"fps": 10, "keys": [
+        {"t": 0, "centre": [30, 35, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+        {"t": 1, "centre": [30, 45, 86], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+        {"t": 2, "centre": [30, 55, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
+    "display": {"dynamic_range_db": 50},
+}
+AXES = {"speckle": [{"label": "seed1", "patch": {"source": {"demo_phantom": {"seed": 1}}}},
+                    {"label": "seed2", "patch": {"source": {"demo_phantom": {"seed": 2}}}}]}
+
+
+def write_sweep(folder: pathlib.Path, axes=AXES, frames_per_task=2) -> pathlib.Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "scene.json").write_text(json.dumps(SCENE))
+    path = folder / "sweep.json"
+    path.write_text(json.dumps({"scene": "scene.json", "axes": axes, "frames_per_task": frames_per_task,
+                                "output": "dataset"}))
+    return path
+
+
+def checksums(manifest: dict) -> dict:
+    keys = [(f["combination"], f["frame"]) for f in manifest["frames"]]
+    assert len(keys) == len(set(keys)), "a frame recorded twice"
+    return {(f["combination"], f["frame"]): f["sha256"] for f in manifest["frames"]}
+
+
+def stored_checksums(output: pathlib.Path) -> dict:
+    """The frames as the dataset holds them, read back from Zarr."""
+    root = zarr.open_group(str(output / "frames.zarr"), mode="r")
+    out = {}
+    for combination, group in root.groups():
+        for k in range(group["grey"].shape[0]):
+            out[(combination, k)] = hashlib.sha256(np.ascontiguousarray(group["grey"][k]).tobytes()).hexdigest()
+    return out
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    path = write_sweep(tmp_path_factory.mktemp("serial"))
+    manifest = batch.run_serial(path)
+    assert not manifest["failed"]
+    return manifest
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as c, distributed.Client(c) as client:
+        yield client
+
+
+def test_the_sweep_expands_into_combinations_and_tasks(tmp_path, serial):
+    sweep = batch.Sweep.read(write_sweep(tmp_path))
+    combinations = sweep.combinations()
+    assert [c["params"] for c in combinations] == [{"speckle": "seed1"}, {"speckle": "seed2"}]
+    assert combinations[1]["scene"]["source"]["demo_phantom"] == {"spacing_mm": 0.5, "seed": 2}
+    frames = len(ws.scene_frame_times(SCENE))
+    assert frames == 21
+    assert len(sweep.tasks()) == 2 * 11  # 21 frames, 2 at a time
+    assert serial["summary"]["frames"] == 2 * frames
+    # Different seeds, different speckle: the combinations are not one image twice.
+    sums = checksums(serial)
+    assert sums[("c0000", 5)] != sums[("c0001", 5)]
+    with pytest.raises(batch.SweepError, match="unknown key 'axis'"):
+        batch.Sweep({"scene": SCENE, "axis": {}}, tmp_path)
+    with pytest.raises(batch.SweepError, match="axes.speckle must be a non-empty list"):
+        batch.Sweep({"scene": SCENE, "axes": {"speckle": []}}, tmp_path)
+    assert batch.merge_patch({"a": {"b": 1, "c": 2}}, {"a": {"b": None, "d": 3}}) == {"a": {"c": 2, "d": 3}}
+
+
+def test_two_worker_processes_give_the_serial_frames(tmp_path, serial, cluster):
+    path = write_sweep(tmp_path)
+    manifest = batch.run(path, client=cluster, quiet=True)
+    assert manifest["summary"]["workers"] == 2 and not manifest["failed"]
+    assert checksums(manifest) == checksums(serial)
+    assert stored_checksums(tmp_path / "dataset") == checksums(serial)
+    # Both workers took part, each loading each combination at most once.
+    workers = {json.loads(p.read_text())["worker"] for p in (tmp_path / "dataset" / "tasks").glob("*.json")}
+    assert len(workers) == 2
+    poses = zarr.open_group(str(tmp_path / "dataset" / "frames.zarr"), mode="r")["c0000"]["poses"][:]
+    assert np.array_equal(poses[10, :3], [30, 45, 86]) and np.isfinite(poses).all()
+
+
+def test_a_worker_killed_mid_sweep_loses_nothing(tmp_path, serial, cluster):
+    path = write_sweep(tmp_path, frames_per_task=1)
+    tasks = tmp_path / "dataset" / "tasks"
+    killed = []
+
+    def kill_one_worker_once_tasks_are_done():
+        deadline = time.time() + 120
+        while time.time() < deadline and len(list(tasks.glob("*.json"))) < 3:
+            time.sleep(0.02)
+        pids = cluster.run(os.getpid)
+        pid = sorted(pids.values())[0]
+        os.kill(pid, signal.SIGKILL)
+        killed.append(pid)
+
+    killer = threading.Thread(target=kill_one_worker_once_tasks_are_done)
+    killer.start()
+    manifest = batch.run(path, client=cluster, quiet=True)
+    killer.join()
+    assert killed, "no worker was killed"
+    done = len(list(tasks.glob("*.json")))
+    assert done == 42, f"{done} task records"
+    assert not manifest["failed"]
+    assert checksums(manifest) == checksums(serial)
+    assert stored_checksums(tmp_path / "dataset") == checksums(serial)
+    # The nanny started a new worker in the killed one's place.
+    deadline = time.time() + 60
+    while len(cluster.scheduler_info()["workers"]) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+
+
+def test_an_interrupted_sweep_resumes_and_skips_what_was_done(tmp_path, serial, cluster):
+    path = write_sweep(tmp_path)
+    sweep = batch.Sweep.read(path)
+    first = sweep.tasks()[:7]
+    for task in first:  # the part an interrupted run finished
+        batch.run_task(task, str(sweep.output))
+    manifest = batch.run(path, client=cluster, quiet=True)
+    assert manifest["summary"]["skipped"] == 7
+    assert checksums(manifest) == checksums(serial)
+    again = batch.run(path, client=cluster, quiet=True)
+    assert again["summary"]["skipped"] == again["summary"]["tasks"] == 22
+
+
+def test_a_bad_scene_fails_its_tasks_with_its_message_and_the_rest_complete(tmp_path, serial, cluster):
+    axes = {"speckle": AXES["speckle"],
+            "mesh": [{"label": "phantom", "patch": {}},
+                     {"label": "missing", "patch": {"mesh": "missing.vtu", "model": {"type": "none"}}}]}
+    manifest = batch.run(write_sweep(tmp_path, axes=axes), client=cluster, quiet=True)
+    failed = manifest["failed"]
+    assert {f["params"]["mesh"] for f in failed} == {"missing"}
+    assert all("missing.vtu" in f["error"] for f in failed), failed
+    good = {c["id"] for c in manifest["combinations"] if c["params"]["mesh"] == "phantom"}
+    assert {(f["combination"]) for f in manifest["frames"]} == good
+    assert manifest["summary"]["frames"] == 2 * 21

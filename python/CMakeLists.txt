@@ -3,7 +3,7 @@
 # it from the build tree; `cmake --install` puts it where Debian's /usr/bin/python3 finds it.
 pybind11_add_module(_warpslice MODULE NO_EXTRAS src/module.cpp src/mesh_bindings.cpp src/volume_bindings.cpp
                     src/slicer_bindings.cpp src/model_bindings.cpp)
-target_link_libraries(_warpslice PRIVATE warpslice_core warpslice_io warpslice_models fmt::fmt)
+target_link_libraries(_warpslice PRIVATE warpslice_core warpslice_io warpslice_models warpslice_modalities fmt::fmt)
 warpslice_set_warnings(_warpslice)
 # Scenes come with the apps' scene player, which meshes the demo phantom with TetGen (AGPL-3+, as
 # the CLI): the module then links it too.

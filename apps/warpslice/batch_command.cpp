@@ -47,6 +47,7 @@ int run_batch(const BatchArgs& args) {
   ::setenv("PYTHONPATH", path.c_str(), 1);
   std::vector<std::string> words{WARPSLICE_PYTHON_EXECUTABLE, "-m", "warpslice.batch", args.sweep.string()};
   if (!args.scheduler.empty()) words.insert(words.end(), {"--scheduler", args.scheduler});
+  if (!args.out.empty()) words.insert(words.end(), {"--out", args.out.string()});
   words.insert(words.end(), {"--workers", std::to_string(args.workers)});
   if (args.serial) words.emplace_back("--serial");
   if (args.quiet) words.emplace_back("--quiet");

@@ -67,7 +67,8 @@ int run_mesh(const MeshArgs& args);
 
 struct BatchArgs {
   std::filesystem::path sweep;
-  std::string scheduler;  ///< empty: a LocalCluster
+  std::filesystem::path out;  ///< empty: the sweep's "output"
+  std::string scheduler;      ///< empty: a LocalCluster
   int workers = 2;
   bool serial = false;
   bool quiet = false;

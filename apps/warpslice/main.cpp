@@ -172,6 +172,7 @@ int main(int argc, char** argv) {
       ->required();
   batch_cmd->add_option("--scheduler", batch.scheduler,
                         "a running dask scheduler, e.g. tcp://HOST:8786 (default: a LocalCluster on this machine)");
+  batch_cmd->add_option("--out", batch.out, "dataset folder (replaces the sweep's \"output\")");
   batch_cmd->add_option("--workers", batch.workers, "LocalCluster worker processes")
       ->check(integer_in(1, 4096))
       ->capture_default_str();

@@ -12,6 +12,8 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/io/plane_file.hpp"
+#include "warpslice/modalities/probe.hpp"
+#include "warpslice/modalities/probe_file.hpp"
 
 namespace warpslice::python {
 namespace {
@@ -62,10 +64,21 @@ class PySlicer {
   PySlicer(const PyMesh& mesh, std::vector<std::shared_ptr<Volume>> volumes)
       : m_mesh(mesh.mesh), m_volumes(std::move(volumes)), m_slicer(*m_mesh, pointers(m_volumes)) {}
 
-  SliceResult slice(const ImagePlane& plane, const py::object& deformed_nodes, const std::string& interpolation,
+  // `target`: an ImagePlane, or a Probe (its image plane, and its field of view as `slice --probe` takes it).
+  SliceResult slice(const py::object& target, const py::object& deformed_nodes, const std::string& interpolation,
                     float background, bool element_ids, bool rest_points, int threads, bool quadratic_undeforming,
                     double map_tolerance_mm, double slab_thickness_mm, int slab_samples, const std::string& slab_mode) {
+    ImagePlane plane;
+    PixelMask field_of_view;
     SliceOptions options;
+    if (py::isinstance<Probe>(target)) {
+      const Probe& probe = target.cast<const Probe&>();
+      plane = probe.image_plane();
+      field_of_view = probe.field_of_view();
+      options.field_of_view = &field_of_view;
+    } else {
+      plane = target.cast<ImagePlane>();
+    }
     options.interpolation = interpolation_of(interpolation);
     options.background = background;
     options.element_ids = element_ids;
@@ -162,6 +175,32 @@ void bind_slicer(py::module_& m) {
       });
   m.def("read_plane", &read_plane_file, py::arg("path"), "Reads and validates a plane file (JSON).");
 
+  py::class_<Probe>(m, "Probe",
+                    "An ultrasound probe (linear, curvilinear, phased) at a pose: its image plane and field of view.")
+      .def(py::init([](const py::dict& probe) {
+             return parse_probe_json(py::module_::import("json").attr("dumps")(probe).cast<std::string>(), "probe");
+           }),
+           py::arg("probe"), "From the JSON of a probe file, as a dict.")
+      .def("image_plane", &Probe::image_plane)
+      .def(
+          "field_of_view",
+          [](const Probe& probe) {
+            const PixelMask mask = probe.field_of_view();
+            py::array_t<bool> out({static_cast<py::ssize_t>(mask.height()), static_cast<py::ssize_t>(mask.width())});
+            std::fill_n(out.mutable_data(), out.size(), false);
+            auto o = out.mutable_unchecked<2>();
+            for (std::int64_t j = 0; j < mask.height(); ++j)
+              for (const PixelMask::Span& span : mask.row(j))
+                for (std::int64_t i = span.begin; i < span.end; ++i) o(j, i) = true;
+            return out;
+          },
+          "(height, width) bool: the pixels inside the probe's field of view")
+      .def("to_json", &probe_to_json)
+      .def("__repr__", [](const Probe& p) {
+        return fmt::format("<warpslice.Probe: {}, {} mm deep>", probe_type_name(p.type()), p.depth_mm);
+      });
+  m.def("read_probe", &read_probe_file, py::arg("path"), "Reads and validates a probe file (JSON).");
+
   py::class_<SliceResult>(m, "SliceResult", "One slice: numpy arrays that own their memory (no copy was made).")
       .def_readonly("image", &SliceResult::image, "(height, width) float32 intensities of the first volume")
       .def_readonly("further_images", &SliceResult::further_images, "the other volumes' images, in order")
@@ -182,12 +221,13 @@ void bind_slicer(py::module_& m) {
              return std::make_unique<PySlicer>(mesh, std::move(list));
            }),
            py::arg("mesh"), py::arg("volumes"), "A slicer of `mesh` over a Volume or a list of Volumes.")
-      .def("slice", &PySlicer::slice, py::arg("plane"), py::arg("deformed_nodes") = py::none(),
+      .def("slice", &PySlicer::slice, py::arg("plane_or_probe"), py::arg("deformed_nodes") = py::none(),
            py::arg("interpolation") = "linear", py::arg("background") = 0.0f, py::arg("element_ids") = false,
            py::arg("rest_points") = false, py::arg("threads") = 0, py::arg("quadratic_undeforming") = false,
            py::arg("map_tolerance_mm") = 1e-9, py::arg("slab_thickness_mm") = 0.0, py::arg("slab_samples") = 1,
            py::arg("slab_mode") = "mean",
-           "Slices `plane` through the mesh at `deformed_nodes` ((n, 3) mm; None: the rest mesh). The GIL is "
+           "Slices an ImagePlane (or a Probe's plane, within its field of view: element id -3 and 0 outside) through "
+           "the mesh at `deformed_nodes` ((n, 3) mm; None: the rest mesh). The GIL is "
            "released while it runs: Python threads slice in parallel on their own Slicers (calls on one Slicer "
            "take turns).")
       .def("time_slices", &PySlicer::time_slices, py::arg("plane"), py::arg("deformed_nodes"), py::arg("frames"),

@@ -386,16 +386,20 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--scheduler", help="a running scheduler's address, e.g. tcp://HOST:8786 (default: a "
                                             "LocalCluster)")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    parser.add_argument("--out", help="the dataset folder (replaces the sweep's \"output\")")
     parser.add_argument("--serial", action="store_true", help="run in this process, without Dask")
     parser.add_argument("--quiet", action="store_true", help="no progress")
     args = parser.parse_args(argv)
     import warpslice as ws
 
     try:
+        sweep = Sweep.read(args.sweep)
+        if args.out:
+            sweep.output = pathlib.Path(args.out).resolve()
         if args.serial:
-            manifest = run_serial(args.sweep, quiet=args.quiet)
+            manifest = run_serial(sweep, quiet=args.quiet)
         else:
-            manifest = run(args.sweep, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+            manifest = run(sweep, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     except (SweepError, ws.InputError, ws.IoError) as e:
         print(f"warpslice: error: {e}", file=sys.stderr)
         return 1

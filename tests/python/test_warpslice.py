@@ -195,3 +195,49 @@ def test_python_m_warpslice_runs_the_cli(scene):
     run = subprocess.run([sys.executable, "-m", "warpslice", "info", str(scene / "rest.vtu")], capture_output=True,
                          text=True, env=env)
     assert run.returncode == 0, run.stderr
+
+
+def test_a_scene_player_renders_the_frames_warpslice_run_writes(tmp_path):
+    scene = {
+        "mesh": {"demo_phantom": {}},
+        "source": {"demo_phantom": {"spacing_mm": 0.5}},
+        "model": {"type": "condensed-linear"},
+        "probe": {"preset": "convex-60", "depth_mm": 50, "spacing_mm": 0.4},
+        "trajectory": {"fps": 3, "keys": [{"t": 0, "centre": [30, 40, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+                                          {"t": 1, "centre": [30, 50, 85], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
+        "output": {"folder": "frames", "png": False, "mha": "sequence.mha"},
+    }
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    cli("run", str(tmp_path / "scene.json"))
+    player = ws.ScenePlayer(tmp_path / "scene.json")
+    assert player.num_frames == len(ws.scene_frame_times(scene)) == 4
+    frames = [player.render(k) for k in range(player.num_frames)]
+    height, width = frames[0]["grey"].shape
+    sequence = read_mha_raw(tmp_path / "frames" / "sequence.mha", np.uint8).reshape(-1, height, width)
+    assert len(sequence) == 4
+    for k, frame in enumerate(frames):
+        assert np.array_equal(frame["grey"], sequence[k]), f"frame {k}"
+    assert frames[3]["contact_nodes"] > 0 and frames[3]["pose"]["centre"] == [30, 50, 85]
+    # The same scene as a dict, its relative paths from `folder`; a frame past the end is refused.
+    assert np.array_equal(ws.ScenePlayer(scene, folder=tmp_path).render(2)["grey"], sequence[2])
+    with pytest.raises(ws.InputError, match="frame 4 does not exist: the trajectory has 4 frames"):
+        player.render(4)
+
+
+def test_a_probe_slice_is_the_cli_probe_slice_bit_for_bit(scene, tmp_path):
+    probe_json = {"preset": "convex-60", "centre": [30, 45, 84], "axis": [0, 0, -1], "lateral": [1, 0, 0],
+                  "depth_mm": 60, "spacing_mm": 0.4}
+    (tmp_path / "probe.json").write_text(json.dumps(probe_json))
+    cli("slice", "--mesh", str(scene / "deformed.vtu"), "--volume", str(scene / "speckle.mha"), "--probe",
+        str(tmp_path / "probe.json"), "--out", str(tmp_path / "frame.mha"), "--element-ids", str(tmp_path / "ids.mha"))
+    mesh = ws.read_mesh(scene / "deformed.vtu")
+    probe = ws.read_probe(tmp_path / "probe.json")
+    result = ws.Slicer(mesh, ws.read_volume(scene / "speckle.mha")).slice(
+        probe, mesh.rest_nodes + mesh.point_data("displacement"), element_ids=True)
+    height, width = result.image.shape
+    assert np.array_equal(result.image, ws.read_volume(tmp_path / "frame.mha").array.reshape(height, width))
+    assert np.array_equal(result.element_ids, read_mha_raw(tmp_path / "ids.mha", np.int32).reshape(height, width))
+    fov = probe.field_of_view()
+    assert fov.shape == (height, width) and 0 < fov.mean() < 1  # a fan, not the whole rectangle
+    assert (result.element_ids[~fov] == -3).all() and (result.element_ids[fov] != -3).all()
+    assert ws.Probe(probe_json).to_json() == probe.to_json()

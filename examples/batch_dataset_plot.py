@@ -45,8 +45,7 @@ def main() -> None:
     for ax in list(axes.flat)[len(picks):]:
         ax.set_axis_off()
     s = manifest["summary"]
-    figure.suptitle(f"{s['frames']} frames of {len(manifest['combinations'])} combinations "
-                    f"({s['frames_per_second']:.1f} frames/s on {s['workers']} workers)")
+    figure.suptitle(f"{s['frames']} frames of {len(manifest['combinations'])} combinations")
     figure.tight_layout()
     figure.savefig(args.out, dpi=90)
     print(f"wrote {args.out}: {len(picks)} of {len(frames)} frames")

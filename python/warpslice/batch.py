@@ -159,7 +159,12 @@ class Sweep:
                     "folder": str(self.scene_folder), "key": key}
             try:
                 count = len(ws.scene_frame_times(scene, self.scene_folder))
-            except (ws.InputError, ws.IoError) as e:
+                # The image's size is the probe's, whatever its pose: the arrays are made before any
+                # task writes into them.
+                plane = ws.Probe({**scene["probe"], "centre": [0, 0, 0], "axis": [0, 0, -1],
+                                  "lateral": [1, 0, 0]}).image_plane()
+                base["shape"] = [int(plane.size[1]), int(plane.size[0])]
+            except (ws.InputError, ws.IoError, KeyError, TypeError) as e:
                 tasks.append({**base, "task": f"{combination['id']}_bad", "frames": [0, 0], "count": 0,
                               "error": str(e)})
                 continue
@@ -227,6 +232,26 @@ def finished_record(path: pathlib.Path) -> Optional[dict]:
     return record
 
 
+def prepare_arrays(output: pathlib.Path, tasks: list[dict]) -> None:
+    """Each combination's arrays, made once by the client (workers only write frames into them:
+    two workers making one array at once would collide)."""
+    import numpy as np
+    import zarr
+
+    root = zarr.open_group(str(output / "frames.zarr"), mode="a")
+    made = set()
+    for task in tasks:
+        if "error" in task or task["combination"] in made:
+            continue
+        made.add(task["combination"])
+        group = root.require_group(task["combination"])
+        n, (height, width) = task["count"], task["shape"]
+        group.require_dataset("grey", shape=(n, height, width), chunks=(1, height, width), dtype="u1", fill_value=0)
+        group.require_dataset("element_ids", shape=(n, height, width), chunks=(1, height, width), dtype="i4",
+                              fill_value=-3)
+        group.require_dataset("poses", shape=(n, 9), chunks=(1, 9), dtype="f8", fill_value=np.nan)
+
+
 def run_task(task: dict, output: str, previews: bool = False) -> dict:
     """Renders a task's frames into the dataset and writes its record; returns the record. A task
     already recorded is not run again."""
@@ -245,19 +270,14 @@ def run_task(task: dict, output: str, previews: bool = False) -> dict:
         if "error" in task:
             raise ValueError(task["error"])
         player = _player(task)
-        group = None
+        group = zarr.open_group(str(out / "frames.zarr"), mode="r+")[task["combination"]]
+        grey, ids, poses = group["grey"], group["element_ids"], group["poses"]
         for k in range(*task["frames"]):
             frame_start = time.perf_counter()
             f = player.render(k)
-            if group is None:
-                height, width = f["grey"].shape
-                group = zarr.open_group(str(out / "frames.zarr"), mode="a").require_group(task["combination"])
-                n = task["count"]
-                grey = group.require_dataset("grey", shape=(n, height, width), chunks=(1, height, width),
-                                             dtype="u1", fill_value=0)
-                ids = group.require_dataset("element_ids", shape=(n, height, width), chunks=(1, height, width),
-                                            dtype="i4", fill_value=-3)
-                poses = group.require_dataset("poses", shape=(n, 9), chunks=(1, 9), dtype="f8", fill_value=np.nan)
+            if list(f["grey"].shape) != task["shape"]:
+                raise ValueError(f"frame {k} is {f['grey'].shape[1]} x {f['grey'].shape[0]} pixels, the probe's "
+                                 f"{task['shape'][1]} x {task['shape'][0]}")
             grey[k] = f["grey"]
             ids[k] = f["element_ids"]
             pose = f["pose"]
@@ -307,25 +327,39 @@ def write_manifest(sweep: Sweep, records: list[dict], seconds: float, workers: O
     failed = [{"task": r["task"], "combination": r["combination"], "params": r["params"], "error": r["error"]}
               for r in records if r.get("status") == "failed"]
     combinations = [{"id": c["id"], "params": c["params"]} for c in sweep.combinations()]
+    rendered = sum(len(r["frames"]) for r in records if not r.get("skipped"))
     summary = {"tasks": len(records), "skipped": sum(1 for r in records if r.get("skipped")),
-               "failed_tasks": len(failed), "frames": len(frames), "seconds": seconds, "workers": workers,
-               "frames_per_second": len(frames) / seconds if seconds > 0 else None}
+               "failed_tasks": len(failed), "frames": len(frames), "rendered_frames": rendered, "seconds": seconds,
+               "workers": workers, "frames_per_second": rendered / seconds if seconds > 0 else None}
     manifest = {"sweep": sweep.source, "axes": [name for name, _ in sweep.axes], "combinations": combinations,
                 "frames": frames, "failed": failed, "summary": summary}
     write_atomically(sweep.output / "manifest.json", json.dumps(manifest, indent=1))
     return manifest
 
 
+# What Dask's nanny sets in a worker's environment before it starts: one OpenMP and BLAS thread
+# (a worker process per core), but not its default MALLOC_TRIM_THRESHOLD_=65536, which turns off
+# glibc's adaptive mmap threshold: every frame's image buffers were then mapped and faulted in
+# afresh, and a 5 ms frame took 12.7 ms (docs/python.md).
+WORKER_ENVIRON = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
+# For `dask worker` processes started by hand, whose nanny merges its defaults with what the
+# environment's DASK_DISTRIBUTED__NANNY__PRE_SPAWN_ENVIRON gives: large fixed thresholds instead,
+# so that frame buffers come from the heap again.
+REMOTE_WORKER_ENVIRON = {**WORKER_ENVIRON, "MALLOC_TRIM_THRESHOLD_": 1 << 27, "MALLOC_MMAP_THRESHOLD_": 1 << 25}
+
+
 def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, workers: int = 2, client=None,
         quiet: bool = False) -> dict:
     """Runs a sweep on a cluster: `client` if given, else the scheduler at `scheduler`, else a
     LocalCluster of `workers` processes of one thread. Returns the manifest."""
+    import dask
     from distributed import Client, LocalCluster, as_completed
 
     if not isinstance(sweep, Sweep):
         sweep = Sweep.read(sweep)
     sweep.output.mkdir(parents=True, exist_ok=True)
     tasks = sweep.tasks()
+    prepare_arrays(sweep.output, tasks)
     start = time.perf_counter()
     cluster = None
     own_client = client is None
@@ -333,8 +367,9 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
         if scheduler:
             client = Client(scheduler)
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
             client = Client(cluster)
     try:
         n_workers = len(client.scheduler_info()["workers"])
@@ -364,9 +399,10 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
     manifest = write_manifest(sweep, records, time.perf_counter() - start, n_workers)
     if not quiet:
         s = manifest["summary"]
-        print(f"batch: {s['frames']} frames of {len(manifest['combinations'])} combinations in {s['seconds']:.1f} s "
-              f"on {n_workers} workers ({s['frames_per_second']:.1f} frames/s); {s['skipped']} tasks skipped, "
-              f"{s['failed_tasks']} failed; {sweep.output / 'manifest.json'}", file=sys.stderr)
+        print(f"batch: {s['frames']} frames of {len(manifest['combinations'])} combinations, {s['rendered_frames']} "
+              f"rendered in {s['seconds']:.1f} s on {n_workers} workers ({s['frames_per_second']:.1f} frames/s); "
+              f"{s['skipped']} tasks skipped, {s['failed_tasks']} failed; {sweep.output / 'manifest.json'}",
+              file=sys.stderr)
     return manifest
 
 
@@ -375,8 +411,10 @@ def run_serial(sweep: Sweep | str | os.PathLike, quiet: bool = True) -> dict:
     if not isinstance(sweep, Sweep):
         sweep = Sweep.read(sweep)
     sweep.output.mkdir(parents=True, exist_ok=True)
+    tasks = sweep.tasks()
+    prepare_arrays(sweep.output, tasks)
     start = time.perf_counter()
-    records = [run_task(task, str(sweep.output), sweep.previews) for task in sweep.tasks()]
+    records = [run_task(task, str(sweep.output), sweep.previews) for task in tasks]
     return write_manifest(sweep, records, time.perf_counter() - start, None)
 
 

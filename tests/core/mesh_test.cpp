@@ -336,13 +336,7 @@ TEST(Mesh, AMixedMeshOfEveryLinearTypeConformsAcrossTypesAndFillsItsBox) {
         << element_type_name(a) << " and " << element_type_name(b) << " never meet";
   EXPECT_EQ(meetings.count({ElementType::Hex8, ElementType::Tet4}), 0u);
   // The boundary is the box's: its faces' areas add up to the box's surface.
-  double area = 0.0;
-  for (const BoundaryFace& f : mesh.boundary_faces()) {
-    const auto c = mesh.face_corners(f.element, f.face);
-    const auto x = mesh.rest_nodes();
-    area += 0.5 * (x[c[2]] - x[c[0]]).cross(x[c[1]] - x[c[0]]).norm();
-    if (c[3] >= 0) area += 0.5 * (x[c[3]] - x[c[0]]).cross(x[c[2]] - x[c[0]]).norm();
-  }
+  const double area = testing::boundary_area(mesh);
   const Vec3 box(6.0 * cell.x(), 2.0 * cell.y(), 3.0 * cell.z());
   EXPECT_NEAR(area, 2.0 * (box.x() * box.y() + box.y() * box.z() + box.x() * box.z()), 1e-9);
   // Through a file's grid, cell by cell.

@@ -100,13 +100,7 @@ TEST(GmshMesh, AGmshHybridMeshReadsAsOneConformingMixedMesh) {
                                                                      {{3, ElementType::Pyr5}, 4}};
   EXPECT_EQ(per_material, expected);
   // Conforming: the only boundary is the outside of the L-shaped block (2 x 1 x 1 and 1 x 1 x 1 on top).
-  double area = 0.0;
-  for (const BoundaryFace& f : mesh.boundary_faces()) {
-    const auto c = mesh.face_corners(f.element, f.face);
-    const auto x = mesh.rest_nodes();
-    area += 0.5 * (x[c[2]] - x[c[0]]).cross(x[c[1]] - x[c[0]]).norm();
-    if (c[3] >= 0) area += 0.5 * (x[c[3]] - x[c[0]]).cross(x[c[2]] - x[c[0]]).norm();
-  }
+  const double area = testing::boundary_area(mesh);
   EXPECT_NEAR(area, 2 * (2 * 1 + 2 * 1 + 1 * 1) + 4 * 1.0, 1e-9);
   // What warpslice writes of it, as .msh, .vtu and legacy .vtk, reads back cell for cell.
   const auto dir = testing::scratch_dir("gmsh_hybrid");

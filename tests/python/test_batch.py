@@ -69,8 +69,10 @@ def serial(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
+    import dask
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": batch.WORKER_ENVIRON}), distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c, distributed.Client(c) as client:
         yield client
 
 
@@ -140,6 +142,7 @@ def test_an_interrupted_sweep_resumes_and_skips_what_was_done(tmp_path, serial, 
     path = write_sweep(tmp_path)
     sweep = batch.Sweep.read(path)
     first = sweep.tasks()[:7]
+    batch.prepare_arrays(sweep.output, first)
     for task in first:  # the part an interrupted run finished
         batch.run_task(task, str(sweep.output))
     manifest = batch.run(path, client=cluster, quiet=True)

@@ -127,6 +127,18 @@ inline double distance_to_boundary(const Mesh& mesh, std::span<const Vec3> x, co
 }
 
 /// A random float volume of n^3 voxels spanning the mesh's rest bounds.
+/// The area of a mesh's boundary faces (a quadrilateral as two triangles; planar faces exact).
+inline double boundary_area(const Mesh& mesh) {
+  double area = 0.0;
+  const auto x = mesh.rest_nodes();
+  for (const BoundaryFace& f : mesh.boundary_faces()) {
+    const auto c = mesh.face_corners(f.element, f.face);
+    area += 0.5 * (x[c[2]] - x[c[0]]).cross(x[c[1]] - x[c[0]]).norm();
+    if (c[3] >= 0) area += 0.5 * (x[c[3]] - x[c[0]]).cross(x[c[2]] - x[c[0]]).norm();
+  }
+  return area;
+}
+
 inline Volume random_volume_over(const Mesh& mesh, std::int64_t n, std::uint64_t seed = 7) {
   const auto [lo, hi] = mesh.rest_bounds();
   VolumeGeometry g;

@@ -61,7 +61,10 @@ endif()
 
 # The Python module: pybind11 and numpy from Debian, for Debian's python3; optional.
 set(WARPSLICE_PYTHON_ENABLED OFF)
-if(WARPSLICE_BUILD_PYTHON)
+if(WARPSLICE_BUILD_PYTHON AND (WARPSLICE_SANITIZE OR WARPSLICE_FUZZ OR WARPSLICE_THREAD_SANITIZE))
+  # Debian's python3 is not built with the sanitizers' runtimes, so it would refuse the module.
+  message(STATUS "warpslice Python module: skipped in a sanitizer build")
+elseif(WARPSLICE_BUILD_PYTHON)
   set(PYBIND11_FINDPYTHON ON)  # FindPython's Python::Module, not pybind11's own search
   # Debian's interpreter, where python3-numpy is, rather than whichever python3 is first on PATH.
   if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)

@@ -54,25 +54,25 @@ class PyScenePlayer {
   py::dict render(std::size_t k) {
     check_frame(k);
     SceneFrame frame;
+    UltrasoundFrame last;
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
       frame = m_player->render(k);
-      // The frame's image lives until the next render: copied out below, under the same lock.
-      m_last = *frame.image;
+      last = *frame.image;  // the player's image lives until its next render: copied under the lock
     }
     py::dict d;
     d["index"] = frame.index;
     d["time_s"] = frame.time_s;
     d["pose"] = pose_dict(frame.pose);
-    d["grey"] = copy_image(m_last.grey, m_last.plane);
-    d["envelope"] = copy_image(m_last.envelope, m_last.plane);
-    d["element_ids"] = copy_image(m_last.element_ids, m_last.plane);
+    d["grey"] = copy_image(last.grey, last.plane);
+    d["envelope"] = copy_image(last.envelope, last.plane);
+    d["element_ids"] = copy_image(last.element_ids, last.plane);
     d["contact_nodes"] = frame.contact_nodes;
     d["deform_seconds"] = frame.deform_seconds;
-    d["slice_seconds"] = m_last.slice_seconds;
-    d["acoustic_seconds"] = m_last.acoustic_seconds;
-    d["display_seconds"] = m_last.display_seconds;
+    d["slice_seconds"] = last.slice_seconds;
+    d["acoustic_seconds"] = last.acoustic_seconds;
+    d["display_seconds"] = last.display_seconds;
     d["converged"] = frame.solve.converged;
     return d;
   }
@@ -84,7 +84,6 @@ class PyScenePlayer {
           fmt::format("scene: frame {} does not exist: the trajectory has {} frames", k, m_player->num_frames()));
   }
   std::unique_ptr<ScenePlayer> m_player;
-  UltrasoundFrame m_last;
   std::mutex m_busy;
 };
 

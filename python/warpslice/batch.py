@@ -44,7 +44,9 @@ import json
 import os
 import pathlib
 import sys
+import threading
 import time
+import uuid
 from typing import Any, Iterable, Optional
 
 SWEEP_KEYS = {"scene", "axes", "frames_per_task", "output", "previews"}
@@ -70,7 +72,7 @@ def merge_patch(target: Any, patch: Any) -> Any:
 def write_atomically(path: pathlib.Path, text: str) -> None:
     """Writes a temporary file beside `path`, then renames it: readers see all or nothing."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    temporary = path.with_name(f".{path.name}.{uuid.uuid4().hex}.partial")  # unique across hosts sharing a disk
     temporary.write_text(text)
     os.replace(temporary, path)
 
@@ -199,34 +201,41 @@ def scene_key(scene: dict, folder: pathlib.Path) -> str:
     return digest.hexdigest()[:16]
 
 
-# Per worker process: the scene players it has loaded, by scene key (the most recent few).
+# Per worker process: the scene players it has loaded, by scene key (the most recent few), and
+# a lock, since a worker may run several tasks at once on threads.
 _players: dict[str, Any] = {}
+_players_lock = threading.Lock()
 _MAX_PLAYERS = 4
 
 
-def _player(task: dict):
+def _player(task: dict) -> tuple[Any, bool]:
+    """The task's scene player, and whether it was loaded for this task."""
     import warpslice as ws
 
-    player = _players.pop(task["key"], None)
-    if player is None:
-        player = ws.ScenePlayer(task["scene"], task["folder"])
-    _players[task["key"]] = player  # most recent last
-    while len(_players) > _MAX_PLAYERS:
-        _players.pop(next(iter(_players)))
-    return player
+    with _players_lock:
+        player = _players.pop(task["key"], None)
+        loaded = player is None
+        if loaded:
+            player = ws.ScenePlayer(task["scene"], task["folder"])
+        _players[task["key"]] = player  # most recent last
+        while len(_players) > _MAX_PLAYERS:
+            _players.pop(next(iter(_players)))
+    return player, loaded
 
 
 def record_path(output: pathlib.Path, task: dict) -> pathlib.Path:
     return output / "tasks" / f"{task['task']}.json"
 
 
-def finished_record(path: pathlib.Path) -> Optional[dict]:
-    """A task's record if it finished its frames (marked skipped), else None: a failed task runs
-    again, since what failed it may have been fixed."""
-    if not path.exists():
+def finished_record(path: pathlib.Path, task: dict) -> Optional[dict]:
+    """The task's record if it finished these frames of this scene (marked skipped), else None.
+    A failed task runs again, since what failed it may have been fixed; so does a record of
+    another scene or frame range under the same name (a sweep edited between runs)."""
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
         return None
-    record = json.loads(path.read_text())
-    if record.get("status") != "done":
+    if record.get("status") != "done" or record.get("key") != task["key"] or record.get("range") != task["frames"]:
         return None
     record["skipped"] = True
     return record
@@ -246,10 +255,16 @@ def prepare_arrays(output: pathlib.Path, tasks: list[dict]) -> None:
         made.add(task["combination"])
         group = root.require_group(task["combination"])
         n, (height, width) = task["count"], task["shape"]
-        group.require_dataset("grey", shape=(n, height, width), chunks=(1, height, width), dtype="u1", fill_value=0)
-        group.require_dataset("element_ids", shape=(n, height, width), chunks=(1, height, width), dtype="i4",
-                              fill_value=-3)
-        group.require_dataset("poses", shape=(n, 9), chunks=(1, 9), dtype="f8", fill_value=np.nan)
+        try:
+            group.require_dataset("grey", shape=(n, height, width), chunks=(1, height, width), dtype="u1",
+                                  fill_value=0, exact=True)
+            group.require_dataset("element_ids", shape=(n, height, width), chunks=(1, height, width), dtype="i4",
+                                  fill_value=-3, exact=True)
+            group.require_dataset("poses", shape=(n, 9), chunks=(1, 9), dtype="f8", fill_value=np.nan, exact=True)
+        except TypeError as e:
+            raise SweepError(f"{output}: combination {task['combination']} is stored there with other frames "
+                             f"than this sweep's {n} of {width} x {height} pixels ({e}); give another output "
+                             "folder or remove it") from e
 
 
 def run_task(task: dict, output: str, previews: bool = False) -> dict:
@@ -260,16 +275,17 @@ def run_task(task: dict, output: str, previews: bool = False) -> dict:
 
     out = pathlib.Path(output)
     done = record_path(out, task)
-    record = finished_record(done)
+    record = finished_record(done, task)
     if record is not None:
         return record
     start = time.perf_counter()
     record = {"task": task["task"], "combination": task["combination"], "params": task["params"],
-              "frames": [], "worker": os.getpid()}
+              "key": task["key"], "range": task["frames"], "frames": [], "worker": os.getpid(),
+              "loaded_scene": False}
     try:
         if "error" in task:
             raise ValueError(task["error"])
-        player = _player(task)
+        player, record["loaded_scene"] = _player(task)
         group = zarr.open_group(str(out / "frames.zarr"), mode="r+")[task["combination"]]
         grey, ids, poses = group["grey"], group["element_ids"], group["poses"]
         for k in range(*task["frames"]):
@@ -306,7 +322,7 @@ def write_preview(path: pathlib.Path, grey) -> None:
     import matplotlib.image
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.stem}.{os.getpid()}.partial.png")
+    temporary = path.with_name(f".{path.stem}.{uuid.uuid4().hex}.partial.png")
     matplotlib.image.imsave(temporary, grey, cmap="gray", vmin=0, vmax=255)
     os.replace(temporary, path)
 
@@ -376,7 +392,7 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
         records, skipped, failed = [], 0, 0
         pending = []
         for task in tasks:  # finished ones are read here, not shipped to a worker
-            record = finished_record(record_path(sweep.output, task))
+            record = finished_record(record_path(sweep.output, task), task)
             if record is not None:
                 records.append(record)
                 skipped += 1
@@ -386,11 +402,21 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
         futures = client.map(run_task, pending, output=str(sweep.output), previews=sweep.previews, pure=False,
                              retries=2)
         _progress(len(records), len(tasks), skipped, failed, quiet)
-        for future in as_completed(futures):
-            record = future.result()
-            failed += record.get("status") == "failed"
-            records.append(record)
-            _progress(len(records), len(tasks), skipped, failed, quiet)
+        task_of = {future.key: task for future, task in zip(futures, pending)}
+        try:
+            for future in as_completed(futures):
+                try:
+                    record = future.result()
+                except Exception as e:  # noqa: BLE001 -- a task Dask gave up on (its workers died), or its record unwritable
+                    task = task_of[future.key]
+                    record = {"task": task["task"], "combination": task["combination"], "params": task["params"],
+                              "frames": [], "status": "failed", "error": f"{type(e).__name__}: {e}"}
+                failed += record.get("status") == "failed"
+                records.append(record)
+                _progress(len(records), len(tasks), skipped, failed, quiet)
+        except BaseException:
+            client.cancel(futures)  # interrupted: leave no task running on a caller's cluster
+            raise
     finally:
         if own_client:
             client.close()

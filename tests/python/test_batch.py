@@ -102,8 +102,10 @@ def test_two_worker_processes_give_the_serial_frames(tmp_path, serial, cluster):
     assert checksums(manifest) == checksums(serial)
     assert stored_checksums(tmp_path / "dataset") == checksums(serial)
     # Both workers took part, each loading each combination at most once.
-    workers = {json.loads(p.read_text())["worker"] for p in (tmp_path / "dataset" / "tasks").glob("*.json")}
-    assert len(workers) == 2
+    records = [json.loads(p.read_text()) for p in (tmp_path / "dataset" / "tasks").glob("*.json")]
+    assert len({r["worker"] for r in records}) == 2
+    loads = [(r["worker"], r["combination"]) for r in records if r["loaded_scene"]]
+    assert len(loads) == len(set(loads)) and len(loads) <= 4
     poses = zarr.open_group(str(tmp_path / "dataset" / "frames.zarr"), mode="r")["c0000"]["poses"][:]
     assert np.array_equal(poses[10, :3], [30, 45, 86]) and np.isfinite(poses).all()
 
@@ -120,13 +122,18 @@ def test_a_worker_killed_mid_sweep_loses_nothing(tmp_path, serial, cluster):
         pids = cluster.run(os.getpid)
         pid = sorted(pids.values())[0]
         os.kill(pid, signal.SIGKILL)
-        killed.append(pid)
+        killed.append((pid, len(list(tasks.glob("*.json")))))
 
     killer = threading.Thread(target=kill_one_worker_once_tasks_are_done)
     killer.start()
     manifest = batch.run(path, client=cluster, quiet=True)
     killer.join()
     assert killed, "no worker was killed"
+    pid, done_at_kill = killed[0]
+    assert done_at_kill < 42, "the sweep was over before the kill"
+    # Tasks finished after the kill, by the other worker or the nanny's new one, not the dead one.
+    after = [json.loads(p.read_text()) for p in tasks.glob("*.json")]
+    assert sum(r["worker"] != pid for r in after) >= 42 - done_at_kill
     done = len(list(tasks.glob("*.json")))
     assert done == 42, f"{done} task records"
     assert not manifest["failed"]
@@ -150,6 +157,14 @@ def test_an_interrupted_sweep_resumes_and_skips_what_was_done(tmp_path, serial, 
     assert checksums(manifest) == checksums(serial)
     again = batch.run(path, client=cluster, quiet=True)
     assert again["summary"]["skipped"] == again["summary"]["tasks"] == 22
+    # The sweep edited between runs (3 frames a task): the old records do not match the new tasks'
+    # frames, so nothing is skipped and every frame is rendered again.
+    spec = json.loads(path.read_text())
+    spec["frames_per_task"] = 3
+    path.write_text(json.dumps(spec))
+    edited = batch.run(path, client=cluster, quiet=True)
+    assert edited["summary"]["skipped"] == 0 and edited["summary"]["tasks"] == 2 * 7
+    assert checksums(edited) == checksums(serial)
 
 
 def test_a_bad_scene_fails_its_tasks_with_its_message_and_the_rest_complete(tmp_path, serial, cluster):

@@ -98,9 +98,12 @@ def test_volumes_come_in_by_one_copy_and_go_out_as_views(tmp_path):
         assert np.array_equal(back.array, voxels)
         assert np.array_equal(back.spacing, volume.spacing) and np.array_equal(back.origin, volume.origin)
         assert np.array_equal(back.direction, direction)
-    # A view keeps its volume alive.
-    view = ws.Volume(np.arange(8, dtype=np.uint8).reshape(2, 2, 2)).array
-    assert list(view.ravel()) == list(range(8))
+    # A view holds its volume: the volume is the view's base, so it lives as long as the view.
+    volume = ws.Volume(np.arange(8, dtype=np.uint8).reshape(2, 2, 2))
+    view = volume.array
+    assert view.base is volume
+    del volume
+    assert isinstance(view.base, ws.Volume) and list(view.ravel()) == list(range(8))
 
 
 def test_a_slice_is_the_cli_slice_bit_for_bit(scene, tmp_path):

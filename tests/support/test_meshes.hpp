@@ -126,7 +126,6 @@ inline double distance_to_boundary(const Mesh& mesh, std::span<const Vec3> x, co
   return best;
 }
 
-/// A random float volume of n^3 voxels spanning the mesh's rest bounds.
 /// The area of a mesh's boundary faces (a quadrilateral as two triangles; planar faces exact).
 inline double boundary_area(const Mesh& mesh) {
   double area = 0.0;
@@ -139,6 +138,7 @@ inline double boundary_area(const Mesh& mesh) {
   return area;
 }
 
+/// A random float volume of n^3 voxels spanning the mesh's rest bounds.
 inline Volume random_volume_over(const Mesh& mesh, std::int64_t n, std::uint64_t seed = 7) {
   const auto [lo, hi] = mesh.rest_bounds();
   VolumeGeometry g;

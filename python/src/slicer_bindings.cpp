@@ -230,6 +230,19 @@ void bind_slicer(py::module_& m) {
            "the mesh at `deformed_nodes` ((n, 3) mm; None: the rest mesh). The GIL is "
            "released while it runs: Python threads slice in parallel on their own Slicers (calls on one Slicer "
            "take turns).")
+      .def(
+          "slice_planes",
+          [](PySlicer& slicer, const py::list& planes, const py::object& deformed_nodes, const py::kwargs& options) {
+            // As Slicer::slice_planes: each image the one its plane alone gives (a biplane probe,
+            // orthogonal views of one deformed state).
+            py::list results;
+            const py::object slice = py::cast(slicer, py::return_value_policy::reference).attr("slice");
+            for (const py::handle plane : planes) results.append(slice(plane, deformed_nodes, **options));
+            return results;
+          },
+          py::arg("planes"), py::arg("deformed_nodes") = py::none(),
+          "slice() of each plane or probe in `planes` through one deformed state, with the same options: a list of "
+          "SliceResults.")
       .def("time_slices", &PySlicer::time_slices, py::arg("plane"), py::arg("deformed_nodes"), py::arg("frames"),
            py::arg("threads") = 1,
            "Seconds of each of `frames` slices (linear interpolation) timed in a C++ loop that reuses one image: "

@@ -116,6 +116,9 @@ class Slicer:
         slab_samples: int = 1,
         slab_mode: str = "mean",
     ) -> SliceResult: ...
+    def slice_planes(
+        self, planes: Sequence[Union[ImagePlane, Probe]], deformed_nodes: Optional[npt.ArrayLike] = None, **options
+    ) -> list[SliceResult]: ...
     def time_slices(self, plane: ImagePlane, deformed_nodes: npt.ArrayLike, frames: int, threads: int = 1) -> list[float]: ...
 
 class Model:

@@ -244,3 +244,18 @@ def test_a_probe_slice_is_the_cli_probe_slice_bit_for_bit(scene, tmp_path):
     assert fov.shape == (height, width) and 0 < fov.mean() < 1  # a fan, not the whole rectangle
     assert (result.element_ids[~fov] == -3).all() and (result.element_ids[fov] != -3).all()
     assert ws.Probe(probe_json).to_json() == probe.to_json()
+
+
+def test_several_planes_of_one_deformed_state_are_each_planes_own_slice(scene):
+    mesh = ws.read_mesh(scene / "deformed.vtu")
+    slicer = ws.Slicer(mesh, [ws.read_volume(scene / "speckle.mha"), ws.read_volume(scene / "speckle.mha")])
+    deformed = mesh.rest_nodes + mesh.point_data("displacement")
+    axial = ws.read_plane(scene / "plane.json")
+    sagittal = ws.ImagePlane([30.0, 1.0, 89.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [0.3, 0.3], [290, 290])
+    results = slicer.slice_planes([axial, sagittal], deformed, element_ids=True, interpolation="nearest")
+    assert len(results) == 2
+    for plane, result in zip((axial, sagittal), results):
+        alone = slicer.slice(plane, deformed, element_ids=True, interpolation="nearest")
+        assert np.array_equal(result.image, alone.image) and np.array_equal(result.element_ids, alone.element_ids)
+        # Two volumes through one mapping: the second image is the first's, bit for bit (same volume).
+        assert len(result.further_images) == 1 and np.array_equal(result.further_images[0], result.image)

@@ -19,6 +19,9 @@ struct PyMesh {
   UnstructuredGrid grid;  // the file's grid: cell and point data for setup files and writing back
 };
 
+/// Marks an array read-only: a view of the library's own data must not be written through.
+void make_read_only(py::array& array);
+
 /// A read-only numpy view of `count` rows of `columns` doubles at `data`, kept alive by `owner`.
 py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t columns, py::handle owner);
 

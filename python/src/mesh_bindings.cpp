@@ -55,7 +55,7 @@ void bind_meshes(py::module_& m) {
             const PyMesh& p = self.cast<const PyMesh&>();
             const auto c = p.mesh->connectivity();
             py::array_t<std::int32_t> view({c.size()}, {sizeof(std::int32_t)}, c.data(), self);
-            py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+            make_read_only(view);
             return view;
           },
           "every element's node ids in VTK order, one after the other (int32, a read-only view)")

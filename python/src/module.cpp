@@ -8,9 +8,13 @@
 
 namespace warpslice::python {
 
+void make_read_only(py::array& array) {
+  py::detail::array_proxy(array.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+}
+
 py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t columns, py::handle owner) {
   py::array_t<double> view({count, columns}, {columns * sizeof(double), sizeof(double)}, data, owner);
-  py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  make_read_only(view);
   return view;
 }
 

@@ -55,7 +55,7 @@ py::array voxel_view(py::object self) {
                             {static_cast<py::ssize_t>(sizeof(T)) * n[0] * n[1],
                              static_cast<py::ssize_t>(sizeof(T)) * n[0], static_cast<py::ssize_t>(sizeof(T))},
                             buffer.data(), self);
-        py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+        make_read_only(view);
         return py::array(view);
       },
       v.voxels());

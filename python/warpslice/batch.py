@@ -364,6 +364,16 @@ WORKER_ENVIRON = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THRE
 REMOTE_WORKER_ENVIRON = {**WORKER_ENVIRON, "MALLOC_TRIM_THRESHOLD_": 1 << 27, "MALLOC_MMAP_THRESHOLD_": 1 << 25}
 
 
+def _planned(sweep: Sweep | str | os.PathLike) -> tuple[Sweep, list[dict]]:
+    """The sweep (read if a path), its tasks, and its output folder with the arrays they write."""
+    if not isinstance(sweep, Sweep):
+        sweep = Sweep.read(sweep)
+    sweep.output.mkdir(parents=True, exist_ok=True)
+    tasks = sweep.tasks()
+    prepare_arrays(sweep.output, tasks)
+    return sweep, tasks
+
+
 def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, workers: int = 2, client=None,
         quiet: bool = False) -> dict:
     """Runs a sweep on a cluster: `client` if given, else the scheduler at `scheduler`, else a
@@ -371,11 +381,7 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
     import dask
     from distributed import Client, LocalCluster, as_completed
 
-    if not isinstance(sweep, Sweep):
-        sweep = Sweep.read(sweep)
-    sweep.output.mkdir(parents=True, exist_ok=True)
-    tasks = sweep.tasks()
-    prepare_arrays(sweep.output, tasks)
+    sweep, tasks = _planned(sweep)
     start = time.perf_counter()
     cluster = None
     own_client = client is None
@@ -434,11 +440,7 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
 
 def run_serial(sweep: Sweep | str | os.PathLike, quiet: bool = True) -> dict:
     """The same sweep in this process, task after task (the reference a cluster's frames must match)."""
-    if not isinstance(sweep, Sweep):
-        sweep = Sweep.read(sweep)
-    sweep.output.mkdir(parents=True, exist_ok=True)
-    tasks = sweep.tasks()
-    prepare_arrays(sweep.output, tasks)
+    sweep, tasks = _planned(sweep)
     start = time.perf_counter()
     records = [run_task(task, str(sweep.output), sweep.previews) for task in tasks]
     return write_manifest(sweep, records, time.perf_counter() - start, None)

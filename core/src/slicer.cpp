@@ -577,12 +577,17 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   // boundary faces that touch the plane seed every piece; face neighbours that touch the plane
   // reach the rest (through nodes and edges on the plane too, since those touch as well).
   // The seed scan is the one per-frame cost that grows with the mesh (its boundary, not its
-  // volume): distances only, in two dense passes. A non-finite node fails both comparisons here
-  // and is reported by node() if an element that uses it is visited.
+  // volume): distances only, in two dense passes. A non-finite boundary node is an error here:
+  // it fails both comparisons below, so with every boundary node bad no element would be visited
+  // and the frame would come out empty instead of refused. Interior nodes are checked by node()
+  // when an element that uses them is visited.
   m_stack.clear();
   const auto boundary_nodes = m_mesh.boundary_nodes();
-  for (std::size_t k = 0; k < boundary_nodes.size(); ++k)
-    m_boundary_distance[k] = (m_deformed[boundary_nodes[k]] - plane.origin).dot(m_normal);
+  for (std::size_t k = 0; k < boundary_nodes.size(); ++k) {
+    const double d = (m_deformed[boundary_nodes[k]] - plane.origin).dot(m_normal);
+    m_boundary_distance[k] = d;
+    if (!std::isfinite(d) && m_bad_node < 0) m_bad_node = boundary_nodes[k];
+  }
   const auto boundary_faces = m_mesh.boundary_faces();
   for (std::size_t f = 0; f < boundary_faces.size(); ++f) {
     const auto& c = m_boundary_face_corners[f];

@@ -335,6 +335,13 @@ TEST(SlicerExactness, NonFiniteNodeOnThePlaneIsAnError) {
   EXPECT_THROW(slicer.cut(plane_through(Vec3(1, 1, 1.2), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 8),
                           std::span<const Vec3>(x.data(), 5)),
                InputError);
+  // Every node bad: no element is visited, and the frame is refused rather than left empty; so is a
+  // bad boundary node far from the plane.
+  std::vector<Vec3> all_bad(mesh.num_nodes(), Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_THROW(slicer.cut(plane_through(Vec3(1, 1, 1.2), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 8), all_bad), InputError);
+  auto far_bad = rest(mesh);
+  far_bad[0].x() = std::numeric_limits<double>::infinity();  // node (0, 0, 0), on the boundary
+  EXPECT_THROW(slicer.cut(plane_through(Vec3(1, 1, 1.8), Vec3(1, 0, 0), Vec3(0, 1, 0), 0.1, 8), far_bad), InputError);
 }
 
 TEST(Slicer, ImageIsIdenticalForAnyThreadCount) {

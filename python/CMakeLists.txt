@@ -1,14 +1,15 @@
 # The warpslice Python package: the _warpslice module (pybind11) and the pure-Python files beside
 # it, laid out in ${PROJECT_BINARY_DIR}/python/warpslice so that PYTHONPATH=<build>/python imports
 # it from the build tree; `cmake --install` puts it where Debian's /usr/bin/python3 finds it.
-pybind11_add_module(_warpslice MODULE NO_EXTRAS src/module.cpp src/mesh_bindings.cpp src/volume_bindings.cpp
+pybind11_add_module(_warpslice MODULE NO_EXTRAS src/module.cpp src/conversions.cpp src/mesh_bindings.cpp src/volume_bindings.cpp
                     src/slicer_bindings.cpp src/model_bindings.cpp)
 target_link_libraries(_warpslice PRIVATE warpslice_core warpslice_io warpslice_models warpslice_modalities fmt::fmt)
 warpslice_set_warnings(_warpslice)
 # Scenes come with the apps' scene player, which meshes the demo phantom with TetGen (AGPL-3+, as
-# the CLI): the module then links it too.
+# the CLI): the module then links it too. The modality chain comes with them: its settings are a
+# scene's sections, read by the scene's reader.
 if(TARGET warpslice_scene)
-  target_sources(_warpslice PRIVATE src/scene_bindings.cpp)
+  target_sources(_warpslice PRIVATE src/scene_bindings.cpp src/modality_bindings.cpp)
   target_link_libraries(_warpslice PRIVATE warpslice_scene)
   target_compile_definitions(_warpslice PRIVATE WARPSLICE_PYTHON_SCENES)
 endif()

@@ -336,4 +336,21 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
 
 Scene read_scene_file(const std::filesystem::path& path) { return parse_scene_json(read_file(path), path); }
 
+UltrasoundSettings parse_ultrasound_settings_json(const std::string& text, const Probe& probe,
+                                                  const std::string& source) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
+  }
+  Scene scene;
+  scene.file = source;
+  scene.probe = probe;
+  const Section top(j, "", source, {"ultrasound", "display"});
+  read_ultrasound(top, scene);
+  read_display(top, scene);
+  return scene.ultrasound;
+}
+
 }  // namespace warpslice

@@ -95,4 +95,11 @@ struct Scene {
 Scene parse_scene_json(const std::string& text, const std::filesystem::path& file);
 Scene read_scene_file(const std::filesystem::path& path);
 
+/// A scene's "ultrasound" and "display" sections, {"ultrasound": {...}, "display": {...}} (either
+/// may be left out), for `probe`, with the defaults a scene gives them (the probe's elevation as
+/// the beam's aperture, 7.5 MHz for a linear probe and 3.5 MHz otherwise): what a simulator built
+/// outside a scene (from Python) takes to render the scene's frames. Errors name `source`.
+UltrasoundSettings parse_ultrasound_settings_json(const std::string& text, const Probe& probe,
+                                                  const std::string& source);
+
 }  // namespace warpslice

@@ -36,15 +36,6 @@ Box world_bounds(const VolumeGeometry& g) {
   return b;
 }
 
-// The anatomy's value at the voxel nearest x (clamped to the grid).
-float nearest_value(const Volume& v, const Vec3& x) {
-  const VolumeGeometry& g = v.geometry();
-  const Vec3 q = g.index_from_world(x);
-  std::int64_t index[3];
-  for (int a = 0; a < 3; ++a) index[a] = std::clamp<std::int64_t>(std::llround(q[a]), 0, g.size[a] - 1);
-  return v.value(index[0], index[1], index[2]);
-}
-
 }  // namespace
 
 ScenePlayer::~ScenePlayer() = default;
@@ -153,7 +144,7 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
       const TissueTable& tissues = scene.tissues;
       const Volume& anatomy_volume = m_volume;
       o.scatterer_density = [&](const Vec3& x) {
-        const float v = nearest_value(anatomy_volume, x);
+        const float v = anatomy_volume.nearest_value(x);
         if (ct) return tissues.at_hu(v).scatterer_density;
         const auto it = tissues.labels.find(static_cast<int>(std::lround(v)));
         return it == tissues.labels.end() ? 1.0 : it->second.scatterer_density;

@@ -51,6 +51,13 @@ float Volume::value(std::int64_t i, std::int64_t j, std::int64_t k) const {
   return std::visit([at](const auto& v) { return static_cast<float>(v[at]); }, m_voxels);
 }
 
+float Volume::nearest_value(const Vec3& x) const {
+  const Vec3 q = m_geometry.index_from_world(x);
+  std::int64_t index[3];
+  for (int a = 0; a < 3; ++a) index[a] = std::clamp<std::int64_t>(std::llround(q[a]), 0, m_geometry.size[a] - 1);
+  return value(index[0], index[1], index[2]);
+}
+
 std::pair<float, float> Volume::value_range() const {
   return std::visit(
       [](const auto& v) -> std::pair<float, float> {

@@ -1,11 +1,16 @@
 #pragma once
 // Private to the Python module: one bind_* per concept, and the numpy views they share.
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/core/pixel_mask.hpp"
+#include "warpslice/core/probe_pose.hpp"
+#include "warpslice/core/slicer.hpp"
 #include "warpslice/core/volume.hpp"
 
 namespace warpslice::python {
@@ -30,11 +35,43 @@ py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t
 py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const py::handle& points, std::size_t n,
                                                                          const char* what);
 
+/// A vector's storage handed to numpy, which frees it with the array: no copy.
+template <class T>
+py::array owned_array(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), free_when_done);
+}
+
+/// A new (height, width) array of a row-major image's values.
+template <class T>
+py::array image_copy(std::span<const T> values, std::int64_t width, std::int64_t height) {
+  py::array_t<T> out({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
+/// A dict, list or number as JSON text, for the library's JSON readers (the same schema as its files).
+std::string json_text(const py::handle& object);
+
+/// A slice's counts as a dict (cut elements, pixels inside, Newton iterations, ...).
+py::dict stats_dict(const SliceStats& stats);
+
+/// A probe pose as {"centre", "axis", "lateral"} lists, and back (InputError naming `what` for a
+/// missing key or a pose that is not orthonormal).
+py::dict pose_dict(const ProbePose& pose);
+ProbePose pose_from_dict(const py::handle& pose, const std::string& what);
+
+/// A pixel mask as a (height, width) bool array, and back (InputError naming `what` on a wrong shape).
+py::array_t<bool> mask_array(const PixelMask& mask);
+PixelMask mask_from_array(const py::handle& array, std::int64_t width, std::int64_t height, const std::string& what);
+
 void bind_errors(py::module_& m);
 void bind_meshes(py::module_& m);
 void bind_volumes(py::module_& m);
 void bind_slicer(py::module_& m);
 void bind_models(py::module_& m);
-void bind_scenes(py::module_& m);  // where the scene player is built (it needs the apps)
+void bind_scenes(py::module_& m);      // where the scene player is built (it needs the apps)
+void bind_modalities(py::module_& m);  // ultrasound, CT/MR display: their settings are a scene's
 
 }  // namespace warpslice::python

@@ -8,24 +8,6 @@
 
 namespace warpslice::python {
 
-void make_read_only(py::array& array) {
-  py::detail::array_proxy(array.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-}
-
-py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t columns, py::handle owner) {
-  py::array_t<double> view({count, columns}, {columns * sizeof(double), sizeof(double)}, data, owner);
-  make_read_only(view);
-  return view;
-}
-
-py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const py::handle& points, std::size_t n,
-                                                                         const char* what) {
-  auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
-  if (!array || array.ndim() != 2 || array.shape(1) != 3 || static_cast<std::size_t>(array.shape(0)) != n)
-    throw InputError(fmt::format("{}: expected an (n, 3) array of {} positions, one per mesh node", what, n));
-  return array;
-}
-
 void bind_errors(py::module_& m) {
   // The library's one-line messages, as Python exceptions: bad input is a ValueError, as numpy's is.
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
@@ -45,5 +27,6 @@ PYBIND11_MODULE(_warpslice, m) {
   bind_models(m);
 #ifdef WARPSLICE_PYTHON_SCENES
   bind_scenes(m);
+  bind_modalities(m);
 #endif
 }

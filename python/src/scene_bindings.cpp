@@ -15,21 +15,6 @@
 namespace warpslice::python {
 namespace {
 
-template <class T>
-py::array copy_image(const std::vector<T>& values, const ImagePlane& plane) {
-  py::array_t<T> out({static_cast<py::ssize_t>(plane.size[1]), static_cast<py::ssize_t>(plane.size[0])});
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
-}
-
-py::dict pose_dict(const ProbePose& pose) {
-  py::dict d;
-  d["centre"] = std::vector<double>{pose.centre.x(), pose.centre.y(), pose.centre.z()};
-  d["axis"] = std::vector<double>{pose.axis.x(), pose.axis.y(), pose.axis.z()};
-  d["lateral"] = std::vector<double>{pose.lateral.x(), pose.lateral.y(), pose.lateral.z()};
-  return d;
-}
-
 class PyScenePlayer {
  public:
   // A scene file, or the same JSON as a dict whose relative paths start at `folder`.
@@ -42,7 +27,23 @@ class PyScenePlayer {
       parsed = read_scene_file(scene.cast<std::filesystem::path>());
     }
     py::gil_scoped_release unlocked;
-    m_player = std::make_unique<ScenePlayer>(parsed);
+    m_player = std::make_shared<ScenePlayer>(parsed);
+  }
+
+  // What the player loaded, shared with Python: each keeps the player alive. Python's Volume
+  // offers no way to write its voxels (its array is a read-only view), so the const it loses
+  // here is kept.
+  PyMesh mesh() const { return {std::shared_ptr<const Mesh>(m_player, &m_player->mesh()), {}}; }
+  std::shared_ptr<Volume> volume() const { return shared(m_player->volume()); }
+  py::object speckle() const {
+    const bool none = std::visit([](const auto& v) { return v.empty(); }, m_player->speckle().voxels());
+    if (none) return py::none();
+    return py::cast(shared(m_player->speckle()));
+  }
+  Probe probe() const { return m_player->scene().probe; }
+  void set_display(const DisplayChain& display) {
+    const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
+    m_player->set_display(display);
   }
 
   std::size_t num_frames() const { return m_player->num_frames(); }
@@ -51,29 +52,38 @@ class PyScenePlayer {
     return m_player->frame_time(k);
   }
 
-  py::dict render(std::size_t k) {
+  py::dict render(std::size_t k, bool with_deformed_nodes) {
     check_frame(k);
     SceneFrame frame;
     UltrasoundFrame last;
+    std::vector<Vec3> deformed;
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
       frame = m_player->render(k);
       last = *frame.image;  // the player's image lives until its next render: copied under the lock
+      if (with_deformed_nodes) deformed.assign(m_player->deformed_nodes().begin(), m_player->deformed_nodes().end());
     }
     py::dict d;
     d["index"] = frame.index;
     d["time_s"] = frame.time_s;
     d["pose"] = pose_dict(frame.pose);
-    d["grey"] = copy_image(last.grey, last.plane);
-    d["envelope"] = copy_image(last.envelope, last.plane);
-    d["element_ids"] = copy_image(last.element_ids, last.plane);
+    const std::int64_t w = last.plane.size[0], h = last.plane.size[1];
+    d["grey"] = image_copy<std::uint8_t>(last.grey, w, h);
+    d["envelope"] = image_copy<float>(last.envelope, w, h);
+    d["element_ids"] = image_copy<std::int32_t>(last.element_ids, w, h);
     d["contact_nodes"] = frame.contact_nodes;
     d["deform_seconds"] = frame.deform_seconds;
     d["slice_seconds"] = last.slice_seconds;
     d["acoustic_seconds"] = last.acoustic_seconds;
     d["display_seconds"] = last.display_seconds;
     d["converged"] = frame.solve.converged;
+    if (with_deformed_nodes) {
+      const auto n = static_cast<py::ssize_t>(deformed.size());
+      std::vector<double> xyz(reinterpret_cast<const double*>(deformed.data()),
+                              reinterpret_cast<const double*>(deformed.data()) + 3 * deformed.size());
+      d["deformed_nodes"] = owned_array(std::move(xyz), {n, 3});
+    }
     return d;
   }
 
@@ -83,7 +93,10 @@ class PyScenePlayer {
       throw InputError(
           fmt::format("scene: frame {} does not exist: the trajectory has {} frames", k, m_player->num_frames()));
   }
-  std::unique_ptr<ScenePlayer> m_player;
+  std::shared_ptr<Volume> shared(const Volume& v) const {
+    return std::shared_ptr<Volume>(m_player, const_cast<Volume*>(&v));
+  }
+  std::shared_ptr<ScenePlayer> m_player;
   std::mutex m_busy;
 };
 
@@ -110,10 +123,20 @@ void bind_scenes(py::module_& m) {
            "the mesh and volumes, synthesizes speckle and prepares the model (the GIL released).")
       .def_property_readonly("num_frames", &PyScenePlayer::num_frames)
       .def("frame_time", &PyScenePlayer::frame_time, py::arg("k"), "the trajectory's time of frame k (s)")
-      .def("render", &PyScenePlayer::render, py::arg("k"),
+      .def("render", &PyScenePlayer::render, py::arg("k"), py::arg("deformed_nodes") = false,
            "Deforms and renders frame k: a dict of index, time_s, pose (centre, axis, lateral), grey ((height, width) "
            "uint8, the display), envelope (float32), element_ids (int32), contact_nodes, the seconds of each stage "
-           "and whether the model converged.");
+           "and whether the model converged; with `deformed_nodes`, the (n, 3) node positions of the frame too.")
+      .def_property_readonly("mesh", &PyScenePlayer::mesh, "the scene's rest mesh (the demo phantom's, or its file's)")
+      .def_property_readonly("volume", &PyScenePlayer::volume,
+                             "the scene's volume: the echo envelope (the demo phantom's synthesized one), CT, labels "
+                             "or MR")
+      .def_property_readonly("speckle", &PyScenePlayer::speckle,
+                             "the speckle envelope volume of a ct or labels source (read or synthesized), else None")
+      .def_property_readonly("probe", &PyScenePlayer::probe,
+                             "the scene's probe, at a placeholder pose (the trajectory gives each frame's)")
+      .def("set_display", &PyScenePlayer::set_display, py::arg("display"),
+           "Another DisplayChain for the frames to come (a live gain, TGC or dynamic-range control).");
 }
 
 }  // namespace warpslice::python

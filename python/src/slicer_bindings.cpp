@@ -18,14 +18,6 @@
 namespace warpslice::python {
 namespace {
 
-// A vector's storage handed to numpy, which frees it with the array: no copy.
-template <class T>
-py::array owned_array(std::vector<T>&& values, std::vector<py::ssize_t> shape) {
-  auto* owned = new std::vector<T>(std::move(values));
-  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
-  return py::array_t<T>(shape, owned->data(), free_when_done);
-}
-
 Interpolation interpolation_of(const std::string& name) {
   for (Interpolation i : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic})
     if (name == interpolation_name(i)) return i;
@@ -42,21 +34,6 @@ struct SliceResult {
   py::object image, further_images, element_ids, rest_points;
   py::dict stats;
 };
-
-py::dict stats_dict(const SliceStats& s) {
-  py::dict d;
-  d["cut_elements"] = s.cut_elements;
-  d["visited_elements"] = s.visited_elements;
-  d["inverted_elements"] = s.inverted_elements;
-  d["pixels_inside"] = s.pixels_inside;
-  d["hull_searched_elements"] = s.hull_searched_elements;
-  d["hull_pixels"] = s.hull_pixels;
-  d["newton_iterations"] = s.newton_iterations;
-  d["max_newton_iterations"] = s.max_newton_iterations;
-  d["reassigned_pixels"] = s.reassigned_pixels;
-  d["unresolved_pixels"] = s.unresolved_pixels;
-  return d;
-}
 
 // The slicer with what it keeps references to: the mesh and the volumes live as long as it does.
 class PySlicer {
@@ -182,18 +159,18 @@ void bind_slicer(py::module_& m) {
            }),
            py::arg("probe"), "From the JSON of a probe file, as a dict.")
       .def("image_plane", &Probe::image_plane)
+      .def_property_readonly(
+          "pose", [](const Probe& p) { return pose_dict(p.pose); }, "where the face is: {centre, axis, lateral}")
       .def(
-          "field_of_view",
-          [](const Probe& probe) {
-            const PixelMask mask = probe.field_of_view();
-            py::array_t<bool> out({static_cast<py::ssize_t>(mask.height()), static_cast<py::ssize_t>(mask.width())});
-            std::fill_n(out.mutable_data(), out.size(), false);
-            auto o = out.mutable_unchecked<2>();
-            for (std::int64_t j = 0; j < mask.height(); ++j)
-              for (const PixelMask::Span& span : mask.row(j))
-                for (std::int64_t i = span.begin; i < span.end; ++i) o(j, i) = true;
-            return out;
+          "with_pose",
+          [](const Probe& p, const py::dict& pose) {
+            Probe moved = p;
+            moved.pose = pose_from_dict(pose, "Probe.with_pose");
+            return moved;
           },
+          py::arg("pose"), "The same probe at another pose ({centre, axis, lateral}, as `pose` gives it).")
+      .def(
+          "field_of_view", [](const Probe& probe) { return mask_array(probe.field_of_view()); },
           "(height, width) bool: the pixels inside the probe's field of view")
       .def("to_json", &probe_to_json)
       .def("__repr__", [](const Probe& p) {

@@ -11,6 +11,10 @@ with numpy arrays in and out::
     frame = ws.Slicer(mesh, volume).slice(ws.read_plane("plane.json"), model.deformed_nodes())
     frame.image  # (height, width) float32, the values the CLI writes
 
+and the modality chain: UltrasoundSimulator (B-mode frames from an echo volume, or from CT or
+labels with speckle), DisplayChain, WindowLevel (CT/MR display) and make_speckle_envelope, with
+settings as the dicts of a scene file's sections.
+
 Errors in the input raise warpslice.InputError (a ValueError), files that cannot be opened or
 written warpslice.IoError (an OSError), each with the library's one-line message.
 """
@@ -34,12 +38,24 @@ from ._warpslice import (
     write_volume,
 )
 
-try:  # with the apps' scene player (a build with the CLI)
-    from ._warpslice import ScenePlayer, scene_frame_times
+try:  # with the apps' scene player (a build with the CLI), whose reader takes the modalities' settings
+    from ._warpslice import (
+        DisplayChain,
+        ScenePlayer,
+        UltrasoundFrame,
+        UltrasoundSimulator,
+        WindowLevel,
+        ct_window_presets,
+        make_speckle_envelope,
+        make_speckle_volume,
+        scene_frame_times,
+    )
 except ImportError:  # pragma: no cover
-    ScenePlayer = scene_frame_times = None
+    DisplayChain = ScenePlayer = UltrasoundFrame = UltrasoundSimulator = WindowLevel = None
+    ct_window_presets = make_speckle_envelope = make_speckle_volume = scene_frame_times = None
 
 __all__ = [
+    "DisplayChain",
     "ImagePlane",
     "InputError",
     "IoError",
@@ -49,7 +65,13 @@ __all__ = [
     "ScenePlayer",
     "SliceResult",
     "Slicer",
+    "UltrasoundFrame",
+    "UltrasoundSimulator",
     "Volume",
+    "WindowLevel",
+    "ct_window_presets",
+    "make_speckle_envelope",
+    "make_speckle_volume",
     "models",
     "read_mesh",
     "read_plane",

@@ -81,5 +81,19 @@ TEST(Volume, WorldAndIndexFramesAreInverse) {
   EXPECT_LT((g.world_from_index(Vec3(1, 0, 0)) - g.origin - 0.5 * g.direction.col(0)).norm(), 1e-12);
 }
 
+TEST(Volume, NearestValueIsTheNearestVoxelClampedToTheGrid) {
+  Volume ramp = linear_ramp_volume();
+  VolumeGeometry g = ramp.geometry();
+  g.spacing = {0.5, 2.0, 1.0};
+  g.origin = {10, -3, 7};
+  const Volume volume(g, ramp.voxels());
+  // Voxel (2, 1, 3) lies at (11, -1, 10); a point 0.2 voxel away from it is its value.
+  EXPECT_EQ(volume.nearest_value(Vec3(11.1, -1.4, 9.8)), volume.value(2, 1, 3));
+  // Far outside, the nearest voxel on the border (a label volume's edge, not a made-up value).
+  EXPECT_EQ(volume.nearest_value(Vec3(-100, -100, -100)), volume.value(0, 0, 0));
+  EXPECT_EQ(volume.nearest_value(Vec3(100, 100, 100)), volume.value(3, 4, 5));
+  EXPECT_EQ(volume.nearest_value(Vec3(11.0, 100, 7.4)), volume.value(2, 4, 0));
+}
+
 }  // namespace
 }  // namespace warpslice

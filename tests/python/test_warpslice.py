@@ -259,3 +259,31 @@ def test_several_planes_of_one_deformed_state_are_each_planes_own_slice(scene):
         assert np.array_equal(result.image, alone.image) and np.array_equal(result.element_ids, alone.element_ids)
         # Two volumes through one mapping: the second image is the first's, bit for bit (same volume).
         assert len(result.further_images) == 1 and np.array_equal(result.further_images[0], result.image)
+
+
+def test_the_typed_stubs_name_everything_the_module_has():
+    """Editors complete from _warpslice.pyi: every public name and member of the module is in it, and
+    it names nothing the module lacks."""
+    import ast
+    import inspect
+
+    module = ws._warpslice
+    stubs = ast.parse((pathlib.Path(module.__file__).parent / "_warpslice.pyi").read_text())
+    stubbed = {}
+    for node in stubs.body:
+        if isinstance(node, ast.ClassDef):
+            stubbed[node.name] = {n.name if not isinstance(n, ast.AnnAssign) else n.target.id
+                                  for n in node.body if isinstance(n, (ast.FunctionDef, ast.AnnAssign))}
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[node.name] = None
+        elif isinstance(node, ast.AnnAssign):
+            stubbed[node.target.id] = None
+    helpers = {"Pose", "PathLike", "Vector3"}  # the stubs' own type aliases
+    public = {name for name in dir(module) if not name.startswith("_")}
+    assert public == set(stubbed) - helpers
+    for name, members in stubbed.items():
+        if members is None or name in helpers or issubclass(getattr(module, name), Exception):
+            continue
+        cls = getattr(module, name)
+        have = {m for m, _ in inspect.getmembers(cls) if not m.startswith("_")}
+        assert have == members - {"__init__"}, name

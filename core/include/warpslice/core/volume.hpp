@@ -48,6 +48,9 @@ class Volume {
 
   /// Voxel value as float; index must be inside the grid.
   float value(std::int64_t i, std::int64_t j, std::int64_t k) const;
+  /// The value of the voxel nearest the world point `x` (mm), clamped to the grid: what a label
+  /// volume holds there.
+  float nearest_value(const Vec3& x) const;
   /// Smallest and largest voxel value.
   std::pair<float, float> value_range() const;
 

@@ -90,6 +90,9 @@ class UltrasoundSimulator {
   const DisplayChain& display() const { return m_settings.display; }
   const ScanGeometry& scan() const { return m_scan; }
   const PixelMask& field_of_view() const { return m_fov; }
+  /// Every pixel's depth along its beam (mm, row-major; NaN where nothing is sampled): where the
+  /// display chain's TGC is evaluated.
+  std::span<const float> pixel_depths() const { return m_depth; }
   /// The sample planes' offsets along the image plane's normal (mm).
   std::span<const double> sample_offsets() const { return m_offsets; }
   /// Pixels each sample plane samples (the beam's reach at each depth).

@@ -1,0 +1,99 @@
+// The conversions the bindings share: numpy views of the library's data, positions in, poses,
+// pixel masks and dicts both ways.
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "warpslice/core/error.hpp"
+
+namespace warpslice::python {
+
+void make_read_only(py::array& array) {
+  py::detail::array_proxy(array.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+}
+
+py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t columns, py::handle owner) {
+  py::array_t<double> view({count, columns}, {columns * sizeof(double), sizeof(double)}, data, owner);
+  make_read_only(view);
+  return view;
+}
+
+py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const py::handle& points, std::size_t n,
+                                                                         const char* what) {
+  auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
+  if (!array || array.ndim() != 2 || array.shape(1) != 3 || static_cast<std::size_t>(array.shape(0)) != n)
+    throw InputError(fmt::format("{}: expected an (n, 3) array of {} positions, one per mesh node", what, n));
+  return array;
+}
+
+std::string json_text(const py::handle& object) {
+  return py::module_::import("json").attr("dumps")(object).cast<std::string>();
+}
+
+py::dict stats_dict(const SliceStats& s) {
+  py::dict d;
+  d["cut_elements"] = s.cut_elements;
+  d["visited_elements"] = s.visited_elements;
+  d["inverted_elements"] = s.inverted_elements;
+  d["pixels_inside"] = s.pixels_inside;
+  d["hull_searched_elements"] = s.hull_searched_elements;
+  d["hull_pixels"] = s.hull_pixels;
+  d["newton_iterations"] = s.newton_iterations;
+  d["max_newton_iterations"] = s.max_newton_iterations;
+  d["reassigned_pixels"] = s.reassigned_pixels;
+  d["unresolved_pixels"] = s.unresolved_pixels;
+  return d;
+}
+
+py::dict pose_dict(const ProbePose& pose) {
+  py::dict d;
+  d["centre"] = std::vector<double>{pose.centre.x(), pose.centre.y(), pose.centre.z()};
+  d["axis"] = std::vector<double>{pose.axis.x(), pose.axis.y(), pose.axis.z()};
+  d["lateral"] = std::vector<double>{pose.lateral.x(), pose.lateral.y(), pose.lateral.z()};
+  return d;
+}
+
+ProbePose pose_from_dict(const py::handle& pose, const std::string& what) {
+  if (!py::isinstance<py::dict>(pose))
+    throw InputError(fmt::format("{}: a pose is a dict of centre, axis and lateral", what));
+  const auto d = py::reinterpret_borrow<py::dict>(pose);
+  const auto vector = [&](const char* key) {
+    if (!d.contains(key)) throw InputError(fmt::format("{}: the pose has no \"{}\"", what, key));
+    std::vector<double> v;
+    try {
+      v = d[key].cast<std::vector<double>>();
+    } catch (const py::cast_error&) {
+      throw InputError(fmt::format("{}: pose \"{}\" must be three numbers", what, key));
+    }
+    if (v.size() != 3) throw InputError(fmt::format("{}: pose \"{}\" must be three numbers", what, key));
+    return Vec3(v[0], v[1], v[2]);
+  };
+  ProbePose p;
+  p.centre = vector("centre"), p.axis = vector("axis"), p.lateral = vector("lateral");
+  for (const auto& [key, value] : d)
+    if (const std::string k = key.cast<std::string>(); k != "centre" && k != "axis" && k != "lateral")
+      throw InputError(fmt::format("{}: unknown pose key \"{}\" (expected centre, axis, lateral)", what, k));
+  p.validate(what);
+  return p;
+}
+
+py::array_t<bool> mask_array(const PixelMask& mask) {
+  py::array_t<bool> out({static_cast<py::ssize_t>(mask.height()), static_cast<py::ssize_t>(mask.width())});
+  std::fill_n(out.mutable_data(), out.size(), false);
+  auto o = out.mutable_unchecked<2>();
+  for (std::int64_t j = 0; j < mask.height(); ++j)
+    for (const PixelMask::Span& span : mask.row(j))
+      for (std::int64_t i = span.begin; i < span.end; ++i) o(j, i) = true;
+  return out;
+}
+
+PixelMask mask_from_array(const py::handle& array, std::int64_t width, std::int64_t height, const std::string& what) {
+  const auto mask = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!mask || mask.ndim() != 2 || mask.shape(0) != height || mask.shape(1) != width)
+    throw InputError(fmt::format("{}: expected a ({}, {}) bool mask", what, height, width));
+  const bool* inside = mask.data();
+  return PixelMask::from_predicate(width, height,
+                                   [&](std::int64_t i, std::int64_t j) { return inside[j * width + i]; });
+}
+
+}  // namespace warpslice::python

@@ -1,5 +1,6 @@
-# Scene files and their player, shared by `warpslice run` and the probe demo app.
-add_library(warpslice_scene STATIC scene.cpp scene_player.cpp)
+# Scene files, their player and their recorder, shared by `warpslice run`, the probe demo app and
+# the Python module.
+add_library(warpslice_scene STATIC scene.cpp scene_player.cpp scene_recorder.cpp)
 target_include_directories(warpslice_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(warpslice_scene PUBLIC warpslice_demo_scene PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 warpslice_set_warnings(warpslice_scene)

@@ -5,27 +5,42 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <cmath>
+#include <cstdio>
+#include <functional>
 #include <mutex>
+#include <optional>
 
 #include "bindings.hpp"
 #include "scene.hpp"
 #include "scene_player.hpp"
+#include "scene_recorder.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice::python {
 namespace {
 
+// A scene file, or the same JSON as a dict whose relative paths start at `folder`.
+Scene scene_of(const py::object& scene, const std::filesystem::path& folder) {
+  if (py::isinstance<py::dict>(scene)) return parse_scene_json(json_text(scene), folder / "scene.json");
+  return read_scene_file(scene.cast<std::filesystem::path>());
+}
+
+// Progress on stderr in whole tens of percent, a line per step, as the CLI's on a pipe.
+std::function<void(const std::string&, double)> stderr_progress() {
+  return [label = std::string(), last = -1](const std::string& step, double fraction) mutable {
+    const int tenth = static_cast<int>(std::floor(fraction * 10.0));
+    if (step == label && tenth == last) return;
+    label = step, last = tenth;
+    std::fprintf(stderr, "run: %s: %d %%\n", step.c_str(), tenth * 10);
+  };
+}
+
 class PyScenePlayer {
  public:
   // A scene file, or the same JSON as a dict whose relative paths start at `folder`.
   PyScenePlayer(const py::object& scene, const std::filesystem::path& folder) {
-    Scene parsed;
-    if (py::isinstance<py::dict>(scene)) {
-      const std::string text = py::module_::import("json").attr("dumps")(scene).cast<std::string>();
-      parsed = parse_scene_json(text, folder / "scene.json");
-    } else {
-      parsed = read_scene_file(scene.cast<std::filesystem::path>());
-    }
+    const Scene parsed = scene_of(scene, folder);
     py::gil_scoped_release unlocked;
     m_player = std::make_shared<ScenePlayer>(parsed);
   }
@@ -106,16 +121,40 @@ void bind_scenes(py::module_& m) {
   m.def(
       "scene_frame_times",
       [](const py::object& scene, const std::filesystem::path& folder) {
-        const Scene parsed =
-            py::isinstance<py::dict>(scene)
-                ? parse_scene_json(py::module_::import("json").attr("dumps")(scene).cast<std::string>(),
-                                   folder / "scene.json")
-                : read_scene_file(scene.cast<std::filesystem::path>());
+        const Scene parsed = scene_of(scene, folder);
         return parsed.trajectory.frame_times(parsed.fps);
       },
       py::arg("scene"), py::arg("folder") = ".",
       "The times (s) of a scene's frames, from its trajectory and fps: what ScenePlayer.render takes, without "
       "loading the scene.");
+  m.def(
+      "run_scene",
+      [](const py::object& scene, const std::filesystem::path& folder, const std::optional<std::filesystem::path>& out,
+         std::size_t frames, bool progress) {
+        Scene parsed = scene_of(scene, folder);
+        if (out) parsed.output_folder = *out;
+        SceneRecording r;
+        {
+          py::gil_scoped_release unlocked;
+          r = record_scene(parsed, frames, progress ? stderr_progress() : nullptr,
+                           progress ? [](const std::string& line) { std::fprintf(stderr, "run: %s\n", line.c_str()); }
+                                    : std::function<void(const std::string&)>());
+        }
+        py::dict d;
+        d["frames"] = r.frames;
+        d["output_folder"] = parsed.output_folder;
+        d["deform_seconds"] = r.deform_seconds;
+        d["slice_seconds"] = r.slice_seconds;
+        d["acoustic_seconds"] = r.acoustic_seconds;
+        d["display_seconds"] = r.display_seconds;
+        d["most_contact_nodes"] = r.most_contact_nodes;
+        return d;
+      },
+      py::arg("scene"), py::arg("folder") = ".", py::arg("out") = py::none(), py::arg("frames") = 0,
+      py::arg("progress") = false,
+      "Plays a scene and writes its outputs as `warpslice run` does (the same files, bit for bit): `out` replaces "
+      "its output folder, `frames` > 0 plays the first ones only. Returns the frame count, the folder and the "
+      "summed seconds of each stage. The GIL is released.");
   py::class_<PyScenePlayer>(m, "ScenePlayer",
                             "A scene (as `warpslice run` plays it) loaded once: any frame of its trajectory on demand.")
       .def(py::init<const py::object&, const std::filesystem::path&>(), py::arg("scene"), py::arg("folder") = ".",

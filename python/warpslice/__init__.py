@@ -48,11 +48,12 @@ try:  # with the apps' scene player (a build with the CLI), whose reader takes t
         ct_window_presets,
         make_speckle_envelope,
         make_speckle_volume,
+        run_scene,
         scene_frame_times,
     )
 except ImportError:  # pragma: no cover
     DisplayChain = ScenePlayer = UltrasoundFrame = UltrasoundSimulator = WindowLevel = None
-    ct_window_presets = make_speckle_envelope = make_speckle_volume = scene_frame_times = None
+    ct_window_presets = make_speckle_envelope = make_speckle_volume = run_scene = scene_frame_times = None
 
 __all__ = [
     "DisplayChain",
@@ -77,6 +78,7 @@ __all__ = [
     "read_plane",
     "read_probe",
     "read_volume",
+    "run_scene",
     "scene_frame_times",
     "write_mesh",
     "write_volume",

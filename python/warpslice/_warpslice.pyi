@@ -107,6 +107,13 @@ class ScenePlayer:
     def probe(self) -> Probe: ...
     def set_display(self, display: DisplayChain) -> None: ...
 
+def run_scene(
+    scene: Union[PathLike, dict],
+    folder: PathLike = ".",
+    out: Optional[PathLike] = None,
+    frames: int = 0,
+    progress: bool = False,
+) -> dict: ...
 def scene_frame_times(scene: Union[PathLike, dict], folder: PathLike = ".") -> list[float]: ...
 
 class SliceResult:

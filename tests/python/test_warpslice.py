@@ -227,6 +227,32 @@ def test_a_scene_player_renders_the_frames_warpslice_run_writes(tmp_path):
         player.render(4)
 
 
+def test_run_scene_writes_warpslice_runs_files_byte_for_byte(tmp_path):
+    scene = {
+        "mesh": {"demo_phantom": {}},
+        "source": {"demo_phantom": {"spacing_mm": 0.5}},
+        "model": {"type": "condensed-linear"},
+        "probe": {"preset": "linear-38", "depth_mm": 40},
+        "trajectory": {"fps": 4, "keys": [{"t": 0, "centre": [30, 40, 90], "axis": [0, 0, -1], "lateral": [1, 0, 0]},
+                                          {"t": 1, "centre": [30, 50, 87], "axis": [0, 0, -1], "lateral": [1, 0, 0]}]},
+        "output": {"folder": "cli", "png": True, "exr": True, "element_ids": True, "mha": "sequence.mha",
+                   "contact_sheet": "sheet.png"},
+    }
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    cli("run", str(tmp_path / "scene.json"))
+    summary = ws.run_scene(scene, folder=tmp_path, out=tmp_path / "python")
+    assert summary["frames"] == 5 and summary["most_contact_nodes"] > 0 and summary["slice_seconds"] > 0
+    written = sorted(p.name for p in (tmp_path / "cli").iterdir())
+    assert written == sorted(p.name for p in (tmp_path / "python").iterdir())
+    assert {"sequence.mha", "sheet.png", "frame_0004.png", "frame_0004.exr", "frame_0004_ids.mha"} <= set(written)
+    for name in written:
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "python" / name).read_bytes(), name
+    assert ws.run_scene(tmp_path / "scene.json", out=tmp_path / "two", frames=2)["frames"] == 2
+    assert len(list((tmp_path / "two").glob("frame_*.png"))) == 2
+    with pytest.raises(ws.InputError, match="an mr source makes no ultrasound"):
+        ws.run_scene({**scene, "source": {"mr": "t1.mha"}}, folder=tmp_path)
+
+
 def test_a_probe_slice_is_the_cli_probe_slice_bit_for_bit(scene, tmp_path):
     probe_json = {"preset": "convex-60", "centre": [30, 45, 84], "axis": [0, 0, -1], "lateral": [1, 0, 0],
                   "depth_mm": 60, "spacing_mm": 0.4}

@@ -362,6 +362,10 @@ void bind_modalities(py::module_& m) {
           "`slice --window-preset mr` is 1-99 %)")
       .def_readonly("window", &WindowLevel::window)
       .def_readonly("level", &WindowLevel::level)
+      .def_property_readonly(
+          "low", [](const WindowLevel& w) { return w.display().low; }, "the value shown black (write_image's low)")
+      .def_property_readonly(
+          "high", [](const WindowLevel& w) { return w.display().high; }, "the value shown white (write_image's high)")
       .def(
           "apply",
           [](const WindowLevel& wl, const py::handle& image) {

@@ -11,6 +11,7 @@
 #include "bindings.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/io/image_file.hpp"
 #include "warpslice/io/plane_file.hpp"
 #include "warpslice/modalities/probe.hpp"
 #include "warpslice/modalities/probe_file.hpp"
@@ -151,6 +152,21 @@ void bind_slicer(py::module_& m) {
                            p.spacing[1]);
       });
   m.def("read_plane", &read_plane_file, py::arg("path"), "Reads and validates a plane file (JSON).");
+  m.def(
+      "write_image",
+      [](const std::filesystem::path& path, const ImagePlane& plane, const py::handle& image, float low, float high) {
+        const auto values = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(image);
+        if (!values || values.ndim() != 2 || values.shape(0) != plane.size[1] || values.shape(1) != plane.size[0])
+          throw InputError(
+              fmt::format("{}: expected a ({}, {}) image for the plane", path.string(), plane.size[1], plane.size[0]));
+        const std::span<const float> pixels{values.data(), static_cast<std::size_t>(values.size())};
+        py::gil_scoped_release unlocked;
+        write_image_file(path, plane, pixels, {low, high});
+      },
+      py::arg("path"), py::arg("plane"), py::arg("image"), py::arg("low") = 0.0f, py::arg("high") = 255.0f,
+      "Writes a (height, width) image of `plane` as the CLI does, by extension, atomically: .mha/.mhd (float32, "
+      "with the plane's geometry), .exr (float32) or .png (8-bit: low .. high onto 0 .. 255, e.g. a "
+      "WindowLevel's low and high).");
 
   py::class_<Probe>(m, "Probe",
                     "An ultrasound probe (linear, curvilinear, phased) at a pose: its image plane and field of view.")

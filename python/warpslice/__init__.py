@@ -34,6 +34,7 @@ from ._warpslice import (
     read_plane,
     read_probe,
     read_volume,
+    write_image,
     write_mesh,
     write_volume,
 )
@@ -80,6 +81,7 @@ __all__ = [
     "read_volume",
     "run_scene",
     "scene_frame_times",
+    "write_image",
     "write_mesh",
     "write_volume",
 ]

@@ -212,6 +212,9 @@ def test_window_level_gives_the_cli_pngs_greys(tmp_path, window):
     grey = wl.apply(image)
     assert grey.dtype == np.uint8 and grey.shape == image.shape
     assert np.array_equal(grey, png)
+    # Written from Python with the window's ends, the same file.
+    ws.write_image(tmp_path / "python.png", ws.read_plane(tmp_path / "plane.json"), image, wl.low, wl.high)
+    assert (tmp_path / "python.png").read_bytes() == (tmp_path / "slice.png").read_bytes()
     assert grey.min() == 0 and grey.max() == 255  # random HU span every window
 
 
@@ -245,6 +248,10 @@ def test_bad_modality_settings_raise_the_librarys_message(echo_run, tmp_path):
         ws.WindowLevel.percentile(echo, 60, 10)
     with pytest.raises(ws.InputError, match="density"):
         ws.make_speckle_envelope((0, 0, 0), (1, 1, 1), (8, 8, 8), scatterer_density=0.0)
+    plane = ws.ImagePlane([0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1], [4, 3])
+    with pytest.raises(ws.InputError, match=r"x\.png: expected a \(3, 4\) image"):
+        ws.write_image(tmp_path / "x.png", plane, np.zeros((4, 3)))
+    assert not (tmp_path / "x.png").exists()
     with pytest.raises(ws.InputError, match="bool mask"):
         ws.DisplayChain().apply(np.ones((4, 5), np.float32), np.zeros((4, 5), np.float32), np.ones((5, 4), bool))
 

@@ -156,9 +156,10 @@ class Sweep:
         tasks = []
         for combination in self.combinations():
             scene = combination["scene"]
-            key = scene_key(scene, self.scene_folder)
+            inputs = scene_inputs(scene, self.scene_folder)
             base = {"combination": combination["id"], "params": combination["params"], "scene": scene,
-                    "folder": str(self.scene_folder), "key": key}
+                    "folder": str(self.scene_folder), "key": scene_key(scene, self.scene_folder, inputs),
+                    "inputs": inputs}
             try:
                 count = len(ws.scene_frame_times(scene, self.scene_folder))
                 # The image's size is the probe's, whatever its pose: the arrays are made before any
@@ -177,27 +178,63 @@ class Sweep:
         return tasks
 
 
-def scene_key(scene: dict, folder: pathlib.Path) -> str:
-    """A content hash of a scene: its JSON and the size and modification time of every file it
-    names (a volume rewritten in place is a new scene)."""
-    digest = hashlib.sha256(json.dumps(scene, sort_keys=True).encode())
-    digest.update(str(folder).encode())
+# SHA-256 of each input file's bytes, by path, size and modification time: a file is read once per
+# process however many combinations name it, and again when it is rewritten.
+_file_digests: dict[tuple[str, int, int], str] = {}
+_file_digests_lock = threading.Lock()
 
-    def files(value: Any) -> Iterable[str]:
+
+def file_digest(path: pathlib.Path) -> str:
+    """SHA-256 of a file's contents (memoized while its size and modification time stay)."""
+    stat = path.stat()
+    memo = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    with _file_digests_lock:
+        if memo in _file_digests:
+            return _file_digests[memo]
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    with _file_digests_lock:
+        _file_digests[memo] = digest.hexdigest()
+    return digest.hexdigest()
+
+
+def scene_inputs(scene: dict, folder: pathlib.Path) -> dict[str, str]:
+    """The files a scene names (any string that is a file or folder relative to `folder`: meshes,
+    volumes, DICOM series folders, setups, tissue tables, tracker CSVs) and the SHA-256 of each
+    one's contents; a folder's is over its files' names and digests."""
+
+    def strings(value: Any) -> Iterable[str]:
         if isinstance(value, dict):
             for v in value.values():
-                yield from files(v)
+                yield from strings(v)
         elif isinstance(value, list):
             for v in value:
-                yield from files(v)
+                yield from strings(v)
         elif isinstance(value, str):
             yield value
 
-    for name in sorted(set(files(scene))):
+    inputs = {}
+    for name in sorted(set(strings(scene))):
         path = folder / name
         if path.is_file():
-            stat = path.stat()
-            digest.update(f"{name}:{stat.st_size}:{stat.st_mtime_ns}".encode())
+            inputs[name] = file_digest(path)
+        elif path.is_dir():
+            digest = hashlib.sha256()
+            for f in sorted(q for q in path.rglob("*") if q.is_file()):
+                digest.update(f"{f.relative_to(path)}:{file_digest(f)}\n".encode())
+            inputs[name] = digest.hexdigest()
+    return inputs
+
+
+def scene_key(scene: dict, folder: pathlib.Path, inputs: Optional[dict[str, str]] = None) -> str:
+    """A content hash of a scene: its JSON, its folder and the contents of every file it names (a
+    volume rewritten is a new scene; one touched but unchanged is not)."""
+    digest = hashlib.sha256(json.dumps(scene, sort_keys=True).encode())
+    digest.update(str(folder).encode())
+    for name, file_hash in sorted((inputs if inputs is not None else scene_inputs(scene, folder)).items()):
+        digest.update(f"{name}:{file_hash}".encode())
     return digest.hexdigest()[:16]
 
 
@@ -280,8 +317,8 @@ def run_task(task: dict, output: str, previews: bool = False) -> dict:
         return record
     start = time.perf_counter()
     record = {"task": task["task"], "combination": task["combination"], "params": task["params"],
-              "key": task["key"], "range": task["frames"], "frames": [], "worker": os.getpid(),
-              "loaded_scene": False}
+              "key": task["key"], "inputs": task.get("inputs", {}), "range": task["frames"], "frames": [],
+              "worker": os.getpid(), "loaded_scene": False}
     try:
         if "error" in task:
             raise ValueError(task["error"])
@@ -342,7 +379,10 @@ def write_manifest(sweep: Sweep, records: list[dict], seconds: float, workers: O
     frames = sorted((f for r in records for f in r["frames"]), key=lambda f: (f["combination"], f["frame"]))
     failed = [{"task": r["task"], "combination": r["combination"], "params": r["params"], "error": r["error"]}
               for r in records if r.get("status") == "failed"]
-    combinations = [{"id": c["id"], "params": c["params"]} for c in sweep.combinations()]
+    # Each combination's scene key and the SHA-256 of every input file, as its tasks saw them.
+    provenance = {r["combination"]: {"key": r["key"], "inputs": r.get("inputs", {})} for r in records if "key" in r}
+    combinations = [{"id": c["id"], "params": c["params"], **provenance.get(c["id"], {})}
+                    for c in sweep.combinations()]
     rendered = sum(len(r["frames"]) for r in records if not r.get("skipped"))
     summary = {"tasks": len(records), "skipped": sum(1 for r in records if r.get("skipped")),
                "failed_tasks": len(failed), "frames": len(frames), "rendered_frames": rendered, "seconds": seconds,

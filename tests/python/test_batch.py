@@ -95,6 +95,31 @@ def test_the_sweep_expands_into_combinations_and_tasks(tmp_path, serial):
     assert batch.merge_patch({"a": {"b": 1, "c": 2}}, {"a": {"b": None, "d": 3}}) == {"a": {"c": 2, "d": 3}}
 
 
+def test_a_scenes_key_hashes_the_contents_of_the_files_it_names(tmp_path, serial):
+    tissues, series = tmp_path / "tissues.json", tmp_path / "series"
+    tissues.write_text("{}")
+    series.mkdir()
+    (series / "slice1.dcm").write_bytes(b"one")
+    scene = {"mesh": "missing.vtu", "tissues": "tissues.json", "source": {"ct": "series"}, "model": {"type": "none"}}
+    inputs = batch.scene_inputs(scene, tmp_path)
+    assert set(inputs) == {"tissues.json", "series"}  # neither a missing file nor a plain string
+    assert inputs["tissues.json"] == hashlib.sha256(b"{}").hexdigest()
+    key = batch.scene_key(scene, tmp_path)
+    stat = tissues.stat()
+    os.utime(tissues, ns=(stat.st_atime_ns, stat.st_mtime_ns + 5_000_000_000))  # touched, the same bytes
+    assert batch.scene_key(scene, tmp_path) == key
+    tissues.write_text('{"labels": {}}')
+    assert batch.scene_key(scene, tmp_path) != key
+    tissues.write_text("{}")
+    assert batch.scene_key(scene, tmp_path) == key
+    (series / "slice1.dcm").write_bytes(b"two")  # a file inside a folder input
+    assert batch.scene_key(scene, tmp_path) != key
+    # The manifest names each combination's key and inputs (the demo phantom has no files).
+    tasks = batch.Sweep.read(serial["sweep"]).tasks()
+    assert [(c["id"], c["key"], c["inputs"]) for c in serial["combinations"]] == [
+        ("c0000", tasks[0]["key"], {}), ("c0001", tasks[-1]["key"], {})]
+
+
 def test_two_worker_processes_give_the_serial_frames(tmp_path, serial, cluster):
     path = write_sweep(tmp_path)
     manifest = batch.run(path, client=cluster, quiet=True)

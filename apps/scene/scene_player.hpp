@@ -40,6 +40,8 @@ class ScenePlayer {
 
   const Scene& scene() const { return m_scene; }
   const Mesh& mesh() const { return *m_mesh; }
+  /// The mesh file's grid, with its point and cell data (the demo phantom's: its cells alone).
+  const UnstructuredGrid& grid() const { return m_grid; }
   std::size_t num_frames() const { return m_times.size(); }
   /// The speckle envelope volume of a ct or labels source (synthesized or read); empty otherwise.
   const Volume& speckle() const { return m_speckle; }

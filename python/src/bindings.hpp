@@ -51,8 +51,10 @@ py::array image_copy(std::span<const T> values, std::int64_t width, std::int64_t
   return out;
 }
 
-/// A dict, list or number as JSON text, for the library's JSON readers (the same schema as its files).
-std::string json_text(const py::handle& object);
+/// A dict, list or number as JSON text, for the library's JSON readers (the same schema as its
+/// files); numpy values become the numbers and lists they hold. InputError naming `what` for a
+/// value JSON cannot hold (NaN, an object).
+std::string json_text(const py::handle& object, const std::string& what);
 
 /// A slice's counts as a dict (cut elements, pixels inside, Newton iterations, ...).
 py::dict stats_dict(const SliceStats& stats);

@@ -26,8 +26,21 @@ py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const p
   return array;
 }
 
-std::string json_text(const py::handle& object) {
-  return py::module_::import("json").attr("dumps")(object).cast<std::string>();
+std::string json_text(const py::handle& object, const std::string& what) {
+  // numpy scalars and arrays as the numbers and lists they hold; NaN and infinity are not JSON.
+  const py::cpp_function plain([](const py::handle& value) -> py::object {
+    if (py::hasattr(value, "tolist")) return value.attr("tolist")();
+    throw py::type_error(
+        fmt::format("{} is not a JSON value", py::str(py::type::handle_of(value)).cast<std::string>()));
+  });
+  try {
+    return py::module_::import("json")
+        .attr("dumps")(object, py::arg("allow_nan") = false, py::arg("default") = plain)
+        .cast<std::string>();
+  } catch (py::error_already_set& e) {
+    if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+    throw InputError(fmt::format("{}: not JSON: {}", what, py::str(e.value()).cast<std::string>()));
+  }
 }
 
 py::dict stats_dict(const SliceStats& s) {
@@ -71,7 +84,7 @@ ProbePose pose_from_dict(const py::handle& pose, const std::string& what) {
   ProbePose p;
   p.centre = vector("centre"), p.axis = vector("axis"), p.lateral = vector("lateral");
   for (const auto& [key, value] : d)
-    if (const std::string k = key.cast<std::string>(); k != "centre" && k != "axis" && k != "lateral")
+    if (const std::string k = py::str(key).cast<std::string>(); k != "centre" && k != "axis" && k != "lateral")
       throw InputError(fmt::format("{}: unknown pose key \"{}\" (expected centre, axis, lateral)", what, k));
   p.validate(what);
   return p;

@@ -32,7 +32,7 @@ UltrasoundSettings settings_of(const py::object& ultrasound, const py::object& d
   py::dict sections;
   if (!ultrasound.is_none()) sections["ultrasound"] = ultrasound;
   if (!display.is_none()) sections["display"] = display;
-  return parse_ultrasound_settings_json(json_text(sections), probe, source);
+  return parse_ultrasound_settings_json(json_text(sections, source), probe, source);
 }
 
 DisplayChain display_of(const py::object& display, const std::string& source) {
@@ -42,10 +42,28 @@ DisplayChain display_of(const py::object& display, const std::string& source) {
   return settings_of(py::none(), display, Probe{}, source).display;
 }
 
-TissueTable tissues_of(const py::object& tissues) {
+TissueTable tissues_of(const py::object& tissues, const std::string& source) {
   if (tissues.is_none()) return TissueTable::defaults();
-  if (py::isinstance<py::dict>(tissues)) return parse_tissue_table_json(json_text(tissues), "tissues");
-  return read_tissue_table(tissues.cast<std::filesystem::path>());
+  if (py::isinstance<py::dict>(tissues))
+    return parse_tissue_table_json(json_text(tissues, source + ": tissues"), source + ": tissues");
+  std::filesystem::path path;
+  try {
+    path = tissues.cast<std::filesystem::path>();
+  } catch (const py::cast_error&) {
+    throw InputError(source + ": tissues must be a tissue table dict or the path of its JSON file");
+  }
+  return read_tissue_table(path);
+}
+
+std::shared_ptr<Volume> volume_of(const py::object& volume, const char* what, const std::string& source) {
+  if (!py::isinstance<Volume>(volume))
+    throw InputError(fmt::format("{}: {} must be a Volume (warpslice.read_volume or warpslice.Volume)", source, what));
+  return volume.cast<std::shared_ptr<Volume>>();
+}
+
+// A pose as a dict of centre, axis and lateral, or a Probe's.
+ProbePose pose_of(const py::object& pose, const std::string& what) {
+  return py::isinstance<Probe>(pose) ? pose.cast<const Probe&>().pose : pose_from_dict(pose, what);
 }
 
 py::dict step_dict(const DisplayStep& step) {
@@ -113,7 +131,7 @@ class PyUltrasoundSimulator {
   PyUltrasoundSimulator(const PyMesh& mesh, const Probe& probe, const py::object& echo, const py::object& ct,
                         const py::object& labels, const py::object& speckle, const py::object& tissues,
                         const py::object& ultrasound, const py::object& display)
-      : m_mesh(mesh.mesh) {
+      : m_mesh(mesh.mesh), m_probe(probe) {
     const std::string source = "UltrasoundSimulator";
     const int sources = int(!echo.is_none()) + int(!ct.is_none()) + int(!labels.is_none());
     if (sources != 1) throw InputError(source + ": give exactly one of echo, ct and labels");
@@ -122,15 +140,17 @@ class PyUltrasoundSimulator {
     if (!echo.is_none() && !tissues.is_none()) throw InputError(source + ": tissues applies to ct and labels only");
     if (echo.is_none() && speckle.is_none())
       throw InputError(source + ": a ct or labels source needs a speckle envelope volume (make_speckle_envelope)");
-    const UltrasoundSettings settings = settings_of(ultrasound, display, probe, source);
+    const bool chain = py::isinstance<DisplayChain>(display);
+    UltrasoundSettings settings = settings_of(ultrasound, chain ? py::none() : display, probe, source);
+    if (chain) settings.display = display.cast<DisplayChain>();
     if (!echo.is_none()) {
-      m_volumes = {echo.cast<std::shared_ptr<Volume>>()};
+      m_volumes = {volume_of(echo, "echo", source)};
       py::gil_scoped_release unlocked;
       m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, *m_volumes[0], probe, settings);
     } else {
-      m_volumes = {(ct.is_none() ? labels : ct).cast<std::shared_ptr<Volume>>(),
-                   speckle.cast<std::shared_ptr<Volume>>()};
-      TissueTable table = tissues_of(tissues);
+      m_volumes = {volume_of(ct.is_none() ? labels : ct, ct.is_none() ? "labels" : "ct", source),
+                   volume_of(speckle, "speckle", source)};
+      TissueTable table = tissues_of(tissues, source);
       py::gil_scoped_release unlocked;
       m_simulator = std::make_unique<UltrasoundSimulator>(*m_mesh, *m_volumes[0],
                                                           ct.is_none() ? AnatomyKind::Labels : AnatomyKind::Ct,
@@ -177,8 +197,9 @@ class PyUltrasoundSimulator {
   // `frames` renders in a C++ loop: each one's seconds, the reference render()'s own time is
   // measured against (docs/python.md).
   std::vector<double> time_renders(const py::object& pose, const py::object& deformed_nodes, int frames) {
-    const ProbePose p = py::isinstance<Probe>(pose) ? pose.cast<const Probe&>().pose
-                                                    : pose_from_dict(pose, "UltrasoundSimulator.time_renders");
+    if (frames < 1)
+      throw InputError(fmt::format("UltrasoundSimulator.time_renders: {} frames: give 1 or more", frames));
+    const ProbePose p = pose_of(pose, "UltrasoundSimulator.time_renders");
     const auto nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "time_renders: deformed_nodes");
     const std::span<const Vec3> x{reinterpret_cast<const Vec3*>(nodes.data()), m_mesh->num_nodes()};
     std::vector<double> seconds;
@@ -193,14 +214,18 @@ class PyUltrasoundSimulator {
   }
 
   const UltrasoundSimulator& simulator() const { return *m_simulator; }
+  // As it was given: the simulator's own probe moves to each frame's pose, under the render lock.
+  const Probe& probe() const { return m_probe; }
   void set_display(const py::object& display) {
     DisplayChain chain = display_of(display, "UltrasoundSimulator.set_display");
+    py::gil_scoped_release unlocked;  // a frame being rendered finishes first: others run meanwhile
     const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
     m_simulator->set_display(std::move(chain));
   }
 
  private:
   std::shared_ptr<const Mesh> m_mesh;
+  Probe m_probe;
   std::vector<std::shared_ptr<Volume>> m_volumes;
   std::unique_ptr<UltrasoundSimulator> m_simulator;
   std::mutex m_busy;
@@ -250,7 +275,7 @@ void bind_modalities(py::module_& m) {
                            "A scanner's display chain, echo envelope to 8-bit grey: decompression, TGC, gain, log "
                            "compression and grey map, in that order.")
       .def(py::init([](const py::object& display) { return display_of(display, "DisplayChain"); }),
-           py::arg("display") = py::dict(),
+           py::arg("display") = py::none(),
            "From a scene's \"display\" section as a dict (decompress_db, tgc [[depth_mm, dB], ...], gain_db, "
            "dynamic_range_db, grey_map [[level, grey], ...], background), with a scene's defaults: gain_db "
            "-dynamic_range_db / 2, so a synthetic envelope's median shows at mid grey.")
@@ -309,15 +334,16 @@ void bind_modalities(py::module_& m) {
            py::arg("ultrasound") = py::none(), py::arg("display") = py::none(),
            "One source, as a scene's \"source\": `echo` (an envelope or B-mode Volume), or `ct` / `labels` with a "
            "`speckle` envelope Volume and `tissues` (a tissue table dict or JSON file; default table). `ultrasound` "
-           "and `display` are a scene's sections as dicts, with its defaults. The probe's shape and sizes are fixed "
-           "here; its pose comes with each frame.")
+           "and `display` are a scene's sections as dicts, with its defaults (`display` may be a DisplayChain). The "
+           "probe's shape and sizes are fixed here; its pose comes with each frame.")
       .def("render", &PyUltrasoundSimulator::render, py::arg("pose"), py::arg("deformed_nodes") = py::none(),
            "The frame of the probe at `pose` ({centre, axis, lateral}, or a Probe's pose) through the mesh at "
            "`deformed_nodes` ((n, 3) mm; None: at rest). The GIL is released while it renders.")
       .def("time_renders", &PyUltrasoundSimulator::time_renders, py::arg("pose"), py::arg("deformed_nodes"),
            py::arg("frames"),
            "Seconds of each of `frames` renders timed in a C++ loop: the C++ cost that render()'s is compared with.")
-      .def_property_readonly("probe", [](const PyUltrasoundSimulator& s) { return s.simulator().probe(); })
+      .def_property_readonly("probe", &PyUltrasoundSimulator::probe,
+                             "the probe as it was given (its shape and sizes; its pose then)")
       .def_property_readonly(
           "field_of_view", [](const PyUltrasoundSimulator& s) { return mask_array(s.simulator().field_of_view()); },
           "(height, width) bool")
@@ -338,8 +364,9 @@ void bind_modalities(py::module_& m) {
           "the elevational beam's sample planes, offsets along the normal (mm)")
       .def_property_readonly("display", [](const PyUltrasoundSimulator& s) { return s.simulator().display(); })
       .def("set_display", &PyUltrasoundSimulator::set_display, py::arg("display"),
-           "Another display chain (a DisplayChain, or a scene's \"display\" dict) for the frames to come: only the "
-           "gains per pixel are recomputed.");
+           "Another display chain (a DisplayChain, or a scene's \"display\" dict, which replaces the whole chain: "
+           "merge a change into the dict it was built from) for the frames to come: only the gains per pixel are "
+           "recomputed.");
 
   py::class_<WindowLevel>(m, "WindowLevel",
                           "CT and MR display: level - window/2 .. level + window/2 onto black .. white, clamped.")
@@ -395,8 +422,11 @@ void bind_modalities(py::module_& m) {
       py::arg("scatterer_density") = py::none(), py::arg("progress") = false,
       "A float32 speckle envelope volume (median 1) on the grid of `size` (i, j, k) voxels: random scatterers "
       "convolved with a Gaussian PSF (`psf_sigma`, mm per voxel axis) and envelope-detected. `echogenicity` and "
-      "`scatterer_density` are numbers or Volumes, sampled at the voxel nearest each point (a tissue's density map "
-      "over a label volume gives a scene's synthesized speckle, bit for bit). The GIL is released.");
+      "`scatterer_density` are numbers or Volumes, sampled at the voxel nearest each point. A scene's synthesized "
+      "speckle is this with psf_sigma (0.35, 0.8, 0.35), its source's seed (1 unless given) and a density Volume "
+      "of its tissues' scatterer_density over the anatomy, on the grid of its output.speckle_volume: bit for bit "
+      "where float32 holds the densities exactly. `progress` prints to the process's stderr. The GIL is "
+      "released.");
   m.def(
       "make_speckle_volume",
       [](const Vec3& origin, const Vec3& spacing, const Index3& size, const Mat3& direction, const Vec3& psf_sigma,

@@ -50,8 +50,7 @@ class PyModel {
  private:
   static DeformationSetup parse(const PyMesh& mesh, const py::object& setup) {
     if (py::isinstance<py::dict>(setup)) {
-      const std::string text = py::module_::import("json").attr("dumps")(setup).cast<std::string>();
-      return parse_setup_json(text, "setup", *mesh.mesh, mesh.grid);
+      return parse_setup_json(json_text(setup, "setup"), "setup", *mesh.mesh, mesh.grid);
     }
     return read_setup_file(setup.cast<std::filesystem::path>(), *mesh.mesh, mesh.grid);
   }

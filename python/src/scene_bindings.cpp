@@ -22,7 +22,8 @@ namespace {
 
 // A scene file, or the same JSON as a dict whose relative paths start at `folder`.
 Scene scene_of(const py::object& scene, const std::filesystem::path& folder) {
-  if (py::isinstance<py::dict>(scene)) return parse_scene_json(json_text(scene), folder / "scene.json");
+  if (py::isinstance<py::dict>(scene))
+    return parse_scene_json(json_text(scene, (folder / "scene.json").string()), folder / "scene.json");
   return read_scene_file(scene.cast<std::filesystem::path>());
 }
 
@@ -48,7 +49,7 @@ class PyScenePlayer {
   // What the player loaded, shared with Python: each keeps the player alive. Python's Volume
   // offers no way to write its voxels (its array is a read-only view), so the const it loses
   // here is kept.
-  PyMesh mesh() const { return {std::shared_ptr<const Mesh>(m_player, &m_player->mesh()), {}}; }
+  PyMesh mesh() const { return {std::shared_ptr<const Mesh>(m_player, &m_player->mesh()), m_player->grid()}; }
   std::shared_ptr<Volume> volume() const { return shared(m_player->volume()); }
   py::object speckle() const {
     const bool none = std::visit([](const auto& v) { return v.empty(); }, m_player->speckle().voxels());
@@ -57,6 +58,7 @@ class PyScenePlayer {
   }
   Probe probe() const { return m_player->scene().probe; }
   void set_display(const DisplayChain& display) {
+    py::gil_scoped_release unlocked;  // the frame being rendered may take a while: others run meanwhile
     const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
     m_player->set_display(display);
   }
@@ -71,13 +73,16 @@ class PyScenePlayer {
     check_frame(k);
     SceneFrame frame;
     UltrasoundFrame last;
-    std::vector<Vec3> deformed;
+    std::vector<double> deformed;  // x, y, z per node
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
       frame = m_player->render(k);
       last = *frame.image;  // the player's image lives until its next render: copied under the lock
-      if (with_deformed_nodes) deformed.assign(m_player->deformed_nodes().begin(), m_player->deformed_nodes().end());
+      if (with_deformed_nodes) {
+        const std::span<const Vec3> x = m_player->deformed_nodes();
+        deformed.assign(x.data()->data(), x.data()->data() + 3 * x.size());
+      }
     }
     py::dict d;
     d["index"] = frame.index;
@@ -94,10 +99,8 @@ class PyScenePlayer {
     d["display_seconds"] = last.display_seconds;
     d["converged"] = frame.solve.converged;
     if (with_deformed_nodes) {
-      const auto n = static_cast<py::ssize_t>(deformed.size());
-      std::vector<double> xyz(reinterpret_cast<const double*>(deformed.data()),
-                              reinterpret_cast<const double*>(deformed.data()) + 3 * deformed.size());
-      d["deformed_nodes"] = owned_array(std::move(xyz), {n, 3});
+      const auto n = static_cast<py::ssize_t>(deformed.size() / 3);
+      d["deformed_nodes"] = owned_array(std::move(deformed), {n, 3});
     }
     return d;
   }

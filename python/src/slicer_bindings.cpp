@@ -170,9 +170,7 @@ void bind_slicer(py::module_& m) {
 
   py::class_<Probe>(m, "Probe",
                     "An ultrasound probe (linear, curvilinear, phased) at a pose: its image plane and field of view.")
-      .def(py::init([](const py::dict& probe) {
-             return parse_probe_json(py::module_::import("json").attr("dumps")(probe).cast<std::string>(), "probe");
-           }),
+      .def(py::init([](const py::dict& probe) { return parse_probe_json(json_text(probe, "probe"), "probe"); }),
            py::arg("probe"), "From the JSON of a probe file, as a dict.")
       .def("image_plane", &Probe::image_plane)
       .def_property_readonly(

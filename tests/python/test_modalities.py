@@ -106,6 +106,14 @@ def test_the_display_chain_turns_a_frames_envelope_into_its_greys(echo_run):
     assert np.array_equal(simulator.render(frames[2]["pose"], frames[2]["deformed_nodes"]).grey, sequence[2])
     player.set_display(ws.DisplayChain({**ECHO_SCENE["display"], "gain_db": -15}))
     assert np.array_equal(player.render(2)["grey"], brighter)
+    player.set_display(chain)  # the fixture's player as the other tests find it
+    assert np.array_equal(player.render(2)["grey"], sequence[2])
+    # A simulator takes a DisplayChain as its display too.
+    again = ws.UltrasoundSimulator(player.mesh, player.probe, echo=player.volume,
+                                   ultrasound=ECHO_SCENE["ultrasound"], display=chain)
+    assert np.array_equal(again.render(frames[2]["pose"], frames[2]["deformed_nodes"]).grey, sequence[2])
+    seconds = again.time_renders(frames[2]["pose"], frames[2]["deformed_nodes"], 3)
+    assert len(seconds) == 3 and min(seconds) > 0
 
 
 # Exactly representable densities: a scene computes them in double, a Volume holds float32.
@@ -139,6 +147,7 @@ def test_a_label_source_with_python_speckle_is_the_scenes_bit_for_bit(tmp_path):
     (tmp_path / "scene.json").write_text(json.dumps(scene))
     cli("run", str(tmp_path / "scene.json"))
     written = ws.read_volume(tmp_path / "frames" / "speckle.mha")
+    assert np.array_equal(ws.ScenePlayer(tmp_path / "scene.json").speckle.array, written.array)
 
     # The scene's speckle: each voxel's scatterer density from the tissue under it.
     density = np.choose(labels, [1.0, 1.0, 0.5, 0.25]).astype(np.float32)
@@ -162,6 +171,65 @@ def test_a_label_source_with_python_speckle_is_the_scenes_bit_for_bit(tmp_path):
     vessel = grey[(np.abs(depth - 18) < 2)[:, column], column - 10: column + 10].mean()
     tissue = grey[(np.abs(depth - 8) < 2)[:, column], column - 10: column + 10].mean()
     assert vessel < tissue / 2, (vessel, tissue)
+
+
+def test_a_ct_source_is_the_scenes_bit_for_bit_and_bone_casts_a_shadow(tmp_path):
+    labels = labelled_box(tmp_path)
+    hu = np.choose(labels, [0, 40, -100, 20]).astype(np.int16)
+    hu[14:17, :, 12:28] = 1200  # a bone plate 14-16 mm deep, 16 mm wide, under the probe's centre
+    ws.write_volume(tmp_path / "ct.mha", ws.Volume(hu))
+    speckle = ws.make_speckle_envelope((0, 0, 0), (0.5, 0.5, 0.5), (81, 81, 61), seed=9)
+    ws.write_volume(tmp_path / "speckle.mha", speckle)
+    cli("mesh", "--box", "40", "40", "30", "--cells", "8", "8", "6", "--out", str(tmp_path / "rest.vtu"))
+    rest = ws.read_mesh(tmp_path / "rest.vtu")
+    ws.write_mesh(tmp_path / "box.vtu", rest, np.zeros_like(rest.rest_nodes))
+    pose = {"centre": [20, 20, 30], "axis": [0, 0, -1], "lateral": [1, 0, 0]}
+    scene = {
+        "mesh": "box.vtu",
+        "source": {"ct": "ct.mha", "speckle": "speckle.mha"},
+        "probe": {"preset": "linear-38", "depth_mm": 28, "spacing_mm": 0.25},
+        "trajectory": {"keys": [{"t": 0, **pose}]},
+        "ultrasound": {"frequency_mhz": np.float64(7.5)},  # numpy numbers are JSON numbers
+        "output": {"png": False, "mha": "sequence.mha"},
+    }
+    scene_json = {**scene, "ultrasound": {"frequency_mhz": 7.5}}
+    (tmp_path / "scene.json").write_text(json.dumps(scene_json))
+    cli("run", str(tmp_path / "scene.json"))
+    player = ws.ScenePlayer(scene, folder=tmp_path)
+    assert player.mesh.point_data("displacement") is not None  # the mesh file's data came along
+    probe = player.probe.with_pose(pose)
+    simulator = ws.UltrasoundSimulator(player.mesh, probe, ct=ws.read_volume(tmp_path / "ct.mha"),
+                                       speckle=ws.read_volume(tmp_path / "speckle.mha"),
+                                       ultrasound=scene["ultrasound"])
+    assert simulator.probe.pose == pose
+    frame = simulator.render(pose)
+    assert np.array_equal(frame.grey, read_sequence(tmp_path / "frames" / "sequence.mha", *frame.grey.shape)[0])
+    # Below the plate (16 mm and deeper) the columns under it are in its acoustic shadow.
+    depth, grey = simulator.depth_mm, frame.grey.astype(float)
+    lateral = (np.arange(grey.shape[1]) - grey.shape[1] // 2) * 0.25
+    deep = (depth > 19) & (depth < 26)
+    under = grey[deep & (np.abs(lateral) < 6)[None, :]].mean()
+    beside = grey[deep & (np.abs(lateral) > 12)[None, :]].mean()
+    assert under < beside / 3, (under, beside)
+
+
+def test_speckle_volumes_follow_echogenicity_and_their_display(tmp_path):
+    half = np.ones((20, 20, 40), dtype=np.float32)
+    half[:, :, 20:] = 0.25  # x >= 20 mm: a quarter of the backscatter
+    envelope = ws.make_speckle_envelope((0, 0, 0), (1, 1, 1), (40, 20, 20), psf_sigma=(0.7, 0.7, 0.7), seed=4,
+                                        echogenicity=ws.Volume(half))
+    e = envelope.array
+    assert envelope.voxel_type == "float32" and e.shape == (20, 20, 40)
+    ratio = np.median(e[:, :, 25:]) / np.median(e[:, :, :15])
+    assert 0.2 < ratio < 0.3, ratio
+    bmode = ws.make_speckle_volume((0, 0, 0), (1, 1, 1), (40, 20, 20), psf_sigma=(0.7, 0.7, 0.7), seed=4,
+                                   echogenicity=ws.Volume(half))
+    assert bmode.voxel_type == "uint8"
+    # The default display is 50 dB with the median at level 0.45: the same as that chain applied
+    # slice by slice at depth 0.
+    chain = ws.DisplayChain({"dynamic_range_db": 50, "gain_db": -27.5})
+    expected = np.stack([chain.apply(e[k], np.zeros_like(e[k])) for k in range(e.shape[0])])
+    assert np.array_equal(bmode.array, expected)
 
 
 def test_a_label_the_table_lacks_is_refused_by_name(tmp_path):
@@ -223,6 +291,16 @@ def test_bad_modality_settings_raise_the_librarys_message(echo_run, tmp_path):
     mesh, probe, echo = player.mesh, player.probe, player.volume
     with pytest.raises(ws.InputError, match="exactly one of echo, ct and labels"):
         ws.UltrasoundSimulator(mesh, probe)
+    with pytest.raises(ws.InputError, match="echo must be a Volume"):
+        ws.UltrasoundSimulator(mesh, probe, echo=str(tmp_path / "echo.mha"))
+    with pytest.raises(ws.InputError, match="tissues must be a tissue table dict"):
+        ws.UltrasoundSimulator(mesh, probe, ct=echo, speckle=echo, tissues=5)
+    with pytest.raises(ws.InputError, match="not JSON"):
+        ws.UltrasoundSimulator(mesh, probe, echo=echo, ultrasound={"frequency_mhz": float("nan")})
+    with pytest.raises(ws.InputError, match="not JSON"):
+        ws.DisplayChain({"gain_db": object()})
+    with pytest.raises(ws.InputError, match="0 frames: give 1 or more"):
+        ws.UltrasoundSimulator(mesh, probe, echo=echo).time_renders(frames[0]["pose"], frames[0]["deformed_nodes"], 0)
     with pytest.raises(ws.InputError, match="speckle applies to ct and labels"):
         ws.UltrasoundSimulator(mesh, probe, echo=echo, speckle=echo)
     with pytest.raises(ws.InputError, match="needs a speckle envelope volume"):

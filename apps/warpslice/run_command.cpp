@@ -22,7 +22,10 @@ int run_scene(const RunArgs& args) {
   const SceneRecording r = record_scene(
       scene, static_cast<std::size_t>(std::max(args.frames, 0)),
       [&](const std::string& label, double fraction) {
-        if (label != step_label) step = std::make_unique<Progress>("run: " + label), step_label = label;
+        if (label != step_label) {
+          step.reset();  // the last step's line is finished before the next one starts
+          step = std::make_unique<Progress>("run: " + label), step_label = label;
+        }
         step->update(fraction);
       },
       [](const std::string& line) { notice("run: " + line); });

@@ -216,6 +216,12 @@ class PyUltrasoundSimulator {
   const UltrasoundSimulator& simulator() const { return *m_simulator; }
   // As it was given: the simulator's own probe moves to each frame's pose, under the render lock.
   const Probe& probe() const { return m_probe; }
+  // Under the render lock, as set_display replaces it there.
+  DisplayChain display() {
+    py::gil_scoped_release unlocked;
+    const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
+    return m_simulator->display();
+  }
   void set_display(const py::object& display) {
     DisplayChain chain = display_of(display, "UltrasoundSimulator.set_display");
     py::gil_scoped_release unlocked;  // a frame being rendered finishes first: others run meanwhile
@@ -257,7 +263,7 @@ SpeckleVolumeOptions speckle_options(const Vec3& origin, const Vec3& spacing, co
   o.echogenicity = field_of(echogenicity, "echogenicity");
   o.scatterer_density = field_of(scatterer_density, "scatterer_density");
   if (progress) {
-    // Whole tens of percent on stderr, as the CLI reports its long steps.
+    // Whole tens of percent on stderr, a line each, as a log keeps it.
     o.progress = [last = -1](double f) mutable {
       const int tenth = static_cast<int>(std::floor(f * 10.0));
       if (tenth == last) return;
@@ -362,7 +368,7 @@ void bind_modalities(py::module_& m) {
             return std::vector<double>(o.begin(), o.end());
           },
           "the elevational beam's sample planes, offsets along the normal (mm)")
-      .def_property_readonly("display", [](const PyUltrasoundSimulator& s) { return s.simulator().display(); })
+      .def_property_readonly("display", &PyUltrasoundSimulator::display, "the display chain of the frames to come")
       .def("set_display", &PyUltrasoundSimulator::set_display, py::arg("display"),
            "Another display chain (a DisplayChain, or a scene's \"display\" dict, which replaces the whole chain: "
            "merge a change into the dict it was built from) for the frames to come: only the gains per pixel are "

@@ -27,7 +27,7 @@ Scene scene_of(const py::object& scene, const std::filesystem::path& folder) {
   return read_scene_file(scene.cast<std::filesystem::path>());
 }
 
-// Progress on stderr in whole tens of percent, a line per step, as the CLI's on a pipe.
+// Progress on stderr in whole tens of percent, a line each, as a log keeps it.
 std::function<void(const std::string&, double)> stderr_progress() {
   return [label = std::string(), last = -1](const std::string& step, double fraction) mutable {
     const int tenth = static_cast<int>(std::floor(fraction * 10.0));

@@ -178,53 +178,107 @@ class Sweep:
         return tasks
 
 
-# SHA-256 of each input file's bytes, by path, size and modification time: a file is read once per
-# process however many combinations name it, and again when it is rewritten.
-_file_digests: dict[tuple[str, int, int], str] = {}
+# SHA-256 of each input file's bytes, by what stat says of it (device, inode, size, modification
+# and change times): a file is read once per process however many combinations name it, and again
+# when it is rewritten. As git's index does, a file modified in the last seconds is not memoized:
+# a rewrite within one timestamp tick would keep the same times.
+_file_digests: dict[tuple, str] = {}
+_used_digests: set[tuple] = set()  # those this process looked up: what its cache file keeps
 _file_digests_lock = threading.Lock()
+_RACY_SECONDS = 2.0
+
+
+def _stat_key(path: pathlib.Path) -> tuple:
+    st = path.stat()
+    return (str(path.resolve()), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
 
 
 def file_digest(path: pathlib.Path) -> str:
-    """SHA-256 of a file's contents (memoized while its size and modification time stay)."""
-    stat = path.stat()
-    memo = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    """SHA-256 of a file's contents (memoized while stat says it is the same file, unchanged)."""
+    memo = _stat_key(path)
     with _file_digests_lock:
         if memo in _file_digests:
+            _used_digests.add(memo)
             return _file_digests[memo]
     digest = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
-    with _file_digests_lock:
-        _file_digests[memo] = digest.hexdigest()
+    if time.time_ns() - memo[4] > _RACY_SECONDS * 1e9:
+        with _file_digests_lock:
+            _file_digests[memo] = digest.hexdigest()
+            _used_digests.add(memo)
     return digest.hexdigest()
 
 
+def load_digest_cache(path: pathlib.Path) -> None:
+    """Digests kept by an earlier run (the output's input_digests.json): a resumed sweep does not
+    read its inputs again. An unreadable cache is ignored: the digests are computed afresh."""
+    try:
+        entries = json.loads(path.read_text())
+        with _file_digests_lock:
+            for entry in entries:
+                _file_digests[tuple(entry["stat"])] = str(entry["sha256"])
+    except (OSError, ValueError, TypeError, KeyError):
+        pass
+
+
+def save_digest_cache(path: pathlib.Path) -> None:
+    with _file_digests_lock:
+        entries = [{"stat": list(k), "sha256": _file_digests[k]} for k in sorted(_used_digests) if k in _file_digests]
+    write_atomically(path, json.dumps(entries))
+
+
+# The keys of a scene that name files (apps/scene/scene.hpp): what its readers open.
+_SCENE_PATHS = (("mesh",), ("source", "echo"), ("source", "ct"), ("source", "labels"), ("source", "mr"),
+                ("source", "speckle"), ("tissues",), ("model", "setup"), ("trajectory", "csv"))
+
+
+def _companions(path: pathlib.Path) -> list[pathlib.Path]:
+    """The files a volume reader opens beside the one named: a MetaImage header's ElementDataFile,
+    an Analyze/NIfTI pair's image; a DICOM folder's files (not its subfolders)."""
+    if path.is_dir():
+        return sorted(q for q in path.iterdir() if q.is_file())
+    name = path.name.lower()
+    if name.endswith(".mhd"):
+        with open(path, "rb") as f:
+            for line in f.read(1 << 16).decode("latin-1").splitlines():
+                key, _, value = line.partition("=")
+                if key.strip().upper() == "ELEMENTDATAFILE":
+                    value = value.strip()
+                    return [] if value.upper() in ("LOCAL", "LIST") or "%" in value else [path.parent / value]
+        return []
+    for header, image in ((".hdr", ".img"), (".hdr.gz", ".img.gz")):
+        if name.endswith(header):
+            return [path.with_name(path.name[: -len(header)] + image)]
+    return []
+
+
 def scene_inputs(scene: dict, folder: pathlib.Path) -> dict[str, str]:
-    """The files a scene names (any string that is a file or folder relative to `folder`: meshes,
-    volumes, DICOM series folders, setups, tissue tables, tracker CSVs) and the SHA-256 of each
-    one's contents; a folder's is over its files' names and digests."""
-
-    def strings(value: Any) -> Iterable[str]:
-        if isinstance(value, dict):
-            for v in value.values():
-                yield from strings(v)
-        elif isinstance(value, list):
-            for v in value:
-                yield from strings(v)
-        elif isinstance(value, str):
-            yield value
-
+    """The files a scene names (its mesh, volumes or DICOM series folders, speckle, tissue table,
+    setup and tracker CSV, relative to `folder`) and the SHA-256 of what its readers read of each:
+    the file, and the data file beside a MetaImage header or an Analyze/NIfTI header; a folder's
+    digest is over its files' names and digests."""
     inputs = {}
-    for name in sorted(set(strings(scene))):
-        path = folder / name
+    for keys in _SCENE_PATHS:
+        value: Any = scene
+        for key in keys:
+            value = value.get(key) if isinstance(value, dict) else None
+        if not isinstance(value, str):
+            continue
+        path = folder / value
+        if not path.exists():
+            continue  # the scene's reader names it when the task runs
+        companions = [c for c in _companions(path) if c.is_file()]
+        if not companions:  # one file: its own SHA-256, as sha256sum prints it
+            inputs[value] = file_digest(path)
+            continue
+        digest = hashlib.sha256()
         if path.is_file():
-            inputs[name] = file_digest(path)
-        elif path.is_dir():
-            digest = hashlib.sha256()
-            for f in sorted(q for q in path.rglob("*") if q.is_file()):
-                digest.update(f"{f.relative_to(path)}:{file_digest(f)}\n".encode())
-            inputs[name] = digest.hexdigest()
+            digest.update(f"{path.name}:{file_digest(path)}\n".encode())
+        for companion in companions:
+            digest.update(f"{companion.name}:{file_digest(companion)}\n".encode())
+        inputs[value] = digest.hexdigest()
     return inputs
 
 
@@ -409,7 +463,9 @@ def _planned(sweep: Sweep | str | os.PathLike) -> tuple[Sweep, list[dict]]:
     if not isinstance(sweep, Sweep):
         sweep = Sweep.read(sweep)
     sweep.output.mkdir(parents=True, exist_ok=True)
+    load_digest_cache(sweep.output / "input_digests.json")
     tasks = sweep.tasks()
+    save_digest_cache(sweep.output / "input_digests.json")
     prepare_arrays(sweep.output, tasks)
     return sweep, tasks
 

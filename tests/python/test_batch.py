@@ -112,8 +112,39 @@ def test_a_scenes_key_hashes_the_contents_of_the_files_it_names(tmp_path, serial
     assert batch.scene_key(scene, tmp_path) != key
     tissues.write_text("{}")
     assert batch.scene_key(scene, tmp_path) == key
-    (series / "slice1.dcm").write_bytes(b"two")  # a file inside a folder input
+    (series / "slice1.dcm").write_bytes(b"two")  # a file inside a folder input, rewritten at once
     assert batch.scene_key(scene, tmp_path) != key
+    key = batch.scene_key(scene, tmp_path)
+    (series / "sub").mkdir()
+    (series / "sub" / "notes.txt").write_text("not read by the DICOM reader")
+    (tmp_path / "mesh").mkdir()  # a folder that happens to be named as the value of "reach"
+    assert batch.scene_key(scene, tmp_path) == key
+    assert batch.scene_inputs({**scene, "reach": "mesh"}, tmp_path) == batch.scene_inputs(scene, tmp_path)
+    # A MetaImage header's data file is an input too: rewriting only the .raw is a new scene.
+    ws.write_volume(tmp_path / "ct.mhd", ws.Volume(np.zeros((2, 2, 2), np.uint8)))
+    assert (tmp_path / "ct.raw").exists()
+    mhd_scene = {**scene, "source": {"ct": "ct.mhd"}}
+    mhd_key = batch.scene_key(mhd_scene, tmp_path)
+    ws.write_volume(tmp_path / "ct.mhd", ws.Volume(np.ones((2, 2, 2), np.uint8)))
+    assert batch.scene_key(mhd_scene, tmp_path) != mhd_key
+    # Digests kept in the output's cache are used (a resumed sweep does not read its inputs again);
+    # a file modified in the last seconds is never cached.
+    old = tmp_path / "old.json"
+    old.write_text("{}")
+    os.utime(old, ns=(time.time_ns() - 10**10, time.time_ns() - 10**10))
+    assert batch.file_digest(old) == hashlib.sha256(b"{}").hexdigest()
+    batch.save_digest_cache(tmp_path / "digests.json")
+    cache = json.loads((tmp_path / "digests.json").read_text())
+    assert [e["stat"][0] for e in cache if e["stat"][0] == str(old.resolve())]
+    assert not [e for e in cache if e["stat"][0] == str((tmp_path / "ct.raw").resolve())]  # just written
+    for e in cache:
+        e["sha256"] = "f" * 64
+    (tmp_path / "digests.json").write_text(json.dumps(cache))
+    batch._file_digests.clear()
+    batch.load_digest_cache(tmp_path / "digests.json")
+    assert batch.file_digest(old) == "f" * 64
+    batch._file_digests.clear()
+    batch._used_digests.clear()
     # The manifest names each combination's key and inputs (the demo phantom has no files).
     tasks = batch.Sweep.read(serial["sweep"]).tasks()
     assert [(c["id"], c["key"], c["inputs"]) for c in serial["combinations"]] == [

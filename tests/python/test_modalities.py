@@ -189,10 +189,10 @@ def test_a_ct_source_is_the_scenes_bit_for_bit_and_bone_casts_a_shadow(tmp_path)
         "source": {"ct": "ct.mha", "speckle": "speckle.mha"},
         "probe": {"preset": "linear-38", "depth_mm": 28, "spacing_mm": 0.25},
         "trajectory": {"keys": [{"t": 0, **pose}]},
-        "ultrasound": {"frequency_mhz": np.float64(7.5)},  # numpy numbers are JSON numbers
+        "ultrasound": {"frequency_mhz": np.float32(7.5), "scan_lines": np.int64(152)},  # numpy numbers are JSON's
         "output": {"png": False, "mha": "sequence.mha"},
     }
-    scene_json = {**scene, "ultrasound": {"frequency_mhz": 7.5}}
+    scene_json = {**scene, "ultrasound": {"frequency_mhz": 7.5, "scan_lines": 152}}
     (tmp_path / "scene.json").write_text(json.dumps(scene_json))
     cli("run", str(tmp_path / "scene.json"))
     player = ws.ScenePlayer(scene, folder=tmp_path)
@@ -201,7 +201,9 @@ def test_a_ct_source_is_the_scenes_bit_for_bit_and_bone_casts_a_shadow(tmp_path)
     simulator = ws.UltrasoundSimulator(player.mesh, probe, ct=ws.read_volume(tmp_path / "ct.mha"),
                                        speckle=ws.read_volume(tmp_path / "speckle.mha"),
                                        ultrasound=scene["ultrasound"])
-    assert simulator.probe.pose == pose
+    elsewhere = {**pose, "centre": [18, 20, 30]}
+    simulator.render(elsewhere)
+    assert simulator.probe.pose == pose  # the probe as given, not the last frame's
     frame = simulator.render(pose)
     assert np.array_equal(frame.grey, read_sequence(tmp_path / "frames" / "sequence.mha", *frame.grey.shape)[0])
     # Below the plate (16 mm and deeper) the columns under it are in its acoustic shadow.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -46,9 +47,30 @@ Volume::Volume(VolumeGeometry geometry, VoxelBuffer voxels, const std::string& s
                                  m_geometry.size[0], m_geometry.size[1], m_geometry.size[2], count));
 }
 
+Volume::Volume(VolumeGeometry geometry, VoxelSpan voxels, std::shared_ptr<const void> owner, const std::string& source)
+    : m_geometry(std::move(geometry)), m_borrowed(voxels), m_owner(std::move(owner)) {
+  if (!m_owner) throw std::logic_error("Volume: borrowed voxels need an owner that keeps them alive");
+  m_geometry.validate(source);
+  const std::size_t count = std::visit([](const auto& v) { return v.size(); }, m_borrowed);
+  if (count != static_cast<std::size_t>(m_geometry.num_voxels()))
+    throw InputError(fmt::format("{}: expected {} voxels ({} x {} x {}) but got {}", source, m_geometry.num_voxels(),
+                                 m_geometry.size[0], m_geometry.size[1], m_geometry.size[2], count));
+}
+
+VoxelSpan Volume::voxel_data() const {
+  if (m_owner) return m_borrowed;
+  return std::visit([](const auto& v) -> VoxelSpan { return std::span(v.data(), v.size()); }, m_voxels);
+}
+
+const VoxelBuffer& Volume::voxels() const {
+  if (m_owner) throw std::logic_error("Volume::voxels: the volume borrows its voxels; read voxel_data()");
+  return m_voxels;
+}
+
 float Volume::value(std::int64_t i, std::int64_t j, std::int64_t k) const {
   const std::size_t at = static_cast<std::size_t>(i + m_geometry.size[0] * (j + m_geometry.size[1] * k));
-  return std::visit([at](const auto& v) { return static_cast<float>(v[at]); }, m_voxels);
+  const auto at_index = [at](const auto& v) { return static_cast<float>(v[at]); };
+  return m_owner ? std::visit(at_index, m_borrowed) : std::visit(at_index, m_voxels);
 }
 
 float Volume::nearest_value(const Vec3& x) const {
@@ -65,7 +87,7 @@ std::pair<float, float> Volume::value_range() const {
         const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
         return {static_cast<float>(*lo), static_cast<float>(*hi)};
       },
-      m_voxels);
+      voxel_data());
 }
 
 }  // namespace warpslice

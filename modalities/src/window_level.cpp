@@ -54,7 +54,7 @@ WindowLevel percentile_window(const Volume& volume, double low_percent, double h
         for (const auto v : voxels)
           if (std::isfinite(static_cast<float>(v))) values.push_back(static_cast<float>(v));
       },
-      volume.voxels());
+      volume.voxel_data());
   if (values.empty()) throw InputError("percentile window: the volume has no finite voxel");
   // Nearest-rank percentiles.
   const auto rank = [&](double percent) {

@@ -52,7 +52,7 @@ class PyScenePlayer {
   PyMesh mesh() const { return {std::shared_ptr<const Mesh>(m_player, &m_player->mesh()), m_player->grid()}; }
   std::shared_ptr<Volume> volume() const { return shared(m_player->volume()); }
   py::object speckle() const {
-    const bool none = std::visit([](const auto& v) { return v.empty(); }, m_player->speckle().voxels());
+    const bool none = std::visit([](const auto& v) { return v.empty(); }, m_player->speckle().voxel_data());
     if (none) return py::none();
     return py::cast(shared(m_player->speckle()));
   }

@@ -14,35 +14,40 @@
 namespace warpslice::python {
 namespace {
 
+// An array's voxels as the volume's: borrowed when the array is C-ordered and aligned (numpy's
+// memory, kept alive by the volume), else copied once into a C-ordered buffer of the volume's own.
 template <class T>
-VoxelBuffer copy_voxels(const py::array& array) {
+std::shared_ptr<Volume> volume_of_type(const py::array& array, const VolumeGeometry& g, bool copy) {
+  const int flags = py::detail::array_proxy(array.ptr())->flags;
+  const bool borrowable =
+      (flags & py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_) && (flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_);
+  if (!copy && borrowable) {
+    // The last reference may go from any thread: the array is let go with the GIL held.
+    std::shared_ptr<const void> owner(new py::object(array), [](const void* p) {
+      py::gil_scoped_acquire gil;
+      delete static_cast<const py::object*>(p);
+    });
+    const std::span<const T> voxels(static_cast<const T*>(array.data()), static_cast<std::size_t>(array.size()));
+    return std::make_shared<Volume>(g, VoxelSpan(voxels), std::move(owner), "numpy array");
+  }
   const auto typed = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(array);
-  return std::vector<T>(typed.data(), typed.data() + typed.size());
+  return std::make_shared<Volume>(g, std::vector<T>(typed.data(), typed.data() + typed.size()), "numpy array");
 }
 
-// The library keeps its voxels in one owned buffer: an array comes in by one copy (which also
-// makes it C-ordered); what goes out is a view.
 std::shared_ptr<Volume> volume_from_array(const py::array& array, const Vec3& spacing, const Vec3& origin,
-                                          const Mat3& direction) {
+                                          const Mat3& direction, bool copy) {
   if (array.ndim() != 3)
     throw InputError(fmt::format("Volume: expected a 3-D array (k, j, i), got {} dimensions", array.ndim()));
   VolumeGeometry g;
   g.size = {array.shape(2), array.shape(1), array.shape(0)};
   g.spacing = spacing, g.origin = origin, g.direction = direction;
   const py::dtype type = array.dtype();
-  VoxelBuffer voxels;
-  if (type.is(py::dtype::of<std::uint8_t>()))
-    voxels = copy_voxels<std::uint8_t>(array);
-  else if (type.is(py::dtype::of<std::int16_t>()))
-    voxels = copy_voxels<std::int16_t>(array);
-  else if (type.is(py::dtype::of<std::uint16_t>()))
-    voxels = copy_voxels<std::uint16_t>(array);
-  else if (type.is(py::dtype::of<float>()))
-    voxels = copy_voxels<float>(array);
-  else
-    throw InputError(fmt::format("Volume: voxels of dtype {} are not supported; use uint8, int16, uint16 or float32",
-                                 py::str(static_cast<py::handle>(type)).cast<std::string>()));
-  return std::make_shared<Volume>(g, std::move(voxels), "numpy array");
+  if (type.is(py::dtype::of<std::uint8_t>())) return volume_of_type<std::uint8_t>(array, g, copy);
+  if (type.is(py::dtype::of<std::int16_t>())) return volume_of_type<std::int16_t>(array, g, copy);
+  if (type.is(py::dtype::of<std::uint16_t>())) return volume_of_type<std::uint16_t>(array, g, copy);
+  if (type.is(py::dtype::of<float>())) return volume_of_type<float>(array, g, copy);
+  throw InputError(fmt::format("Volume: voxels of dtype {} are not supported; use uint8, int16, uint16 or float32",
+                               py::str(static_cast<py::handle>(type)).cast<std::string>()));
 }
 
 py::array voxel_view(py::object self) {
@@ -58,11 +63,11 @@ py::array voxel_view(py::object self) {
         make_read_only(view);
         return py::array(view);
       },
-      v.voxels());
+      v.voxel_data());
 }
 
 std::uintptr_t buffer_address(const Volume& v) {
-  return std::visit([](const auto& buffer) { return reinterpret_cast<std::uintptr_t>(buffer.data()); }, v.voxels());
+  return std::visit([](const auto& buffer) { return reinterpret_cast<std::uintptr_t>(buffer.data()); }, v.voxel_data());
 }
 
 }  // namespace
@@ -71,11 +76,15 @@ void bind_volumes(py::module_& m) {
   py::class_<Volume, std::shared_ptr<Volume>>(m, "Volume",
                                               "A reference volume: voxels on a regular grid in an LPS frame (mm).")
       .def(py::init(&volume_from_array), py::arg("array"), py::arg("spacing") = Vec3(1, 1, 1),
-           py::arg("origin") = Vec3(0, 0, 0), py::arg("direction") = Mat3::Identity(),
-           "From a (k, j, i) array of uint8, int16, uint16 or float32 voxels (copied once). Voxel (i, j, k) "
-           "lies at origin + direction @ (spacing * (i, j, k)).")
+           py::arg("origin") = Vec3(0, 0, 0), py::arg("direction") = Mat3::Identity(), py::arg("copy") = false,
+           "From a (k, j, i) array of uint8, int16, uint16 or float32 voxels. Voxel (i, j, k) lies at origin + "
+           "direction @ (spacing * (i, j, k)). A C-ordered, aligned array is not copied: the volume reads its "
+           "memory (and keeps it alive), so writing to the array changes the volume; any other layout, or "
+           "copy=True, is copied once.")
       .def_property_readonly("array", &voxel_view, "the voxels as a read-only (k, j, i) view (no copy)")
       .def_property_readonly("buffer_address", &buffer_address, "address of the voxel buffer (to check for copies)")
+      .def_property_readonly("borrows", &Volume::borrows_voxels,
+                             "whether the voxels are a numpy array's memory rather than the volume's own")
       .def_property_readonly("spacing", [](const Volume& v) { return v.geometry().spacing; })
       .def_property_readonly("origin", [](const Volume& v) { return v.geometry().origin; })
       .def_property_readonly("direction", [](const Volume& v) { return v.geometry().direction; })

@@ -1,5 +1,9 @@
 #include "warpslice/core/volume.hpp"
 
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
@@ -93,6 +97,35 @@ TEST(Volume, NearestValueIsTheNearestVoxelClampedToTheGrid) {
   EXPECT_EQ(volume.nearest_value(Vec3(-100, -100, -100)), volume.value(0, 0, 0));
   EXPECT_EQ(volume.nearest_value(Vec3(100, 100, 100)), volume.value(3, 4, 5));
   EXPECT_EQ(volume.nearest_value(Vec3(11.0, 100, 7.4)), volume.value(2, 4, 0));
+}
+
+TEST(Volume, BorrowedVoxelsSampleAsOwnedOnesAndStayAliveWithTheVolume) {
+  const Volume owned = linear_ramp_volume();
+  auto memory = std::make_shared<std::vector<float>>(std::get<std::vector<float>>(owned.voxels()));
+  std::weak_ptr<std::vector<float>> watch = memory;
+  std::optional<Volume> borrowed;
+  borrowed.emplace(owned.geometry(), VoxelSpan(std::span<const float>(*memory)), memory);
+  memory.reset();
+  EXPECT_FALSE(watch.expired());  // the volume keeps its owner
+  EXPECT_TRUE(borrowed->borrows_voxels());
+  EXPECT_EQ(borrowed->type(), VoxelType::Float32);
+  EXPECT_EQ(std::get<std::span<const float>>(borrowed->voxel_data()).data(), watch.lock()->data());  // no copy
+  EXPECT_THROW(static_cast<void>(borrowed->voxels()), std::logic_error);
+  EXPECT_EQ(borrowed->value(2, 3, 4), owned.value(2, 3, 4));
+  EXPECT_EQ(borrowed->value_range(), owned.value_range());
+  with_sampler(owned, Interpolation::Linear, 0.0f, [&](auto a) {
+    with_sampler(*borrowed, Interpolation::Linear, 0.0f, [&](auto b) {
+      for (double x : {0.0, 1.3, 2.9}) EXPECT_EQ(a(x, 1.7, 3.2), b(x, 1.7, 3.2));
+    });
+  });
+  const Volume copy = *borrowed;  // copies share the borrowed voxels
+  borrowed.reset();
+  EXPECT_FALSE(watch.expired());
+  EXPECT_EQ(copy.value(1, 1, 1), owned.value(1, 1, 1));
+  // The count is checked as for owned voxels; an owner is required.
+  const std::vector<float> few(7);
+  EXPECT_THROW(Volume(owned.geometry(), VoxelSpan(std::span<const float>(few)), std::make_shared<int>(0)), InputError);
+  EXPECT_THROW(Volume(owned.geometry(), VoxelSpan(std::span<const float>(few)), nullptr), std::logic_error);
 }
 
 }  // namespace

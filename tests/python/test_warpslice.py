@@ -2,12 +2,14 @@
 numpy arrays come in and out as documented (views where promised, checked by address); bad input
 raises the library's message."""
 
+import gc
 import json
 import os
 import pathlib
 import subprocess
 import sys
 import threading
+import weakref
 import zlib
 
 import numpy as np
@@ -79,7 +81,7 @@ def test_meshes_read_as_the_cli_wrote_them_and_write_back_unchanged(scene, tmp_p
         assert np.array_equal(back.point_data("displacement"), u), name
 
 
-def test_volumes_come_in_by_one_copy_and_go_out_as_views(tmp_path):
+def test_volumes_borrow_c_ordered_arrays_copy_others_and_go_out_as_views(tmp_path):
     rng = np.random.default_rng(1)
     for dtype in (np.uint8, np.int16, np.uint16, np.float32):
         voxels = (rng.random((5, 6, 7)) * 100).astype(dtype)
@@ -88,16 +90,35 @@ def test_volumes_come_in_by_one_copy_and_go_out_as_views(tmp_path):
         assert volume.size == [7, 6, 5]
         view = volume.array
         assert view.dtype == dtype and np.array_equal(view, voxels)
-        # The view is the volume's own buffer, every time; the input was copied.
+        # A C-ordered array is borrowed: the volume's voxels are its memory; the view shows them.
+        assert volume.borrows and voxels.__array_interface__["data"][0] == volume.buffer_address
         assert view.__array_interface__["data"][0] == volume.buffer_address
-        assert volume.array.__array_interface__["data"][0] == volume.buffer_address
-        assert voxels.__array_interface__["data"][0] != volume.buffer_address
         assert not view.flags.writeable
+        # Another layout (Fortran order, a strided view) or copy=True is copied, C-ordered.
+        for other in (np.asfortranarray(voxels), voxels[:, :, ::-1]):
+            copied = ws.Volume(other)
+            assert not copied.borrows and other.__array_interface__["data"][0] != copied.buffer_address
+            assert np.array_equal(copied.array, other) and copied.array.flags.c_contiguous
+        forced = ws.Volume(voxels, copy=True)
+        assert not forced.borrows and forced.buffer_address != volume.buffer_address
         ws.write_volume(tmp_path / "v.mha", volume)
         back = ws.read_volume(tmp_path / "v.mha")
-        assert np.array_equal(back.array, voxels)
+        assert np.array_equal(back.array, voxels) and not back.borrows
         assert np.array_equal(back.spacing, volume.spacing) and np.array_equal(back.origin, volume.origin)
         assert np.array_equal(back.direction, direction)
+    # A borrowed array lives as long as its volume, and no longer; what is written to it is what
+    # the volume holds.
+    arr = np.zeros((4, 4, 4), dtype=np.float32)
+    volume = ws.Volume(arr)
+    alive = weakref.ref(arr)
+    arr[1, 2, 3] = 5.0
+    assert volume.array[1, 2, 3] == 5.0
+    del arr
+    gc.collect()
+    assert alive() is not None and volume.array[1, 2, 3] == 5.0
+    del volume
+    gc.collect()
+    assert alive() is None
     # A view holds its volume: the volume is the view's base, so it lives as long as the view.
     volume = ws.Volume(np.arange(8, dtype=np.uint8).reshape(2, 2, 2))
     view = volume.array
@@ -123,6 +144,12 @@ def test_a_slice_is_the_cli_slice_bit_for_bit(scene, tmp_path):
     assert result.stats["unresolved_pixels"] == 0
     inside = ids >= 0
     assert np.isfinite(result.rest_points[inside]).all() and np.isnan(result.rest_points[~inside]).all()
+    # The same voxels borrowed from a numpy array slice the same.
+    stored = ws.read_volume(scene / "speckle.mha")
+    borrowed = ws.Volume(np.array(stored.array), stored.spacing, stored.origin, stored.direction)
+    assert borrowed.borrows
+    again = ws.Slicer(mesh, borrowed).slice(ws.read_plane(scene / "plane.json"), deformed)
+    assert np.array_equal(again.image, expected)
     # The rest mesh (no deformed nodes given) is the identity: rest points are the pixel centres.
     plane = ws.read_plane(scene / "plane.json")
     rest = slicer.slice(plane, rest_points=True)

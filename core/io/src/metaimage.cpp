@@ -286,7 +286,7 @@ void write_metaimage(const std::filesystem::path& path, const Volume& volume, bo
         write_meta(path, geometry_fields(g.size, g.spacing, g.origin, g.direction, type, 1),
                    std::string_view(reinterpret_cast<const char*>(voxels.data()), voxels.size() * sizeof(T)), compress);
       },
-      volume.voxels());
+      volume.voxel_data());
 }
 
 void write_metaimage_plane(const std::filesystem::path& path, const ImagePlane& plane, MetaElementType type,

@@ -157,7 +157,7 @@ decltype(auto) with_sampler(const Volume& volume, Interpolation interpolation, f
         if (interpolation == Interpolation::Cubic) return f(CatmullRomSampler<Voxel>{buffer.data(), axes, background});
         return f(TrilinearSampler<Voxel>{buffer.data(), axes, background});
       },
-      volume.voxels());
+      volume.voxel_data());
 }
 
 }  // namespace warpslice

@@ -14,18 +14,41 @@
 namespace warpslice::python {
 namespace {
 
-// An array's voxels as the volume's: borrowed when the array is C-ordered and aligned (numpy's
-// memory, kept alive by the volume), else copied once into a C-ordered buffer of the volume's own.
+// Whether an array's memory lives as long as the array: numpy's own (at the root of its views), or
+// a bytes, bytearray or mmap object's. Not a view of memory nothing owns, such as SimpleITK's
+// GetArrayViewFromImage gives (valid while its image lives, which a volume cannot keep alive).
+bool memory_lives_with(const py::array& array) {
+  py::object at = array;
+  while (py::isinstance<py::array>(at)) {
+    if (py::detail::array_proxy(at.ptr())->flags & py::detail::npy_api::NPY_ARRAY_OWNDATA_) return true;
+    py::object base = at.attr("base");
+    if (base.is_none()) return false;
+    at = base;
+  }
+  const py::object mmap = py::module_::import("mmap").attr("mmap");
+  return py::isinstance<py::bytes>(at) || py::isinstance<py::bytearray>(at) || py::isinstance(at, mmap);
+}
+
+// An array's voxels as the volume's: borrowed (no copy, the array kept alive by the volume) when
+// it is C-ordered and aligned, and its memory lives with it or `copy` is False; else copied once
+// into a C-ordered buffer of the volume's own.
 template <class T>
-std::shared_ptr<Volume> volume_of_type(const py::array& array, const VolumeGeometry& g, bool copy) {
-  const int flags = py::detail::array_proxy(array.ptr())->flags;
-  const bool borrowable =
-      (flags & py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_) && (flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_);
-  if (!copy && borrowable) {
-    // The last reference may go from any thread: the array is let go with the GIL held.
+std::shared_ptr<Volume> volume_of_type(const py::array& array, const VolumeGeometry& g, const py::object& copy) {
+  const int flags = array.flags();
+  const bool layout = (flags & py::array::c_style) && (flags & py::detail::npy_api::NPY_ARRAY_ALIGNED_);
+  const bool borrow = copy.is_none() ? layout && memory_lives_with(array) : !copy.cast<bool>() && layout;
+  if (borrow) {
+    // Released with the GIL held, from whichever thread lets the volume go last; no lock may be
+    // held then. After the interpreter has gone there is nothing left to release.
     std::shared_ptr<const void> owner(new py::object(array), [](const void* p) {
+      auto* object = static_cast<py::object*>(const_cast<void*>(p));
+      if (!Py_IsInitialized()) {
+        object->release();  // leaked: its memory went with the interpreter
+        delete object;
+        return;
+      }
       py::gil_scoped_acquire gil;
-      delete static_cast<const py::object*>(p);
+      delete object;
     });
     const std::span<const T> voxels(static_cast<const T*>(array.data()), static_cast<std::size_t>(array.size()));
     return std::make_shared<Volume>(g, VoxelSpan(voxels), std::move(owner), "numpy array");
@@ -35,19 +58,22 @@ std::shared_ptr<Volume> volume_of_type(const py::array& array, const VolumeGeome
 }
 
 std::shared_ptr<Volume> volume_from_array(const py::array& array, const Vec3& spacing, const Vec3& origin,
-                                          const Mat3& direction, bool copy) {
+                                          const Mat3& direction, const py::object& copy) {
   if (array.ndim() != 3)
     throw InputError(fmt::format("Volume: expected a 3-D array (k, j, i), got {} dimensions", array.ndim()));
+  if (!copy.is_none() && !py::isinstance<py::bool_>(copy)) throw InputError("Volume: copy must be None, True or False");
   VolumeGeometry g;
   g.size = {array.shape(2), array.shape(1), array.shape(0)};
   g.spacing = spacing, g.origin = origin, g.direction = direction;
-  const py::dtype type = array.dtype();
-  if (type.is(py::dtype::of<std::uint8_t>())) return volume_of_type<std::uint8_t>(array, g, copy);
-  if (type.is(py::dtype::of<std::int16_t>())) return volume_of_type<std::int16_t>(array, g, copy);
-  if (type.is(py::dtype::of<std::uint16_t>())) return volume_of_type<std::uint16_t>(array, g, copy);
-  if (type.is(py::dtype::of<float>())) return volume_of_type<float>(array, g, copy);
-  throw InputError(fmt::format("Volume: voxels of dtype {} are not supported; use uint8, int16, uint16 or float32",
-                               py::str(static_cast<py::handle>(type)).cast<std::string>()));
+  // Equivalent types (numpy's test), not the same dtype object: an unpickled float32 array is one.
+  if (py::isinstance<py::array_t<std::uint8_t>>(array)) return volume_of_type<std::uint8_t>(array, g, copy);
+  if (py::isinstance<py::array_t<std::int16_t>>(array)) return volume_of_type<std::int16_t>(array, g, copy);
+  if (py::isinstance<py::array_t<std::uint16_t>>(array)) return volume_of_type<std::uint16_t>(array, g, copy);
+  if (py::isinstance<py::array_t<float>>(array)) return volume_of_type<float>(array, g, copy);
+  throw InputError(
+      fmt::format("Volume: voxels of dtype {} are not supported; use uint8, int16, uint16 or float32 "
+                  "in the machine's byte order",
+                  py::str(static_cast<py::handle>(array.dtype())).cast<std::string>()));
 }
 
 py::array voxel_view(py::object self) {
@@ -76,11 +102,13 @@ void bind_volumes(py::module_& m) {
   py::class_<Volume, std::shared_ptr<Volume>>(m, "Volume",
                                               "A reference volume: voxels on a regular grid in an LPS frame (mm).")
       .def(py::init(&volume_from_array), py::arg("array"), py::arg("spacing") = Vec3(1, 1, 1),
-           py::arg("origin") = Vec3(0, 0, 0), py::arg("direction") = Mat3::Identity(), py::arg("copy") = false,
+           py::arg("origin") = Vec3(0, 0, 0), py::arg("direction") = Mat3::Identity(), py::arg("copy") = py::none(),
            "From a (k, j, i) array of uint8, int16, uint16 or float32 voxels. Voxel (i, j, k) lies at origin + "
-           "direction @ (spacing * (i, j, k)). A C-ordered, aligned array is not copied: the volume reads its "
-           "memory (and keeps it alive), so writing to the array changes the volume; any other layout, or "
-           "copy=True, is copied once.")
+           "direction @ (spacing * (i, j, k)). copy=None: a C-ordered, aligned array whose memory lives with it "
+           "(numpy's own, or a bytes or mmap object's) is not copied: the volume reads it and keeps the array "
+           "alive, so writing to the array changes the volume; a view of memory nothing owns (SimpleITK's "
+           "GetArrayViewFromImage) and any other layout are copied once. copy=False borrows any C-ordered, "
+           "aligned array (keep what owns its memory alive); copy=True always copies.")
       .def_property_readonly("array", &voxel_view, "the voxels as a read-only (k, j, i) view (no copy)")
       .def_property_readonly("buffer_address", &buffer_address, "address of the voxel buffer (to check for copies)")
       .def_property_readonly("borrows", &Volume::borrows_voxels,

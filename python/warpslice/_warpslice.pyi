@@ -50,7 +50,7 @@ class Volume:
         spacing: Vector3 = ...,
         origin: Vector3 = ...,
         direction: npt.ArrayLike = ...,
-        copy: bool = False,
+        copy: Optional[bool] = None,
     ) -> None: ...
     @property
     def array(self) -> npt.NDArray: ...

@@ -119,6 +119,17 @@ def test_volumes_borrow_c_ordered_arrays_copy_others_and_go_out_as_views(tmp_pat
     del volume
     gc.collect()
     assert alive() is None
+    # Memory that lives with its array is borrowed (bytes, an unpickled array: numpy's equivalent
+    # dtype); a view of a buffer the volume cannot tell is owned is copied unless copy=False.
+    data = bytes(range(64))
+    assert ws.Volume(np.frombuffer(data, np.uint8).reshape(4, 4, 4)).borrows
+    import pickle
+    unpickled = pickle.loads(pickle.dumps(np.ones((2, 3, 4), np.float32)))
+    assert ws.Volume(unpickled).borrows
+    view = np.frombuffer(memoryview(bytearray(64)), np.uint8).reshape(4, 4, 4)
+    assert not ws.Volume(view).borrows and ws.Volume(view, copy=False).borrows
+    with pytest.raises(ws.InputError, match="in the machine's byte order"):
+        ws.Volume(np.ones((2, 2, 2), dtype=">f4" if sys.byteorder == "little" else "<f4"))
     # A view holds its volume: the volume is the view's base, so it lives as long as the view.
     volume = ws.Volume(np.arange(8, dtype=np.uint8).reshape(2, 2, 2))
     view = volume.array

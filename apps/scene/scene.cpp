@@ -291,15 +291,18 @@ void read_output(const Section& top, Scene& scene) {
     o.fail("asks for no output at all");
 }
 
+json parsed_json(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
+    throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
+  }
+}
+
 }  // namespace
 
 Scene parse_scene_json(const std::string& text, const std::filesystem::path& file) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
-    throw InputError(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
-  }
+  const json j = parsed_json(text, file.string());
   Scene scene;
   scene.file = file;
   const std::string name = file.string();
@@ -338,12 +341,7 @@ Scene read_scene_file(const std::filesystem::path& path) { return parse_scene_js
 
 UltrasoundSettings parse_ultrasound_settings_json(const std::string& text, const Probe& probe,
                                                   const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw InputError(fmt::format("{}: not valid JSON: {}", source, e.what()));
-  }
+  const json j = parsed_json(text, source);
   Scene scene;
   scene.file = source;
   scene.probe = probe;

@@ -1,6 +1,8 @@
 #pragma once
 // Private to the Python module: one bind_* per concept, and the numpy views they share.
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -12,6 +14,7 @@
 #include "warpslice/core/probe_pose.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/core/volume.hpp"
+#include "warpslice/modalities/ultrasound_simulator.hpp"
 
 namespace warpslice::python {
 
@@ -30,10 +33,19 @@ void make_read_only(py::array& array);
 /// A read-only numpy view of `count` rows of `columns` doubles at `data`, kept alive by `owner`.
 py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t columns, py::handle owner);
 
+using PointArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
 /// (n, 3) float64 positions as the library's Vec3s, without a copy where the array is already
 /// C-contiguous float64 (else converted once); throws InputError naming `what` on a wrong shape.
-py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const py::handle& points, std::size_t n,
-                                                                         const char* what);
+PointArray as_points(const py::handle& points, std::size_t n, const char* what);
+
+/// The rows of `points` (from as_points) as the library's positions, viewing its memory.
+std::span<const Vec3> positions_in(const PointArray& points);
+
+/// A mesh's node positions for a frame: `deformed_nodes` (held in `keep`, which the span views),
+/// or the rest nodes for None.
+std::span<const Vec3> deformed_or_rest(const py::object& deformed_nodes, const Mesh& mesh, PointArray& keep,
+                                       const char* what);
 
 /// A vector's storage handed to numpy, which frees it with the array: no copy.
 template <class T>
@@ -50,6 +62,20 @@ py::array image_copy(std::span<const T> values, std::int64_t width, std::int64_t
   std::copy(values.begin(), values.end(), out.mutable_data());
   return out;
 }
+
+/// A B-mode frame's images as new (height, width) arrays: made while the GIL is held, then filled
+/// once from a frame its renderer reuses (under the renderer's lock, the GIL released).
+struct FrameArrays {
+  FrameArrays(std::int64_t width, std::int64_t height);
+  void fill(const UltrasoundFrame& frame);
+  py::array_t<std::uint8_t> grey;
+  py::array_t<float> envelope;
+  py::array_t<std::int32_t> element_ids;
+};
+
+/// Progress in whole tens of percent on stderr, a line each ("{prefix}{label}: 40 %"), as a log
+/// keeps it.
+std::function<void(const std::string&, double)> tenths_on_stderr(std::string prefix);
 
 /// A dict, list or number as JSON text, for the library's JSON readers (the same schema as its
 /// files); numpy values become the numbers and lists they hold. InputError naming `what` for a

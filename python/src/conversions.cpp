@@ -1,5 +1,9 @@
 // The conversions the bindings share: numpy views of the library's data, positions in, poses,
 // pixel masks and dicts both ways.
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
 #include <fmt/format.h>
 #include <pybind11/stl.h>
 
@@ -18,12 +22,46 @@ py::array_t<double> rows_view(const double* data, std::size_t count, std::size_t
   return view;
 }
 
-py::array_t<double, py::array::c_style | py::array::forcecast> as_points(const py::handle& points, std::size_t n,
-                                                                         const char* what) {
-  auto array = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
+PointArray as_points(const py::handle& points, std::size_t n, const char* what) {
+  auto array = PointArray::ensure(points);
   if (!array || array.ndim() != 2 || array.shape(1) != 3 || static_cast<std::size_t>(array.shape(0)) != n)
     throw InputError(fmt::format("{}: expected an (n, 3) array of {} positions, one per mesh node", what, n));
   return array;
+}
+
+std::span<const Vec3> positions_in(const PointArray& points) {
+  // Vec3 is three packed doubles: the array's rows are the library's positions.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  return {reinterpret_cast<const Vec3*>(points.data()), static_cast<std::size_t>(points.shape(0))};
+}
+
+std::span<const Vec3> deformed_or_rest(const py::object& deformed_nodes, const Mesh& mesh, PointArray& keep,
+                                       const char* what) {
+  if (deformed_nodes.is_none()) return mesh.rest_nodes();
+  keep = as_points(deformed_nodes, mesh.num_nodes(), what);
+  return positions_in(keep);
+}
+
+FrameArrays::FrameArrays(std::int64_t width, std::int64_t height)
+    : grey({height, width}), envelope({height, width}), element_ids({height, width}) {}
+
+void FrameArrays::fill(const UltrasoundFrame& frame) {
+  if (frame.grey.size() != static_cast<std::size_t>(grey.size()))
+    throw std::logic_error(fmt::format("FrameArrays: a {} x {} frame for {} x {} arrays", frame.plane.size[0],
+                                       frame.plane.size[1], grey.shape(1), grey.shape(0)));
+  std::copy(frame.grey.begin(), frame.grey.end(), grey.mutable_data());
+  std::copy(frame.envelope.begin(), frame.envelope.end(), envelope.mutable_data());
+  std::copy(frame.element_ids.begin(), frame.element_ids.end(), element_ids.mutable_data());
+}
+
+std::function<void(const std::string&, double)> tenths_on_stderr(std::string prefix) {
+  return
+      [prefix = std::move(prefix), label = std::string(), last = -1](const std::string& step, double fraction) mutable {
+        const int tenth = static_cast<int>(std::floor(fraction * 10.0));
+        if (step == label && tenth == last) return;
+        label = step, last = tenth;
+        std::fprintf(stderr, "%s%s: %d %%\n", prefix.c_str(), step.c_str(), tenth * 10);
+      };
 }
 
 std::string json_text(const py::handle& object, const std::string& what) {

@@ -5,8 +5,6 @@
 // here with a scene's settings is `warpslice run`'s, bit for bit. The GIL is released while a
 // simulator is built and while it renders.
 #include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <mutex>
 
 #include <fmt/format.h>
@@ -159,37 +157,26 @@ class PyUltrasoundSimulator {
   }
 
   PyUltrasoundFrame render(const py::object& pose, const py::object& deformed_nodes) {
-    const ProbePose p = py::isinstance<Probe>(pose) ? pose.cast<const Probe&>().pose
-                                                    : pose_from_dict(pose, "UltrasoundSimulator.render");
-    py::array_t<double, py::array::c_style | py::array::forcecast> nodes;
-    std::span<const Vec3> x = m_mesh->rest_nodes();
-    if (!deformed_nodes.is_none()) {
-      nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "UltrasoundSimulator.render: deformed_nodes");
-      x = {reinterpret_cast<const Vec3*>(nodes.data()), m_mesh->num_nodes()};
-    }
-    // The arrays are made first and filled under the lock: the simulator reuses its frame, and
-    // one copy straight into numpy's memory is all a frame costs on top of C++.
+    const ProbePose p = pose_of(pose, "UltrasoundSimulator.render");
+    PointArray nodes;
+    const std::span<const Vec3> x =
+        deformed_or_rest(deformed_nodes, *m_mesh, nodes, "UltrasoundSimulator.render: deformed_nodes");
     const Probe::Grid grid = m_simulator->probe().grid();
-    const std::vector<py::ssize_t> shape{grid.height, grid.width};
-    py::array_t<std::uint8_t> grey(shape);
-    py::array_t<float> envelope(shape);
-    py::array_t<std::int32_t> element_ids(shape);
+    FrameArrays images(grid.width, grid.height);
     PyUltrasoundFrame out;
     SliceStats stats;
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
       const UltrasoundFrame& frame = m_simulator->render(p, x);
-      std::copy(frame.grey.begin(), frame.grey.end(), grey.mutable_data());
-      std::copy(frame.envelope.begin(), frame.envelope.end(), envelope.mutable_data());
-      std::copy(frame.element_ids.begin(), frame.element_ids.end(), element_ids.mutable_data());
+      images.fill(frame);
       stats = frame.stats;
       out.plane = frame.plane;
       out.slice_seconds = frame.slice_seconds;
       out.acoustic_seconds = frame.acoustic_seconds;
       out.display_seconds = frame.display_seconds;
     }
-    out.grey = grey, out.envelope = envelope, out.element_ids = element_ids;
+    out.grey = images.grey, out.envelope = images.envelope, out.element_ids = images.element_ids;
     out.stats = stats_dict(stats);
     return out;
   }
@@ -200,8 +187,8 @@ class PyUltrasoundSimulator {
     if (frames < 1)
       throw InputError(fmt::format("UltrasoundSimulator.time_renders: {} frames: give 1 or more", frames));
     const ProbePose p = pose_of(pose, "UltrasoundSimulator.time_renders");
-    const auto nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "time_renders: deformed_nodes");
-    const std::span<const Vec3> x{reinterpret_cast<const Vec3*>(nodes.data()), m_mesh->num_nodes()};
+    const PointArray nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "time_renders: deformed_nodes");
+    const std::span<const Vec3> x = positions_in(nodes);
     std::vector<double> seconds;
     py::gil_scoped_release unlocked;
     const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
@@ -262,15 +249,7 @@ SpeckleVolumeOptions speckle_options(const Vec3& origin, const Vec3& spacing, co
   o.seed = seed;
   o.echogenicity = field_of(echogenicity, "echogenicity");
   o.scatterer_density = field_of(scatterer_density, "scatterer_density");
-  if (progress) {
-    // Whole tens of percent on stderr, a line each, as a log keeps it.
-    o.progress = [last = -1](double f) mutable {
-      const int tenth = static_cast<int>(std::floor(f * 10.0));
-      if (tenth == last) return;
-      last = tenth;
-      std::fprintf(stderr, "synthesizing speckle: %d %%\n", tenth * 10);
-    };
-  }
+  if (progress) o.progress = [report = tenths_on_stderr("")](double f) mutable { report("synthesizing speckle", f); };
   return o;
 }
 

@@ -5,7 +5,6 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
-#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <mutex>
@@ -25,16 +24,6 @@ Scene scene_of(const py::object& scene, const std::filesystem::path& folder) {
   if (py::isinstance<py::dict>(scene))
     return parse_scene_json(json_text(scene, (folder / "scene.json").string()), folder / "scene.json");
   return read_scene_file(scene.cast<std::filesystem::path>());
-}
-
-// Progress on stderr in whole tens of percent, a line each, as a log keeps it.
-std::function<void(const std::string&, double)> stderr_progress() {
-  return [label = std::string(), last = -1](const std::string& step, double fraction) mutable {
-    const int tenth = static_cast<int>(std::floor(fraction * 10.0));
-    if (step == label && tenth == last) return;
-    label = step, last = tenth;
-    std::fprintf(stderr, "run: %s: %d %%\n", step.c_str(), tenth * 10);
-  };
 }
 
 class PyScenePlayer {
@@ -72,13 +61,19 @@ class PyScenePlayer {
   py::dict render(std::size_t k, bool with_deformed_nodes) {
     check_frame(k);
     SceneFrame frame;
-    UltrasoundFrame last;
+    const Probe::Grid grid = m_player->scene().probe.grid();
+    FrameArrays images(grid.width, grid.height);
+    double slice_seconds = 0, acoustic_seconds = 0, display_seconds = 0;
     std::vector<double> deformed;  // x, y, z per node
     {
       py::gil_scoped_release unlocked;
       const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);
       frame = m_player->render(k);
-      last = *frame.image;  // the player's image lives until its next render: copied under the lock
+      // The player's image lives until its next render: read out under the lock.
+      images.fill(*frame.image);
+      slice_seconds = frame.image->slice_seconds;
+      acoustic_seconds = frame.image->acoustic_seconds;
+      display_seconds = frame.image->display_seconds;
       if (with_deformed_nodes) {
         const std::span<const Vec3> x = m_player->deformed_nodes();
         deformed.assign(x.data()->data(), x.data()->data() + 3 * x.size());
@@ -88,15 +83,14 @@ class PyScenePlayer {
     d["index"] = frame.index;
     d["time_s"] = frame.time_s;
     d["pose"] = pose_dict(frame.pose);
-    const std::int64_t w = last.plane.size[0], h = last.plane.size[1];
-    d["grey"] = image_copy<std::uint8_t>(last.grey, w, h);
-    d["envelope"] = image_copy<float>(last.envelope, w, h);
-    d["element_ids"] = image_copy<std::int32_t>(last.element_ids, w, h);
+    d["grey"] = images.grey;
+    d["envelope"] = images.envelope;
+    d["element_ids"] = images.element_ids;
     d["contact_nodes"] = frame.contact_nodes;
     d["deform_seconds"] = frame.deform_seconds;
-    d["slice_seconds"] = last.slice_seconds;
-    d["acoustic_seconds"] = last.acoustic_seconds;
-    d["display_seconds"] = last.display_seconds;
+    d["slice_seconds"] = slice_seconds;
+    d["acoustic_seconds"] = acoustic_seconds;
+    d["display_seconds"] = display_seconds;
     d["converged"] = frame.solve.converged;
     if (with_deformed_nodes) {
       const auto n = static_cast<py::ssize_t>(deformed.size() / 3);
@@ -139,7 +133,7 @@ void bind_scenes(py::module_& m) {
         SceneRecording r;
         {
           py::gil_scoped_release unlocked;
-          r = record_scene(parsed, frames, progress ? stderr_progress() : nullptr,
+          r = record_scene(parsed, frames, progress ? tenths_on_stderr("run: ") : nullptr,
                            progress ? [](const std::string& line) { std::fprintf(stderr, "run: %s\n", line.c_str()); }
                                     : std::function<void(const std::string&)>());
         }

@@ -67,14 +67,8 @@ class PySlicer {
     options.slab.thickness_mm = slab_thickness_mm;
     options.slab.samples = slab_samples;
     options.slab.mode = slab_mode_of(slab_mode);
-    py::array_t<double, py::array::c_style | py::array::forcecast> nodes;
-    std::span<const Vec3> x = m_mesh->rest_nodes();
-    if (!deformed_nodes.is_none()) {
-      nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "slice: deformed_nodes");
-      // Vec3 is three packed doubles: the array's rows are the library's positions.
-      static_assert(sizeof(Vec3) == 3 * sizeof(double));
-      x = {reinterpret_cast<const Vec3*>(nodes.data()), m_mesh->num_nodes()};
-    }
+    PointArray nodes;
+    const std::span<const Vec3> x = deformed_or_rest(deformed_nodes, *m_mesh, nodes, "slice: deformed_nodes");
     SliceImage image;
     SliceStats stats;
     {
@@ -100,8 +94,8 @@ class PySlicer {
   std::vector<double> time_slices(const ImagePlane& plane, const py::object& deformed_nodes, int frames, int threads) {
     SliceOptions options;
     options.threads = threads;
-    const auto nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "time_slices: deformed_nodes");
-    const std::span<const Vec3> x{reinterpret_cast<const Vec3*>(nodes.data()), m_mesh->num_nodes()};
+    const PointArray nodes = as_points(deformed_nodes, m_mesh->num_nodes(), "time_slices: deformed_nodes");
+    const std::span<const Vec3> x = positions_in(nodes);
     std::vector<double> seconds;
     py::gil_scoped_release unlocked;
     const std::lock_guard<std::mutex> one_frame_at_a_time(m_busy);

@@ -11,7 +11,6 @@ UltrasoundSimulator.render() timed around the call, against the same frames time
 
 import argparse
 import json
-import os
 import pathlib
 import statistics
 import subprocess

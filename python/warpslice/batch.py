@@ -47,7 +47,7 @@ import sys
 import threading
 import time
 import uuid
-from typing import Any, Iterable, Optional
+from typing import Any, Optional
 
 SWEEP_KEYS = {"scene", "axes", "frames_per_task", "output", "previews"}
 

@@ -7,6 +7,7 @@ import json
 import os
 import pathlib
 import signal
+import subprocess
 import threading
 import time
 
@@ -18,6 +19,7 @@ zarr = pytest.importorskip("zarr")
 
 import warpslice as ws  # noqa: E402
 from warpslice import batch  # noqa: E402
+from cli_support import CLI  # noqa: E402
 
 SCENE = {
     "mesh": {"demo_phantom": {}},
@@ -237,16 +239,13 @@ def test_a_bad_scene_fails_its_tasks_with_its_message_and_the_rest_complete(tmp_
 
 
 def test_the_cli_runs_a_sweep_and_refuses_a_bad_one(tmp_path, serial):
-    cli = os.environ.get("WARPSLICE_CLI", "warpslice")
     path = write_sweep(tmp_path)
-    import subprocess
-
-    run = subprocess.run([cli, "batch", str(path), "--serial", "--quiet", "--out", str(tmp_path / "elsewhere")],
+    run = subprocess.run([CLI, "batch", str(path), "--serial", "--quiet", "--out", str(tmp_path / "elsewhere")],
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     manifest = json.loads((tmp_path / "elsewhere" / "manifest.json").read_text())
     assert checksums(manifest) == checksums(serial)
     (tmp_path / "bad.json").write_text('{"scene": "scene.json", "axes": {"seed": "1"}}')
-    run = subprocess.run([cli, "batch", str(tmp_path / "bad.json")], capture_output=True, text=True)
+    run = subprocess.run([CLI, "batch", str(tmp_path / "bad.json")], capture_output=True, text=True)
     assert run.returncode == 1
     assert "warpslice: error:" in run.stderr and "axes.seed must be a non-empty list" in run.stderr

@@ -4,35 +4,19 @@ make_speckle_envelope's; the display chain and CT/MR window/level give the CLI's
 settings raise the library's message."""
 
 import json
-import os
 import pathlib
-import subprocess
 import threading
-import zlib
 
 import numpy as np
 import pytest
 from PIL import Image
 
 import warpslice as ws
-
-CLI = os.environ.get("WARPSLICE_CLI", "warpslice")
-
-
-def cli(*args: str) -> str:
-    run = subprocess.run([CLI, *args], capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
-    return run.stdout
-
+from cli_support import cli, read_mha_raw
 
 def read_sequence(path: pathlib.Path, height: int, width: int) -> np.ndarray:
     """A `warpslice run` sequence .mha of uint8 frames."""
-    data = path.read_bytes()
-    marker = b"ElementDataFile = LOCAL\n"
-    header, body = data[: data.index(marker)].decode(), data[data.index(marker) + len(marker):]
-    if "CompressedData = True" in header:
-        body = zlib.decompress(body)
-    return np.frombuffer(body, dtype=np.uint8).reshape(-1, height, width)
+    return read_mha_raw(path, np.uint8).reshape(-1, height, width)
 
 
 # The demo phantom pressed by a convex probe, with every ultrasound and display setting away from

@@ -10,14 +10,12 @@ import subprocess
 import sys
 import threading
 import weakref
-import zlib
 
 import numpy as np
 import pytest
 
 import warpslice as ws
-
-CLI = os.environ.get("WARPSLICE_CLI", "warpslice")
+from cli_support import cli, read_mha_raw
 
 SETUP = {
     "materials": [{"name": "gel", "E": 15.0, "nu": 0.45}],
@@ -27,23 +25,6 @@ SETUP = {
 }
 PLANE = {"origin": [1.0, 45.2, 89.0], "u": [1.0, 0.0, 0.0], "v": [0.0, 0.0, -1.0], "spacing": [0.3, 0.3],
          "size": [190, 290]}
-
-
-def cli(*args: str) -> str:
-    run = subprocess.run([CLI, *args], capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
-    return run.stdout
-
-
-def read_mha_raw(path: pathlib.Path, dtype) -> np.ndarray:
-    """A MetaImage's voxels as written, for the types read_volume does not take (int32 ids)."""
-    data = path.read_bytes()
-    marker = b"ElementDataFile = LOCAL\n"
-    header = data[: data.index(marker)].decode()
-    body = data[data.index(marker) + len(marker):]
-    if "CompressedData = True" in header:
-        body = zlib.decompress(body)
-    return np.frombuffer(body, dtype=dtype)
 
 
 @pytest.fixture(scope="module")

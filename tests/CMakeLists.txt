@@ -119,4 +119,14 @@ if(WARPSLICE_PYTHON_ENABLED AND TARGET warpslice_cli)
     # factorization (through OpenBLAS) rounds differently with another thread count, and Dask sets
     # these for its workers in the parent process too. The slicer gives the same image on any count.
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;WARPSLICE_CLI=$<TARGET_FILE:warpslice_cli>;OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
+
+  # `warpslice batch` as typed: the build's warpslice first on PATH, Dask's own `dask scheduler` and
+  # `dask worker` started by the test on 127.0.0.1. The test's own interpreter does not import the
+  # package (DASK_WORKER_PYTHONPATH is for the workers it starts by hand, as docs/python.md's are).
+  add_test(NAME batch_commands COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/apps/batch_commands_test.py)
+  set_tests_properties(batch_commands PROPERTIES
+    TIMEOUT 900
+    ENVIRONMENT "DASK_WORKER_PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1"
+    ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:$<TARGET_FILE_DIR:warpslice_cli>")
 endif()

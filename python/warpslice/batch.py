@@ -431,8 +431,8 @@ def _progress(done: int, total: int, skipped: int, failed: int, quiet: bool) -> 
 
 def write_manifest(sweep: Sweep, records: list[dict], seconds: float, workers: Optional[int]) -> dict:
     frames = sorted((f for r in records for f in r["frames"]), key=lambda f: (f["combination"], f["frame"]))
-    failed = [{"task": r["task"], "combination": r["combination"], "params": r["params"], "error": r["error"]}
-              for r in records if r.get("status") == "failed"]
+    failed = sorted(({"task": r["task"], "combination": r["combination"], "params": r["params"], "error": r["error"]}
+                     for r in records if r.get("status") == "failed"), key=lambda f: f["task"])
     # Each combination's scene key and the SHA-256 of every input file, as its tasks saw them.
     provenance = {r["combination"]: {"key": r["key"], "inputs": r.get("inputs", {})} for r in records if "key" in r}
     combinations = [{"id": c["id"], "params": c["params"], **provenance.get(c["id"], {})}
@@ -565,8 +565,22 @@ def main(argv: Optional[list[str]] = None) -> int:
     except (SweepError, ws.InputError, ws.IoError) as e:
         print(f"warpslice: error: {e}", file=sys.stderr)
         return 1
-    return 1 if manifest["failed"] else 0
+    failed = manifest["failed"]
+    if failed:  # said even with --quiet: a sweep that failed never ends in silence
+        first = failed[0]
+        print(f"warpslice: error: {len(failed)} of {manifest['summary']['tasks']} tasks failed; the first, "
+              f"{first['task']} ({_params_text(first['params'])}): {first['error']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _params_text(params: dict) -> str:
+    return ", ".join(f"{axis}={label}" for axis, label in params.items()) or "no axes"
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Run as `python3 -m warpslice.batch`, this file is the module __main__, and Dask would ship its
+    # run_task to the workers by value, pickled with this module's globals (the player cache's lock
+    # among them), which fails. The importable module's main sends tasks by reference instead.
+    from warpslice.batch import main as importable_main
+
+    sys.exit(importable_main())

@@ -103,4 +103,25 @@ inline CLI::Validator number_in(double lo, double hi, std::string unit = "") {
       "NUMBER in " + range);
 }
 
+/// A finite number: what every floating-point option needs ("inf" and "nan" parse as doubles).
+inline CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (!std::isfinite(whole_number(value))) return "must be a finite number; got \"" + printable(value) + "\"";
+        return {};
+      },
+      "");
+}
+
+/// Gives every floating-point option of `app` and its subcommands the finite_number check, so
+/// that "--box inf 10 10" is refused under the option's name, not later as a non-finite node.
+inline void require_finite_numbers(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) {
+    // "FLOAT", or "[FLOAT,FLOAT,FLOAT]" for a tuple; validators' descriptions follow a ':'.
+    const std::string type = option->get_type_name();
+    if (type.substr(0, type.find(':')).find("FLOAT") != std::string::npos) option->check(finite_number());
+  }
+  for (CLI::App* sub : app.get_subcommands({})) require_finite_numbers(*sub);
+}
+
 }  // namespace warpslice::cli

@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_validators.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice::cli {
@@ -19,10 +20,11 @@ inline int usage_error(std::string_view program, const std::string& message) {
   return 2;
 }
 
-/// Parses the command line. Returns nothing when the program should go on, or the status to exit
-/// with: 0 after --help, 2 after a usage error (printed). `reword` may replace CLI11's message.
+/// Parses the command line, every floating-point option checked finite. Returns nothing when the program should go on,
+/// or the status to exit with: 0 after --help, 2 after a usage error (printed). `reword` may replace CLI11's message.
 template <class Reword>
 std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, std::string_view program, Reword&& reword) {
+  require_finite_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

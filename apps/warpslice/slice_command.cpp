@@ -81,7 +81,8 @@ int run_slice(const SliceArgs& args) {
     throw InputError(fmt::format("{}: no point data array \"{}\" (it has: {}); name another with --displacement-array",
                                  args.mesh.string(), args.displacement_array, names.empty() ? "none" : names));
   }
-  const std::vector<Vec3> deformed = deformed_nodes(mesh, displacement->second, args.mesh.string());
+  const std::vector<Vec3> deformed = deformed_nodes(
+      mesh, displacement->second, fmt::format("{}: point data \"{}\"", args.mesh.string(), args.displacement_array));
   std::vector<Volume> volumes;
   for (const auto& path : args.volumes) volumes.push_back(read_volume(path));
   std::optional<Probe> probe;

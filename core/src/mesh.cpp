@@ -197,7 +197,7 @@ void Mesh::build(const std::string& source) {
     throw InputError(fmt::format("{}: too many nodes or elements", source));
   for (std::size_t n = 0; n < m_rest_nodes.size(); ++n)
     if (!m_rest_nodes[n].allFinite())
-      throw InputError(fmt::format("{}: node {} has a non-finite coordinate ({}, {}, {})", source, n,
+      throw InputError(fmt::format("{}: node {}'s coordinates are not all finite numbers ({}, {}, {})", source, n,
                                    m_rest_nodes[n].x(), m_rest_nodes[n].y(), m_rest_nodes[n].z()));
 
   const auto num_nodes = static_cast<std::int32_t>(m_rest_nodes.size());
@@ -410,7 +410,8 @@ std::vector<Vec3> deformed_nodes(const Mesh& mesh, const DataArray& displacement
     const Vec3 u(displacement.values[3 * n], displacement.values[3 * n + 1], displacement.values[3 * n + 2]);
     if (!u.allFinite())
       throw InputError(
-          fmt::format("{}: displacement of node {} is not finite ({}, {}, {})", source, n, u.x(), u.y(), u.z()));
+          fmt::format("{}: the displacement of node {} (values {} to {}) is not all finite numbers ({}, {}, {})",
+                      source, n, 3 * n, 3 * n + 2, u.x(), u.y(), u.z()));
     x[n] = mesh.rest_nodes()[n] + u;
   }
   return x;

@@ -51,18 +51,19 @@ Result run_cli(const std::string& arguments, const std::filesystem::path& dir) {
 }
 
 std::string tet_vtu(const std::string& types, const std::string& connectivity, const std::string& points_attr = "4",
-                    const std::string& points = "0 0 0 1 0 0 0 1 0 0 0 1") {
+                    const std::string& points = "0 0 0 1 0 0 0 1 0 0 0 1",
+                    const std::string& displacement = "0 0 0 0 0 0 0 0 0 0 0 0") {
   return fmt::format(R"(<?xml version="1.0"?>
 <VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
 <UnstructuredGrid><Piece NumberOfPoints="{}" NumberOfCells="1">
-<PointData><DataArray type="Float64" Name="displacement" NumberOfComponents="3" format="ascii">0 0 0 0 0 0 0 0 0 0 0 0</DataArray></PointData>
+<PointData><DataArray type="Float64" Name="displacement" NumberOfComponents="3" format="ascii">{}</DataArray></PointData>
 <Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">{}</DataArray></Points>
 <Cells><DataArray type="Int64" Name="connectivity" format="ascii">{}</DataArray>
 <DataArray type="Int64" Name="offsets" format="ascii">4</DataArray>
 <DataArray type="Float64" Name="types" format="ascii">{}</DataArray></Cells>
 </Piece></UnstructuredGrid></VTKFile>
 )",
-                     points_attr, points, connectivity, types);
+                     points_attr, displacement, points, connectivity, types);
 }
 
 // A VTU whose zlib header claims `claimed` bytes from a few compressed ones.
@@ -173,6 +174,21 @@ std::vector<Case> cases() {
        kSlice + " --out o.png",
        1,
        "compressed"},
+      {"VTU nan among the points",
+       {{"m.vtu", tet_vtu("10", "0 1 2 3", "4", "0 0 0 1 0 0 0 nan 0 0 0 1")}},
+       kSlice + " --out o.png",
+       1,
+       "Points DataArray \"\": value 7 (point 2, y) is nan, not a finite number"},
+      {"VTU nan in the displacement",
+       {{"m.vtu", tet_vtu("10", "0 1 2 3", "4", "0 0 0 1 0 0 0 1 0 0 0 1", "0 0 0 0 0 0 0 0 0 0 0 -nan")}},
+       kSlice + " --out o.png",
+       1,
+       "point data \"displacement\": the displacement of node 3 (values 9 to 11) is not all finite numbers"},
+      {"VTU word among the numbers",
+       {{"m.vtu", tet_vtu("10", "0 1 2 3", "4", "0 0 0 1 0 0 0 one 0 0 0 1")}},
+       kSlice + " --out o.png",
+       1,
+       "value 7 is \"one\", not a number"},
       {"VTU not XML", {{"m.vtu", "<VTKFile><Unstructured"}}, kSlice + " --out o.png", 1, "not valid XML"},
       {"VTU of another data set type",
        {{"m.vtu", "<VTKFile type=\"ImageData\"/>"}},
@@ -361,6 +377,16 @@ std::vector<Case> cases() {
        "deform --mesh m.vtu --setup s.json --out o.vtu",
        1,
        "not physical|not finite|did not converge"},
+      {"Young's modulus of 1e308",
+       {{"s.json", R"({"materials": [{"name": "gel", "E": 1e308, "nu": 0.45}], "fixed": {"z_max": 0.0}})"}},
+       "deform --mesh m.vtu --setup s.json --out o.vtu",
+       1,
+       "material \"gel\" has E = 1e+308 kPa; a Young's modulus needs 1e-06 kPa (1 mPa) <= E <= 1e+10 kPa"},
+      {"Young's modulus overflowing its unit",
+       {{"s.json", R"({"units": {"E": "MPa"}, "materials": [{"E": 1e306, "nu": 0.45}], "fixed": {"z_max": 0.0}})"}},
+       "deform --mesh m.vtu --setup s.json --out o.vtu",
+       1,
+       "has E = inf kPa"},
       {"setup key misspelt",
        {{"s.json", R"({"materials": [{"E": 15, "nu": 0.45}], "fixd": [0]})"}},
        "deform --mesh m.vtu --setup s.json --out o.vtu",
@@ -394,6 +420,30 @@ std::vector<Case> cases() {
        "mesh --surface s.stl --out o.vtu",
        1,
        "announces"},
+      {"OBJ vertex of nan",
+       {{"s.obj", "v 0 0 0\nv 1 0 0\nv 0 nan 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"}},
+       "mesh --surface s.obj --out o.vtu",
+       1,
+       "s.obj: line 3: the vertex's y coordinate \"nan\" is not a finite number"},
+      {"ASCII STL vertex of inf",
+       {{"s.stl",
+         "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 inf\nvertex 0 1 0\nendloop\n"
+         "endfacet\nendsolid s\n"}},
+       "mesh --surface s.stl --out o.vtu",
+       1,
+       "s.stl: line 5: the vertex's z coordinate \"inf\" is not a finite number"},
+      {"OFF vertex of nan",
+       {{"s.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 nan 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"}},
+       "mesh --surface s.off --out o.vtu",
+       1,
+       "s.off: line 5: the vertex's y coordinate \"nan\" is not a finite number"},
+      {"PLY vertex of nan",
+       {{"s.ply", kPly + "end_header\n0 0 0\n1 0 0\n0 0 nan\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"}},
+       "mesh --surface s.ply --out o.vtu",
+       1,
+       "s.ply: line 12: the vertex's z coordinate \"nan\" is not a finite number"},
+      {"box of inf mm", {}, "mesh --box inf 10 10 --out o.vtu", 2, "--box: must be a finite number; got \"inf\""},
+      {"nan background", {}, kSlice + " --out o.png --background nan", 2, "--background: must be a finite number"},
       {"mesh output is a folder", {{"o.vtu/", ""}}, "mesh --box 1 1 1 --out o.vtu", 1, "folder"},
       {"mesh quality below 1", {}, "mesh --phantom --quality 0.5 --out o.vtu", 1, "--quality"},
       // Scenes.

@@ -197,7 +197,7 @@ TEST_F(Cli, BadInputsFailWithOneLineNamingTheFileAndWriteNothing) {
       {fmt::format("slice --mesh {} --volume {} --plane {}/bad_plane.json --out {}", mesh, volume, dir.string(), out),
        "bad_plane.json: u and v must be unit"},
       {fmt::format("slice --mesh {}/nan.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out),
-       "displacement of node 17 is not finite"},
+       "point data \"displacement\": the displacement of node 17 (values 51 to 53) is not all finite numbers"},
       {fmt::format("slice --mesh {}/bare.vtu --volume {} --plane {} --out {}", dir.string(), volume, plane, out),
        "--displacement-array"},
       {fmt::format("slice --mesh {} --volume {} --plane {} --out {}/out.tiff", mesh, volume, plane, dir.string()),

@@ -52,7 +52,7 @@ TEST(SurfaceFile, SurfacesThatCannotBoundAVolumeAreErrorsNamingFileAndPlace) {
       {"flipped.obj", testing::obj_text(flipped), "oriented against their neighbours"},
       {"flat.off", testing::off_text(flat), "no area"},
       {"nan.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\nnan 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n",
-       "not a readable off"},
+       "line 6: the vertex's x coordinate \"nan\" is not a finite number"},
       {"garbage.ply", "this is not a ply file\n", "not a PLY file"},
       {"empty.stl", "", "at least 84 bytes"},
       {"cube.step", testing::off_text(far), "unknown surface format"}};

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "binary.hpp"
+#include "number_token.hpp"
 #include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
@@ -143,10 +144,9 @@ class MshReader : public io_detail::TextCursor {
   double real_value(const char* what) {
     if (m_binary) return raw<double>(what);
     const std::string t = token();
-    char* end = nullptr;
-    const double v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || *end != '\0') fail(fmt::format("{}: \"{}\" is not a number", what, printable(t, 20)));
-    return v;
+    const std::optional<double> v = io_detail::number_token(t);
+    if (!v) fail(fmt::format("{}: \"{}\" is not a number", what, printable(t, 20)));
+    return *v;
   }
   // Refuses a count of items of at least `bytes_each` bytes (ASCII: characters) each that the
   // rest of the file cannot hold, before anything is allocated for them.

@@ -2,10 +2,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "binary.hpp"
+#include "number_token.hpp"
 #include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
@@ -41,10 +43,9 @@ class LegacyReader : public io_detail::TextCursor {
       out.reserve(count);
       for (std::size_t k = 0; k < count; ++k) {
         const std::string t = token();
-        char* end = nullptr;
-        const double v = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0') fail(fmt::format("{}: \"{}\" is not a number", what, printable(t, 20)));
-        out.push_back(v);
+        const std::optional<double> v = io_detail::number_token(t);
+        if (!v) fail(fmt::format("{}: value {} is \"{}\", not a number", what, k, printable(t, 20)));
+        out.push_back(*v);
       }
       return out;
     }

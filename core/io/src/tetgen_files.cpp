@@ -1,10 +1,12 @@
 #include "warpslice/io/tetgen_files.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 
+#include "number_token.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 
@@ -26,9 +28,14 @@ std::vector<std::string> content_lines(const std::filesystem::path& path) {
 std::vector<double> numbers(const std::string& line, std::size_t at_least, const std::string& where) {
   std::istringstream in(line);
   std::vector<double> v;
-  double x;
-  while (in >> x) v.push_back(x);
-  if (!in.eof() || v.size() < at_least)
+  for (std::string token; in >> token;) {
+    const std::optional<double> x = io_detail::number_token(token);
+    if (!x)
+      throw InputError(
+          fmt::format("{}: \"{}\" in \"{}\" is not a number", where, printable(token, 20), printable(line, 60)));
+    v.push_back(*x);
+  }
+  if (v.size() < at_least)
     throw InputError(fmt::format("{}: expected at least {} numbers in \"{}\"", where, at_least, printable(line, 60)));
   return v;
 }

@@ -3,12 +3,14 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 #include <tinyxml2.h>
 
 #include "binary.hpp"
+#include "number_token.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
 #include "warpslice/io/atomic_file.hpp"
@@ -151,13 +153,18 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
                                    (std::strlen(text) + 1) / 2));
     a.values.reserve(count);
     std::istringstream in(text);
-    double v;
-    while (a.values.size() < count && in >> v) a.values.push_back(v);
+    std::string token;
+    while (a.values.size() < count && in >> token) {
+      const std::optional<double> v = io_detail::number_token(token);
+      if (!v)
+        throw InputError(
+            fmt::format("{}: value {} is \"{}\", not a number", where, a.values.size(), printable(token, 20)));
+      a.values.push_back(*v);
+    }
     if (a.values.size() != count)
-      throw InputError(fmt::format("{}: expected {} values but read {}", where, count, a.values.size()));
-    std::string rest;
-    if (in >> rest)
-      throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, printable(rest, 20), count));
+      throw InputError(fmt::format("{}: expected {} values but the text holds {}", where, count, a.values.size()));
+    if (in >> token)
+      throw InputError(fmt::format("{}: unexpected text \"{}\" after {} values", where, printable(token, 20), count));
     return a;
   }
   std::string raw;
@@ -304,6 +311,10 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
     ArrayInfo xyz = read_data_array(ctx, *coordinates, points, "Points");
     if (xyz.components != 3)
       throw InputError(fmt::format("{}: Points have {} components, expected 3", ctx.source, xyz.components));
+    for (std::size_t k = 0; k < xyz.values.size(); ++k)
+      if (!std::isfinite(xyz.values[k]))
+        throw InputError(fmt::format("{}: Points DataArray \"{}\": value {} (point {}, {}) is {}, not a finite number",
+                                     ctx.source, xyz.name, k, first_point + k / 3, "xyz"[k % 3], xyz.values[k]));
     for (std::size_t p = 0; p < points; ++p)
       grid.points.emplace_back(xyz.values[3 * p], xyz.values[3 * p + 1], xyz.values[3 * p + 2]);
 

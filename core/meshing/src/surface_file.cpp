@@ -1,7 +1,9 @@
 #include "warpslice/meshing/surface_file.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -61,8 +63,8 @@ std::int64_t whole_count(const std::string& token, const std::string& file, cons
 
 // OpenMesh trusts what a file's header announces: a PLY header that never ends makes it read for
 // ever, and a vertex count of 4e9 makes it allocate before it reads. The counts are checked here
-// against the bytes the file has, before OpenMesh sees it.
-void check_declared_sizes(const std::filesystem::path& path, const std::string& ext, const std::string& file) {
+// against the bytes the file has, before OpenMesh sees it. Returns whether the file is text.
+bool check_declared_sizes(const std::filesystem::path& path, const std::string& ext, const std::string& file) {
   std::error_code error;
   const double size = static_cast<double>(std::filesystem::file_size(path, error));
   if (error) throw IoError(fmt::format("{}: cannot read its size: {}", file, error.message()));
@@ -71,6 +73,7 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   std::istringstream lines(head);
   double vertices = 0.0, faces = 0.0, least_bytes = 0.0;
+  bool is_text = true;
   if (ext == ".ply") {
     std::string line;
     std::getline(lines, line);
@@ -136,6 +139,7 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
       throw InputError(
           fmt::format("{}: the PLY header has no end_header line in its first {} bytes", file, head.size()));
     close_element();
+    is_text = !binary;
     const auto header_end = lines.tellg();
     if (header_end > 0) least_bytes += static_cast<double>(header_end);
   } else if (ext == ".off") {
@@ -144,6 +148,7 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     if (header.find("OFF") == std::string::npos)
       throw InputError(fmt::format("{}: not an OFF file (no OFF keyword first)", file));
     if (header.find("BINARY") != std::string::npos) {
+      is_text = false;
       // OpenMesh's binary OFF: the counts are 32-bit integers right after the header line. The
       // byte order is not fixed, so the smaller reading bounds what the file must hold.
       if (header_end == std::string::npos || head.size() < header_end + 1 + 8)
@@ -184,6 +189,7 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
     std::string start = head.substr(std::min(head.size(), head.find_first_not_of(" \t\r\n\xef\xbb\xbf")), 5);
     for (char& c : start) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (binary) {
+      is_text = false;
       faces = triangles;
       vertices = 3.0 * triangles;
     } else if (start != "solid") {
@@ -202,6 +208,111 @@ void check_declared_sizes(const std::filesystem::path& path, const std::string& 
                     file, vertices, faces, size));
   require_memory(200.0 * (vertices + faces),
                  fmt::format("{}: {:.0f} vertices and {:.0f} faces", file, vertices, faces));
+  return is_text;
+}
+
+// OpenMesh's text readers read coordinates with C++ streams, which stop at "nan" or "inf": the
+// vertex is dropped or cut short, and what follows reads as a hole, no faces or an allocation
+// without bound. A text surface's coordinates are read here first, so that such a file is refused
+// for what is wrong with it. (The header is already known to be sound: check_declared_sizes.)
+class CoordinateCheck {
+ public:
+  CoordinateCheck(const std::filesystem::path& path, std::string file)
+      : m_in(path, std::ios::binary), m_file(std::move(file)) {}
+
+  /// OBJ ("v") and ASCII STL ("vertex"): every line whose first word is `keyword` has x, y, z next.
+  void keyword_lines(const std::string& keyword) {
+    std::vector<std::string> words;
+    while (next_line(words))
+      if (!words.empty() && words[0] == keyword) coordinates(words, {1, 2, 3});
+  }
+
+  /// ASCII OFF: a header line (the counts on it or on the next line), then one line per vertex.
+  void off() {
+    std::vector<std::string> words;
+    if (!next_content_line(words)) return;
+    if (words.size() < 2 && !next_content_line(words)) return;
+    const std::size_t count_at = words.size() >= 4 ? 1 : 0;  // "OFF 8 6 12" on one line
+    if (words.size() <= count_at) return;
+    const std::int64_t vertices = whole_count(words[count_at], m_file, "OFF vertex count");
+    for (std::int64_t v = 0; v < vertices && next_content_line(words); ++v) coordinates(words, {0, 1, 2});
+  }
+
+  /// ASCII PLY: the vertex element's lines, after those of the elements before it.
+  void ply() {
+    std::vector<std::string> words;
+    std::int64_t before = 0, vertices = 0;
+    std::array<std::size_t, 3> xyz{};
+    std::size_t property = 0;
+    bool in_vertex = false, seen_vertex = false, lists_in_vertex = false;
+    while (next_line(words) && !(words.size() == 1 && words[0] == "end_header")) {
+      if (words.size() == 3 && words[0] == "element") {
+        in_vertex = words[1] == "vertex" && !seen_vertex;
+        seen_vertex = seen_vertex || in_vertex;
+        property = 0;
+        const std::int64_t count = whole_count(words[2], m_file, "PLY element count");
+        if (in_vertex) vertices = count;
+        if (!seen_vertex) before += count;
+      } else if (words.size() >= 3 && words[0] == "property") {
+        if (in_vertex) {
+          lists_in_vertex = lists_in_vertex || words[1] == "list";
+          for (std::size_t axis = 0; axis < 3; ++axis)
+            if (words.back() == std::string(1, "xyz"[axis])) xyz[axis] = property;
+        }
+        ++property;
+      }
+    }
+    if (lists_in_vertex) return;  // a vertex's words are not at fixed places: OpenMesh's check stands
+    for (std::int64_t k = 0; k < before && next_line(words); ++k) {
+    }
+    for (std::int64_t v = 0; v < vertices && next_line(words); ++v) coordinates(words, xyz);
+  }
+
+ private:
+  bool next_line(std::vector<std::string>& words) {
+    std::string line;
+    if (!std::getline(m_in, line)) return false;
+    ++m_line;
+    words.clear();
+    std::istringstream split(line);
+    for (std::string w; split >> w;) words.push_back(w);
+    return true;
+  }
+  bool next_content_line(std::vector<std::string>& words) {  // OFF: past blank and comment lines
+    while (next_line(words))
+      if (!words.empty() && words[0][0] != '#') return true;
+    return false;
+  }
+  void coordinates(const std::vector<std::string>& words, const std::array<std::size_t, 3>& at) const {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      const std::string token = at[axis] < words.size() ? words[at[axis]] : std::string();
+      std::size_t used = 0;
+      double v = std::nan("");
+      try {
+        v = std::stod(token, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != token.size())
+        throw InputError(fmt::format("{}: line {}: the vertex's {} coordinate \"{}\" is not a number", m_file, m_line,
+                                     "xyz"[axis], printable(token, 30)));
+      if (!std::isfinite(v))
+        throw InputError(fmt::format("{}: line {}: the vertex's {} coordinate \"{}\" is not a finite number", m_file,
+                                     m_line, "xyz"[axis], printable(token, 30)));
+    }
+  }
+
+  std::ifstream m_in;
+  std::string m_file;
+  std::size_t m_line = 0;
+};
+
+void check_text_coordinates(const std::filesystem::path& path, const std::string& ext, const std::string& file) {
+  CoordinateCheck check(path, file);
+  if (ext == ".obj") check.keyword_lines("v");
+  if (ext == ".stl") check.keyword_lines("vertex");
+  if (ext == ".off") check.off();
+  if (ext == ".ply") check.ply();
 }
 
 void check_closed(const TriangleSurface& s) {
@@ -260,7 +371,7 @@ TriangleSurface read_surface_file(const std::filesystem::path& path, const Isola
   if (!std::filesystem::exists(path, error)) throw IoError(fmt::format("{}: cannot open: no such file", file));
   if (!std::filesystem::is_regular_file(std::filesystem::status(path, error)))
     throw InputError(fmt::format("{}: not a regular file", file));
-  check_declared_sizes(path, ext, file);
+  if (check_declared_sizes(path, ext, file)) check_text_coordinates(path, ext, file);
   // OpenMesh runs in a child process, bounded in time and memory: some malformed files crash
   // it, make it loop or make it allocate without bound, and the checks above cannot foresee all.
   const std::string packed = call_isolated(

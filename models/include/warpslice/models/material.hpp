@@ -8,6 +8,10 @@
 
 namespace warpslice {
 
+/// The Young's moduli a material may have, in kPa: 1 mPa to 10 TPa.
+inline constexpr double kMinYoungsModulus = 1e-6;
+inline constexpr double kMaxYoungsModulus = 1e10;
+
 struct Material {
   std::string name;
   double youngs_modulus = 15.0;  ///< kPa
@@ -23,8 +27,8 @@ struct MaterialMap {
 
   /// Every element made of `material`.
   static MaterialMap uniform(const Mesh& mesh, const Material& material);
-  /// Throws InputError naming `source` unless sizes match, indices are valid, E > 0 and
-  /// -1 < nu < 0.5.
+  /// Throws InputError naming `source` unless sizes match, indices are valid, each E lies in
+  /// [kMinYoungsModulus, kMaxYoungsModulus] and each nu in (-1, 0.5).
   void validate(const Mesh& mesh, const std::string& source) const;
   const Material& of(std::size_t element) const { return materials[element_material[element]]; }
 };

@@ -486,8 +486,10 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
             client = Client(scheduler)
         else:
             with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENVIRON}):
+                # ":0", not None: the scheduler's HTTP server starts either way, and on its default
+                # port 8787 it warns on stderr whenever another cluster holds that port.
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
+                                       dashboard_address=":0")
             client = Client(cluster)
     try:
         n_workers = len(client.scheduler_info()["workers"])

@@ -180,22 +180,24 @@ def test_a_scheduler_and_two_workers_survive_a_worker_killed_mid_sweep(sweep, se
         # nanny's child; the nanny starts a new one).
         wait_for(lambda: len(list(tasks.glob("*.json"))) >= 4 or command.poll() is not None, "the first tasks",
                  logs=logs)
-        records = [json.loads(p.read_text()) for p in tasks.glob("*.json")]
-        victim = records[0]["worker"]
-        done_at_kill = len(records)
+        victim = json.loads(sorted(tasks.glob("*.json"))[0].read_text())["worker"]
         os.kill(victim, signal.SIGKILL)
+        time.sleep(0.1)  # a record the victim was renaming as it died is in place by now
+        done_at_kill = {p.name for p in tasks.glob("*.json")}
         stdout, stderr = command.communicate(timeout=TIMEOUT_S)
         assert command.returncode == 0, stderr
-        assert done_at_kill < FRAMES, "the sweep was over before the kill"
-        with pytest.raises(ProcessLookupError):
-            os.kill(victim, 0)
+        assert len(done_at_kill) < FRAMES, "the sweep was over before the kill"
         assert "0 failed" in stderr and f"{FRAMES} frames of 2 combinations" in stderr, stderr
         sys.stderr.write(stderr)  # the closing note quotes it
-        after = [json.loads(p.read_text()) for p in tasks.glob("*.json")]
+        after = {p.name: json.loads(p.read_text()) for p in tasks.glob("*.json")}
         assert len(after) == FRAMES
-        assert sum(r["worker"] != victim for r in after) >= FRAMES - done_at_kill
+        # Every task finished after the kill was rendered by a live worker, not the dead one.
+        assert all(r["worker"] != victim for name, r in after.items() if name not in done_at_kill)
         assert frame_hashes(out) == serial
         assert scheduler.poll() is None  # the scheduler lived through it
+        with distributed.Client(address, timeout=60) as client:  # and the nanny replaced the dead worker
+            wait_for(lambda: len(client.scheduler_info()["workers"]) == 2, "the nanny's new worker", logs=logs)
+            assert victim not in client.run(os.getpid).values()
     finally:
         processes.stop_all()
     assert all(p.poll() is not None for p in processes.started)

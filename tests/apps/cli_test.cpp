@@ -1,6 +1,7 @@
 // The warpslice command line as a user runs it: exit codes, one-line errors naming the file,
 // and no output left behind on failure.
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -567,6 +568,133 @@ TEST(CliRun, UltrasoundFromCtWithALinearModelAndItsSpeckleKeptForTheNextRun) {
   ASSERT_EQ(second.status, 0) << second.output;
   EXPECT_EQ(second.output.find("synthesizing speckle"), std::string::npos) << second.output;
   EXPECT_EQ(read_file(dir / "second" / "frame_0001.png"), read_file(dir / "first" / "frame_0001.png"));
+}
+
+// The options README.md shows for `slice` that no test above runs, each once, each checked for
+// what it says it does.
+TEST_F(Cli, TheSliceOptionsTheReadmeShowsDoWhatTheySay) {
+  ASSERT_EQ(s_demo_run->status, 0) << s_demo_run->output;
+  const auto dir = testing::scratch_dir("cli_options");
+  const std::string volume = demo("reference_volume.mha").string();
+  const std::string base =
+      fmt::format("slice --mesh {} --volume {} --plane {} ", demo("tilt30_indent10mm_mesh.vtu").string(), volume,
+                  demo("tilt30_indent10mm_plane.json").string());
+  const auto slice = [&](const std::string& options) {
+    const CliRun r = run(base + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.output;
+    return r;
+  };
+  // --threads: the same image on one thread and on two.
+  slice(fmt::format("--threads 1 --out {}", (dir / "one.mha").string()));
+  slice(fmt::format("--threads 2 --out {}", (dir / "two.mha").string()));
+  EXPECT_EQ(read_file(dir / "one.mha"), read_file(dir / "two.mha"));
+  // --interp nearest: every pixel one of the 8-bit volume's voxel values, unlike trilinear.
+  slice(fmt::format("--interp nearest --out {}", (dir / "nearest.exr").string()));
+  slice(fmt::format("--interp linear --out {}", (dir / "linear.exr").string()));
+  const auto nearest = read_exr(dir / "nearest.exr").pixels, linear = read_exr(dir / "linear.exr").pixels;
+  std::size_t fractional = 0;
+  for (const float v : nearest) EXPECT_EQ(v, std::round(v));
+  for (const float v : linear) fractional += v != std::round(v);
+  EXPECT_GT(fractional, linear.size() / 4);
+  // --slab-mode min, mean, max: pixel by pixel min <= mean <= max.
+  for (const char* mode : {"min", "mean", "max"})
+    slice(fmt::format("--slab-mm 3 --slab-mode {} --slab-samples 5 --out {}", mode,
+                      (dir / fmt::format("{}.exr", mode)).string()));
+  const auto low = read_exr(dir / "min.exr").pixels, mean = read_exr(dir / "mean.exr").pixels,
+             high = read_exr(dir / "max.exr").pixels;
+  std::size_t spread = 0;
+  for (std::size_t p = 0; p < mean.size(); ++p) {
+    EXPECT_LE(low[p], mean[p] + 1e-3f) << p;
+    EXPECT_LE(mean[p], high[p] + 1e-3f) << p;
+    spread += high[p] > low[p] + 1.0f;
+  }
+  EXPECT_GT(spread, mean.size() / 4);
+  // --rest-points: three float64 per pixel, one per pixel of the plane.
+  slice(fmt::format("--rest-points {} --out {}", (dir / "rest.mha").string(), (dir / "frame.png").string()));
+  const std::string rest = read_file(dir / "rest.mha");
+  EXPECT_NE(rest.find("DimSize = 223 412 1\n"), std::string::npos) << rest.substr(0, 400);
+  EXPECT_NE(rest.find("ElementNumberOfChannels = 3\n"), std::string::npos);
+  EXPECT_NE(rest.find("ElementType = MET_DOUBLE\n"), std::string::npos);
+  // --displacement-array: the demo's mesh with its array renamed slices to the demo's frame.
+  std::string renamed = read_file(demo("tilt30_indent10mm_mesh.vtu"));
+  const auto name = renamed.find("Name=\"displacement\"");
+  ASSERT_NE(name, std::string::npos);
+  renamed.replace(name, 19, "Name=\"u_fem\"");
+  write_file_atomically(dir / "renamed.vtu", renamed);
+  const CliRun r = run(fmt::format("slice --mesh {} --volume {} --plane {} --displacement-array u_fem --out {}",
+                                   (dir / "renamed.vtu").string(), volume,
+                                   demo("tilt30_indent10mm_plane.json").string(), (dir / "renamed.png").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_file(dir / "renamed.png"), read_file(demo("tilt30_indent10mm.png")));
+  // --window-preset ct-brain and ct-lung: two windows, two displays of the same slice.
+  slice(fmt::format("--window-preset ct-brain --out {}", (dir / "brain.png").string()));
+  slice(fmt::format("--window-preset ct-lung --out {}", (dir / "lung.png").string()));
+  EXPECT_NE(read_png(dir / "brain.png").pixels, read_png(dir / "lung.png").pixels);
+  // --max-memory 4G and info on a volume: its geometry as JSON.
+  const CliRun info = run("--max-memory 4G info " + volume);
+  ASSERT_EQ(info.status, 0) << info.output;
+  for (const char* expected : {"\"kind\": \"volume\"", "\"size\": [\n    121,\n    91,\n    181\n  ]"})
+    EXPECT_NE(info.output.find(expected), std::string::npos) << info.output;
+}
+
+// `mesh --phantom` with TetGen's two bounds, and `mesh --labels` keeping one label.
+TEST(CliMesh, ThePhantomAndOneLabelOfAVoxelVolume) {
+  const auto dir = testing::scratch_dir("cli_mesh");
+  CliRun coarse = run(fmt::format("mesh --phantom --max-volume 3000 --quality 2 --out {}", (dir / "p.vtu").string()));
+  ASSERT_EQ(coarse.status, 0) << coarse.output;
+  const CliRun fine = run(fmt::format("mesh --phantom --max-volume 300 --out {}", (dir / "q.vtu").string()));
+  ASSERT_EQ(fine.status, 0) << fine.output;
+  EXPECT_GT(Mesh::from_grid(read_mesh_file(dir / "q.vtu"), "q.vtu").num_elements(),
+            2 * Mesh::from_grid(read_mesh_file(dir / "p.vtu"), "p.vtu").num_elements());
+  // Labels 1 (an 8 x 4 x 4 block) and 2 (2 x 4 x 4) in an 8 x 8 x 4 volume of background 0.
+  VolumeGeometry g;
+  g.size = {8, 8, 4};
+  std::vector<std::uint8_t> labels;
+  for (std::int64_t k = 0; k < 4; ++k)
+    for (std::int64_t j = 0; j < 8; ++j)
+      for (std::int64_t i = 0; i < 8; ++i) labels.push_back(j < 4 ? 1 : (i < 2 ? 2 : 0));
+  write_metaimage(dir / "labels.mha", Volume(g, std::move(labels)));
+  const CliRun one = run(fmt::format("mesh --labels {} --block 2 --label 1 --out {}", (dir / "labels.mha").string(),
+                                     (dir / "one.vtu").string()));
+  ASSERT_EQ(one.status, 0) << one.output;
+  EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "one.vtu"), "one.vtu").num_elements(), 4u * 2 * 2);
+  const CliRun both = run(
+      fmt::format("mesh --labels {} --block 2 --out {}", (dir / "labels.mha").string(), (dir / "both.vtu").string()));
+  ASSERT_EQ(both.status, 0) << both.output;
+  EXPECT_EQ(Mesh::from_grid(read_mesh_file(dir / "both.vtu"), "both.vtu").num_elements(), 4u * 2 * 2 + 1 * 2 * 2);
+}
+
+// `run --frames N --threads T --model M`: N frames, the model named in place of the scene's.
+TEST(CliRun, FramesThreadsAndAModelFromTheCommandLine) {
+  const auto dir = testing::scratch_dir("cli_run_options");
+  std::filesystem::remove_all(dir / "frames");
+  write_file_atomically(dir / "sweep.json", phantom_scene(kPressingSweep));
+  const CliRun r = run(fmt::format("run {} --frames 2 --threads 1 --model linear", (dir / "sweep.json").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("run: 2 frames in"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("condensing"), std::string::npos) << "the scene's condensed model ran: " << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "frames" / "frame_0001.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "frames" / "frame_0002.png"));
+}
+
+// `bench --quick --json --only kernels` and `compare --quick --json --svg`: their JSON as documented.
+TEST(CliMeasurements, BenchWritesItsJson) {
+  const CliRun bench = run("bench --quick --json --frames 1 --only kernels");
+  ASSERT_EQ(bench.status, 0) << bench.output;
+  for (const char* expected : {"\"span_kernels\"", "\"ns_per_pixel\"", "\"speedup\""})
+    EXPECT_NE(bench.output.find(expected), std::string::npos) << bench.output;
+}
+
+TEST(CliMeasurements, CompareWritesItsJsonAndPlot) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "compare --quick solves 40 s of FEM in the release suite, many minutes under AddressSanitizer";
+#endif
+  const auto dir = testing::scratch_dir("cli_measurements");
+  const CliRun compare = run(fmt::format("compare --quick --json --svg {}", (dir / "plot.svg").string()));
+  ASSERT_EQ(compare.status, 0) << compare.output;
+  for (const char* expected : {"\"reference\"", "\"displacement_error\"", "\"frame_ms\""})
+    EXPECT_NE(compare.output.find(expected), std::string::npos) << compare.output;
+  EXPECT_NE(read_file(dir / "plot.svg").find("<svg"), std::string::npos);
 }
 
 }  // namespace

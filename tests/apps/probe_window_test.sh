@@ -11,3 +11,15 @@ cd "$work"
 xvfb-run -a -s "-screen 0 1400x820x24" "$probe" --screenshot window.png --frames $frames --width 1400 --height 820 --overlay none
 "$probe" --headless --frames $frames --out headless
 "$check" window.png window.json "headless/frame_$(printf %04d $((frames - 1))).png" $frames
+
+# What docs/probe_app.md shows besides: a recorded path replayed headless gives the same frames; the
+# scripted path with another frame rate, model, probe and overlay; the window's rates with --live-timing.
+"$probe" --headless --trajectory headless/probe_path.csv --out replay
+cmp "headless/frame_$(printf %04d $((frames - 1))).png" "replay/frame_$(printf %04d $((frames - 1))).png"
+"$probe" --headless --frames 4 --fps 30 --model linear --probe convex-c5-2 --overlay edges --out options
+grep -q '"model": "linear"' options/timings.json
+png_width() { od -An -tu1 -j16 -N4 "$1" | awk '{print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4}'; }
+# The convex probe's fan is wider than the 38 mm linear array's image.
+test "$(png_width options/frame_0003.png)" -gt "$(png_width headless/frame_0000.png)"
+xvfb-run -a -s "-screen 0 1400x820x24" "$probe" --screenshot live.png --frames 12 --live-timing
+grep -q '"interface_frames": 12' live.json

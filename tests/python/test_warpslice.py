@@ -217,6 +217,14 @@ def test_python_m_warpslice_runs_the_cli(scene):
     run = subprocess.run([sys.executable, "-m", "warpslice", "info", str(scene / "rest.vtu")], capture_output=True,
                          text=True, env=env)
     assert run.returncode == 0, run.stderr
+    # docs/python.md's `python3 -m warpslice slice --mesh ...`: the CLI's own image, byte for byte.
+    words = ["slice", "--mesh", str(scene / "deformed.vtu"), "--volume", str(scene / "speckle.mha"), "--plane",
+             str(scene / "plane.json")]
+    run = subprocess.run([sys.executable, "-m", "warpslice", *words, "--out", str(scene / "via_python_m.mha")],
+                         capture_output=True, text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    cli(*words, "--out", str(scene / "via_cli.mha"))
+    assert (scene / "via_python_m.mha").read_bytes() == (scene / "via_cli.mha").read_bytes()
 
 
 def test_a_scene_player_renders_the_frames_warpslice_run_writes(tmp_path):

@@ -516,6 +516,8 @@ def run(sweep: Sweep | str | os.PathLike, scheduler: Optional[str] = None, worke
                     record = {"task": task["task"], "combination": task["combination"], "params": task["params"],
                               "frames": [], "status": "failed", "error": f"{type(e).__name__}: {e}"}
                 failed += record.get("status") == "failed"
+                # A task whose worker died after writing its record runs again and finds it.
+                skipped += bool(record.get("skipped"))
                 records.append(record)
                 _progress(len(records), len(tasks), skipped, failed, quiet)
         except BaseException:

@@ -5,14 +5,11 @@ pybind11_add_module(_warpslice MODULE NO_EXTRAS src/module.cpp src/conversions.c
                     src/slicer_bindings.cpp src/model_bindings.cpp)
 target_link_libraries(_warpslice PRIVATE warpslice_core warpslice_io warpslice_models warpslice_modalities fmt::fmt)
 warpslice_set_warnings(_warpslice)
-# Scenes come with the apps' scene player, which meshes the demo phantom with TetGen (AGPL-3+, as
-# the CLI): the module then links it too. The modality chain comes with them: its settings are a
-# scene's sections, read by the scene's reader.
-if(TARGET warpslice_scene)
-  target_sources(_warpslice PRIVATE src/scene_bindings.cpp src/modality_bindings.cpp)
-  target_link_libraries(_warpslice PRIVATE warpslice_scene)
-  target_compile_definitions(_warpslice PRIVATE WARPSLICE_PYTHON_SCENES)
-endif()
+# Scenes come from warpslice::scene, whose demo phantom is meshed by TetGen (AGPL-3+) only when
+# WARPSLICE_WITH_TETGEN is on. The modality chain comes with them: its settings are a scene's
+# sections, read by the scene's reader.
+target_sources(_warpslice PRIVATE src/scene_bindings.cpp src/modality_bindings.cpp)
+target_link_libraries(_warpslice PRIVATE warpslice_scene)
 set(package_dir ${PROJECT_BINARY_DIR}/python/warpslice)
 set_target_properties(_warpslice PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 

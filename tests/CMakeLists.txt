@@ -68,10 +68,15 @@ if(WARPSLICE_WITH_TETGEN)
   warpslice_add_test(tetgen_test LINK warpslice_tetgen SOURCES tetgen/tetrahedralize_surface_test.cpp)
   target_link_libraries(tetgen_test PRIVATE warpslice_tetgen)
 endif()
+# The scene floor: scene files read key by key, the player, the recorder, the demo phantom (whose
+# tets are TetGen's).
+if(WARPSLICE_WITH_TETGEN)
+  warpslice_add_test(scene_test LINK warpslice_scene warpslice_tetgen SOURCES scene/demo_phantom_test.cpp scene/scene_file_test.cpp
+                     scene/scene_player_test.cpp)
+endif()
 if(WARPSLICE_BUILD_APPS)
   add_subdirectory(long_run)
-  warpslice_add_test(apps_test apps/demo_scene_test.cpp apps/cli_test.cpp apps/bad_input_test.cpp)
-  target_link_libraries(apps_test PRIVATE warpslice_demo_scene)
+  warpslice_add_test(apps_test apps/cli_test.cpp apps/bad_input_test.cpp)
   target_compile_definitions(apps_test PRIVATE WARPSLICE_CLI="$<TARGET_FILE:warpslice_cli>")
   target_compile_definitions(apps_test PRIVATE WARPSLICE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_dependencies(apps_test warpslice_cli)

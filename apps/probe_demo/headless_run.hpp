@@ -8,7 +8,7 @@
 #include <string>
 
 #include "live_renderer.hpp"
-#include "scene.hpp"
+#include "warpslice/scene/scene.hpp"
 #include "stage_timings.hpp"
 
 namespace warpslice::probe_demo {

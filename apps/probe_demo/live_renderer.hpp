@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "image_overlays.hpp"
-#include "scene_player.hpp"
+#include "warpslice/scene/scene_player.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/modalities/window_level.hpp"
 

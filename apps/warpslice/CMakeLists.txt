@@ -1,15 +1,7 @@
-# The demo scene (phantom, reference volume, probe indentation) is shared by the CLI and its tests.
-add_library(warpslice_demo_scene STATIC demo_scene.cpp)
-target_include_directories(warpslice_demo_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(warpslice_demo_scene PUBLIC warpslice warpslice_tetgen PRIVATE fmt::fmt)
-warpslice_set_warnings(warpslice_demo_scene)
-# Linked into the Python module too, a shared object.
-set_target_properties(warpslice_demo_scene PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
 add_executable(warpslice_cli main.cpp slice_command.cpp deform_command.cpp demo_command.cpp mesh_command.cpp
                bench_command.cpp bench_ultrasound.cpp compare_command.cpp info_command.cpp run_command.cpp svg_plot.cpp terminal.cpp batch_command.cpp)
 set_target_properties(warpslice_cli PROPERTIES OUTPUT_NAME warpslice)
-target_link_libraries(warpslice_cli PRIVATE warpslice_scene warpslice_demo_scene warpslice_cli_support CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(warpslice_cli PRIVATE warpslice_scene warpslice_tetgen warpslice_cli_support CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 warpslice_set_warnings(warpslice_cli)
 # `warpslice batch` hands over to the Python package (built or installed) run by this python3.
 target_compile_definitions(warpslice_cli PRIVATE

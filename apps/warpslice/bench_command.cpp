@@ -14,7 +14,7 @@
 
 #include "bench_ultrasound.hpp"
 #include "commands.hpp"
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/core/sampling.hpp"

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_ultrasound.hpp"
-#include "scene_player.hpp"
+#include "warpslice/scene/scene_player.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 #include "svg_plot.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 #include "image_outputs.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"

@@ -4,7 +4,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"

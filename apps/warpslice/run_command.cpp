@@ -4,7 +4,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "scene_recorder.hpp"
+#include "warpslice/scene/scene_recorder.hpp"
 #include "terminal.hpp"
 
 namespace warpslice::cli {

@@ -13,7 +13,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
-#include "scene.hpp"
+#include "warpslice/scene/scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/image_file.hpp"
 #include "warpslice/modalities/display_chain.hpp"

@@ -25,8 +25,6 @@ PYBIND11_MODULE(_warpslice, m) {
   bind_volumes(m);
   bind_slicer(m);
   bind_models(m);
-#ifdef WARPSLICE_PYTHON_SCENES
   bind_scenes(m);
   bind_modalities(m);
-#endif
 }

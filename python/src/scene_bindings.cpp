@@ -11,9 +11,9 @@
 #include <optional>
 
 #include "bindings.hpp"
-#include "scene.hpp"
-#include "scene_player.hpp"
-#include "scene_recorder.hpp"
+#include "warpslice/scene/scene.hpp"
+#include "warpslice/scene/scene_player.hpp"
+#include "warpslice/scene/scene_recorder.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace warpslice::python {

@@ -229,7 +229,7 @@ def save_digest_cache(path: pathlib.Path) -> None:
     write_atomically(path, json.dumps(entries))
 
 
-# The keys of a scene that name files (apps/scene/scene.hpp): what its readers open.
+# The keys of a scene that name files (scene/include/warpslice/scene/scene.hpp): what its readers open.
 _SCENE_PATHS = (("mesh",), ("source", "echo"), ("source", "ct"), ("source", "labels"), ("source", "mr"),
                 ("source", "speckle"), ("tissues",), ("model", "setup"), ("trajectory", "csv"))
 

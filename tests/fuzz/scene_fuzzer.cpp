@@ -1,6 +1,6 @@
 // libFuzzer target: scene JSON (warpslice run).
 #include "fuzz_input.hpp"
-#include "scene.hpp"
+#include "warpslice/scene/scene.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace warpslice;

@@ -21,8 +21,8 @@
 #include <fmt/format.h>
 
 #include "allocation_counter.hpp"
-#include "scene.hpp"
-#include "scene_player.hpp"
+#include "warpslice/scene/scene.hpp"
+#include "warpslice/scene/scene_player.hpp"
 #include "warpslice/core/error.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "scene_player.hpp"
+#include "warpslice/scene/scene_player.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +6,6 @@
 
 #include <fmt/format.h>
 
-#include "demo_scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/io/mesh_file.hpp"
@@ -16,6 +15,7 @@
 #include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/probe_contact.hpp"
 #include "warpslice/models/setup_file.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,4 +1,4 @@
-#include "scene.hpp"
+#include "warpslice/scene/scene.hpp"
 
 #include <cmath>
 #include <initializer_list>
@@ -6,11 +6,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "demo_scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/modalities/probe_file.hpp"
 #include "warpslice/models/model_factory.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 namespace warpslice {
 namespace {

@@ -1,12 +1,15 @@
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 #include <array>
 #include <cmath>
 #include <numbers>
 
+#include "warpslice/core/error.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
+#if WARPSLICE_SCENE_WITH_TETGEN
 #include "warpslice/tetgen/tetrahedralize.hpp"
+#endif
 
 namespace warpslice::demo {
 namespace {
@@ -15,6 +18,10 @@ constexpr int kCircleSegments = 12;
 
 }  // namespace
 
+// The one place of the scene floor that meshes with TetGen (AGPL-3+): built without it
+// (-DWARPSLICE_WITH_TETGEN=OFF), scenes, the player and the Python module carry no AGPL code,
+// and a scene that asks for the phantom's tets is told to give a mesh file instead.
+#if WARPSLICE_SCENE_WITH_TETGEN
 Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius_edge_ratio, bool quadratic) {
   PiecewiseLinearComplex plc;
   // Box corners: index bit 0 -> x, bit 1 -> y, bit 2 -> z.
@@ -56,6 +63,13 @@ Mesh phantom_mesh(const PhantomGeometry& g, double max_volume, double max_radius
   options.quadratic = quadratic;
   return tetrahedralize(plc, options);
 }
+#else
+Mesh phantom_mesh(const PhantomGeometry&, double, double, bool) {
+  throw InputError(
+      "the demo phantom's tetrahedra are TetGen's, and this build has no TetGen (WARPSLICE_WITH_TETGEN=OFF): give "
+      "the scene a mesh file instead");
+}
+#endif
 
 namespace {
 

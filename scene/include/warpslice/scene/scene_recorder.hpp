@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "scene.hpp"
+#include "warpslice/scene/scene.hpp"
 
 namespace warpslice {
 

@@ -1,4 +1,4 @@
-#include "demo_scene.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -12,7 +12,7 @@
 namespace warpslice {
 namespace {
 
-TEST(DemoScene, PhantomMeshMatchesThePaperSizeAndLabelsTheInclusion) {
+TEST(DemoPhantom, PhantomMeshMatchesThePaperSizeAndLabelsTheInclusion) {
   const demo::PhantomGeometry g;
   const Mesh mesh = demo::phantom_mesh(g);
   EXPECT_GT(mesh.num_nodes(), 400u);
@@ -58,7 +58,7 @@ TEST(Tetrahedralize, BadInputIsAnErrorNotACrash) {
   EXPECT_GE(tet.num_elements(), 1u);
 }
 
-TEST(DemoScene, ProbePlaneHangsFromTheIndentedProbeFace) {
+TEST(DemoPhantom, ProbePlaneHangsFromTheIndentedProbeFace) {
   const demo::PhantomGeometry g;
   const auto probe = demo::probe_face(g, 30.0, 10.0);
   const ImagePlane p = demo::probe(g, 30.0, 10.0).image_plane();

@@ -1,4 +1,4 @@
-#include "scene_recorder.hpp"
+#include "warpslice/scene/scene_recorder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,11 +6,11 @@
 
 #include <fmt/format.h>
 
-#include "scene_player.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/image_file.hpp"
 #include "warpslice/io/metaimage.hpp"
+#include "warpslice/scene/scene_player.hpp"
 
 namespace warpslice {
 namespace {

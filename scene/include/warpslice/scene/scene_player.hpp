@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "scene.hpp"
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/core/unstructured_grid.hpp"
 #include "warpslice/core/volume.hpp"
 #include "warpslice/modalities/ultrasound_simulator.hpp"
 #include "warpslice/models/deformation_source.hpp"
 #include "warpslice/models/material.hpp"
+#include "warpslice/scene/scene.hpp"
 
 namespace warpslice {
 

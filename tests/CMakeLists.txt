@@ -24,7 +24,7 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 warpslice_add_test(core_test LINK warpslice_core warpslice_meshing SOURCES core/mesh_test.cpp core/volume_test.cpp core/slicer_exactness_test.cpp
                    core/slicer_affine_test.cpp core/slicer_element_types_test.cpp core/slicer_curved_exactness_test.cpp
                    core/voxel_mesh_test.cpp core/cubic_sampler_test.cpp core/slicer_multi_test.cpp
-                   core/span_kernel_test.cpp core/parallel_test.cpp core/dcheck_test.cpp)
+                   core/span_kernel_test.cpp core/parallel_test.cpp core/dcheck_test.cpp core/named_values_test.cpp)
 warpslice_add_test(models_test LINK warpslice_models warpslice_meshing SOURCES models/analytic_field_test.cpp models/fem_test.cpp models/polar_rotation_test.cpp
                    models/probe_contact_test.cpp models/setup_file_test.cpp models/tangent_factorization_test.cpp
                    models/corotated_element_test.cpp)

@@ -1,6 +1,7 @@
 #pragma once
 // Option checks whose failures read like the rest of warpslice's errors ("--interp: must be one of
 // nearest, linear, cubic; got \"bicubic\""), instead of CLI11's set syntax.
+#include <array>
 #include <cmath>
 #include <map>
 #include <string>
@@ -10,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/named_values.hpp"
 
 namespace warpslice::cli {
 
@@ -47,6 +49,20 @@ CLI::Validator named(std::map<std::string, Enum> values) {
         return {};
       },
       "{" + list + "}");
+}
+
+/// Maps a name (any case) from one of the library's name tables to its enumerator.
+template <class Enum, std::size_t N>
+CLI::Validator named(const std::array<NamedValue<Enum>, N>& table) {
+  std::map<std::string, Enum> values;
+  for (const NamedValue<Enum>& entry : table) values.emplace(entry.name, entry.value);
+  return named(std::move(values));
+}
+
+/// The value must be one of the names in one of the library's name tables.
+template <class Enum, std::size_t N>
+CLI::Validator one_of(const std::array<NamedValue<Enum>, N>& table) {
+  return one_of(names_of(table));
 }
 
 /// An integer in [lo, hi], written as one ("1.5", "1e3" and "-0x10" are refused).

@@ -31,7 +31,7 @@ struct SliceArgs {
   bool quadratic_undeforming = false;    ///< 10-node tets: map pixels through the curved element
   double map_tolerance_mm = 1e-9;        ///< per-pixel undeforming: certified rest-position accuracy
   double slab_mm = 0.0;                  ///< thick slab along the plane normal
-  std::optional<std::string> slab_mode;  ///< mean (default), max, min
+  std::optional<std::string> slab_mode;  ///< mean (default), max, min (kSlabModeNames)
   int slab_samples = 0;                  ///< 0: odd, and enough for half the finest voxel spacing between samples
   std::optional<double> window, level;
   std::string window_preset;  ///< ct-brain, ct-soft-tissue, ct-lung, ct-bone, mr

@@ -14,6 +14,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
 #include "warpslice/core/slicer.hpp"
+#include "warpslice/modalities/window_level.hpp"
 #include "warpslice/models/model_factory.hpp"
 
 int main(int argc, char** argv) {
@@ -39,10 +40,8 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--probe-background", slice.probe_background,
                         "intensity outside the probe's field of view (element id -3)");
   slice_cmd->add_option("--out", slice.outs, "image out (.mha, .exr, .png), one per --volume")->required();
-  const std::map<std::string, Interpolation> interpolations{
-      {"nearest", Interpolation::Nearest}, {"linear", Interpolation::Linear}, {"cubic", Interpolation::Cubic}};
   slice_cmd->add_option("--interp", slice.interpolation, "nearest, linear (trilinear) or cubic (Catmull-Rom)")
-      ->transform(named(interpolations));
+      ->transform(named(kInterpolationNames));
   slice_cmd->add_option(
       "--element-ids", slice.element_ids,
       "element id per pixel out (.mha, int32, -1 outside the mesh, -2 unresolved, -3 outside the field of view)");
@@ -64,18 +63,20 @@ int main(int argc, char** argv) {
   slice_cmd->add_option("--background", slice.background, "intensity outside the mesh or the volume");
   slice_cmd->add_option("--slab-mm", slice.slab_mm, "thick slab: thickness along the plane normal (mm)");
   slice_cmd->add_option("--slab-mode", slice.slab_mode, "mean, max (MIP) or min (MinIP)")
-      ->check(one_of({"mean", "max", "min"}));
+      ->check(one_of(kSlabModeNames));
   slice_cmd
       ->add_option("--slab-samples", slice.slab_samples,
                    "parallel planes across the slab (default: half the smallest voxel spacing apart)")
       ->check(integer_in(0, 4095));
+  std::vector<std::string> window_preset_names = ct_window_preset_names();
+  window_preset_names.emplace_back("mr");  // the volume's own percentiles
   slice_cmd->add_option("--window", slice.window, "PNG display window width (e.g. HU)");
   slice_cmd->add_option("--level", slice.level, "PNG display window centre (e.g. HU)");
   slice_cmd
       ->add_option("--window-preset", slice.window_preset,
                    "PNG display: ct-brain (W80 L40), ct-soft-tissue (W400 L40), ct-lung (W1500 L-600), ct-bone "
                    "(W2500 L480), or mr (the volume's 1-99 % percentiles)")
-      ->check(one_of({"ct-brain", "ct-soft-tissue", "ct-lung", "ct-bone", "mr"}));
+      ->check(one_of(window_preset_names));
 
   DeformArgs deform;
   auto* deform_cmd =

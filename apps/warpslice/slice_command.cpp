@@ -118,9 +118,7 @@ int run_slice(const SliceArgs& args) {
     options.slab.samples = args.slab_samples != 0 ? args.slab_samples
                            : needed > 4095.0      ? 4095
                                                   : std::max(3, static_cast<int>(needed) | 1);
-    options.slab.mode = args.slab_mode == "max"   ? SlabMode::Max
-                        : args.slab_mode == "min" ? SlabMode::Min
-                                                  : SlabMode::Mean;
+    options.slab.mode = args.slab_mode ? *value_named(kSlabModeNames, *args.slab_mode) : SlabMode::Mean;  // checked
     try {
       options.slab.validate();
     } catch (const InputError& e) {

@@ -45,13 +45,4 @@ bool use_avx2_span(const GridAxes& axes) {
 
 }  // namespace detail
 
-const char* interpolation_name(Interpolation interpolation) {
-  switch (interpolation) {
-    case Interpolation::Nearest: return "nearest";
-    case Interpolation::Linear: return "linear";
-    case Interpolation::Cubic: return "cubic";
-  }
-  return "?";
-}
-
 }  // namespace warpslice

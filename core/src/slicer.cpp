@@ -1430,15 +1430,6 @@ void SliceOptions::validate() const {
                                  kMaxMapTolerance, map_tolerance_mm));
 }
 
-const char* slab_mode_name(SlabMode mode) {
-  switch (mode) {
-    case SlabMode::Mean: return "mean";
-    case SlabMode::Max: return "max";
-    case SlabMode::Min: return "min";
-  }
-  return "?";
-}
-
 void Slab::validate() const {
   constexpr int kMaxSamples = 4096;
   if (samples < 1 || samples > kMaxSamples)

@@ -20,15 +20,13 @@ namespace warpslice::python {
 namespace {
 
 Interpolation interpolation_of(const std::string& name) {
-  for (Interpolation i : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic})
-    if (name == interpolation_name(i)) return i;
-  throw InputError(fmt::format("slice: interpolation \"{}\": use nearest, linear or cubic", name));
+  if (const auto i = value_named(kInterpolationNames, name)) return *i;
+  throw InputError(fmt::format("slice: interpolation \"{}\": use {}", name, name_list(kInterpolationNames)));
 }
 
 SlabMode slab_mode_of(const std::string& name) {
-  for (SlabMode mode : {SlabMode::Mean, SlabMode::Max, SlabMode::Min})
-    if (name == slab_mode_name(mode)) return mode;
-  throw InputError(fmt::format("slice: slab mode \"{}\": use mean, max or min", name));
+  if (const auto mode = value_named(kSlabModeNames, name)) return *mode;
+  throw InputError(fmt::format("slice: slab mode \"{}\": use {}", name, name_list(kSlabModeNames)));
 }
 
 struct SliceResult {

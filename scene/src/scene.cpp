@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -224,14 +225,9 @@ void read_ultrasound(const Section& top, Scene& scene) {
   const auto interpolation = [&](const char* key, Interpolation& target) {
     if (!s.has(key)) return;
     const std::string i = s.string(key);
-    if (i == "nearest")
-      target = Interpolation::Nearest;
-    else if (i == "linear")
-      target = Interpolation::Linear;
-    else if (i == "cubic")
-      target = Interpolation::Cubic;
-    else
-      s.fail(key, fmt::format("\"{}\": use nearest, linear or cubic", i));
+    const std::optional<Interpolation> named = value_named(kInterpolationNames, i);
+    if (!named) s.fail(key, fmt::format("\"{}\": use {}", i, name_list(kInterpolationNames)));
+    target = *named;
   };
   interpolation("interpolation", u.interpolation);
   interpolation("off_plane_interpolation", u.off_plane_interpolation);

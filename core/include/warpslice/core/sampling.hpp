@@ -3,18 +3,27 @@
 // continuous voxel index.
 // A continuous index outside [0, n-1] on any axis (or NaN) samples the background value.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <type_traits>
 #include <variant>
 
+#include "warpslice/core/named_values.hpp"
 #include "warpslice/core/volume.hpp"
 
 namespace warpslice {
 
 enum class Interpolation { Nearest, Linear, Cubic };
 
+/// What files, command lines and Python call each interpolation ("linear" is trilinear, "cubic"
+/// Catmull-Rom).
+inline constexpr std::array<NamedValue<Interpolation>, 3> kInterpolationNames{
+    {{"nearest", Interpolation::Nearest}, {"linear", Interpolation::Linear}, {"cubic", Interpolation::Cubic}}};
+
 /// "nearest", "linear" or "cubic".
-const char* interpolation_name(Interpolation interpolation);
+constexpr const char* interpolation_name(Interpolation interpolation) {
+  return name_of(kInterpolationNames, interpolation);
+}
 
 /// The kernels that sample a row of pixels for the slicer and affine_reslice: the fastest this
 /// CPU has (Best: AVX2 for nearest and trilinear where the CPU has it), or the plain scalar loop.

@@ -9,6 +9,7 @@
 
 #include "warpslice/core/image_plane.hpp"
 #include "warpslice/core/mesh.hpp"
+#include "warpslice/core/named_values.hpp"
 #include "warpslice/core/pixel_mask.hpp"
 #include "warpslice/core/sampling.hpp"
 #include "warpslice/core/volume.hpp"
@@ -72,8 +73,11 @@ constexpr std::int32_t kUnresolvedPixel = -2;     ///< no element could map it b
 constexpr std::int32_t kOutsideFieldOfView = -3;  ///< outside SliceOptions::field_of_view: never sampled
 
 enum class SlabMode { Mean, Max, Min };
+/// What files, command lines and Python call each slab mode (max is a MIP, min a MinIP).
+inline constexpr std::array<NamedValue<SlabMode>, 3> kSlabModeNames{
+    {{"mean", SlabMode::Mean}, {"max", SlabMode::Max}, {"min", SlabMode::Min}}};
 /// "mean", "max" or "min".
-const char* slab_mode_name(SlabMode mode);
+constexpr const char* slab_mode_name(SlabMode mode) { return name_of(kSlabModeNames, mode); }
 
 /// A thick slice: `samples` parallel planes at equal steps from -thickness/2 to +thickness/2
 /// along the plane's normal, all through the same deformation, reduced per pixel (as

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "live_renderer.hpp"
-#include "warpslice/scene/scene.hpp"
 #include "stage_timings.hpp"
+#include "warpslice/scene/scene.hpp"
 
 namespace warpslice::probe_demo {
 

@@ -51,11 +51,8 @@ LiveSettings LiveRenderer::initial_settings() const {
   s.probe = scene.probe;
   s.ultrasound = scene.ultrasound;
   s.model = scene.model;
-  if (scene.source == SceneSource::Mr) s.modality = Modality::VolumeSlice;  // no ultrasound from MR
-  if (scene.source == SceneSource::Ct)
-    s.window = ct_window_preset("ct-soft-tissue");
-  else
-    s.window = percentile_window(m_player->volume());
+  if (!source_kind(scene.source).makes_ultrasound) s.modality = Modality::VolumeSlice;
+  s.window = default_window(scene.source, m_player->volume());
   return s;
 }
 
@@ -64,14 +61,7 @@ ProbePose LiveRenderer::start_pose() const {
   return scene.trajectory.at(scene.trajectory.start_time());
 }
 
-std::string LiveRenderer::volume_name() const {
-  switch (m_player->scene().source) {
-    case SceneSource::Ct: return "CT";
-    case SceneSource::Labels: return "labels";
-    case SceneSource::Mr: return "MR";
-    default: return "echo volume";
-  }
-}
+std::string LiveRenderer::volume_name() const { return source_kind(m_player->scene().source).volume_name; }
 
 std::string LiveRenderer::apply(const LiveSettings& settings) {
   std::string warning;
@@ -133,9 +123,7 @@ LiveFrame LiveRenderer::render(const ProbePose& pose, const LiveSettings& settin
     settings.window.validate("volume slice window");
     const DisplayWindow window = settings.window.display();
     SliceOptions options;
-    // Labels are categories: nearest, never a blend of two labels.
-    options.interpolation =
-        m_player->scene().source == SceneSource::Labels ? Interpolation::Nearest : Interpolation::Linear;
+    options.interpolation = source_kind(m_player->scene().source).slice_interpolation;
     options.element_ids = true;
     options.background =
         window.low;  // beyond the mesh or the volume is black, as a viewer shows what lies beyond the data

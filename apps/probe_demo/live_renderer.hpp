@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "image_overlays.hpp"
-#include "warpslice/scene/scene_player.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/modalities/window_level.hpp"
+#include "warpslice/scene/scene_player.hpp"
 
 namespace warpslice::probe_demo {
 

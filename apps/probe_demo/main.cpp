@@ -41,7 +41,7 @@ int headless(const Scene& scene, const std::filesystem::path& replay_scene, cons
       1e3 * s.medians.acoustics, 1e3 * s.medians.display, s.medians.total > 0 ? 1.0 / s.medians.total : 0.0);
   // warpslice run images the scene's own probe in B-mode: the same frames only without those options.
   const bool same_frames =
-      !options.view.probe_preset && !options.view.modality.has_value() && scene.source != SceneSource::Mr;
+      !options.view.probe_preset && !options.view.modality.has_value() && source_kind(scene.source).makes_ultrasound;
   fmt::print("replay{}: warpslice run {} --trajectory {} --fps {} --reach mesh --model {}\n",
              same_frames ? " (the same frames, bit for bit)" : " (with the scene's probe, in B-mode)",
              replay_scene.string(), s.path_csv.string(), options.fps, options.model.value_or(scene.model));
@@ -234,7 +234,7 @@ int main(int argc, char** argv) {
   try {
     Scene scene = scene_file ? read_scene_file(*scene_file) : default_probe_scene();
     if (model) scene.model = *model;
-    if (scene.source == SceneSource::Mr && view.modality == Modality::Ultrasound)
+    if (!source_kind(scene.source).makes_ultrasound && view.modality == Modality::Ultrasound)
       throw InputError(fmt::format("{}: an mr source makes no ultrasound: --modality slice only", scene.file.string()));
     std::filesystem::path replay_scene = scene_file ? *scene_file : std::filesystem::path("probe_scene.json");
     if (headless_run) {

@@ -69,10 +69,10 @@ bool ProbeApp::start() {
     const std::vector<std::string> names = probe_preset_names();
     m_preset = static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.probe_preset) - names.begin());
   }
-  if (m_view_options.window_preset) {
+  {
     const std::vector<std::string> names = ct_window_preset_names();
-    m_window_preset =
-        static_cast<int>(std::find(names.begin(), names.end(), *m_view_options.window_preset) - names.begin());
+    const std::string shown = m_view_options.window_preset.value_or(kDefaultCtWindowPreset);
+    m_window_preset = static_cast<int>(std::find(names.begin(), names.end(), shown) - names.begin());
   }
   m_surface = std::make_unique<SurfaceFollower>(*mesh);
   m_controller = std::make_unique<ProbeController>(*pose, m_surface.get());
@@ -261,7 +261,7 @@ void ProbeApp::controls_panel() {
   int modality = m_settings.modality == Modality::Ultrasound ? 0 : 1;
   const std::string slice_label = m_worker.volume_name() + " slice";
   bool changed = false;
-  if (m_scene.source != SceneSource::Mr) {  // MR makes no ultrasound
+  if (source_kind(m_scene.source).makes_ultrasound) {
     changed |= ImGui::RadioButton("B-mode", &modality, 0);
     ImGui::SameLine();
   }
@@ -277,7 +277,7 @@ void ProbeApp::controls_panel() {
     if (display) rebuild_display();
   } else {
     const std::vector<std::string> names = ct_window_preset_names();
-    if (m_scene.source == SceneSource::Ct &&
+    if (source_kind(m_scene.source).hounsfield &&
         ImGui::Combo(
             "window preset", &m_window_preset,
             [](void* data, int k, const char** out) {

@@ -83,7 +83,7 @@ class ProbeApp {
   unsigned int m_texture = 0;
   std::string m_message;
   // Controls.
-  int m_preset = -1, m_model = 0, m_window_preset = 1, m_samples_index = 1;
+  int m_preset = -1, m_model = 0, m_window_preset = 0, m_samples_index = 1;
   float m_gain_db = 0, m_range_db = 60, m_tgc_db = 0, m_depth_mm = 60, m_focal_width_mm = 2;
   // Recording.
   bool m_recording = false;

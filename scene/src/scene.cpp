@@ -118,8 +118,12 @@ void read_source(const Section& top, Scene& scene) {
         "{}})");
   const Section source = top.object("source", {"echo", "ct", "labels", "mr", "speckle", "demo_phantom"});
   int kinds = 0;
-  for (const char* k : {"echo", "ct", "labels", "mr", "demo_phantom"}) kinds += source.has(k) ? 1 : 0;
-  if (kinds != 1) source.fail("needs exactly one of echo, ct, labels, mr, demo_phantom");
+  std::string keys;
+  for (const SceneSourceKind& kind : kSceneSourceKinds) {
+    kinds += source.has(kind.key) ? 1 : 0;
+    keys += (keys.empty() ? "" : ", ") + std::string(kind.key);
+  }
+  if (kinds != 1) source.fail("needs exactly one of " + keys);
   if (source.has("demo_phantom")) {
     scene.source = SceneSource::DemoPhantom;
     const Section phantom = source.object("demo_phantom", {"spacing_mm", "seed"});
@@ -334,6 +338,10 @@ Scene parse_scene_json(const std::string& text, const std::filesystem::path& fil
 }
 
 Scene read_scene_file(const std::filesystem::path& path) { return parse_scene_json(read_file(path), path); }
+
+WindowLevel default_window(SceneSource source, const Volume& volume) {
+  return source_kind(source).hounsfield ? ct_window_preset(kDefaultCtWindowPreset) : percentile_window(volume);
+}
 
 UltrasoundSettings parse_ultrasound_settings_json(const std::string& text, const Probe& probe,
                                                   const std::string& source) {

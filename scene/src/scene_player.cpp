@@ -175,9 +175,9 @@ ScenePlayer::ScenePlayer(const Scene& scene, std::function<void(const std::strin
 }
 
 void ScenePlayer::build_simulator(const Probe& probe, const UltrasoundSettings& settings) {
-  if (m_scene.source == SceneSource::Mr) {
+  if (!source_kind(m_scene.source).makes_ultrasound) {
     settings.beam.validate(m_scene.file.string() + ": ultrasound.beam");  // the simulator checks it otherwise
-    m_simulator.reset();                                                  // MR is sliced only
+    m_simulator.reset();                                                  // sliced only
   } else if (m_scene.source == SceneSource::Ct || m_scene.source == SceneSource::Labels)
     m_simulator = std::make_unique<UltrasoundSimulator>(
         *m_mesh, m_volume, m_scene.source == SceneSource::Ct ? AnatomyKind::Ct : AnatomyKind::Labels, m_speckle,

@@ -138,7 +138,7 @@ void write_frame(const Scene& scene, const std::filesystem::path& folder, const 
 SceneRecording record_scene(const Scene& scene, std::size_t max_frames,
                             std::function<void(const std::string&, double)> progress,
                             std::function<void(const std::string&)> notice) {
-  if (scene.source == SceneSource::Mr)
+  if (!source_kind(scene.source).makes_ultrasound)
     throw InputError(
         fmt::format("{}: an mr source makes no ultrasound; open it with warpslice-probe --scene (its slice "
                     "view), or slice it with warpslice slice",

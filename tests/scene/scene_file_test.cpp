@@ -194,5 +194,37 @@ TEST(SceneFile, UltrasoundSettingsAloneTakeTheScenesDefaults) {
                                  {"settings: the scene: unknown key \"probe\""});
 }
 
+TEST(SceneFile, EachSourceKindIsOneRowThatEveryDecisionReads) {
+  for (std::size_t k = 0; k < kSceneSourceKinds.size(); ++k)
+    EXPECT_EQ(static_cast<std::size_t>(kSceneSourceKinds[k].source), k) << kSceneSourceKinds[k].key;
+  // A scene's "source" key selects its row.
+  for (const SceneSourceKind& kind : kSceneSourceKinds) {
+    const std::string source = kind.source == SceneSource::DemoPhantom
+                                   ? R"({"demo_phantom": {}})"
+                                   : std::string(R"({")") + kind.key + R"(": "v.mha"})";
+    EXPECT_EQ(parse_scene_json(std::string(R"({"mesh": {"demo_phantom": {}}, "source": )") + source + ", " + kProbe +
+                                   ", " + kKeys + "}",
+                               "s.json")
+                  .source,
+              kind.source);
+  }
+  EXPECT_FALSE(source_kind(SceneSource::Mr).makes_ultrasound);
+  EXPECT_TRUE(source_kind(SceneSource::Ct).makes_ultrasound && source_kind(SceneSource::Echo).makes_ultrasound);
+  EXPECT_EQ(source_kind(SceneSource::Labels).slice_interpolation, Interpolation::Nearest);
+  EXPECT_EQ(source_kind(SceneSource::Ct).slice_interpolation, Interpolation::Linear);
+  // CT opens at the soft-tissue window (W400 L40); anything else at its own percentiles.
+  VolumeGeometry g;
+  g.size = {10, 10, 1};
+  std::vector<float> ramp(100);
+  for (std::size_t k = 0; k < ramp.size(); ++k) ramp[k] = static_cast<float>(k);
+  const Volume volume(g, std::move(ramp));
+  const WindowLevel ct = default_window(SceneSource::Ct, volume), mr = default_window(SceneSource::Mr, volume);
+  EXPECT_EQ(ct.window, 400.0);
+  EXPECT_EQ(ct.level, 40.0);
+  EXPECT_NEAR(mr.window, 0.98 * 99.0, 1.0);  // the ramp's 1st to 99th percentile
+  EXPECT_EQ(mr.window, percentile_window(volume).window);
+  EXPECT_EQ(mr.level, percentile_window(volume).level);
+}
+
 }  // namespace
 }  // namespace warpslice

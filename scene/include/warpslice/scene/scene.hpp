@@ -36,23 +36,55 @@
 //               "speckle_volume": "speckle.mha"}}      (the synthesized speckle envelope, float32,
 //                                                       to give as source.speckle next time)
 // Every key is checked: an unknown or mistyped one is an error naming it.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "warpslice/core/sampling.hpp"
+#include "warpslice/core/volume.hpp"
 #include "warpslice/elements/element_stiffness.hpp"
 #include "warpslice/modalities/probe.hpp"
 #include "warpslice/modalities/probe_trajectory.hpp"
 #include "warpslice/modalities/tissue_table.hpp"
 #include "warpslice/modalities/ultrasound_simulator.hpp"
+#include "warpslice/modalities/window_level.hpp"
 #include "warpslice/models/fem.hpp"
 
 namespace warpslice {
 
 enum class SceneSource { Echo, Ct, Labels, Mr, DemoPhantom };
 enum class ProbeReach { Trajectory, Mesh };
+
+/// What each kind of source is, one row per SceneSource: every place that decides whether a
+/// source makes ultrasound, how a slice of it interpolates or how a viewer names and windows it
+/// reads its row here.
+struct SceneSourceKind {
+  SceneSource source;
+  const char* key;                    ///< its key in a scene's "source"
+  const char* volume_name;            ///< what a viewer calls its volume
+  bool makes_ultrasound;              ///< false for MR: sliced only
+  bool hounsfield;                    ///< voxels in HU: CT's window presets apply
+  Interpolation slice_interpolation;  ///< labels are categories: nearest, never a blend of two
+};
+inline constexpr std::array<SceneSourceKind, 5> kSceneSourceKinds{{
+    {SceneSource::Echo, "echo", "echo volume", true, false, Interpolation::Linear},
+    {SceneSource::Ct, "ct", "CT", true, true, Interpolation::Linear},
+    {SceneSource::Labels, "labels", "labels", true, false, Interpolation::Nearest},
+    {SceneSource::Mr, "mr", "MR", false, false, Interpolation::Linear},
+    {SceneSource::DemoPhantom, "demo_phantom", "echo volume", true, false, Interpolation::Linear},
+}};
+constexpr const SceneSourceKind& source_kind(SceneSource source) {
+  return kSceneSourceKinds[static_cast<std::size_t>(source)];
+}
+/// The window a slice of an HU volume opens with.
+inline constexpr const char* kDefaultCtWindowPreset = "ct-soft-tissue";
+/// The window a slice of the source's volume opens with: kDefaultCtWindowPreset for HU, else the
+/// volume's 1-99 % percentiles.
+WindowLevel default_window(SceneSource source, const Volume& volume);
 
 struct Scene {
   std::filesystem::path file;  ///< the scene file (for messages and relative paths)

@@ -14,13 +14,13 @@
 
 #include "bench_ultrasound.hpp"
 #include "commands.hpp"
-#include "warpslice/scene/demo_phantom.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/core/sampling.hpp"
 #include "warpslice/core/slicer.hpp"
 #include "warpslice/elements/element_registry.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 namespace warpslice::cli {
 namespace {

@@ -6,11 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_ultrasound.hpp"
-#include "warpslice/scene/scene_player.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/parallel.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
+#include "warpslice/scene/scene_player.hpp"
 
 namespace warpslice::cli {
 namespace {

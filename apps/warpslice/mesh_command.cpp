@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "warpslice/scene/demo_phantom.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
@@ -15,6 +14,7 @@
 #include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/meshing/surface_file.hpp"
 #include "warpslice/meshing/voxel_mesh.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 #include "warpslice/tetgen/tetrahedralize.hpp"
 
 namespace warpslice::cli {

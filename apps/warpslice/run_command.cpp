@@ -4,8 +4,8 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "warpslice/scene/scene_recorder.hpp"
 #include "terminal.hpp"
+#include "warpslice/scene/scene_recorder.hpp"
 
 namespace warpslice::cli {
 

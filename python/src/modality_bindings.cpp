@@ -13,7 +13,6 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
-#include "warpslice/scene/scene.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/image_file.hpp"
 #include "warpslice/modalities/display_chain.hpp"
@@ -21,6 +20,7 @@
 #include "warpslice/modalities/tissue_table.hpp"
 #include "warpslice/modalities/ultrasound_simulator.hpp"
 #include "warpslice/modalities/window_level.hpp"
+#include "warpslice/scene/scene.hpp"
 
 namespace warpslice::python {
 namespace {

@@ -11,10 +11,10 @@
 #include <optional>
 
 #include "bindings.hpp"
+#include "warpslice/core/error.hpp"
 #include "warpslice/scene/scene.hpp"
 #include "warpslice/scene/scene_player.hpp"
 #include "warpslice/scene/scene_recorder.hpp"
-#include "warpslice/core/error.hpp"
 
 namespace warpslice::python {
 namespace {

@@ -21,9 +21,9 @@
 #include <fmt/format.h>
 
 #include "allocation_counter.hpp"
+#include "warpslice/core/error.hpp"
 #include "warpslice/scene/scene.hpp"
 #include "warpslice/scene/scene_player.hpp"
-#include "warpslice/core/error.hpp"
 
 namespace {
 // AddressSanitizer holds freed memory in a quarantine that grows resident memory for a while by

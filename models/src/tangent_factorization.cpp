@@ -46,7 +46,9 @@ bool TangentFactorization::set_pattern(const std::vector<bool>& constrained) {
       missing += m_columns[d] ? 0 : 1;
     }
   }
-  if (extra.size() > kMaxExtra || double(missing) * m_column_seconds > m_factor_seconds) return false;
+  const bool slower_than_refactoring =
+      m_choice == RefactorChoice::ByMeasuredTimes && double(missing) * m_column_seconds > m_factor_seconds;
+  if (extra.size() > kMaxExtra || slower_than_refactoring) return false;
   const auto n = static_cast<Eigen::Index>(m_base.size());
   if (missing > 0) {
     const auto start = std::chrono::steady_clock::now();

@@ -17,8 +17,15 @@
 
 namespace warpslice::models_detail {
 
+/// How solve() weighs the columns a new constraint set needs against a new factorization: by
+/// their measured times (the models), or not at all, so that whether it refactors does not hang on
+/// the machine's load (the tests of the capacitance solve itself).
+enum class RefactorChoice { ByMeasuredTimes, NeverForTime };
+
 class TangentFactorization {
  public:
+  explicit TangentFactorization(RefactorChoice choice = RefactorChoice::ByMeasuredTimes) : m_choice(choice) {}
+
   /// Factors `lower` (lower triangle, no constraints applied) with `constrained` as the base.
   /// Returns false if the free block is not positive definite.
   bool factor(const SparseMatrix& lower, const std::vector<bool>& constrained);
@@ -35,6 +42,7 @@ class TangentFactorization {
  private:
   bool set_pattern(const std::vector<bool>& constrained);
 
+  RefactorChoice m_choice;
   SparseCholesky m_solver;
   bool m_factored = false;
   int m_factorizations = 0;

@@ -45,7 +45,9 @@ TEST(TangentFactorization, SolvesGrowingConstraintSetsWithoutRefactoring) {
   for (std::size_t node = 0; node < mesh.num_nodes(); ++node)
     if (mesh.rest_nodes()[node].z() == 0.0)
       for (int a = 0; a < 3; ++a) constrained[3 * node + a] = true;
-  TangentFactorization tangent;
+  // Not by time: on a loaded machine (two suites at once, under ASan) four columns could measure
+  // slower than the first factorization, and solve() would rightly ask for a new one.
+  TangentFactorization tangent(RefactorChoice::NeverForTime);
   ASSERT_TRUE(tangent.factor(k, constrained));
   std::mt19937_64 rng(5);
   std::uniform_int_distribution<std::size_t> pick(0, n - 1);

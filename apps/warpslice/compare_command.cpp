@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "warpslice/scene/demo_phantom.hpp"
 #include "svg_plot.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
@@ -17,8 +16,9 @@
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/output_set.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"
-#include "warpslice/models/fem.hpp"
 #include "warpslice/models/model_factory.hpp"
+#include "warpslice/models/probe_condensation.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 namespace warpslice::cli {
 

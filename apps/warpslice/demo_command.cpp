@@ -3,14 +3,14 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "warpslice/scene/demo_phantom.hpp"
 #include "image_outputs.hpp"
 #include "terminal.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/mesh_file.hpp"
 #include "warpslice/io/plane_file.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/probe_condensation.hpp"
+#include "warpslice/scene/demo_phantom.hpp"
 
 namespace warpslice::cli {
 namespace {

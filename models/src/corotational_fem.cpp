@@ -1,3 +1,5 @@
+#include "warpslice/models/corotational_fem.hpp"
+
 #include <tuple>
 
 #include <fmt/format.h>

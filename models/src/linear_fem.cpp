@@ -5,7 +5,8 @@
 #include "elasticity.hpp"
 #include "tangent_factorization.hpp"
 #include "warpslice/core/error.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/linear_fem.hpp"
+#include "warpslice/models/probe_condensation.hpp"
 
 namespace warpslice {
 

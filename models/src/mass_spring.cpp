@@ -1,3 +1,5 @@
+#include "warpslice/models/mass_spring.hpp"
+
 #include <tuple>
 
 #include <fmt/format.h>

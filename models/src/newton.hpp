@@ -14,7 +14,7 @@
 
 #include "elasticity.hpp"
 #include "tangent_factorization.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/newton_options.hpp"
 
 namespace warpslice::models_detail {
 

@@ -11,7 +11,6 @@
 #include "warpslice/io/mesh_file.hpp"
 #include "warpslice/io/volume_file.hpp"
 #include "warpslice/modalities/speckle_volume.hpp"
-#include "warpslice/models/fem.hpp"
 #include "warpslice/models/model_factory.hpp"
 #include "warpslice/models/probe_contact.hpp"
 #include "warpslice/models/setup_file.hpp"
@@ -200,7 +199,7 @@ void ScenePlayer::set_model(const std::string& model) {
 
 void ScenePlayer::build_model(const std::string& model) {
   const std::string name = m_scene.file.string();
-  std::unique_ptr<DeformationSource> source;
+  std::vector<std::int32_t> candidates;
   if (model != "none" && !m_have_setup)
     throw InputError(fmt::format("{}: the {} model needs a \"setup\" (materials and fixed nodes) for the mesh {}", name,
                                  model, m_scene.mesh ? m_scene.mesh->string() : "phantom"));
@@ -212,7 +211,6 @@ void ScenePlayer::build_model(const std::string& model) {
                       name));
     // The nodes the probe can touch: the condensation is exact for each of them, and costs a
     // frame nothing per candidate out of contact.
-    std::vector<std::int32_t> candidates;
     if (m_scene.reach == ProbeReach::Mesh) {
       std::vector<bool> fixed(m_mesh->num_nodes(), false);
       for (std::int32_t n : m_conditions.fixed) fixed[static_cast<std::size_t>(n)] = true;
@@ -230,12 +228,9 @@ void ScenePlayer::build_model(const std::string& model) {
     if (m_notice)
       m_notice(fmt::format("condensing linear FEM onto the {} nodes the probe {}", candidates.size(),
                            m_scene.reach == ProbeReach::Mesh ? "can touch (the free surface)" : "touches"));
-    source =
-        std::make_unique<ProbeCondensation>(*m_mesh, m_materials, m_conditions.fixed, candidates, m_scene.integration);
-  } else if (model != "none") {
-    source = make_deformation_model(model, *m_mesh, m_materials, m_scene.integration, m_scene.newton);
   }
-  m_model = std::move(source);
+  m_model = make_deformation_model(model, *m_mesh, m_materials,
+                                   ModelOptions{m_scene.integration, m_scene.newton, m_conditions.fixed, candidates});
 }
 
 ProbeFace ScenePlayer::face_at(const ProbePose& pose) const {

@@ -13,7 +13,10 @@
 #include "warpslice/core/mesh.hpp"
 #include "warpslice/meshing/structured_mesh.hpp"
 #include "warpslice/models/analytic_field.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/corotational_fem.hpp"
+#include "warpslice/models/linear_fem.hpp"
+#include "warpslice/models/mass_spring.hpp"
+#include "warpslice/models/probe_condensation.hpp"
 
 namespace warpslice {
 namespace {

@@ -52,7 +52,7 @@
 #include "warpslice/modalities/tissue_table.hpp"
 #include "warpslice/modalities/ultrasound_simulator.hpp"
 #include "warpslice/modalities/window_level.hpp"
-#include "warpslice/models/fem.hpp"
+#include "warpslice/models/newton_options.hpp"
 
 namespace warpslice {
 

@@ -310,27 +310,27 @@ Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
     : m_mesh(mesh),
       m_pixel_mapping(pixel_mapping_of(mesh)),
       m_volumes(std::move(volumes)),
-      m_node_frame(mesh.num_nodes(), 0),
+      m_node_visit(mesh.num_nodes(), 0),
       m_node_on_plane(mesh.num_nodes()),
-      m_element_frame(mesh.num_elements(), 0) {
+      m_element_visit(mesh.num_elements(), 0) {
   if (m_volumes.empty() || std::find(m_volumes.begin(), m_volumes.end(), nullptr) != m_volumes.end())
     throw InputError("slicer: give at least one volume, and no null one");
-  // Volumes on the same grid frame share one set of rest indices and one map per section, so a
+  // Volumes on the same voxel grid share one set of rest indices and one map per section, so a
   // label volume on the CT's grid costs one more sample per pixel and nothing else.
   for (const Volume* v : m_volumes) {
     const VolumeGeometry& g = v->geometry();
     const Mat3 index_from_world = g.index_from_world_linear();
-    auto same = std::find_if(m_frames.begin(), m_frames.end(), [&](const VolumeFrame& f) {
+    auto same = std::find_if(m_grids.begin(), m_grids.end(), [&](const VoxelGrid& f) {
       return f.origin == g.origin && f.index_from_world == index_from_world;
     });
-    if (same == m_frames.end()) {
-      VolumeFrame f{g.origin, index_from_world, {}};
+    if (same == m_grids.end()) {
+      VoxelGrid f{g.origin, index_from_world, {}};
       f.rest_index.reserve(mesh.num_nodes());
       for (const Vec3& x : mesh.rest_nodes()) f.rest_index.push_back(index_from_world * (x - g.origin));
-      m_frames.push_back(std::move(f));
-      same = m_frames.end() - 1;
+      m_grids.push_back(std::move(f));
+      same = m_grids.end() - 1;
     }
-    m_frame_of_volume.push_back(static_cast<int>(same - m_frames.begin()));
+    m_grid_of_volume.push_back(static_cast<int>(same - m_grids.begin()));
   }
   const auto boundary_nodes = mesh.boundary_nodes();
   m_boundary_distance.resize(boundary_nodes.size());
@@ -346,8 +346,8 @@ Slicer::Slicer(const Mesh& mesh, std::vector<const Volume*> volumes)
 
 const Slicer::NodeOnPlane& Slicer::node(std::int32_t n) {
   NodeOnPlane& cached = m_node_on_plane[n];
-  if (m_node_frame[n] == m_frame) return cached;
-  m_node_frame[n] = m_frame;
+  if (m_node_visit[n] == m_visit) return cached;
+  m_node_visit[n] = m_visit;
   const Vec3& x = m_deformed[n];
   if (!x.allFinite()) {
     if (m_bad_node < 0) m_bad_node = n;
@@ -383,7 +383,7 @@ void Slicer::build_cross_section(std::size_t slot) {
   const std::span<const std::int32_t> tet = corners(element);
   // The walk has projected every corner of the element: read the cache only.
   const auto node = [this](std::int32_t n) -> const NodeOnPlane& {
-    WS_DCHECK(m_node_frame[n] == m_frame);  // the walk projects every corner of a walked element
+    WS_DCHECK(m_node_visit[n] == m_visit);  // the walk projects every corner of a walked element
     return m_node_on_plane[n];
   };
   unsigned above = 0;
@@ -394,7 +394,7 @@ void Slicer::build_cross_section(std::size_t slot) {
   s.element = element;
   s.num_vertices = 0;
   // Each vertex as the pair of nodes it interpolates and the weight of the second, so that every
-  // volume frame's rest index is interpolated with the same numbers.
+  // voxel grid's rest index is interpolated with the same numbers.
   std::array<std::int32_t, CrossSection::kMaxVertices> from{}, to{};
   std::array<double, CrossSection::kMaxVertices> weight{};
   // The same vertices in the element's reference coordinates (its corners' xi, interpolated;
@@ -447,9 +447,9 @@ void Slicer::build_cross_section(std::size_t slot) {
     if (s.num_vertices == 0) return;  // an empty slot, dropped by compact_cross_sections
   }
   const FitVertices fit = fit_vertices(s);
-  const std::size_t further_frames = m_frames.size() - 1;
-  for (std::size_t f = 0; f < m_frames.size(); ++f) {
-    const std::vector<Vec3>& rest = m_frames[f].rest_index;
+  const std::size_t further_grids = m_grids.size() - 1;
+  for (std::size_t f = 0; f < m_grids.size(); ++f) {
+    const std::vector<Vec3>& rest = m_grids[f].rest_index;
     std::array<Vec3, CrossSection::kMaxVertices> index;
     for (int c = 0; c < s.num_vertices; ++c)
       index[c] = from[c] == to[c] ? rest[from[c]] : Vec3(rest[from[c]] + weight[c] * (rest[to[c]] - rest[from[c]]));
@@ -457,7 +457,7 @@ void Slicer::build_cross_section(std::size_t slot) {
     if (f == 0)
       s.index_at_origin = map.at_origin, s.index_per_i = map.per_i, s.index_per_j = map.per_j;
     else
-      m_further_maps[slot * further_frames + f - 1] = map;
+      m_further_maps[slot * further_grids + f - 1] = map;
   }
   if (m_pixel_mapping != PixelMapping::Affine) m_reference_maps[slot] = fit_index_map(s, fit, reference);
   build_edges(s);
@@ -524,15 +524,15 @@ void Slicer::build_hull_section(std::int32_t section, bool folded) {
 }
 
 void Slicer::compact_cross_sections() {
-  const std::size_t further_frames = m_frames.size() - 1;
+  const std::size_t further_grids = m_grids.size() - 1;
   const bool reference = m_pixel_mapping != PixelMapping::Affine;
   std::size_t kept = 0;
   for (std::size_t slot = 0; slot < m_walked.size(); ++slot) {
     if (m_sections[slot].num_vertices == 0) continue;
     if (kept != slot) {
       m_sections[kept] = m_sections[slot];
-      std::copy_n(m_further_maps.begin() + static_cast<std::ptrdiff_t>(slot * further_frames), further_frames,
-                  m_further_maps.begin() + static_cast<std::ptrdiff_t>(kept * further_frames));
+      std::copy_n(m_further_maps.begin() + static_cast<std::ptrdiff_t>(slot * further_grids), further_grids,
+                  m_further_maps.begin() + static_cast<std::ptrdiff_t>(kept * further_grids));
       if (reference) m_reference_maps[kept] = m_reference_maps[slot];
     }
     const std::uint8_t flags = m_slot_flags[slot];
@@ -549,7 +549,7 @@ void Slicer::compact_cross_sections() {
     ++kept;
   }
   m_sections.resize(kept);
-  m_further_maps.resize(kept * further_frames);
+  m_further_maps.resize(kept * further_grids);
   if (reference) m_reference_maps.resize(kept);
 }
 
@@ -563,10 +563,10 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   m_u_per_pixel = plane.u / plane.spacing[0];
   m_v_per_pixel = plane.v / plane.spacing[1];
   m_deformed = deformed_nodes;
-  if (++m_frame == 0) {  // stamp wrapped: forget every stamp once in 2^32 frames
-    std::fill(m_node_frame.begin(), m_node_frame.end(), 0);
-    std::fill(m_element_frame.begin(), m_element_frame.end(), 0);
-    m_frame = 1;
+  if (++m_visit == 0) {  // the visit stamp wrapped: forget every stamp once in 2^32 slices
+    std::fill(m_node_visit.begin(), m_node_visit.end(), 0);
+    std::fill(m_element_visit.begin(), m_element_visit.end(), 0);
+    m_visit = 1;
   }
   m_walked.clear();
   m_hulls.clear();
@@ -595,8 +595,8 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
     const double d3 = c[3] >= 0 ? m_boundary_distance[c[3]] : d2;
     if (!(std::min({d0, d1, d2, d3}) <= 0.0 && std::max({d0, d1, d2, d3}) >= 0.0)) continue;
     const std::int32_t e = boundary_faces[f].element;
-    if (m_element_frame[e] == m_frame) continue;
-    m_element_frame[e] = m_frame;
+    if (m_element_visit[e] == m_visit) continue;
+    m_element_visit[e] = m_visit;
     touches_plane(e);  // projects its corners, which build_cross_section reads
     m_stack.push_back(e);
   }
@@ -609,8 +609,8 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
       const std::int32_t next = m_mesh.face_neighbor(e, f);
       // Stamped whether or not it touches: a neighbour off the plane is tested once, not once
       // per cut element around it.
-      if (next < 0 || m_element_frame[next] == m_frame) continue;
-      m_element_frame[next] = m_frame;
+      if (next < 0 || m_element_visit[next] == m_visit) continue;
+      m_element_visit[next] = m_visit;
       if (touches_plane(next)) m_stack.push_back(next);
     }
   }
@@ -623,7 +623,7 @@ void Slicer::cut(const ImagePlane& plane, std::span<const Vec3> deformed_nodes, 
   // Each slot is written by one chunk only; the compaction then keeps the walk's order, so the
   // sections (and every image) are the same for any thread count.
   m_sections.resize(m_walked.size());
-  m_further_maps.resize(m_walked.size() * (m_frames.size() - 1));
+  m_further_maps.resize(m_walked.size() * (m_grids.size() - 1));
   m_reference_maps.resize(m_pixel_mapping != PixelMapping::Affine ? m_walked.size() : 0);
   m_slot_flags.resize(m_walked.size());
   // Elements are cut by their corners (CornerElement); a mixed mesh chooses per element.
@@ -760,7 +760,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
   const std::int64_t width = m_plane.size[0];
   WS_DCHECK(0 <= begin && begin <= end && end <= width && 0 <= row && row < m_plane.size[1]);
   WS_DCHECK(&s >= m_sections.data() && &s < m_sections.data() + m_sections.size());
-  const VolumeFrame& frame = m_frames[0];
+  const VoxelGrid& grid = m_grids[0];
   const bool mixed = m_mesh.is_mixed();
   // The maps of the section's element and of the last neighbour a pixel crossed into, so that
   // a pixel beyond a face does not make the next one rebuild the section's element.
@@ -901,7 +901,7 @@ void Slicer::fill_curved_span(const Sampler& sampler, const CrossSection& s, Spa
       else if (element != s.element)
         ++stats.reassigned_pixels;
       rest_positions[i] = x_rest;
-      const Vec3 q = frame.index_from_world * (x_rest - frame.origin);
+      const Vec3 q = grid.index_from_world * (x_rest - grid.origin);
       image.intensity[pixel] = sampler(q.x(), q.y(), q.z());
       ++stats.pixels_inside;
       if (options.element_ids) image.element_ids[pixel] = element;
@@ -1036,7 +1036,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   // Hexahedra, wedges or pyramids: pixels no section's element could map back are searched for
   // in every cut cell around them (a 10-node tet's are flagged at once).
   const bool has_per_pixel_cells = m_pixel_mapping == PixelMapping::PerPixel;
-  const std::size_t further_frames = m_frames.size() - 1;
+  const std::size_t further_grids = m_grids.size() - 1;
   // Counts per chunk of rows, merged in row order: the statistics do not depend on the threads.
   // A member, reset and reused: a warm frame allocates nothing.
   std::vector<ChunkStats>& chunk_stats = m_chunk_stats;
@@ -1050,7 +1050,7 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
   if (per_pixel && m_rest_rows.size() < scratch_size) m_rest_rows.resize(scratch_size);
   if (per_pixel && m_claim_rows.size() < scratch_size) m_claim_rows.resize(scratch_size);
   if (pass != nullptr && m_scratch_rows.size() < scratch_size) m_scratch_rows.resize(scratch_size);
-  // One volume through affine maps (the common frame): a row's spans only write the rest index
+  // One volume through affine maps (the common case): a row's spans only write the rest index
   // of each pixel, and one kernel call then samples the whole row. Short spans (a dozen pixels
   // in a typical frame) would otherwise each pay the kernel's start and a ragged last block.
   const bool batch_rows = !per_pixel && pass == nullptr && m_volumes.size() == 1;
@@ -1081,26 +1081,26 @@ void Slicer::slice_plane(const ImagePlane& plane, std::span<const Vec3> deformed
     else
       for (std::int64_t i = begin; i < end; ++i) out[i] = std::min(out[i], in[i]);
   };
-  // Volumes 1.. sample the same pixels through their own frame's map (or, per pixel, the same
+  // Volumes 1.. sample the same pixels through their own grid's map (or, per pixel, the same
   // rest position), dispatched once per span.
   const auto fill_further = [&](std::size_t section, std::int64_t row, std::int64_t begin, std::int64_t end,
                                 const Vec3* rest_positions, float* scratch) {
     for (std::size_t v = 1; v < m_volumes.size(); ++v) {
       float* out = pass != nullptr ? scratch : image.further_intensities[v - 1].data() + row * width;
-      const int f = m_frame_of_volume[v];
+      const int f = m_grid_of_volume[v];
       with_sampler(*m_volumes[v], options.interpolation, options.background, [&](const auto sampler) {
         if (rest_positions != nullptr) {
-          const VolumeFrame& frame = m_frames[f];
+          const VoxelGrid& grid = m_grids[f];
           for (std::int64_t i = begin; i < end; ++i) {
             if (std::isnan(rest_positions[i].x())) continue;  // left as cleared: outside or unresolved
-            const Vec3 q = frame.index_from_world * (rest_positions[i] - frame.origin);
+            const Vec3 q = grid.index_from_world * (rest_positions[i] - grid.origin);
             out[i] = sampler(q.x(), q.y(), q.z());
           }
           return;
         }
         const CrossSection& s = m_sections[section];
         const IndexMap map = f == 0 ? IndexMap{s.index_at_origin, s.index_per_i, s.index_per_j}
-                                    : m_further_maps[section * further_frames + static_cast<std::size_t>(f) - 1];
+                                    : m_further_maps[section * further_grids + static_cast<std::size_t>(f) - 1];
         fill_span(sampler, Vec3(map.at_origin + static_cast<double>(row) * map.per_j), map.per_i, begin, end, out);
       });
       if (pass != nullptr) combine(v, row, begin, end, scratch);

@@ -171,7 +171,7 @@ class Slicer {
   /// Several co-registered rest volumes sampled through one mapping (e.g. speckle and labels, or
   /// CT and MR): one cut, one walk, one rest position per pixel, and each volume's image
   /// bit-identical to slicing it alone. volumes[0] fills SliceImage::intensity, the others
-  /// SliceImage::further_intensities in order. Volumes on the same grid frame share their maps.
+  /// SliceImage::further_intensities in order. Volumes on the same voxel grid share their maps.
   Slicer(const Mesh& mesh, std::vector<const Volume*> volumes);
   /// The slicer keeps references: a temporary mesh or volume would dangle.
   Slicer(const Mesh&&, const Volume&) = delete;
@@ -263,9 +263,9 @@ class Slicer {
   void for_each_span_in_row(std::int64_t row, Visit&& visit, double x_begin = -1.0,
                             double x_end = std::numeric_limits<double>::infinity()) const;
 
-  // One grid frame of the volumes: the linear world -> index map and each rest node's
+  // One voxel grid of the volumes (origin, spacing, direction): the linear world -> index map and each rest node's
   // continuous voxel index in it.
-  struct VolumeFrame {
+  struct VoxelGrid {
     Vec3 origin;
     Mat3 index_from_world;
     std::vector<Vec3> rest_index;
@@ -274,8 +274,8 @@ class Slicer {
   const Mesh& m_mesh;
   PixelMapping m_pixel_mapping;  // the mesh's element type's; per pixel for a mixed mesh
   std::vector<const Volume*> m_volumes;
-  std::vector<VolumeFrame> m_frames;  // distinct grid frames of the volumes; m_frames[0] is volumes[0]'s
-  std::vector<int> m_frame_of_volume;
+  std::vector<VoxelGrid> m_grids;  // the volumes' distinct voxel grids; m_grids[0] is volumes[0]'s
+  std::vector<int> m_grid_of_volume;
   // Boundary faces as corners numbered within the boundary nodes (-1 past a triangle's three),
   // so that the per-frame seed scan reads one dense array of distances.
   std::vector<std::array<std::int32_t, 4>> m_boundary_face_corners;
@@ -285,16 +285,16 @@ class Slicer {
   ImagePlane m_plane;
   Vec3 m_normal, m_u_per_pixel, m_v_per_pixel;
   std::span<const Vec3> m_deformed;
-  std::uint32_t m_frame = 0;
-  std::vector<std::uint32_t> m_node_frame;
+  std::uint32_t m_visit = 0;  // this slice's visit stamp: a node or element marked with it is done
+  std::vector<std::uint32_t> m_node_visit;
   std::vector<NodeOnPlane> m_node_on_plane;
-  std::vector<std::uint32_t> m_element_frame;
+  std::vector<std::uint32_t> m_element_visit;
   std::vector<std::int32_t> m_stack;
   std::vector<std::int32_t> m_walked;      // elements the walk reached, in walk order
   std::vector<std::uint8_t> m_slot_flags;  // per walked element: kInvertedSlot, kHullSearchSlot
   std::vector<CrossSection> m_sections;
   std::vector<HullSection> m_hulls;
-  // Maps of frames 1.. : section k's map in frame f is m_further_maps[k * (frames - 1) + f - 1].
+  // Maps in grids 1.. : section k's map in grid g is m_further_maps[k * (grids - 1) + g - 1].
   std::vector<IndexMap> m_further_maps;
   // Per-pixel undeforming: per section, the affine map from pixel to the element's
   // reference coordinates through its corner section, the start of each span's Newton.

@@ -12,6 +12,7 @@
 
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/named_values.hpp"
+#include "warpslice/core/number_token.hpp"
 
 namespace warpslice::cli {
 
@@ -84,17 +85,8 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
       "INT in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
-/// The whole of `value` as a number; NaN when it is none ("1.5x", "", "-").
-inline double whole_number(const std::string& value) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  return used == 0 || used != value.size() ? std::nan("") : v;
-}
+/// The whole of `value` as a number (number_token's rule); NaN when it is none ("1.5x", "", "-").
+inline double whole_number(const std::string& value) { return number_token(value).value_or(std::nan("")); }
 
 /// A finite number > 0.
 inline CLI::Validator positive_number() {

@@ -13,9 +13,9 @@
 #include <fmt/format.h>
 
 #include "binary.hpp"
-#include "number_token.hpp"
 #include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/number_token.hpp"
 #include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
@@ -144,7 +144,7 @@ class MshReader : public io_detail::TextCursor {
   double real_value(const char* what) {
     if (m_binary) return raw<double>(what);
     const std::string t = token();
-    const std::optional<double> v = io_detail::number_token(t);
+    const std::optional<double> v = number_token(t);
     if (!v) fail(fmt::format("{}: \"{}\" is not a number", what, printable(t, 20)));
     return *v;
   }

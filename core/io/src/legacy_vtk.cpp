@@ -7,9 +7,9 @@
 #include <fmt/format.h>
 
 #include "binary.hpp"
-#include "number_token.hpp"
 #include "text_cursor.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/number_token.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/vtk_unstructured_grid.hpp"
 
@@ -43,7 +43,7 @@ class LegacyReader : public io_detail::TextCursor {
       out.reserve(count);
       for (std::size_t k = 0; k < count; ++k) {
         const std::string t = token();
-        const std::optional<double> v = io_detail::number_token(t);
+        const std::optional<double> v = number_token(t);
         if (!v) fail(fmt::format("{}: value {} is \"{}\", not a number", what, k, printable(t, 20)));
         out.push_back(*v);
       }

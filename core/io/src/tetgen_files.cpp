@@ -6,8 +6,8 @@
 
 #include <fmt/format.h>
 
-#include "number_token.hpp"
 #include "warpslice/core/error.hpp"
+#include "warpslice/core/number_token.hpp"
 #include "warpslice/io/atomic_file.hpp"
 
 namespace warpslice {
@@ -29,7 +29,7 @@ std::vector<double> numbers(const std::string& line, std::size_t at_least, const
   std::istringstream in(line);
   std::vector<double> v;
   for (std::string token; in >> token;) {
-    const std::optional<double> x = io_detail::number_token(token);
+    const std::optional<double> x = number_token(token);
     if (!x)
       throw InputError(
           fmt::format("{}: \"{}\" in \"{}\" is not a number", where, printable(token, 20), printable(line, 60)));

@@ -10,9 +10,9 @@
 #include <tinyxml2.h>
 
 #include "binary.hpp"
-#include "number_token.hpp"
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/core/number_token.hpp"
 #include "warpslice/io/atomic_file.hpp"
 #include "warpslice/io/vtk_unstructured_grid.hpp"
 
@@ -155,7 +155,7 @@ ArrayInfo read_data_array(const FileContext& ctx, const XMLElement& e, std::size
     std::istringstream in(text);
     std::string token;
     while (a.values.size() < count && in >> token) {
-      const std::optional<double> v = io_detail::number_token(token);
+      const std::optional<double> v = number_token(token);
       if (!v)
         throw InputError(
             fmt::format("{}: value {} is \"{}\", not a number", where, a.values.size(), printable(token, 20)));

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "warpslice/core/error.hpp"
 #include "warpslice/core/isolated_call.hpp"
 #include "warpslice/core/memory_budget.hpp"
+#include "warpslice/core/number_token.hpp"
 
 namespace warpslice {
 namespace {
@@ -286,17 +288,11 @@ class CoordinateCheck {
   void coordinates(const std::vector<std::string>& words, const std::array<std::size_t, 3>& at) const {
     for (std::size_t axis = 0; axis < 3; ++axis) {
       const std::string token = at[axis] < words.size() ? words[at[axis]] : std::string();
-      std::size_t used = 0;
-      double v = std::nan("");
-      try {
-        v = std::stod(token, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != token.size())
+      const std::optional<double> v = number_token(token);
+      if (!v)
         throw InputError(fmt::format("{}: line {}: the vertex's {} coordinate \"{}\" is not a number", m_file, m_line,
                                      "xyz"[axis], printable(token, 30)));
-      if (!std::isfinite(v))
+      if (!std::isfinite(*v))
         throw InputError(fmt::format("{}: line {}: the vertex's {} coordinate \"{}\" is not a finite number", m_file,
                                      m_line, "xyz"[axis], printable(token, 30)));
     }

@@ -1,14 +1,14 @@
 #pragma once
-// Private: one rule for a number written as text in the token-based readers (VTK XML ASCII
-// arrays, legacy VTK, TetGen): the whole token is a number as strtod reads it in the C locale,
-// "nan" and "inf" included (VTK writes them so), so that a reader can tell a token that is no
-// number ("1.5x") from a value that is not finite, and say which.
+// One rule for a number written as text, wherever one is read (the token-based mesh readers, the
+// text surface formats' coordinates, command-line options): the whole token is a number as strtod
+// reads it in the C locale, "nan" and "inf" included (VTK writes them so), so that a reader can
+// tell a token that is no number ("1.5x") from a value that is not finite, and say which.
 #include <cerrno>
 #include <cstdlib>
 #include <optional>
 #include <string>
 
-namespace warpslice::io_detail {
+namespace warpslice {
 
 /// The token's value, or nothing when the token is not wholly one number. An overflow reads as
 /// +-inf and an underflow as 0 or a denormal, as strtod gives them.
@@ -22,4 +22,4 @@ inline std::optional<double> number_token(const std::string& token) {
   return v;
 }
 
-}  // namespace warpslice::io_detail
+}  // namespace warpslice

@@ -1,7 +1,6 @@
 // warpslice: slice deformed tissue into ultrasound, CT and MR images.
 #include <cstdio>
 #include <exception>
-#include <map>
 #include <new>
 
 #include <fmt/format.h>
@@ -93,13 +92,11 @@ int main(int argc, char** argv) {
                          "pressed face is");
   deform_cmd->add_option("--indentation", deform.indentation,
                          "how far the --probe face has pressed in along its axis (mm)");
-  const std::map<std::string, VolumetricIntegration> integrations{{"full", VolumetricIntegration::Full},
-                                                                  {"b-bar", VolumetricIntegration::MeanDilatation}};
   deform_cmd
       ->add_option(
           "--integration", deform.integration,
           "linear and corotational models: full, or b-bar (mean dilatation: no volumetric locking as nu -> 0.5)")
-      ->transform(named(integrations));
+      ->transform(named(kVolumetricIntegrationNames));
 
   MeshArgs mesh;
   auto* mesh_cmd = app.add_subcommand("mesh",

@@ -15,9 +15,8 @@ namespace warpslice::python {
 namespace {
 
 VolumetricIntegration integration_of(const std::string& name) {
-  if (name == "full") return VolumetricIntegration::Full;
-  if (name == "b-bar") return VolumetricIntegration::MeanDilatation;
-  throw InputError(fmt::format("Model: integration \"{}\": use full or b-bar", name));
+  if (const auto i = value_named(kVolumetricIntegrationNames, name)) return *i;
+  throw InputError(fmt::format("Model: integration \"{}\": use {}", name, name_list(kVolumetricIntegrationNames)));
 }
 
 // A model with what it keeps references to: its mesh and its setup's materials.

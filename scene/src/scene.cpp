@@ -176,12 +176,9 @@ void read_model(const Section& top, Scene& scene) {
   }
   if (model.has("integration")) {
     const std::string i = model.string("integration");
-    if (i == "full")
-      scene.integration = VolumetricIntegration::Full;
-    else if (i == "b-bar")
-      scene.integration = VolumetricIntegration::MeanDilatation;
-    else
-      model.fail("integration", fmt::format("\"{}\": use full or b-bar", i));
+    const std::optional<VolumetricIntegration> named = value_named(kVolumetricIntegrationNames, i);
+    if (!named) model.fail("integration", fmt::format("\"{}\": use {}", i, name_list(kVolumetricIntegrationNames)));
+    scene.integration = *named;
   }
 }
 

@@ -8,12 +8,17 @@
 #include <string>
 #include <vector>
 
+#include "warpslice/core/named_values.hpp"
 #include "warpslice/elements/element_stiffness.hpp"
 #include "warpslice/models/deformation_source.hpp"
 #include "warpslice/models/material.hpp"
 #include "warpslice/models/newton_options.hpp"
 
 namespace warpslice {
+
+/// What files, command lines and Python call each volumetric integration (b-bar: mean dilatation).
+inline constexpr std::array<NamedValue<VolumetricIntegration>, 2> kVolumetricIntegrationNames{
+    {{"full", VolumetricIntegration::Full}, {"b-bar", VolumetricIntegration::MeanDilatation}}};
 
 /// What a model is built from, besides its name.
 enum class ModelInputs {
